@@ -1,0 +1,251 @@
+//! The immutable kinematic and inertial description of a fixed-base robot (the `Model`).
+//!
+//! A `Model` is built once (from a URDF, see `urdf.rs`, or reduced from another model, see
+//! `reduce.rs`) and never changes; every algorithm takes `&Model` and writes into a `Data`.
+//!
+//! # Conventions
+//! - **Joint order** is depth-first through the link tree from the root link; among the children
+//!   of one link, joints are visited in ascending order of joint name (the order urdfdom, and so
+//!   Pinocchio, uses). A parent joint therefore always has a smaller index than its children.
+//!   For a serial chain this is the order of the chain.
+//! - Only *moving* joints (revolute, continuous, prismatic) are joints of the model; each has one
+//!   degree of freedom, so `nq == nv == joints.len()` and `q[i]` is joint `i`'s angle (rad) or
+//!   displacement (m). A continuous joint is one angle (not Pinocchio's (cos, sin) pair).
+//! - **Fixed joints** are merged: the child link's inertia is added to the body of the nearest
+//!   moving ancestor joint (or to `universe_inertia` if welded to the world), and the child link
+//!   stays available as a [`Frame`].
+//! - Each moving joint `i` carries a *joint frame* that coincides with the URDF child link frame
+//!   of that joint at `q[i] = 0`. Quantities "in joint frame i" are expressed in that frame.
+//! - Units: SI (m, kg, kg·m², rad, N, N·m).
+
+use nalgebra::{Matrix3, Vector3};
+
+/// A rigid transform `x_parent = rotation * x_child + translation`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// Rotation of the child frame's axes in the parent frame (columns = child axes).
+    pub rotation: Matrix3<f64>,
+    /// Origin of the child frame in the parent frame (m).
+    pub translation: Vector3<f64>,
+}
+
+impl Placement {
+    /// The identity placement.
+    pub fn identity() -> Self {
+        Self {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        }
+    }
+
+    /// Composition `self * other` (apply `other` first, then `self`).
+    pub fn compose(&self, other: &Placement) -> Placement {
+        Placement {
+            rotation: self.rotation * other.rotation,
+            translation: self.rotation * other.translation + self.translation,
+        }
+    }
+
+    /// The inverse transform.
+    pub fn inverse(&self) -> Placement {
+        let rt = self.rotation.transpose();
+        Placement {
+            rotation: rt,
+            translation: -(rt * self.translation),
+        }
+    }
+}
+
+/// What the URDF said a moving joint is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointType {
+    /// Revolute with position limits.
+    Revolute,
+    /// Revolute without position limits (one angle in `q`).
+    Continuous,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+/// The joint axis in the joint frame, specialised when it is a coordinate axis (most URDF
+/// joints turn about ±x, ±y or ±z; the algorithms use this to skip work).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Axis {
+    /// +x
+    X,
+    /// +y
+    Y,
+    /// +z
+    Z,
+    /// Any other unit vector (including -x, -y, -z), normalised.
+    Other(Vector3<f64>),
+}
+
+impl Axis {
+    /// The unit axis as a vector (joint frame).
+    pub fn vector(&self) -> Vector3<f64> {
+        match self {
+            Axis::X => Vector3::x(),
+            Axis::Y => Vector3::y(),
+            Axis::Z => Vector3::z(),
+            Axis::Other(v) => *v,
+        }
+    }
+}
+
+/// Position, velocity and effort limits of one joint. A bound that the URDF does not give is
+/// infinite (`f64::INFINITY` / `f64::NEG_INFINITY`), never zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lower position bound (rad or m); `-inf` for continuous joints.
+    pub lower: f64,
+    /// Upper position bound (rad or m); `+inf` for continuous joints.
+    pub upper: f64,
+    /// Velocity bound (rad/s or m/s), `+inf` when absent.
+    pub velocity: f64,
+    /// Effort bound (N·m or N), `+inf` when absent.
+    pub effort: f64,
+}
+
+/// One moving joint (one degree of freedom).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    /// URDF joint name.
+    pub name: String,
+    /// URDF type.
+    pub joint_type: JointType,
+    /// Index of the parent moving joint, `None` if the joint's parent link is welded to the world.
+    pub parent: Option<usize>,
+    /// Placement of this joint's frame (at `q = 0`) in the parent joint's frame (or in the world
+    /// frame when `parent` is `None`). Fixed joints between the two are folded in.
+    pub placement: Placement,
+    /// Unit joint axis in the joint frame.
+    pub axis: Axis,
+    /// Limits (infinite where absent).
+    pub limits: JointLimits,
+    /// URDF `<dynamics damping>` (stored, not used by RNEA/CRBA/ABA, as in Pinocchio).
+    pub damping: f64,
+    /// URDF `<dynamics friction>` (stored, not used by RNEA/CRBA/ABA).
+    pub friction: f64,
+    /// Name of the URDF child link of this joint.
+    pub child_link: String,
+    /// If the URDF joint had a `<mimic>` tag: the joint it mimics. It is loaded as an independent
+    /// joint regardless (Pinocchio's default).
+    pub mimic_of: Option<String>,
+}
+
+/// Rigid-body inertia: mass, centre of mass and rotational inertia about the centre of mass,
+/// all expressed in the frame of the joint that carries the body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertia {
+    /// Mass (kg), ≥ 0.
+    pub mass: f64,
+    /// Centre of mass (m), in the carrying joint's frame.
+    pub com: Vector3<f64>,
+    /// Rotational inertia about the centre of mass (kg·m²), axes of the carrying joint's frame.
+    pub inertia: Matrix3<f64>,
+}
+
+impl Inertia {
+    /// A massless body.
+    pub fn zero() -> Self {
+        Self {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        }
+    }
+}
+
+/// What a frame was in the URDF.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameKind {
+    /// A link (every URDF link is a frame, moving or not).
+    Link,
+    /// A fixed joint (its child side).
+    FixedJoint,
+    /// A moving joint (the joint frame itself).
+    Joint,
+}
+
+/// A named frame rigidly attached to a joint frame (or to the world).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Link or joint name.
+    pub name: String,
+    /// What it was in the URDF.
+    pub kind: FrameKind,
+    /// The moving joint whose frame carries it, `None` for frames welded to the world.
+    pub parent_joint: Option<usize>,
+    /// Placement of the frame in the carrying joint's frame (or world frame).
+    pub placement: Placement,
+}
+
+/// Something noteworthy about a loaded model that is not an error (mimic joints loaded as
+/// independent joints, meshes not found on disk, …).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// The URDF element (link or joint name) concerned.
+    pub element: String,
+    /// Human-readable message.
+    pub message: String,
+}
+
+/// A fixed-base robot: the tree of moving joints with their bodies, and the named frames.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// Robot name (URDF `<robot name>`).
+    pub name: String,
+    /// Name of the root link (welded to the world).
+    pub root_link: String,
+    /// Moving joints, depth-first order (see module docs).
+    pub joints: Vec<Joint>,
+    /// `bodies[i]` is the inertia carried by joint `i` (its child link plus every link welded
+    /// to it through fixed joints), in joint frame `i`.
+    pub bodies: Vec<Inertia>,
+    /// Inertia welded to the world (root link and links fixed to it): it has no dynamic effect.
+    pub universe_inertia: Inertia,
+    /// `subtree_end[i]`: one past the last joint index in the subtree rooted at joint `i`
+    /// (the subtree of `i` is `i..subtree_end[i]`).
+    pub subtree_end: Vec<usize>,
+    /// All named frames: every link, every fixed joint, every moving joint.
+    pub frames: Vec<Frame>,
+    /// Load-time diagnostics.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Model {
+    /// Number of degrees of freedom (`nq == nv`).
+    pub fn nv(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Index of the moving joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// Index of the frame called `name` (a link or joint name). Link frames are found first if
+    /// a link and a joint share a name.
+    pub fn frame_index(&self, name: &str) -> Option<usize> {
+        self.frames
+            .iter()
+            .position(|f| f.name == name && f.kind == FrameKind::Link)
+            .or_else(|| self.frames.iter().position(|f| f.name == name))
+    }
+
+    /// Joint names in model order.
+    pub fn joint_names(&self) -> impl Iterator<Item = &str> {
+        self.joints.iter().map(|j| j.name.as_str())
+    }
+
+    /// Total mass of the moving bodies (kg), excluding what is welded to the world.
+    pub fn moving_mass(&self) -> f64 {
+        self.bodies.iter().map(|b| b.mass).sum()
+    }
+
+    /// Total mass of every link (kg), including what is welded to the world.
+    pub fn total_mass(&self) -> f64 {
+        self.moving_mass() + self.universe_inertia.mass
+    }
+}
