@@ -1,1 +1,30 @@
-//! placeholder
+//! loadshare-solver: the Choi–Lee optimal load distribution for several robots rigidly grasping
+//! one object, reference solvers on Clarabel, and the grasp's internal-force subspaces
+//! (Mercorelli). It takes matrices, not URDFs: it does not depend on loadshare-dynamics.
+
+// Load distribution (Choi–Lee).
+pub mod error;
+pub mod knapsack;
+pub mod problem;
+pub mod pseudo_inverse;
+pub mod reduction;
+pub mod reference;
+pub mod two_robot;
+
+// Grasp and internal forces (Mercorelli).
+pub mod grasp;
+pub mod internal;
+pub mod linearised;
+pub mod subspace;
+
+pub use error::*;
+pub use grasp::*;
+pub use internal::*;
+pub use knapsack::*;
+pub use linearised::*;
+pub use problem::*;
+pub use pseudo_inverse::*;
+pub use reduction::*;
+pub use reference::*;
+pub use subspace::*;
+pub use two_robot::*;
