@@ -1,1 +1,91 @@
-//! (to be written)
+//! The Coriolis matrix `C(q, q̇)` with `C q̇ = H(q, q̇)` (Choi–Lee eq. 1's velocity term) and
+//! `Ḋ − 2C` skew-symmetric, as Pinocchio's `computeCoriolisMatrix` (Echeandia & Wensing,
+//! "Numerical methods to compute the Coriolis matrix and Christoffel symbols for rigid-body
+//! systems", J. Comput. Nonlinear Dyn. 2021).
+//!
+//! In world coordinates at the world origin, with body `k`'s inertia `I_k`, spatial velocity
+//! `v_k`, Jacobian `J_k` (columns `S_j` of its supporting joints) and `J̇_k` (columns
+//! `Ṡ_j = v_j × S_j`):
+//! `C = Σ_k J_kᵀ (I_k J̇_k + B_k J_k)`, `B_k = ½ (İ_k + X(I_k v_k))`, where
+//! `İ_k = v_k ×* I_k − I_k v_k×` (symmetric) and `X(h)` is the skew matrix of `m ↦ m ×* h`.
+//! Then `B_k v_k = v_k ×* I_k v_k` (so `C q̇` is RNEA's velocity term) and
+//! `Ḋ − 2C = Σ_k (J̇_kᵀ I_k J_k − J_kᵀ I_k J̇_k) − J_kᵀ X(I_k v_k) J_k` is skew.
+//! Grouping bodies into subtrees (composite `I^c_i`, `B^c_i`):
+//! `C_ji = S_jᵀ (I^c_i Ṡ_i + B^c_i S_i)` and `C_ij = (I^c_i S_i)ᵀ Ṡ_j + (B^c_iᵀ S_i)ᵀ S_j` for
+//! every ancestor `j ⪯ i` (`j ≺ i` for the second), zero when neither supports the other.
+
+use crate::data::{Data, DimensionError, check_dims};
+use crate::model::Model;
+use crate::spatial::{Force, Motion, SpatialInertia, joint_local_placement, skew, world_subspace};
+use nalgebra::{DMatrix, Matrix6};
+
+/// Coriolis matrix `C(q, q̇)` (N·m·s/rad, …) into `data.coriolis`, such that `C(q, q̇) q̇` is
+/// `H(q, q̇)` of Choi–Lee eq. 1 and `Ḋ − 2C` is skew-symmetric. Fills `data.joint_placements`.
+pub fn coriolis_matrix<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<&'a DMatrix<f64>, DimensionError> {
+    check_dims(model, data, &[("q", q.len()), ("qd", qd.len())])?;
+    let n = model.joints.len();
+    for i in 0..n {
+        let j = &model.joints[i];
+        let li = joint_local_placement(j, q[i]);
+        let (x, vp) = match j.parent {
+            Some(p) => (data.joint_placements[p].compose(&li), data.velocities[p]),
+            None => (li, Motion::zero()),
+        };
+        let s = world_subspace(j, &x);
+        // World-frame velocities are stored in `velocities` for the duration of this call.
+        let v = vp + s * qd[i];
+        data.world_subspace[i] = s;
+        data.world_subspace_dot[i] = v.cross(&s);
+        let y = SpatialInertia::from_inertia_placed(&model.bodies[i], &x);
+        data.coriolis_b[i] = body_b(&y, &v);
+        data.composite[i] = y;
+        data.velocities[i] = v;
+        data.joint_placements[i] = x;
+        data.local_placements[i] = li;
+    }
+    let c = data.coriolis.as_mut_slice();
+    c.fill(0.0);
+    for i in (0..n).rev() {
+        let yc = data.composite[i];
+        let bc = data.coriolis_b[i];
+        let s = data.world_subspace[i];
+        let sd = data.world_subspace_dot[i];
+        let fi = yc.apply(&sd) + Force::from_vector(&(bc * s.to_vector()));
+        let g1 = yc.apply(&s);
+        let g2 = Force::from_vector(&(bc.tr_mul(&s.to_vector())));
+        // Column i: C_ji for ancestors j ⪯ i.
+        c[i * n + i] = s.dot(&fi);
+        let mut k = model.joints[i].parent;
+        while let Some(jdx) = k {
+            c[i * n + jdx] = data.world_subspace[jdx].dot(&fi);
+            c[jdx * n + i] =
+                data.world_subspace_dot[jdx].dot(&g1) + data.world_subspace[jdx].dot(&g2);
+            k = model.joints[jdx].parent;
+        }
+        if let Some(p) = model.joints[i].parent {
+            data.composite[p] += yc;
+            data.coriolis_b[p] += bc;
+        }
+    }
+    Ok(&data.coriolis)
+}
+
+/// `B = ½ (v×* I − I v× + X(I v))` (linear-first 6×6; see module docs).
+fn body_b(y: &SpatialInertia, v: &Motion) -> Matrix6<f64> {
+    let ym = y.to_matrix();
+    let xv = v.cross_matrix();
+    let ydot = -(xv.transpose() * ym) - ym * xv;
+    let h = y.apply(v);
+    let mut x = Matrix6::zeros();
+    let fl = skew(&h.linear);
+    let na = skew(&h.angular);
+    x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-fl));
+    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-fl));
+    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-na));
+    (ydot + x) * 0.5
+}

@@ -1,1 +1,53 @@
-//! (to be written)
+//! The joint-space mass matrix `D(q)` (Choi–Lee eq. 1) by the Composite Rigid Body Algorithm
+//! (Featherstone, *Rigid Body Dynamics Algorithms*, Table 6.2), in world coordinates:
+//!
+//! with `S_i` joint `i`'s motion subspace and `I_i` body `i`'s inertia, both in world
+//! coordinates at the world origin, and `I^c_i = Σ_{k ∈ subtree(i)} I_k` the composite inertia,
+//! `D_ij = D_ji = S_jᵀ I^c_i S_i` for every ancestor `j ⪯ i`, and `0` when neither joint
+//! supports the other.
+//!
+//! Unlike Pinocchio's `crba` (upper triangle only), the **full symmetric** matrix is filled.
+
+use crate::data::{Data, DimensionError, check_dims};
+use crate::model::Model;
+use crate::spatial::{SpatialInertia, joint_local_placement, world_subspace};
+use nalgebra::DMatrix;
+
+/// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
+/// every joint moves some mass) into `data.mass_matrix`. Also fills `data.joint_placements`.
+pub fn crba<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+) -> Result<&'a DMatrix<f64>, DimensionError> {
+    check_dims(model, data, &[("q", q.len())])?;
+    let n = model.joints.len();
+    for (i, j) in model.joints.iter().enumerate() {
+        let li = joint_local_placement(j, q[i]);
+        let x = match j.parent {
+            Some(p) => data.joint_placements[p].compose(&li),
+            None => li,
+        };
+        data.world_subspace[i] = world_subspace(j, &x);
+        data.composite[i] = SpatialInertia::from_inertia_placed(&model.bodies[i], &x);
+        data.joint_placements[i] = x;
+        data.local_placements[i] = li;
+    }
+    let m = data.mass_matrix.as_mut_slice();
+    m.fill(0.0);
+    for i in (0..n).rev() {
+        let yc = data.composite[i];
+        let f = yc.apply(&data.world_subspace[i]);
+        let mut k = Some(i);
+        while let Some(jdx) = k {
+            let d = data.world_subspace[jdx].dot(&f);
+            m[i * n + jdx] = d;
+            m[jdx * n + i] = d;
+            k = model.joints[jdx].parent;
+        }
+        if let Some(p) = model.joints[i].parent {
+            data.composite[p] += yc;
+        }
+    }
+    Ok(&data.mass_matrix)
+}

@@ -1,1 +1,184 @@
-//! (to be written)
+//! The reusable workspace of the algorithms ([`Data`]) and the typed error for bad inputs.
+//!
+//! [`Data::new`] allocates every buffer once for a given [`Model`]; forward kinematics, the
+//! Jacobians, RNEA, CRBA, ABA and the Coriolis matrix then allocate nothing. Inputs are slices
+//! (`&[f64]`, model joint order); every algorithm checks their lengths (and that the `Data` was
+//! made for a model with as many joints) and returns a [`DimensionError`] rather than panicking —
+//! a handful of integer comparisons, not measurable next to the algorithms.
+
+use crate::model::{Model, Placement};
+use crate::spatial::{ArticulatedInertia, Force, Motion, SpatialInertia};
+use nalgebra::{DMatrix, DVector, Matrix6};
+use thiserror::Error;
+
+/// A wrong-sized input, an index out of range, or a `Data` made for another model.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+pub enum DimensionError {
+    /// An input vector has the wrong length.
+    #[error("argument `{argument}` has length {got}, expected {expected} (model `{model}`)")]
+    Length {
+        /// Argument name (`q`, `qd`, `qdd`, `tau`, …).
+        argument: &'static str,
+        /// Expected length (the model's number of degrees of freedom).
+        expected: usize,
+        /// Given length.
+        got: usize,
+        /// Model (robot) name.
+        model: String,
+    },
+    /// A frame index out of range.
+    #[error("frame index {index} out of range: model `{model}` has {count} frames")]
+    Frame {
+        /// Given index.
+        index: usize,
+        /// Number of frames of the model.
+        count: usize,
+        /// Model (robot) name.
+        model: String,
+    },
+    /// `Data` was created for a model with a different number of joints.
+    #[error("Data was made for {data} joints but model `{model}` has {expected}")]
+    DataMismatch {
+        /// Joints the `Data` was made for.
+        data: usize,
+        /// Joints of the model.
+        expected: usize,
+        /// Model (robot) name.
+        model: String,
+    },
+}
+
+/// Every buffer the algorithms use, sized once for one [`Model`] (Pinocchio's `Data`).
+///
+/// Per-joint quantities are indexed by joint (model order). Which algorithm fills which field is
+/// stated on the field; results are also returned by reference from the algorithms.
+#[derive(Clone, Debug)]
+pub struct Data {
+    pub(crate) nv: usize,
+    /// World placement of every joint frame (`oMi`): filled by `forward_kinematics`, CRBA and
+    /// the Coriolis matrix (all joints), by `frame_jacobian`/`frame_jdot_qd` (only the joints
+    /// supporting the frame) and by RNEA only when external wrenches are given.
+    pub joint_placements: Vec<Placement>,
+    /// Placement of each joint frame in its parent joint frame at the current `q` (`liMi`).
+    pub local_placements: Vec<Placement>,
+    /// Spatial velocity of each joint frame, in that frame (RNEA, ABA, drift).
+    pub velocities: Vec<Motion>,
+    /// Spatial acceleration of each joint frame, in that frame (RNEA: including the fictitious
+    /// gravity acceleration `−g` of the base; ABA idem; drift: without gravity).
+    pub accelerations: Vec<Motion>,
+    /// RNEA: wrench transmitted through each joint from its parent, in the joint frame.
+    pub forces: Vec<Force>,
+    /// RNEA output τ (N·m or N).
+    pub tau: DVector<f64>,
+    /// `gravity` output G(q).
+    pub gravity_torque: DVector<f64>,
+    /// `nonlinear` output H(q, q̇) + G(q).
+    pub nonlinear_effects: DVector<f64>,
+    /// CRBA output D(q) (full symmetric matrix).
+    pub mass_matrix: DMatrix<f64>,
+    /// `coriolis_matrix` output C(q, q̇).
+    pub coriolis: DMatrix<f64>,
+    /// `frame_jacobian` output (6 × n).
+    pub jacobian: DMatrix<f64>,
+    /// ABA output q̈.
+    pub qdd: DVector<f64>,
+    // --- internal buffers ---
+    pub(crate) composite: Vec<SpatialInertia>,
+    pub(crate) world_subspace: Vec<Motion>,
+    pub(crate) world_subspace_dot: Vec<Motion>,
+    pub(crate) articulated: Vec<ArticulatedInertia>,
+    pub(crate) bias_forces: Vec<Force>,
+    pub(crate) bias_acc: Vec<Motion>,
+    pub(crate) aba_u: Vec<Force>,
+    pub(crate) aba_inv_d: Vec<f64>,
+    pub(crate) aba_tau: Vec<f64>,
+    pub(crate) coriolis_b: Vec<Matrix6<f64>>,
+    /// Joints supporting a frame, leaf first (capacity n, never reallocated).
+    pub(crate) support: Vec<usize>,
+}
+
+impl Data {
+    /// Allocate every buffer for `model`.
+    pub fn new(model: &Model) -> Self {
+        let n = model.nv();
+        Self {
+            nv: n,
+            joint_placements: vec![Placement::identity(); n],
+            local_placements: vec![Placement::identity(); n],
+            velocities: vec![Motion::zero(); n],
+            accelerations: vec![Motion::zero(); n],
+            forces: vec![Force::zero(); n],
+            tau: DVector::zeros(n),
+            gravity_torque: DVector::zeros(n),
+            nonlinear_effects: DVector::zeros(n),
+            mass_matrix: DMatrix::zeros(n, n),
+            coriolis: DMatrix::zeros(n, n),
+            jacobian: DMatrix::zeros(6, n),
+            qdd: DVector::zeros(n),
+            composite: vec![SpatialInertia::zero(); n],
+            world_subspace: vec![Motion::zero(); n],
+            world_subspace_dot: vec![Motion::zero(); n],
+            articulated: vec![
+                ArticulatedInertia {
+                    a: Default::default(),
+                    b: Default::default(),
+                    c: Default::default(),
+                };
+                n
+            ],
+            bias_forces: vec![Force::zero(); n],
+            bias_acc: vec![Motion::zero(); n],
+            aba_u: vec![Force::zero(); n],
+            aba_inv_d: vec![0.0; n],
+            aba_tau: vec![0.0; n],
+            coriolis_b: vec![Matrix6::zeros(); n],
+            support: Vec::with_capacity(n),
+        }
+    }
+
+    /// Number of degrees of freedom this `Data` was made for.
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+}
+
+/// Check that `data` fits `model` and every named vector has `model.nv()` entries.
+#[inline]
+pub(crate) fn check_dims(
+    model: &Model,
+    data: &Data,
+    args: &[(&'static str, usize)],
+) -> Result<(), DimensionError> {
+    let n = model.joints.len();
+    if data.nv != n || model.bodies.len() != n {
+        return Err(DimensionError::DataMismatch {
+            data: data.nv,
+            expected: n,
+            model: model.name.clone(),
+        });
+    }
+    for &(argument, got) in args {
+        if got != n {
+            return Err(DimensionError::Length {
+                argument,
+                expected: n,
+                got,
+                model: model.name.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Check a frame index.
+#[inline]
+pub(crate) fn check_frame(model: &Model, frame: usize) -> Result<(), DimensionError> {
+    if frame >= model.frames.len() {
+        return Err(DimensionError::Frame {
+            index: frame,
+            count: model.frames.len(),
+            model: model.name.clone(),
+        });
+    }
+    Ok(())
+}

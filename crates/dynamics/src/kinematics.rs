@@ -1,1 +1,62 @@
-//! (to be written)
+//! Forward kinematics: the world placement of every joint frame and of any named frame.
+//!
+//! `oMi = oM_parent · placement_i · J_i(q_i)` (Featherstone eq. 4.2, with `J_i` the joint
+//! transform of `spatial.rs`), visiting joints in model order (parents first).
+
+use crate::data::{Data, DimensionError, check_dims, check_frame};
+use crate::model::{Model, Placement};
+use crate::spatial::joint_local_placement;
+
+/// Forward kinematics: fills `data.local_placements` and `data.joint_placements` (world
+/// placement of every joint frame, m and rotation matrices) for the configuration `q`
+/// (rad or m, model joint order).
+pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DimensionError> {
+    check_dims(model, data, &[("q", q.len())])?;
+    for (i, j) in model.joints.iter().enumerate() {
+        let li = joint_local_placement(j, q[i]);
+        data.joint_placements[i] = match j.parent {
+            Some(p) => data.joint_placements[p].compose(&li),
+            None => li,
+        };
+        data.local_placements[i] = li;
+    }
+    Ok(())
+}
+
+/// World placement of frame `frame` from the joint placements of the last forward kinematics
+/// (`oMf = oMi · iMf`; frames welded to the world return their fixed placement).
+pub fn frame_placement(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+) -> Result<Placement, DimensionError> {
+    check_dims(model, data, &[])?;
+    check_frame(model, frame)?;
+    let f = &model.frames[frame];
+    Ok(match f.parent_joint {
+        Some(i) => data.joint_placements[i].compose(&f.placement),
+        None => f.placement,
+    })
+}
+
+/// Fill `data.support` with the joints supporting `frame` (leaf first) and compute their local
+/// and world placements only (the other joints' placements are left untouched).
+/// Preconditions (checked by callers): dimensions and frame index valid.
+pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], frame: usize) {
+    data.support.clear();
+    let mut k = model.frames[frame].parent_joint;
+    while let Some(i) = k {
+        data.support.push(i);
+        k = model.joints[i].parent;
+    }
+    for s in (0..data.support.len()).rev() {
+        let i = data.support[s];
+        let j = &model.joints[i];
+        let li = joint_local_placement(j, q[i]);
+        data.joint_placements[i] = match j.parent {
+            Some(p) => data.joint_placements[p].compose(&li),
+            None => li,
+        };
+        data.local_placements[i] = li;
+    }
+}

@@ -1,1 +1,163 @@
-//! (to be written)
+//! Inverse dynamics by the Recursive Newton–Euler Algorithm (Featherstone, *Rigid Body Dynamics
+//! Algorithms*, Table 5.1), in joint-local frames as Pinocchio's `rnea`:
+//!
+//! forward, for each joint `i` with parent `λ(i)` and `X_i = ^λ(i)X_i(q_i)`:
+//! `v_i = X_i⁻¹ v_λ + S_i q̇_i`, `a_i = X_i⁻¹ a_λ + S_i q̈_i + v_i × S_i q̇_i`
+//! (base: `v = 0`, `a = −g`, the fictitious upward acceleration that accounts for gravity),
+//! `f_i = I_i a_i + v_i ×* I_i v_i + F_i` (`F_i`: wrenches the body exerts on the environment);
+//! backward: `τ_i = S_iᵀ f_i`, `f_λ += X_i* f_i`.
+//!
+//! The result is the left-hand side of Choi–Lee eq. 1 minus nothing:
+//! `τ = D(q) q̈ + H(q, q̇) + G(q) + Jᵀ F`.
+
+use crate::data::{Data, DimensionError, check_dims, check_frame};
+use crate::model::Model;
+use crate::spatial::{
+    Force, Motion, body_apply, joint_local_placement, joint_motion, joint_project,
+};
+use nalgebra::{DVector, Vector3, Vector6};
+
+/// A wrench that **the robot applies to its environment** (e.g. to the grasped object) at a
+/// frame: `wrench = [f; n]` (N, N·m), world-aligned axes, moment about the frame origin.
+///
+/// It enters the joint torques as `+Jᵀ F` (Choi–Lee eq. 1, `F` exerted by the arm on the object),
+/// `J` the frame's `LocalWorldAligned` Jacobian: to push on the object with `F` the motors must
+/// supply `Jᵀ F` on top of the free-motion torques. (The environment applies `−F` to the robot.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExternalWrench {
+    /// Frame index (see `Model::frame_index`). A frame welded to the world has no effect.
+    pub frame: usize,
+    /// `[force; moment]` in world axes at the frame origin (N, N·m).
+    pub wrench: Vector6<f64>,
+}
+
+/// Inverse dynamics `τ = D(q) q̈ + H(q, q̇) + G(q) + Jᵀ F` (Choi–Lee eq. 1) into `data.tau`.
+///
+/// `q` (rad, m), `qd` (rad/s, m/s), `qdd` (rad/s², m/s²) in model joint order; `gravity` the
+/// gravitational acceleration in the world frame (m/s², e.g. `(0, 0, −9.81)`); `external` the
+/// wrenches the robot applies to the environment (see [`ExternalWrench`]).
+/// `data.joint_placements` is updated only when `external` is not empty.
+pub fn rnea<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    gravity: &Vector3<f64>,
+    external: &[ExternalWrench],
+) -> Result<&'a DVector<f64>, DimensionError> {
+    check_dims(
+        model,
+        data,
+        &[("q", q.len()), ("qd", qd.len()), ("qdd", qdd.len())],
+    )?;
+    for w in external {
+        check_frame(model, w.frame)?;
+    }
+    rnea_core(model, data, q, Some(qd), Some(qdd), gravity, external);
+    Ok(&data.tau)
+}
+
+/// Generalised gravity `G(q)` (RNEA with `q̇ = q̈ = 0`) into `data.gravity_torque`.
+pub fn gravity<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    gravity: &Vector3<f64>,
+) -> Result<&'a DVector<f64>, DimensionError> {
+    check_dims(model, data, &[("q", q.len())])?;
+    rnea_core(model, data, q, None, None, gravity, &[]);
+    data.gravity_torque.copy_from(&data.tau);
+    Ok(&data.gravity_torque)
+}
+
+/// Nonlinear effects `H(q, q̇) + G(q)` (RNEA with `q̈ = 0`) into `data.nonlinear_effects`.
+pub fn nonlinear<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[f64],
+    qd: &[f64],
+    gravity: &Vector3<f64>,
+) -> Result<&'a DVector<f64>, DimensionError> {
+    check_dims(model, data, &[("q", q.len()), ("qd", qd.len())])?;
+    rnea_core(model, data, q, Some(qd), None, gravity, &[]);
+    data.nonlinear_effects.copy_from(&data.tau);
+    Ok(&data.nonlinear_effects)
+}
+
+/// RNEA with optional velocity/acceleration (None = zero). Dimensions already checked.
+#[inline(always)]
+pub(crate) fn rnea_core(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    gravity: &Vector3<f64>,
+    external: &[ExternalWrench],
+) {
+    let n = model.joints.len();
+    let a0 = Motion::new(-gravity, Vector3::zeros());
+    let world = !external.is_empty();
+    for i in 0..n {
+        let j = &model.joints[i];
+        let li = joint_local_placement(j, q[i]);
+        let (v_parent, a_parent) = match j.parent {
+            Some(p) => (
+                li.act_inv_motion(&data.velocities[p]),
+                li.act_inv_motion(&data.accelerations[p]),
+            ),
+            None => (Motion::zero(), li.act_inv_motion(&a0)),
+        };
+        let (v, mut a) = match qd {
+            Some(qd) => {
+                let vj = joint_motion(j, qd[i]);
+                let v = v_parent + vj;
+                (v, a_parent + v.cross(&vj))
+            }
+            None => (Motion::zero(), a_parent),
+        };
+        if let Some(qdd) = qdd {
+            a += joint_motion(j, qdd[i]);
+        }
+        let body = &model.bodies[i];
+        let mut f = body_apply(body, &a);
+        if qd.is_some() {
+            f += v.cross_force(&body_apply(body, &v));
+        }
+        data.forces[i] = f;
+        data.velocities[i] = v;
+        data.accelerations[i] = a;
+        if world {
+            data.joint_placements[i] = match j.parent {
+                Some(p) => data.joint_placements[p].compose(&li),
+                None => li,
+            };
+        }
+        data.local_placements[i] = li;
+    }
+    for w in external {
+        let fr = &model.frames[w.frame];
+        let Some(i) = fr.parent_joint else { continue };
+        let x = &data.joint_placements[i];
+        let pf = x.act_point(&fr.placement.translation);
+        let force = Vector3::new(w.wrench[0], w.wrench[1], w.wrench[2]);
+        let moment = Vector3::new(w.wrench[3], w.wrench[4], w.wrench[5]);
+        // World-aligned at p_f → joint frame i at its origin o_i: n_o = n + (p_f − o_i) × f.
+        let local = Force::new(
+            x.rotation.tr_mul(&force),
+            x.rotation
+                .tr_mul(&(moment + (pf - x.translation).cross(&force))),
+        );
+        data.forces[i] += local;
+    }
+    for i in (0..n).rev() {
+        let j = &model.joints[i];
+        let f = data.forces[i];
+        data.tau[i] = joint_project(j, &f);
+        if let Some(p) = j.parent {
+            let fp = data.local_placements[i].act_force(&f);
+            data.forces[p] += fp;
+        }
+    }
+}
