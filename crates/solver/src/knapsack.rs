@@ -1,1 +1,416 @@
-//! (to be written)
+//! The exact solver of the reduced QP (Choi–Lee eq. 18) for any number of robots l, and the
+//! load-distribution pipeline [`LoadSolver`] (reduction → back-end → torques and wrenches).
+//!
+//! # The algorithm: a continuous quadratic knapsack problem
+//! Eq. 18 is `min Σ a_i α_i² + b_i α_i  s.t.  Σ α_i = 1, α_i,min ≤ α_i ≤ α_i,max` with
+//! separable convex cost (`a_i ≥ 0`). Its KKT conditions, with multiplier λ of `Σ α_i = 1`, say
+//! each α_i minimises `a_i α_i² + (b_i − λ) α_i` on its interval:
+//!
+//! * `a_i > 0`: `α_i(λ) = clamp((λ − b_i) / (2 a_i), α_i,min, α_i,max)` — continuous,
+//!   piecewise linear, with breakpoints `b_i + 2 a_i α_i,min` and `b_i + 2 a_i α_i,max`;
+//! * `a_i = 0` (F = 0 or V_iF = 0, see [`crate::reduction`]): the cost is linear, `α_i(λ)` is a
+//!   step: `α_i,min` for `λ < b_i`, `α_i,max` for `λ > b_i`, and anything in between at `λ = b_i`
+//!   (both breakpoints equal `b_i`).
+//!
+//! `s(λ) = Σ α_i(λ)` is nondecreasing, so the optimum is at λ* with `1 ∈ s(λ*)`. The 2l
+//! breakpoints are sorted (O(l log l)) and λ* is bracketed by binary search over them (O(l log l)
+//! evaluations of s); between two consecutive breakpoints the set of "free" robots is fixed and λ*
+//! solves a linear equation: `λ* = (r + Σ_free b_i/(2a_i)) / Σ_free 1/(2a_i)`, r = 1 − Σ_fixed α_i.
+//! If λ* falls on a breakpoint where step robots (`a_i = 0`, `b_i = λ*`) jump, they share the
+//! remainder in proportion to their interval widths (every such split has the same cost). Ties
+//! between breakpoints need no special care. A final O(l) pass puts the rounding residual of
+//! `Σ α = 1` into a free robot. No iteration, no tolerance other than
+//! [`crate::alpha_sum_tolerance`] on the feasibility of the sum.
+
+use crate::error::SolverError;
+use crate::problem::LoadProblem;
+use crate::reduction::{
+    AlphaBoundSource, Infeasibility, ReducedProblem, ReducedQpSolver, ReducedStatus,
+    ReductionOptions, alpha_sum_tolerance,
+};
+use nalgebra::{DVector, Vector6};
+
+#[inline]
+fn share_at(a: f64, b: f64, lo: f64, hi: f64, lambda: f64, right: bool) -> f64 {
+    if a > 0.0 {
+        ((lambda - b) / (2.0 * a)).clamp(lo, hi)
+    } else if lambda > b || (right && lambda == b) {
+        hi
+    } else {
+        lo
+    }
+}
+
+#[inline]
+fn share_sum(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64], lambda: f64, right: bool) -> f64 {
+    let mut s = 0.0;
+    for i in 0..a.len() {
+        s += share_at(a[i], b[i], lo[i], hi[i], lambda, right);
+    }
+    s
+}
+
+/// Solve the continuous quadratic knapsack problem (Choi–Lee eq. 18)
+/// `min Σ a_i α_i² + b_i α_i  s.t.  Σ α_i = 1, lo_i ≤ α_i ≤ hi_i` exactly (module docs).
+///
+/// Requires `a_i ≥ 0` and finite bounds (the reduction gives `[0, 1]`-clipped bounds, eq. 17).
+/// Writes the minimiser into `alpha` and returns the multiplier λ of `Σ α = 1` (KKT:
+/// `2 a_i α_i + b_i − λ` is 0 if `lo_i < α_i < hi_i`, ≥ 0 at `lo_i`, ≤ 0 at `hi_i`), or `None` if
+/// the problem is infeasible (`lo_i > hi_i`, `Σ lo > 1 + tol` or `Σ hi < 1 − tol`,
+/// tol = [`alpha_sum_tolerance`]). `breakpoints` is scratch space (reused, grows to 2l).
+pub fn solve_quadratic_knapsack(
+    a: &[f64],
+    b: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    breakpoints: &mut Vec<f64>,
+    alpha: &mut [f64],
+) -> Option<f64> {
+    let l = a.len();
+    debug_assert!(b.len() == l && lo.len() == l && hi.len() == l && alpha.len() == l);
+    let (mut slo, mut shi) = (0.0, 0.0);
+    for i in 0..l {
+        if !(lo[i] <= hi[i]) {
+            return None;
+        }
+        slo += lo[i];
+        shi += hi[i];
+    }
+    let tol = alpha_sum_tolerance(l);
+    if l == 0 || slo > 1.0 + tol || shi < 1.0 - tol {
+        return None;
+    }
+    if slo >= 1.0 {
+        // Every robot at its lower bound; λ at or below every lower breakpoint.
+        alpha.copy_from_slice(lo);
+        let lambda = (0..l)
+            .map(|i| b[i] + 2.0 * a[i] * lo[i])
+            .fold(f64::INFINITY, f64::min);
+        return Some(lambda);
+    }
+    if shi <= 1.0 {
+        alpha.copy_from_slice(hi);
+        let lambda = (0..l)
+            .map(|i| b[i] + 2.0 * a[i] * hi[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        return Some(lambda);
+    }
+    breakpoints.clear();
+    for i in 0..l {
+        breakpoints.push(b[i] + 2.0 * a[i] * lo[i]);
+        breakpoints.push(b[i] + 2.0 * a[i] * hi[i]);
+    }
+    breakpoints.sort_unstable_by(f64::total_cmp);
+    let m = breakpoints.len();
+    // Smallest k with s⁺(λ_k) ≥ 1.
+    let k = breakpoints.partition_point(|&x| share_sum(a, b, lo, hi, x, true) < 1.0);
+    let lambda;
+    if k == m {
+        // Only reachable through rounding (s⁺(max breakpoint) = Σ hi > 1 in exact arithmetic).
+        lambda = breakpoints[m - 1];
+        for i in 0..l {
+            alpha[i] = share_at(a[i], b[i], lo[i], hi[i], lambda, true);
+        }
+    } else {
+        let lk = breakpoints[k];
+        let left = share_sum(a, b, lo, hi, lk, false);
+        if left <= 1.0 || k == 0 {
+            // λ* = λ_k; step robots at λ_k share the remainder.
+            lambda = lk;
+            let (mut rest, mut step_lo, mut step_width) = (1.0, 0.0, 0.0);
+            for i in 0..l {
+                if a[i] > 0.0 || b[i] != lk {
+                    alpha[i] = share_at(a[i], b[i], lo[i], hi[i], lk, false);
+                    rest -= alpha[i];
+                } else {
+                    step_lo += lo[i];
+                    step_width += hi[i] - lo[i];
+                }
+            }
+            let t = if step_width > 0.0 {
+                ((rest - step_lo) / step_width).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            for i in 0..l {
+                if a[i] == 0.0 && b[i] == lk {
+                    alpha[i] = lo[i] + (hi[i] - lo[i]) * t;
+                }
+            }
+        } else {
+            // λ* strictly inside (λ_{k−1}, λ_k): fixed free set.
+            let (l0, l1) = (breakpoints[k - 1], lk);
+            let mid = 0.5 * (l0 + l1);
+            let (mut rest, mut wsum, mut wb) = (1.0, 0.0, 0.0);
+            for i in 0..l {
+                let free = a[i] > 0.0 && {
+                    let x = (mid - b[i]) / (2.0 * a[i]);
+                    lo[i] < x && x < hi[i]
+                };
+                if free {
+                    let w = 0.5 / a[i];
+                    wsum += w;
+                    wb += w * b[i];
+                    alpha[i] = f64::NAN; // marker, set below
+                } else {
+                    alpha[i] = share_at(a[i], b[i], lo[i], hi[i], mid, false);
+                    rest -= alpha[i];
+                }
+            }
+            if wsum > 0.0 {
+                lambda = ((rest + wb) / wsum).clamp(l0, l1);
+                for i in 0..l {
+                    if alpha[i].is_nan() {
+                        alpha[i] = ((lambda - b[i]) * (0.5 / a[i])).clamp(lo[i], hi[i]);
+                    }
+                }
+            } else {
+                // Rounding only: no free robot although s crosses 1 inside the interval.
+                lambda = lk;
+                for i in 0..l {
+                    alpha[i] = share_at(a[i], b[i], lo[i], hi[i], lk, false);
+                }
+            }
+        }
+    }
+    // Put the rounding residual of Σα = 1 into robots with room, free robots first.
+    let mut resid = 1.0 - alpha.iter().sum::<f64>();
+    for pass in 0..2 {
+        for i in 0..l {
+            if resid == 0.0 {
+                break;
+            }
+            let free = alpha[i] > lo[i] && alpha[i] < hi[i];
+            if pass == 1 || free {
+                let new = (alpha[i] + resid).clamp(lo[i], hi[i]);
+                resid -= new - alpha[i];
+                alpha[i] = new;
+            }
+        }
+    }
+    Some(lambda)
+}
+
+/// The exact back-end (module docs): implements [`ReducedQpSolver`] with a reusable breakpoint
+/// buffer, so repeated solves do not allocate.
+#[derive(Debug, Clone, Default)]
+pub struct KnapsackSolver {
+    breakpoints: Vec<f64>,
+}
+
+impl KnapsackSolver {
+    /// A solver with an empty (growable) workspace.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl ReducedQpSolver for KnapsackSolver {
+    fn name(&self) -> &'static str {
+        "exact"
+    }
+
+    fn solve_reduced(
+        &mut self,
+        r: &ReducedProblem,
+        alpha: &mut [f64],
+    ) -> Result<ReducedStatus, SolverError> {
+        Ok(
+            match solve_quadratic_knapsack(
+                &r.a,
+                &r.b,
+                &r.alpha_min,
+                &r.alpha_max,
+                &mut self.breakpoints,
+                alpha,
+            ) {
+                Some(lambda) => ReducedStatus::Optimal {
+                    multiplier: Some(lambda),
+                },
+                None => ReducedStatus::Infeasible,
+            },
+        )
+    }
+}
+
+/// Absolute tolerance (in share units) for reporting an α bound as active.
+pub const ACTIVE_SHARE_TOL: f64 = 1e-12;
+
+/// Which bounds of eq. 17 are active for one robot at the solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ActiveBounds {
+    /// `Some(source)` if `α_i = α_i,min` (within [`ACTIVE_SHARE_TOL`]): the share limit 0 of
+    /// eq. 11, or the joint whose torque bound is tight (eq. 14).
+    pub at_min: Option<AlphaBoundSource>,
+    /// `Some(source)` if `α_i = α_i,max`: the share limit 1, or the joint whose bound is tight.
+    pub at_max: Option<AlphaBoundSource>,
+}
+
+/// A zero-internal-force load distribution (Choi–Lee eq. 10, 18) and everything derived from it.
+/// Plain vectors, so the CLI can serialise it. Frames: world; wrenches force first.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LoadDistribution {
+    /// Back-end that produced α.
+    pub backend: &'static str,
+    /// The shares α_i (eq. 10), Σ α_i = 1.
+    pub alpha: Vec<f64>,
+    /// λ, the multiplier of Σ α = 1 (KKT of eq. 18), if the back-end gives it.
+    pub multiplier: Option<f64>,
+    /// Joint torques τ_i = α_i V_i F + u_i (eq. 5, 10), per robot (N·m or N).
+    pub torques: Vec<DVector<f64>>,
+    /// h_i = α_i F (eq. 10): robot i's wrench at the reference point (world).
+    pub reference_wrenches: Vec<Vector6<f64>>,
+    /// F_i = R_i⁻¹ h_i (eq. 4): robot i's wrench on the object at its grip point (world).
+    pub grip_wrenches: Vec<Vector6<f64>>,
+    /// Φ = Σ τ_iᵀ Q_i τ_i (eq. 8), computed from the torques.
+    pub cost: f64,
+    /// The active α bounds per robot.
+    pub active: Vec<ActiveBounds>,
+    /// F (eq. 2).
+    pub wrench: Vector6<f64>,
+}
+
+impl LoadDistribution {
+    /// Fill from the shares `alpha` (eq. 10) of `reduced`/`problem`. Allocates only when the
+    /// problem's shape changed.
+    pub fn fill(
+        &mut self,
+        problem: &LoadProblem,
+        reduced: &ReducedProblem,
+        alpha: &[f64],
+        multiplier: Option<f64>,
+        backend: &'static str,
+    ) {
+        let l = problem.num_robots();
+        self.backend = backend;
+        self.multiplier = multiplier;
+        self.wrench = reduced.wrench;
+        self.alpha.clear();
+        self.alpha.extend_from_slice(alpha);
+        self.reference_wrenches.resize(l, Vector6::zeros());
+        self.grip_wrenches.resize(l, Vector6::zeros());
+        self.active.resize(l, ActiveBounds::default());
+        self.torques.truncate(l);
+        let mut cost = 0.0;
+        for (i, robot) in problem.robots().iter().enumerate() {
+            let n = robot.dof();
+            if i == self.torques.len() {
+                self.torques.push(DVector::zeros(n));
+            } else if self.torques[i].len() != n {
+                self.torques[i] = DVector::zeros(n);
+            }
+            let x = alpha[i];
+            let tau = &mut self.torques[i];
+            let vf = &reduced.vf[i];
+            for j in 0..n {
+                let t = x * vf[j] + robot.bias[j];
+                tau[j] = t;
+                cost += robot.weights[j] * t * t;
+            }
+            self.reference_wrenches[i] = reduced.wrench * x;
+            self.grip_wrenches[i] = reduced.grip_unit[i] * x;
+            let (lo, hi) = (reduced.alpha_min[i], reduced.alpha_max[i]);
+            self.active[i] = ActiveBounds {
+                at_min: (x <= lo + ACTIVE_SHARE_TOL).then_some(reduced.lower_source[i]),
+                at_max: (x >= hi - ACTIVE_SHARE_TOL).then_some(reduced.upper_source[i]),
+            };
+        }
+        self.cost = cost;
+    }
+}
+
+/// Result of [`LoadSolver::solve`]: infeasibility is an answer (eq. 16–18), not an error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoadOutcome<'a> {
+    /// The optimal zero-internal-force distribution.
+    Optimal(&'a LoadDistribution),
+    /// No admissible distribution; the reason (with robot, joint, bound and margins).
+    Infeasible(Infeasibility),
+}
+
+impl<'a> LoadOutcome<'a> {
+    /// The distribution, if optimal.
+    pub fn optimal(self) -> Option<&'a LoadDistribution> {
+        match self {
+            LoadOutcome::Optimal(d) => Some(d),
+            LoadOutcome::Infeasible(_) => None,
+        }
+    }
+
+    /// The reason, if infeasible.
+    pub fn infeasibility(self) -> Option<Infeasibility> {
+        match self {
+            LoadOutcome::Optimal(_) => None,
+            LoadOutcome::Infeasible(r) => Some(r),
+        }
+    }
+}
+
+/// The Choi–Lee load-distribution solver with a reusable workspace (reduced problem, back-end
+/// scratch, solution buffers): after the first call with a given problem shape, [`Self::solve`]
+/// allocates nothing with the default exact back-end.
+#[derive(Debug, Clone, Default)]
+pub struct LoadSolver<B: ReducedQpSolver = KnapsackSolver> {
+    /// Reduction options (eq. 16 tolerance).
+    pub options: ReductionOptions,
+    backend: B,
+    reduced: ReducedProblem,
+    alpha: Vec<f64>,
+    solution: LoadDistribution,
+}
+
+impl LoadSolver<KnapsackSolver> {
+    /// The exact solver (quadratic knapsack back-end).
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl<B: ReducedQpSolver> LoadSolver<B> {
+    /// A solver with the given reduced-QP back-end (e.g. [`crate::ClarabelReducedSolver`]).
+    pub fn with_backend(backend: B) -> Self {
+        Self {
+            options: ReductionOptions::default(),
+            backend,
+            reduced: ReducedProblem::default(),
+            alpha: Vec::new(),
+            solution: LoadDistribution::default(),
+        }
+    }
+
+    /// The reduced problem of the last call (eq. 12–17).
+    pub fn reduced(&self) -> &ReducedProblem {
+        &self.reduced
+    }
+
+    /// The back-end.
+    pub fn backend(&mut self) -> &mut B {
+        &mut self.backend
+    }
+
+    /// Solve one instant: reduce (eq. 3–17), and if the reduction is feasible solve eq. 18 with
+    /// the back-end and recover τ_i, h_i, F_i, Φ (eq. 4, 5, 8, 10). The reduction's exact checks
+    /// decide infeasibility; a back-end that disagrees yields [`SolverError::BackendDisagrees`].
+    pub fn solve(&mut self, problem: &LoadProblem) -> Result<LoadOutcome<'_>, SolverError> {
+        self.reduced.reduce(problem, &self.options)?;
+        if let Some(reason) = self.reduced.infeasibility {
+            return Ok(LoadOutcome::Infeasible(reason));
+        }
+        self.alpha.resize(problem.num_robots(), 0.0);
+        match self.backend.solve_reduced(&self.reduced, &mut self.alpha)? {
+            ReducedStatus::Optimal { multiplier } => {
+                self.solution.fill(
+                    problem,
+                    &self.reduced,
+                    &self.alpha,
+                    multiplier,
+                    self.backend.name(),
+                );
+                Ok(LoadOutcome::Optimal(&self.solution))
+            }
+            ReducedStatus::Infeasible => Err(SolverError::BackendDisagrees {
+                backend: self.backend.name(),
+            }),
+        }
+    }
+}

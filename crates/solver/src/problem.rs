@@ -1,1 +1,411 @@
-//! (to be written)
+//! Problem data of the Choi–Lee optimal load distribution: the object, the robots, and the
+//! resultant wrench F (Choi–Lee eq. 1–8).
+//!
+//! # Conventions (stated once, used everywhere in the load-distribution modules)
+//!
+//! * **Frames.** Every vector and matrix is expressed in the *world* frame. Wrenches are stacked
+//!   *force first*: `[f (N); m (N·m)]`.
+//! * **Reference point.** The object's reference point is its centre of mass. Its inertia `I` is
+//!   taken about the centre of mass, in world axes.
+//! * **The resultant wrench** (Choi–Lee eq. 2). `F` is the wrench the robots together apply
+//!   **on** the object, at the reference point:
+//!
+//!   `F = [ m (p̈ − g_vec) ; I ω̇ + ω × (I ω) ]`,
+//!
+//!   where `g_vec` is the gravity *vector* (e.g. `[0, 0, −9.81]` m/s² with z up). The paper writes
+//!   `M p̈ + M g = F` with `g` meaning the upward-pointing gravitational acceleration; with the
+//!   gravity vector the sign flips, which is what is implemented. A static object held against
+//!   gravity needs `F = [0, 0, m·9.81, 0, 0, 0]`.
+//! * **Robot i** (Choi–Lee eq. 1, 5): `D q̈ + H + G + J_iᵀ F_i = τ_i`, where `F_i` is the wrench
+//!   robot i applies **on** the object at its grip point (world axes, force first) and `J_i` is the
+//!   6 × n_i grip Jacobian, world-aligned at the grip point, linear rows first (so that `J_i q̇` is
+//!   `[v_grip; ω]`). `u_i = D q̈ + H + G` is the bias torque (eq. 5), known from the trajectory.
+//! * **Grip offset** `r_i` = grip point − reference point, world frame, metres (eq. 3).
+//! * **Torque bounds** (eq. 7) `τ_min ≤ τ_i ≤ τ_max` per joint and per instant; `−∞` / `+∞` mean
+//!   "no bound".
+//! * **Weights** (eq. 8) `Q_i = diag(w_i1, …, w_in)`, every `w_ij > 0`. (The paper's
+//!   `diag{w_i1^n, …}` is a typo for `diag{w_i1, …}`.) Robots may have different n_i; the paper
+//!   assumes n_i = 6 for convenience only.
+
+use crate::error::{ObjectField, RobotField, SolverError};
+use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, Vector3, Vector6};
+
+/// The object's state at one instant (Choi–Lee eq. 2). World frame, SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectState {
+    /// Mass m (kg), ≥ 0.
+    pub mass: f64,
+    /// Inertia tensor about the centre of mass, world axes (kg·m²): symmetric positive definite.
+    pub inertia: Matrix3<f64>,
+    /// Linear acceleration p̈ of the centre of mass (m/s²).
+    pub acceleration: Vector3<f64>,
+    /// Angular velocity ω (rad/s).
+    pub angular_velocity: Vector3<f64>,
+    /// Angular acceleration ω̇ (rad/s²).
+    pub angular_acceleration: Vector3<f64>,
+}
+
+impl ObjectState {
+    /// An object at rest (p̈ = ω = ω̇ = 0).
+    pub fn at_rest(mass: f64, inertia: Matrix3<f64>) -> Self {
+        Self {
+            mass,
+            inertia,
+            acceleration: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            angular_acceleration: Vector3::zeros(),
+        }
+    }
+
+    /// The resultant wrench F the robots must apply on the object at its centre of mass
+    /// (Choi–Lee eq. 2, sign convention of the module docs):
+    /// `F = [m (p̈ − g_vec); I ω̇ + ω × (I ω)]`, world frame, force first (N, N·m).
+    pub fn required_wrench(&self, gravity: &Vector3<f64>) -> Vector6<f64> {
+        let force = self.mass * (self.acceleration - gravity);
+        let iw = self.inertia * self.angular_velocity;
+        let moment = self.inertia * self.angular_acceleration + self.angular_velocity.cross(&iw);
+        Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z)
+    }
+
+    /// Validate the object and the gravity vector: finite numbers, m ≥ 0, inertia symmetric
+    /// (relative 1e-9) and positive definite (smallest eigenvalue > 1e-12 × largest).
+    pub fn validate(&self, gravity: &Vector3<f64>) -> Result<(), SolverError> {
+        check_finite3(ObjectField::Gravity, gravity)?;
+        if !self.mass.is_finite() {
+            return Err(SolverError::NonFiniteObject {
+                field: ObjectField::Mass,
+                index: 0,
+                value: self.mass,
+            });
+        }
+        if self.mass < 0.0 {
+            return Err(SolverError::NegativeMass { mass: self.mass });
+        }
+        for r in 0..3 {
+            for c in 0..3 {
+                let v = self.inertia[(r, c)];
+                if !v.is_finite() {
+                    return Err(SolverError::NonFiniteObject {
+                        field: ObjectField::Inertia,
+                        index: 3 * r + c,
+                        value: v,
+                    });
+                }
+            }
+        }
+        check_finite3(ObjectField::Acceleration, &self.acceleration)?;
+        check_finite3(ObjectField::AngularVelocity, &self.angular_velocity)?;
+        check_finite3(ObjectField::AngularAcceleration, &self.angular_acceleration)?;
+        let scale = self.inertia.amax();
+        let mut worst = (0, 1, 0.0_f64);
+        for r in 0..3 {
+            for c in (r + 1)..3 {
+                let d = self.inertia[(r, c)] - self.inertia[(c, r)];
+                if d.abs() > worst.2.abs() {
+                    worst = (r, c, d);
+                }
+            }
+        }
+        if worst.2.abs() > 1e-9 * scale {
+            return Err(SolverError::InertiaNotSymmetric {
+                row: worst.0,
+                col: worst.1,
+                difference: worst.2,
+            });
+        }
+        let sym = (self.inertia + self.inertia.transpose()) * 0.5;
+        let eig = SymmetricEigen::new(sym).eigenvalues;
+        let (lo, hi) = (eig.min(), eig.max());
+        if !(hi > 0.0 && lo > 1e-12 * hi) {
+            return Err(SolverError::InertiaNotPositiveDefinite {
+                min_eigenvalue: lo,
+                max_eigenvalue: hi,
+            });
+        }
+        Ok(())
+    }
+}
+
+fn check_finite3(field: ObjectField, v: &Vector3<f64>) -> Result<(), SolverError> {
+    for (index, &value) in v.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(SolverError::NonFiniteObject {
+                field,
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// One robot's terms at one instant (Choi–Lee eq. 1, 3, 5, 7, 8). World frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotTerms {
+    /// Grip Jacobian J_i, 6 × n_i, world-aligned at the grip point, linear rows first (eq. 1).
+    pub jacobian: DMatrix<f64>,
+    /// Grip offset r_i = grip point − object reference point, world frame (m) (eq. 3).
+    pub offset: Vector3<f64>,
+    /// Bias torque u_i = D q̈ + H + G, one entry per joint (N·m or N) (eq. 5).
+    pub bias: DVector<f64>,
+    /// Lower torque bounds (eq. 7); −∞ allowed.
+    pub tau_min: DVector<f64>,
+    /// Upper torque bounds (eq. 7); +∞ allowed.
+    pub tau_max: DVector<f64>,
+    /// Diagonal of Q_i (eq. 8); every entry finite and > 0.
+    pub weights: DVector<f64>,
+}
+
+impl RobotTerms {
+    /// A robot with unit weights and no torque bounds.
+    pub fn unbounded(jacobian: DMatrix<f64>, offset: Vector3<f64>, bias: DVector<f64>) -> Self {
+        let n = jacobian.ncols();
+        Self {
+            jacobian,
+            offset,
+            bias,
+            tau_min: DVector::from_element(n, f64::NEG_INFINITY),
+            tau_max: DVector::from_element(n, f64::INFINITY),
+            weights: DVector::from_element(n, 1.0),
+        }
+    }
+
+    /// Number of joints n_i (columns of the Jacobian).
+    pub fn dof(&self) -> usize {
+        self.jacobian.ncols()
+    }
+
+    /// Validate this robot's data; `robot` is its index, used in the error.
+    pub fn validate(&self, robot: usize) -> Result<(), SolverError> {
+        let (rows, n) = self.jacobian.shape();
+        if rows != 6 {
+            return Err(SolverError::JacobianRows { robot, rows });
+        }
+        if n == 0 {
+            return Err(SolverError::NoJoints { robot });
+        }
+        for (field, v) in [
+            (RobotField::Bias, &self.bias),
+            (RobotField::TauMin, &self.tau_min),
+            (RobotField::TauMax, &self.tau_max),
+            (RobotField::Weights, &self.weights),
+        ] {
+            if v.len() != n {
+                return Err(SolverError::DimensionMismatch {
+                    robot,
+                    field,
+                    expected: n,
+                    found: v.len(),
+                });
+            }
+        }
+        for joint in 0..n {
+            for row in 0..6 {
+                let value = self.jacobian[(row, joint)];
+                if !value.is_finite() {
+                    return Err(SolverError::NonFinite {
+                        robot,
+                        field: RobotField::Jacobian,
+                        index: joint,
+                        row: Some(row),
+                        value,
+                    });
+                }
+            }
+        }
+        for (index, &value) in self.offset.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(SolverError::NonFinite {
+                    robot,
+                    field: RobotField::Offset,
+                    index,
+                    row: None,
+                    value,
+                });
+            }
+        }
+        for joint in 0..n {
+            let bad = |field, value| SolverError::NonFinite {
+                robot,
+                field,
+                index: joint,
+                row: None,
+                value,
+            };
+            let u = self.bias[joint];
+            if !u.is_finite() {
+                return Err(bad(RobotField::Bias, u));
+            }
+            let lo = self.tau_min[joint];
+            if lo.is_nan() || lo == f64::INFINITY {
+                return Err(bad(RobotField::TauMin, lo));
+            }
+            let hi = self.tau_max[joint];
+            if hi.is_nan() || hi == f64::NEG_INFINITY {
+                return Err(bad(RobotField::TauMax, hi));
+            }
+            if lo > hi {
+                return Err(SolverError::BoundsReversed {
+                    robot,
+                    joint,
+                    tau_min: lo,
+                    tau_max: hi,
+                });
+            }
+            let w = self.weights[joint];
+            if !w.is_finite() {
+                return Err(bad(RobotField::Weights, w));
+            }
+            if w <= 0.0 {
+                return Err(SolverError::NonPositiveWeight {
+                    robot,
+                    joint,
+                    weight: w,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A validated load-distribution problem: the resultant wrench F (Choi–Lee eq. 2) and l ≥ 1
+/// robots (eq. 1–8). Immutable except through validating setters, so solvers can trust it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadProblem {
+    object: Option<(ObjectState, Vector3<f64>)>,
+    wrench: Vector6<f64>,
+    robots: Vec<RobotTerms>,
+}
+
+impl LoadProblem {
+    /// Build and validate a problem from the object's state, the gravity vector (world, m/s²) and
+    /// the robots. F is computed by Choi–Lee eq. 2 (see [`ObjectState::required_wrench`]).
+    pub fn new(
+        object: ObjectState,
+        gravity: Vector3<f64>,
+        robots: Vec<RobotTerms>,
+    ) -> Result<Self, SolverError> {
+        object.validate(&gravity)?;
+        let wrench = object.required_wrench(&gravity);
+        check_wrench(&wrench, true)?;
+        let p = Self {
+            object: Some((object, gravity)),
+            wrench,
+            robots,
+        };
+        p.validate_robots()?;
+        Ok(p)
+    }
+
+    /// Build and validate a problem from a directly given resultant wrench F (world frame, at the
+    /// reference point, force first; the quantity of Choi–Lee eq. 2 and 6).
+    pub fn from_wrench(wrench: Vector6<f64>, robots: Vec<RobotTerms>) -> Result<Self, SolverError> {
+        check_wrench(&wrench, false)?;
+        let p = Self {
+            object: None,
+            wrench,
+            robots,
+        };
+        p.validate_robots()?;
+        Ok(p)
+    }
+
+    fn validate_robots(&self) -> Result<(), SolverError> {
+        if self.robots.is_empty() {
+            return Err(SolverError::NoRobots);
+        }
+        for (i, r) in self.robots.iter().enumerate() {
+            r.validate(i)?;
+        }
+        Ok(())
+    }
+
+    /// The resultant wrench F (eq. 2): world frame, at the reference point, force first.
+    pub fn wrench(&self) -> &Vector6<f64> {
+        &self.wrench
+    }
+
+    /// The object state and gravity vector, if the problem was built from them.
+    pub fn object(&self) -> Option<(&ObjectState, &Vector3<f64>)> {
+        self.object.as_ref().map(|(o, g)| (o, g))
+    }
+
+    /// The robots.
+    pub fn robots(&self) -> &[RobotTerms] {
+        &self.robots
+    }
+
+    /// Robot `i`.
+    pub fn robot(&self, i: usize) -> Result<&RobotTerms, SolverError> {
+        self.robots.get(i).ok_or(SolverError::RobotIndex {
+            robot: i,
+            count: self.robots.len(),
+        })
+    }
+
+    /// Number of robots l.
+    pub fn num_robots(&self) -> usize {
+        self.robots.len()
+    }
+
+    /// Total number of joints Σ n_i.
+    pub fn total_dof(&self) -> usize {
+        self.robots.iter().map(RobotTerms::dof).sum()
+    }
+
+    /// Replace robot `i` after validating the new data; returns the previous terms so a control
+    /// loop can refill their buffers and swap them back without allocating.
+    pub fn set_robot(&mut self, i: usize, robot: RobotTerms) -> Result<RobotTerms, SolverError> {
+        if i >= self.robots.len() {
+            return Err(SolverError::RobotIndex {
+                robot: i,
+                count: self.robots.len(),
+            });
+        }
+        robot.validate(i)?;
+        Ok(std::mem::replace(&mut self.robots[i], robot))
+    }
+
+    /// Replace the object state and gravity (recomputes F by eq. 2).
+    pub fn set_object(
+        &mut self,
+        object: ObjectState,
+        gravity: Vector3<f64>,
+    ) -> Result<(), SolverError> {
+        object.validate(&gravity)?;
+        let wrench = object.required_wrench(&gravity);
+        check_wrench(&wrench, true)?;
+        self.wrench = wrench;
+        self.object = Some((object, gravity));
+        Ok(())
+    }
+
+    /// Replace F directly (forgets the object state).
+    pub fn set_wrench(&mut self, wrench: Vector6<f64>) -> Result<(), SolverError> {
+        check_wrench(&wrench, false)?;
+        self.wrench = wrench;
+        self.object = None;
+        Ok(())
+    }
+}
+
+fn check_wrench(w: &Vector6<f64>, computed: bool) -> Result<(), SolverError> {
+    for (index, &value) in w.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(if computed {
+                SolverError::NonFiniteResult {
+                    robot: None,
+                    quantity: "resultant wrench F (eq. 2)",
+                    value,
+                }
+            } else {
+                SolverError::NonFiniteObject {
+                    field: ObjectField::Wrench,
+                    index,
+                    value,
+                }
+            });
+        }
+    }
+    Ok(())
+}

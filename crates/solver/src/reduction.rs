@@ -1,1 +1,477 @@
-//! (to be written)
+//! The Choi–Lee reduction (section 3): from the full problem (eq. 9) to the l-dimensional QP
+//! in the load shares α (eq. 18).
+//!
+//! With zero internal force every robot applies a share of the resultant at the reference point,
+//! `h_i = α_i F` (eq. 10), so its torques are affine in one scalar:
+//! `τ_i = α_i V_i F + u_i` with `V_i = J_iᵀ R_i⁻¹` (eq. 5), and the cost (eq. 8) becomes
+//! `Φ = Σ a_i α_i² + b_i α_i + c_i` (eq. 12) with
+//! `a_i = (V_iF)ᵀ Q_i (V_iF)`, `b_i = 2 u_iᵀ Q_i V_iF`, `c_i = u_iᵀ Q_i u_i`.
+//! The torque bounds (eq. 7, 13) turn into an interval per joint (eq. 14), intersected per robot
+//! (eq. 15) and with `0 ≤ α_i ≤ 1` (eq. 11) into `[α_i,min, α_i,max]` (eq. 17).
+//!
+//! Frames: `F`, `h_i` are world-frame wrenches at the reference point, force first; `F_i` are
+//! world-frame wrenches at robot i's grip point (see [`crate::problem`] for all conventions).
+//!
+//! # Typos and gaps in the paper, and what is implemented instead
+//! * Eq. 3: `R_i = [I 0; S_i I]` with `S_i = [r_i]×`, so `m + r × f` is the moment about the
+//!   reference point. Its inverse is closed form, `R_i⁻¹ = [I 0; −S_i I]`; it is never inverted
+//!   numerically. `V_i F` is computed as `J_iᵀ (R_i⁻¹ F)` without forming `V_i`.
+//! * Eq. 12: "a_i is strictly positive" is false when `V_i F = 0` (F = 0, or F in the kernel of
+//!   `V_i`); then `a_i = b_i = 0` and robot i's cost does not depend on α_i. The exact solver
+//!   ([`crate::knapsack`]) handles `a_i = 0`.
+//! * Eq. 14 is typeset garbled; the intended bounds are, for `w = (V_iF)_j`,
+//!   `UB_j = ((τ_max)_j − u_j)/w, LB_j = ((τ_min)_j − u_j)/w` if `w > 0` and the two bounds swapped
+//!   if `w < 0`.
+//! * Eq. 16: `(V_iF)_j = 0` is decided with a tolerance: joint j of robot i is *degenerate* when
+//!   `|(V_iF)_j| ≤ tol · Σ_k |(J_i)_{kj}| |(R_i⁻¹F)_k|` (default `tol` =
+//!   [`ReductionOptions::DEFAULT_DEGENERACY_TOL`] = 1e-12): `(V_iF)_j` is then indistinguishable
+//!   from rounding noise of a dot product whose terms cancel to 12 digits. A degenerate entry is set
+//!   to exactly 0 in the stored `V_iF` (so a_i, b_i and τ_i use the same decision), and eq. 16,
+//!   `(τ_min)_j ≤ u_j ≤ (τ_max)_j`, is checked exactly instead.
+//! * After eq. 17 the paper says "if α_min ≥ α_max … no solution": equality is feasible (a single
+//!   point); the infeasibility test is the strict `α_i,min > α_i,max`.
+//! * Eq. 11 (`0 ≤ α_i ≤ 1`) is part of the zero-internal-force strategy, not of feasibility of
+//!   eq. 9; the full formulation ([`crate::reference`]) does not impose it.
+
+use crate::error::SolverError;
+use crate::problem::LoadProblem;
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, MatrixXx6, Vector3, Vector6};
+
+/// `S_i = [r_i]×` (Choi–Lee eq. 3), so that `S_i f = r_i × f`. World frame.
+pub fn offset_cross_matrix(r: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0)
+}
+
+/// `R_i = [I 0; S_i I]` (Choi–Lee eq. 3): maps robot i's grip wrench `F_i` (at the grip point) to
+/// the same wrench at the reference point, `h_i = R_i F_i`. World frame, force first.
+pub fn wrench_transfer(r: &Vector3<f64>) -> Matrix6<f64> {
+    let mut m = Matrix6::identity();
+    m.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&offset_cross_matrix(r));
+    m
+}
+
+/// `R_i⁻¹ = [I 0; −S_i I]` (Choi–Lee eq. 4), closed form.
+pub fn wrench_transfer_inverse(r: &Vector3<f64>) -> Matrix6<f64> {
+    wrench_transfer(&-r)
+}
+
+/// `h = R_i F_i` (eq. 3): grip-point wrench to reference-point wrench, `[f; m + r × f]`.
+pub fn grip_to_reference(r: &Vector3<f64>, grip: &Vector6<f64>) -> Vector6<f64> {
+    let f = grip.fixed_rows::<3>(0).into_owned();
+    let m = grip.fixed_rows::<3>(3) + r.cross(&f);
+    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+}
+
+/// `F_i = R_i⁻¹ h` (eq. 4): reference-point wrench to grip-point wrench, `[f; m − r × f]`.
+pub fn reference_to_grip(r: &Vector3<f64>, h: &Vector6<f64>) -> Vector6<f64> {
+    grip_to_reference(&-r, h)
+}
+
+/// `V_i = J_iᵀ R_i⁻¹` (Choi–Lee eq. 5), n_i × 6: joint torques produced by a reference-point
+/// wrench `h_i` applied by robot i, `τ_i = V_i h_i + u_i`. Allocates; the hot path never forms it.
+pub fn torque_map(jacobian: &DMatrix<f64>, r: &Vector3<f64>) -> MatrixXx6<f64> {
+    let rinv = wrench_transfer_inverse(r);
+    jacobian.transpose() * rinv
+}
+
+/// Tolerance on Σα (eq. 18) for l robots: `4 · l · ε`. Σα_min is declared above 1 (infeasible)
+/// only beyond it, and likewise Σα_max below 1; within it the bound vector itself is the answer.
+pub fn alpha_sum_tolerance(l: usize) -> f64 {
+    4.0 * (l.max(1) as f64) * f64::EPSILON
+}
+
+/// Options of the reduction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReductionOptions {
+    /// Relative tolerance deciding `(V_iF)_j = 0` (eq. 16); see the module docs.
+    pub degeneracy_tol: f64,
+}
+
+impl ReductionOptions {
+    /// Default relative tolerance for eq. 16: 1e-12.
+    pub const DEFAULT_DEGENERACY_TOL: f64 = 1e-12;
+}
+
+impl Default for ReductionOptions {
+    fn default() -> Self {
+        Self {
+            degeneracy_tol: Self::DEFAULT_DEGENERACY_TOL,
+        }
+    }
+}
+
+/// Which torque bound of a joint (eq. 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TorqueBound {
+    /// τ_min.
+    Min,
+    /// τ_max.
+    Max,
+}
+
+/// What defines one end of the interval `[α_i,min, α_i,max]` (eq. 17).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AlphaBoundSource {
+    /// The share limit of eq. 11 (0 for α_min, 1 for α_max).
+    Share,
+    /// A joint's torque bound through eq. 14–15: at this end, `τ_ij` equals the named bound.
+    Joint {
+        /// Joint index j.
+        joint: usize,
+        /// Which torque bound of joint j.
+        bound: TorqueBound,
+    },
+}
+
+/// Why the zero-internal-force load distribution (eq. 18) has no solution. An answer, not an
+/// error: the trajectory must be replanned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Infeasibility {
+    /// Eq. 16 is violated: `(V_iF)_j = 0` (within the degeneracy tolerance), so τ_ij = u_ij for
+    /// every α_i, and `u_ij` lies outside `[τ_min, τ_max]`.
+    BiasOutsideBounds {
+        /// Robot i.
+        robot: usize,
+        /// Joint j.
+        joint: usize,
+        /// `u_ij`.
+        bias: f64,
+        /// `(τ_min)_j`.
+        tau_min: f64,
+        /// `(τ_max)_j`.
+        tau_max: f64,
+        /// Which bound is violated.
+        violated: TorqueBound,
+    },
+    /// `α_i,min > α_i,max` (eq. 17): no share of F is admissible for robot i.
+    EmptyInterval {
+        /// Robot i.
+        robot: usize,
+        /// α_i,min.
+        alpha_min: f64,
+        /// α_i,max.
+        alpha_max: f64,
+        /// What defines α_i,min.
+        lower: AlphaBoundSource,
+        /// What defines α_i,max.
+        upper: AlphaBoundSource,
+    },
+    /// `Σ α_i,max < 1`: even at their largest shares the robots cannot carry F.
+    SumMaxBelowOne {
+        /// Σ α_i,max.
+        sum: f64,
+        /// `1 − Σ α_i,max` (> 0).
+        margin: f64,
+    },
+    /// `Σ α_i,min > 1`: the robots' smallest shares already exceed F.
+    SumMinAboveOne {
+        /// Σ α_i,min.
+        sum: f64,
+        /// `Σ α_i,min − 1` (> 0).
+        margin: f64,
+    },
+}
+
+impl std::fmt::Display for Infeasibility {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Infeasibility::BiasOutsideBounds {
+                robot,
+                joint,
+                bias,
+                tau_min,
+                tau_max,
+                ..
+            } => write!(
+                f,
+                "robot {robot}, joint {joint}: (V F)_j = 0 and u = {bias} is outside [{tau_min}, {tau_max}] (eq. 16)"
+            ),
+            Infeasibility::EmptyInterval {
+                robot,
+                alpha_min,
+                alpha_max,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "robot {robot}: alpha_min = {alpha_min} ({lower:?}) > alpha_max = {alpha_max} ({upper:?}) (eq. 17)"
+            ),
+            Infeasibility::SumMaxBelowOne { sum, margin } => {
+                write!(f, "sum of alpha_max = {sum} < 1 by {margin}")
+            }
+            Infeasibility::SumMinAboveOne { sum, margin } => {
+                write!(f, "sum of alpha_min = {sum} > 1 by {margin}")
+            }
+        }
+    }
+}
+
+/// The reduced problem (Choi–Lee eq. 12–18) for one instant, with the per-robot data needed to
+/// recover torques and wrenches. Structure of arrays, indexed by robot; reused across solves
+/// (buffers are reallocated only when the number of robots or joints changes).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReducedProblem {
+    /// F (eq. 2), world frame at the reference point.
+    pub wrench: Vector6<f64>,
+    /// a_i (eq. 12), ≥ 0.
+    pub a: Vec<f64>,
+    /// b_i (eq. 12).
+    pub b: Vec<f64>,
+    /// c_i (eq. 12), ≥ 0.
+    pub c: Vec<f64>,
+    /// α_i,min (eq. 17).
+    pub alpha_min: Vec<f64>,
+    /// α_i,max (eq. 17).
+    pub alpha_max: Vec<f64>,
+    /// What defines α_i,min.
+    pub lower_source: Vec<AlphaBoundSource>,
+    /// What defines α_i,max.
+    pub upper_source: Vec<AlphaBoundSource>,
+    /// `V_i F` (eq. 5, 13), n_i entries, degenerate entries set to exactly 0 (eq. 16).
+    pub vf: Vec<DVector<f64>>,
+    /// `R_i⁻¹ F` (eq. 4): the grip wrench of robot i per unit share, `F_i = α_i R_i⁻¹ F`.
+    pub grip_unit: Vec<Vector6<f64>>,
+    /// Number of degenerate joints (eq. 16) per robot.
+    pub degenerate: Vec<usize>,
+    /// The first reason found that eq. 18 is infeasible, if any.
+    pub infeasibility: Option<Infeasibility>,
+}
+
+impl ReducedProblem {
+    /// Reduce `problem` (allocating a new buffer set).
+    pub fn new(problem: &LoadProblem, options: &ReductionOptions) -> Result<Self, SolverError> {
+        let mut r = Self::default();
+        r.reduce(problem, options)?;
+        Ok(r)
+    }
+
+    /// Number of robots l.
+    pub fn len(&self) -> usize {
+        self.a.len()
+    }
+
+    /// True if there is no robot (never, for a reduced [`LoadProblem`]).
+    pub fn is_empty(&self) -> bool {
+        self.a.is_empty()
+    }
+
+    /// `Ok` if eq. 18 is feasible, else the reason.
+    pub fn feasibility(&self) -> Result<(), Infeasibility> {
+        match self.infeasibility {
+            None => Ok(()),
+            Some(r) => Err(r),
+        }
+    }
+
+    /// The reduced cost `Φ(α) = Σ a_i α_i² + b_i α_i + c_i` (eq. 12).
+    pub fn cost(&self, alpha: &[f64]) -> f64 {
+        alpha
+            .iter()
+            .zip(self.a.iter().zip(self.b.iter().zip(&self.c)))
+            .map(|(&x, (&a, (&b, &c)))| (a * x + b) * x + c)
+            .sum()
+    }
+
+    fn resize_for(&mut self, problem: &LoadProblem) {
+        let l = problem.num_robots();
+        self.a.resize(l, 0.0);
+        self.b.resize(l, 0.0);
+        self.c.resize(l, 0.0);
+        self.alpha_min.resize(l, 0.0);
+        self.alpha_max.resize(l, 1.0);
+        self.lower_source.resize(l, AlphaBoundSource::Share);
+        self.upper_source.resize(l, AlphaBoundSource::Share);
+        self.grip_unit.resize(l, Vector6::zeros());
+        self.degenerate.resize(l, 0);
+        self.vf.truncate(l);
+        for (i, robot) in problem.robots().iter().enumerate() {
+            let n = robot.dof();
+            if i < self.vf.len() {
+                if self.vf[i].len() != n {
+                    self.vf[i] = DVector::zeros(n);
+                }
+            } else {
+                self.vf.push(DVector::zeros(n));
+            }
+        }
+    }
+
+    /// Compute the reduced problem of `problem` in place (Choi–Lee eq. 3–17). Allocates only if
+    /// the number of robots or of their joints changed since the last call. Infeasibility is
+    /// stored in [`Self::infeasibility`]; the bounds are still filled in (a robot violating
+    /// eq. 16 gets the empty interval `[1, 0]`, with both ends attributed to the violating joint),
+    /// so other back-ends can be run on the same data.
+    pub fn reduce(
+        &mut self,
+        problem: &LoadProblem,
+        options: &ReductionOptions,
+    ) -> Result<(), SolverError> {
+        self.resize_for(problem);
+        let f = *problem.wrench();
+        self.wrench = f;
+        self.infeasibility = None;
+        let tol = options.degeneracy_tol;
+        for (i, robot) in problem.robots().iter().enumerate() {
+            // g = R_i⁻¹ F (eq. 4), closed form.
+            let g = reference_to_grip(&robot.offset, &f);
+            self.grip_unit[i] = g;
+            let gabs = g.abs();
+            let vf = &mut self.vf[i];
+            let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+            let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+            let (mut lo_src, mut hi_src) = (AlphaBoundSource::Share, AlphaBoundSource::Share);
+            let mut degenerate = 0;
+            let mut bias_violation = None;
+            for j in 0..robot.dof() {
+                let col = robot.jacobian.fixed_view::<6, 1>(0, j);
+                let mut w = col.dot(&g); // (V_i F)_j = (J_iᵀ R_i⁻¹ F)_j, eq. 5
+                let scale = col.abs().dot(&gabs);
+                let u = robot.bias[j];
+                let (tmin, tmax) = (robot.tau_min[j], robot.tau_max[j]);
+                let q = robot.weights[j];
+                if w.abs() <= tol * scale {
+                    // eq. 16
+                    w = 0.0;
+                    degenerate += 1;
+                    if bias_violation.is_none() {
+                        if u < tmin {
+                            bias_violation = Some((j, TorqueBound::Min));
+                        } else if u > tmax {
+                            bias_violation = Some((j, TorqueBound::Max));
+                        }
+                    }
+                } else {
+                    // eq. 14
+                    let (ub, ub_bound, lb, lb_bound) = if w > 0.0 {
+                        (
+                            (tmax - u) / w,
+                            TorqueBound::Max,
+                            (tmin - u) / w,
+                            TorqueBound::Min,
+                        )
+                    } else {
+                        (
+                            (tmin - u) / w,
+                            TorqueBound::Min,
+                            (tmax - u) / w,
+                            TorqueBound::Max,
+                        )
+                    };
+                    // eq. 15 and 17
+                    if lb > lo {
+                        lo = lb;
+                        lo_src = AlphaBoundSource::Joint {
+                            joint: j,
+                            bound: lb_bound,
+                        };
+                    }
+                    if ub < hi {
+                        hi = ub;
+                        hi_src = AlphaBoundSource::Joint {
+                            joint: j,
+                            bound: ub_bound,
+                        };
+                    }
+                }
+                vf[j] = w;
+                // eq. 12
+                let qw = q * w;
+                a += qw * w;
+                b += 2.0 * qw * u;
+                c += q * u * u;
+            }
+            for (quantity, value) in [
+                ("a_i (eq. 12)", a),
+                ("b_i (eq. 12)", b),
+                ("c_i (eq. 12)", c),
+            ] {
+                if !value.is_finite() {
+                    return Err(SolverError::NonFiniteResult {
+                        robot: Some(i),
+                        quantity,
+                        value,
+                    });
+                }
+            }
+            if let Some((joint, violated)) = bias_violation {
+                let src = AlphaBoundSource::Joint {
+                    joint,
+                    bound: violated,
+                };
+                (lo, hi, lo_src, hi_src) = (1.0, 0.0, src, src);
+                if self.infeasibility.is_none() {
+                    self.infeasibility = Some(Infeasibility::BiasOutsideBounds {
+                        robot: i,
+                        joint,
+                        bias: robot.bias[joint],
+                        tau_min: robot.tau_min[joint],
+                        tau_max: robot.tau_max[joint],
+                        violated,
+                    });
+                }
+            } else if lo > hi && self.infeasibility.is_none() {
+                self.infeasibility = Some(Infeasibility::EmptyInterval {
+                    robot: i,
+                    alpha_min: lo,
+                    alpha_max: hi,
+                    lower: lo_src,
+                    upper: hi_src,
+                });
+            }
+            self.a[i] = a;
+            self.b[i] = b;
+            self.c[i] = c;
+            self.alpha_min[i] = lo;
+            self.alpha_max[i] = hi;
+            self.lower_source[i] = lo_src;
+            self.upper_source[i] = hi_src;
+            self.degenerate[i] = degenerate;
+        }
+        if self.infeasibility.is_none() {
+            let tol = alpha_sum_tolerance(self.len());
+            let smax: f64 = self.alpha_max.iter().sum();
+            let smin: f64 = self.alpha_min.iter().sum();
+            if smax < 1.0 - tol {
+                self.infeasibility = Some(Infeasibility::SumMaxBelowOne {
+                    sum: smax,
+                    margin: 1.0 - smax,
+                });
+            } else if smin > 1.0 + tol {
+                self.infeasibility = Some(Infeasibility::SumMinAboveOne {
+                    sum: smin,
+                    margin: smin - 1.0,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Outcome of a reduced-QP back-end (Choi–Lee eq. 18).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReducedStatus {
+    /// Solved; α was written. `multiplier` is the Lagrange multiplier λ of `Σ α = 1`, in the
+    /// convention `2 a_i α_i + b_i − λ ∈ −N_[α_min, α_max](α_i)` (KKT), if the back-end knows it.
+    Optimal {
+        /// λ.
+        multiplier: Option<f64>,
+    },
+    /// The back-end found eq. 18 infeasible.
+    Infeasible,
+}
+
+/// A solver of the reduced QP (Choi–Lee eq. 18): pluggable back-end of [`crate::LoadSolver`].
+pub trait ReducedQpSolver {
+    /// Short name for reports (e.g. "exact", "clarabel-reduced").
+    fn name(&self) -> &'static str;
+
+    /// Solve `min Σ a_i α_i² + b_i α_i  s.t.  Σ α_i = 1, α_min ≤ α ≤ α_max` on `reduced`'s data
+    /// (ignoring [`ReducedProblem::infeasibility`]: the back-end decides for itself), writing the
+    /// minimiser into `alpha` (length l).
+    fn solve_reduced(
+        &mut self,
+        reduced: &ReducedProblem,
+        alpha: &mut [f64],
+    ) -> Result<ReducedStatus, SolverError>;
+}

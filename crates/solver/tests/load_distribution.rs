@@ -1,0 +1,491 @@
+//! Hand-worked unit tests of the Choi–Lee load distribution (problem data, reduction, exact
+//! solver, closed form, infeasibility reports, validation errors).
+
+use loadshare_solver::*;
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+
+const W: f64 = 19.62; // weight of a 2 kg object, N
+const D: f64 = 0.5; // half distance between the grips, m
+
+/// A "robot" whose 6 joints are the grip wrench components: J = I, so τ = F_i + u.
+fn direct_robot(offset: Vector3<f64>) -> RobotTerms {
+    RobotTerms::unbounded(DMatrix::identity(6, 6), offset, DVector::zeros(6))
+}
+
+/// Two identical direct robots gripping at ±D along y; F = lift the weight W.
+fn symmetric_pair() -> (Vector6<f64>, Vec<RobotTerms>) {
+    let f = Vector6::new(0.0, 0.0, W, 0.0, 0.0, 0.0);
+    let robots = vec![
+        direct_robot(Vector3::new(0.0, D, 0.0)),
+        direct_robot(Vector3::new(0.0, -D, 0.0)),
+    ];
+    (f, robots)
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+#[test]
+fn required_wrench_eq2_by_hand() {
+    let object = ObjectState {
+        mass: 2.0,
+        inertia: Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 3.0)),
+        acceleration: Vector3::new(1.0, 0.0, 0.0),
+        angular_velocity: Vector3::new(1.0, 1.0, 0.0),
+        angular_acceleration: Vector3::new(0.0, 0.0, 1.0),
+    };
+    let f = object.required_wrench(&Vector3::new(0.0, 0.0, -9.81));
+    // force m (p̈ − g) = 2 (1, 0, 9.81); moment Iω̇ + ω × Iω = (0,0,3) + (1,1,0)×(1,2,0) = (0,0,4).
+    let expected = Vector6::new(2.0, 0.0, 19.62, 0.0, 0.0, 4.0);
+    assert!((f - expected).norm() < 1e-12, "{f}");
+    let p = LoadProblem::new(
+        object,
+        Vector3::new(0.0, 0.0, -9.81),
+        vec![direct_robot(Vector3::zeros())],
+    )
+    .unwrap();
+    assert!((p.wrench() - expected).norm() < 1e-12);
+}
+
+#[test]
+fn transfer_matrices_eq3_eq4_eq5() {
+    let r = Vector3::new(0.3, -0.2, 0.7);
+    let rm = wrench_transfer(&r);
+    let ri = wrench_transfer_inverse(&r);
+    assert!((rm * ri - Matrix6::identity()).norm() < 1e-14);
+    let grip = Vector6::new(1.0, 2.0, 3.0, 0.1, 0.2, 0.3);
+    let h = grip_to_reference(&r, &grip);
+    // moment about the reference point: m + r × f
+    let f = Vector3::new(1.0, 2.0, 3.0);
+    let m = Vector3::new(0.1, 0.2, 0.3) + r.cross(&f);
+    assert!((h - Vector6::new(1.0, 2.0, 3.0, m.x, m.y, m.z)).norm() < 1e-14);
+    assert!((rm * grip - h).norm() < 1e-14);
+    assert!((reference_to_grip(&r, &h) - grip).norm() < 1e-14);
+    // V_i F computed by the reduction equals J_iᵀ R_i⁻¹ F formed explicitly.
+    let j = DMatrix::from_fn(6, 4, |a, b| ((a * 7 + b * 3) % 5) as f64 - 2.0);
+    let robot = RobotTerms::unbounded(j.clone(), r, DVector::zeros(4));
+    let fw = Vector6::new(0.5, -1.0, 9.0, 0.2, 0.0, -0.3);
+    let p = LoadProblem::from_wrench(fw, vec![robot]).unwrap();
+    let red = ReducedProblem::new(&p, &ReductionOptions::default()).unwrap();
+    let v = torque_map(&j, &r);
+    assert!((v * fw - &red.vf[0]).norm() < 1e-12);
+}
+
+#[test]
+fn symmetric_pair_shares_half_each() {
+    let (f, robots) = symmetric_pair();
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    let mut solver = LoadSolver::new();
+    let d = solver.solve(&p).unwrap().optimal().expect("feasible");
+    assert!(
+        close(d.alpha[0], 0.5, 1e-14) && close(d.alpha[1], 0.5, 1e-14),
+        "{:?}",
+        d.alpha
+    );
+    // τ_1 = ½ R_1⁻¹ F = ½ [0, 0, W, −D W, 0, 0]; τ_2 = ½ [0, 0, W, D W, 0, 0].
+    let t1 = DVector::from_vec(vec![0.0, 0.0, W / 2.0, -D * W / 2.0, 0.0, 0.0]);
+    let t2 = DVector::from_vec(vec![0.0, 0.0, W / 2.0, D * W / 2.0, 0.0, 0.0]);
+    assert!((&d.torques[0] - t1).norm() < 1e-12);
+    assert!((&d.torques[1] - t2).norm() < 1e-12);
+    // a_i = W² (1 + D²), Φ = a/4 + a/4.
+    let a = W * W * (1.0 + D * D);
+    assert!(close(d.cost, a / 2.0, 1e-13));
+    assert!(close(d.multiplier.unwrap(), a, 1e-13)); // λ = 2 a α
+    assert!((d.reference_wrenches[0] - f / 2.0).norm() < 1e-12);
+    assert!(
+        (d.grip_wrenches[1] - Vector6::new(0.0, 0.0, W / 2.0, D * W / 2.0, 0.0, 0.0)).norm()
+            < 1e-12
+    );
+    assert_eq!(d.active[0], ActiveBounds::default());
+}
+
+#[test]
+fn tight_bound_on_one_robot() {
+    let (f, mut robots) = symmetric_pair();
+    robots[0].tau_max[2] = 0.3 * W; // lifting force of robot 0 at most 0.3 W
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    let mut solver = LoadSolver::new();
+    let d = solver.solve(&p).unwrap().optimal().expect("feasible");
+    assert!(
+        close(d.alpha[0], 0.3, 1e-14) && close(d.alpha[1], 0.7, 1e-14),
+        "{:?}",
+        d.alpha
+    );
+    assert!(close(d.torques[0][2], 0.3 * W, 1e-14));
+    assert_eq!(
+        d.active[0].at_max,
+        Some(AlphaBoundSource::Joint {
+            joint: 2,
+            bound: TorqueBound::Max
+        })
+    );
+    assert_eq!(d.active[0].at_min, None);
+    assert_eq!(d.active[1], ActiveBounds::default());
+    let a = W * W * (1.0 + D * D);
+    assert!(close(d.multiplier.unwrap(), 2.0 * a * 0.7, 1e-13));
+    assert!(close(d.cost, a * (0.09 + 0.49), 1e-13));
+}
+
+#[test]
+fn closed_form_agrees_on_the_hand_cases() {
+    for tight in [None, Some(0.3), Some(0.8)] {
+        let (f, mut robots) = symmetric_pair();
+        if let Some(t) = tight {
+            robots[1].tau_max[2] = t * W;
+        }
+        let p = LoadProblem::from_wrench(f, robots).unwrap();
+        let mut exact = LoadSolver::new();
+        let a0 = exact.solve(&p).unwrap().optimal().unwrap().alpha.clone();
+        let mut cf = LoadSolver::with_backend(TwoRobotClosedForm);
+        let a1 = cf.solve(&p).unwrap().optimal().unwrap().alpha.clone();
+        assert!(close(a0[0], a1[0], 1e-14) && close(a0[1], a1[1], 1e-14));
+        let expected = tight.map_or(0.5, |t: f64| t.min(0.5));
+        assert!(close(a0[1], expected, 1e-14), "{a0:?}");
+    }
+}
+
+#[test]
+fn knapsack_hand_cases() {
+    let mut bp = Vec::new();
+    let mut x = [0.0; 2];
+    // α1² + 3 α2²: α = (3/4, 1/4), λ = 2 · 1 · 3/4.
+    let lam = solve_quadratic_knapsack(
+        &[1.0, 3.0],
+        &[0.0, 0.0],
+        &[0.0, 0.0],
+        &[1.0, 1.0],
+        &mut bp,
+        &mut x,
+    )
+    .unwrap();
+    assert!(close(x[0], 0.75, 1e-15) && close(x[1], 0.25, 1e-15) && close(lam, 1.5, 1e-15));
+    // Linear robot 0 (a = 0, b = ½) and quadratic robot 1: φ = ½α0 + (1−α0)² → α0 = ¾, λ = ½.
+    let lam = solve_quadratic_knapsack(
+        &[0.0, 1.0],
+        &[0.5, 0.0],
+        &[0.0, 0.0],
+        &[1.0, 1.0],
+        &mut bp,
+        &mut x,
+    )
+    .unwrap();
+    assert!(
+        close(x[0], 0.75, 1e-15) && close(x[1], 0.25, 1e-15) && close(lam, 0.5, 1e-15),
+        "{x:?} {lam}"
+    );
+    // Two free robots (a = b = 0) share in proportion to their widths: [0, 1] and [0, 0.5].
+    let lam = solve_quadratic_knapsack(
+        &[0.0, 0.0],
+        &[0.0, 0.0],
+        &[0.0, 0.0],
+        &[1.0, 0.5],
+        &mut bp,
+        &mut x,
+    )
+    .unwrap();
+    assert!(close(x[0], 2.0 / 3.0, 1e-15) && close(x[1], 1.0 / 3.0, 1e-15) && lam == 0.0);
+    // Linear costs with different slopes: the cheaper robot takes all it can.
+    let lam = solve_quadratic_knapsack(
+        &[0.0, 0.0],
+        &[1.0, 2.0],
+        &[0.0, 0.0],
+        &[0.6, 1.0],
+        &mut bp,
+        &mut x,
+    )
+    .unwrap();
+    assert!(
+        close(x[0], 0.6, 1e-15) && close(x[1], 0.4, 1e-15) && lam == 2.0,
+        "{x:?} {lam}"
+    );
+    // Infeasible sums.
+    assert!(
+        solve_quadratic_knapsack(
+            &[1.0, 1.0],
+            &[0.0, 0.0],
+            &[0.0, 0.0],
+            &[0.4, 0.5],
+            &mut bp,
+            &mut x
+        )
+        .is_none()
+    );
+    assert!(
+        solve_quadratic_knapsack(
+            &[1.0, 1.0],
+            &[0.0, 0.0],
+            &[0.6, 0.5],
+            &[1.0, 1.0],
+            &mut bp,
+            &mut x
+        )
+        .is_none()
+    );
+    // Σα_min = 1 exactly: the lower bounds are the answer.
+    let lam = solve_quadratic_knapsack(
+        &[1.0, 2.0],
+        &[0.0, 0.0],
+        &[0.25, 0.75],
+        &[1.0, 1.0],
+        &mut bp,
+        &mut x,
+    )
+    .unwrap();
+    assert!(x == [0.25, 0.75] && lam <= 0.5 + 1e-15 && lam <= 3.0);
+}
+
+#[test]
+fn zero_wrench_splits_evenly_and_keeps_bias() {
+    let (_, mut robots) = symmetric_pair();
+    robots[0].bias = DVector::from_vec(vec![1.0, 0.0, 0.0, 0.0, 2.0, 0.0]);
+    let p = LoadProblem::from_wrench(Vector6::zeros(), robots).unwrap();
+    let mut solver = LoadSolver::new();
+    let d = solver.solve(&p).unwrap().optimal().unwrap();
+    assert_eq!(solver_red_degenerate(&p), vec![6, 6]);
+    assert!(close(d.alpha[0], 0.5, 1e-15));
+    assert!(close(d.cost, 5.0, 1e-15));
+    assert_eq!(d.torques[0][4], 2.0);
+}
+
+fn solver_red_degenerate(p: &LoadProblem) -> Vec<usize> {
+    ReducedProblem::new(p, &ReductionOptions::default())
+        .unwrap()
+        .degenerate
+}
+
+#[test]
+fn single_robot_carries_everything() {
+    let (f, robots) = symmetric_pair();
+    let p = LoadProblem::from_wrench(f, vec![robots[0].clone()]).unwrap();
+    let mut solver = LoadSolver::new();
+    let d = solver.solve(&p).unwrap().optimal().unwrap();
+    assert_eq!(d.alpha, vec![1.0]);
+    assert!((d.reference_wrenches[0] - f).norm() == 0.0);
+}
+
+#[test]
+fn robots_with_different_joint_counts() {
+    // Robot 0: 3 joints acting on (fz, mx, my) only; robot 1: 6 direct joints.
+    let mut j = DMatrix::zeros(6, 3);
+    j[(2, 0)] = 1.0;
+    j[(3, 1)] = 1.0;
+    j[(4, 2)] = 1.0;
+    let r0 = RobotTerms::unbounded(j, Vector3::new(0.0, D, 0.0), DVector::zeros(3));
+    let r1 = direct_robot(Vector3::new(0.0, -D, 0.0));
+    let f = Vector6::new(0.0, 0.0, W, 0.0, 0.0, 0.0);
+    let p = LoadProblem::from_wrench(f, vec![r0, r1]).unwrap();
+    let mut solver = LoadSolver::new();
+    let d = solver.solve(&p).unwrap().optimal().unwrap();
+    // Both see |V F| = W√(1 + D²) per unit share: symmetric again.
+    assert!(close(d.alpha[0], 0.5, 1e-14));
+    assert_eq!(d.torques[0].len(), 3);
+    assert!(close(d.torques[0][1], -D * W / 2.0, 1e-14));
+}
+
+#[test]
+fn infeasible_bias_outside_bounds_eq16() {
+    let (f, mut robots) = symmetric_pair();
+    robots[0].bias[0] = 5.0; // (V F)_0 = f_x = 0 for this F
+    robots[0].tau_max[0] = 1.0;
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    let mut solver = LoadSolver::new();
+    let r = solver
+        .solve(&p)
+        .unwrap()
+        .infeasibility()
+        .expect("infeasible");
+    assert_eq!(
+        r,
+        Infeasibility::BiasOutsideBounds {
+            robot: 0,
+            joint: 0,
+            bias: 5.0,
+            tau_min: f64::NEG_INFINITY,
+            tau_max: 1.0,
+            violated: TorqueBound::Max
+        }
+    );
+}
+
+#[test]
+fn infeasible_sums_and_empty_interval() {
+    let mut solver = LoadSolver::new();
+    // Σ α_max = 0.4 + 0.4 < 1.
+    let (f, mut robots) = symmetric_pair();
+    robots[0].tau_max[2] = 0.4 * W;
+    robots[1].tau_max[2] = 0.4 * W;
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    match solver.solve(&p).unwrap().infeasibility() {
+        Some(Infeasibility::SumMaxBelowOne { sum, margin }) => {
+            assert!(close(sum, 0.8, 1e-14) && close(margin, 0.2, 1e-13));
+        }
+        other => panic!("{other:?}"),
+    }
+    // Σ α_min = 0.6 + 0.6 > 1.
+    let (f, mut robots) = symmetric_pair();
+    robots[0].tau_min[2] = 0.6 * W;
+    robots[1].tau_min[2] = 0.6 * W;
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    match solver.solve(&p).unwrap().infeasibility() {
+        Some(Infeasibility::SumMinAboveOne { sum, margin }) => {
+            assert!(close(sum, 1.2, 1e-14) && close(margin, 0.2, 1e-13));
+        }
+        other => panic!("{other:?}"),
+    }
+    // Robot 1: lift ≥ 0.6 W (joint 2) but roll moment τ_3 = D W α ≤ 0.5 D W (joint 3).
+    let (f, mut robots) = symmetric_pair();
+    robots[1].tau_min[2] = 0.6 * W;
+    robots[1].tau_max[3] = 0.5 * D * W;
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    match solver.solve(&p).unwrap().infeasibility() {
+        Some(Infeasibility::EmptyInterval {
+            robot,
+            alpha_min,
+            alpha_max,
+            lower,
+            upper,
+        }) => {
+            assert_eq!(robot, 1);
+            assert!(close(alpha_min, 0.6, 1e-14) && close(alpha_max, 0.5, 1e-14));
+            assert_eq!(
+                lower,
+                AlphaBoundSource::Joint {
+                    joint: 2,
+                    bound: TorqueBound::Min
+                }
+            );
+            assert_eq!(
+                upper,
+                AlphaBoundSource::Joint {
+                    joint: 3,
+                    bound: TorqueBound::Max
+                }
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn validation_errors_name_robot_and_joint() {
+    let (f, robots) = symmetric_pair();
+    let with = |edit: &dyn Fn(&mut RobotTerms)| {
+        let mut rs = robots.clone();
+        edit(&mut rs[1]);
+        LoadProblem::from_wrench(f, rs).unwrap_err()
+    };
+    assert_eq!(
+        with(&|r| r.weights[3] = 0.0),
+        SolverError::NonPositiveWeight {
+            robot: 1,
+            joint: 3,
+            weight: 0.0
+        }
+    );
+    assert_eq!(
+        with(&|r| {
+            r.tau_min[4] = 2.0;
+            r.tau_max[4] = 1.0
+        }),
+        SolverError::BoundsReversed {
+            robot: 1,
+            joint: 4,
+            tau_min: 2.0,
+            tau_max: 1.0
+        }
+    );
+    assert!(matches!(
+        with(&|r| r.tau_min[2] = f64::INFINITY),
+        SolverError::NonFinite {
+            robot: 1,
+            field: RobotField::TauMin,
+            index: 2,
+            ..
+        }
+    ));
+    assert!(matches!(
+        with(&|r| r.tau_max[2] = f64::NAN),
+        SolverError::NonFinite {
+            robot: 1,
+            field: RobotField::TauMax,
+            index: 2,
+            ..
+        }
+    ));
+    assert!(matches!(
+        with(&|r| r.bias[5] = f64::INFINITY),
+        SolverError::NonFinite {
+            robot: 1,
+            field: RobotField::Bias,
+            index: 5,
+            ..
+        }
+    ));
+    assert!(matches!(
+        with(&|r| r.jacobian[(4, 1)] = f64::NAN),
+        SolverError::NonFinite {
+            robot: 1,
+            field: RobotField::Jacobian,
+            index: 1,
+            row: Some(4),
+            ..
+        }
+    ));
+    assert_eq!(
+        with(&|r| r.bias = DVector::zeros(5)),
+        SolverError::DimensionMismatch {
+            robot: 1,
+            field: RobotField::Bias,
+            expected: 6,
+            found: 5
+        }
+    );
+    assert_eq!(
+        with(&|r| r.jacobian = DMatrix::zeros(5, 6)),
+        SolverError::JacobianRows { robot: 1, rows: 5 }
+    );
+    assert_eq!(
+        LoadProblem::from_wrench(f, vec![]).unwrap_err(),
+        SolverError::NoRobots
+    );
+    let mut p = LoadProblem::from_wrench(f, robots.clone()).unwrap();
+    let mut bad = robots[0].clone();
+    bad.weights[0] = -1.0;
+    assert_eq!(
+        p.set_robot(0, bad).unwrap_err(),
+        SolverError::NonPositiveWeight {
+            robot: 0,
+            joint: 0,
+            weight: -1.0
+        }
+    );
+    assert!(p.set_robot(0, robots[0].clone()).is_ok());
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    let obj = ObjectState::at_rest(-1.0, Matrix3::identity());
+    assert_eq!(
+        LoadProblem::new(obj, g, robots.clone()).unwrap_err(),
+        SolverError::NegativeMass { mass: -1.0 }
+    );
+    let obj = ObjectState::at_rest(1.0, Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0)));
+    assert!(matches!(
+        LoadProblem::new(obj, g, robots.clone()).unwrap_err(),
+        SolverError::InertiaNotPositiveDefinite { .. }
+    ));
+    let mut inertia = Matrix3::identity();
+    inertia[(0, 2)] = 0.1;
+    let obj = ObjectState::at_rest(1.0, inertia);
+    assert!(matches!(
+        LoadProblem::new(obj, g, robots.clone()).unwrap_err(),
+        SolverError::InertiaNotSymmetric { row: 0, col: 2, .. }
+    ));
+    let obj = ObjectState::at_rest(1.0, Matrix3::identity());
+    assert!(matches!(
+        LoadProblem::new(obj, Vector3::new(0.0, f64::NAN, 0.0), robots).unwrap_err(),
+        SolverError::NonFiniteObject {
+            field: ObjectField::Gravity,
+            index: 1,
+            ..
+        }
+    ));
+}
