@@ -1,1 +1,474 @@
-//! (to be written)
+//! The grasp matrix G of l contacts on one object, its kernel (internal forces) and the
+//! grasp predicates of Mercorelli (Definitions 1 and 2).
+//!
+//! # Convention (ours, and how it maps to the papers)
+//! All vectors are in the **world frame**. A grip wrench F_i = [f_i; m_i] is the wrench robot
+//! (contact) i applies **on the object**, force first (N), moment second (N·m), taken at the
+//! grip point p_i = p_ref + r_i, where r_i (m) is the grip offset from the object reference
+//! point (the centre of mass). The stacked grip wrenches F = [F_1; …; F_l] are mapped to the
+//! resultant wrench at the reference point by
+//!
+//! ```text
+//!   G F = Σ_i R_i F_i,   R_i = [ I₃ 0 ; S(r_i) I₃ ]      (Choi–Lee eq. 3 and 6)
+//! ```
+//!
+//! with S(r) the cross-product matrix, S(r)x = r × x. So for a **rigid grasp** G = [R_1 … R_l]
+//! is 6 × 6l; for a **point contact with friction** only a force is transmitted and
+//! G_i = [I₃; S(r_i)] (6 × 3), G is 6 × 3l.
+//!
+//! Mercorelli (eq. 2–3) defines G by the contact kinematics ᵒċ = Gᵀ u̇ and uses G t in the
+//! object's dynamics M_o ü + Q_o = G t + w, with t the contact forces exerted **on the object**.
+//! With the object twist u̇ = [v; ω] (linear first, at the reference point) our Gᵀ gives
+//! R_iᵀ [v; ω] = [v + ω × r_i; ω], the velocity of the grip frame, so **our G is Mercorelli's
+//! G** (d = 6, and his t is our stacked F). Choi–Lee's h_i = R_i F_i are the robots' wrenches
+//! at the reference point (eq. 3), and eq. 6 is G F = Σ h_i.
+//!
+//! # Rank tolerance
+//! Rank decisions (kernel, left kernel, pseudo-inverse) count a singular value σ of G when
+//! σ > `tol` · σ_max, with `tol` = [`GRASP_RANK_TOLERANCE`] unless set with
+//! [`GraspMatrix::with_tolerance`]. A rigid grasp always has rank 6 (each R_i is invertible),
+//! so it is never indeterminate and ker G has dimension 6(l − 1).
+
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+use thiserror::Error;
+
+use crate::subspace::Subspace;
+
+/// Default relative rank tolerance of G (σ > tol · σ_max counts). Offsets given to about 12
+/// significant digits still decide collinearity correctly with this margin.
+pub const GRASP_RANK_TOLERANCE: f64 = 1e-9;
+
+/// Errors of the grasp / internal-force / linearised-model code. Each names the offending
+/// input (and contact, row, column where it applies).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum GraspError {
+    /// A grasp needs at least one contact.
+    #[error("grasp has no contacts (need at least one grip offset)")]
+    NoContacts,
+    /// A grip offset has a NaN or infinite component.
+    #[error("grip offset r_{contact} of contact {contact}: component {axis} is not finite ({value})")]
+    NonFiniteOffset {
+        /// Contact (robot) index, 0-based.
+        contact: usize,
+        /// "x", "y" or "z".
+        axis: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A matrix or vector has the wrong shape.
+    #[error("{input}: expected a {expected_rows}×{expected_cols} matrix, got {rows}×{cols}")]
+    Dimension {
+        /// Name of the input.
+        input: &'static str,
+        /// Expected rows.
+        expected_rows: usize,
+        /// Expected columns.
+        expected_cols: usize,
+        /// Actual rows.
+        rows: usize,
+        /// Actual columns.
+        cols: usize,
+    },
+    /// The number of grip wrenches does not match the number of contacts.
+    #[error("{input}: expected {expected} entries (one per contact), got {found}")]
+    ContactCount {
+        /// Name of the input.
+        input: &'static str,
+        /// Number of contacts of the grasp.
+        expected: usize,
+        /// Number given.
+        found: usize,
+    },
+    /// A NaN or infinite entry.
+    #[error("{input}: entry ({row}, {col}) is not finite ({value})")]
+    NonFinite {
+        /// Name of the input.
+        input: &'static str,
+        /// Row (for a stacked vector: the component index).
+        row: usize,
+        /// Column (0 for a vector).
+        col: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A matrix that must be symmetric is not (|a_ij − a_ji| > 1e-9 · max|a|).
+    #[error("{input}: not symmetric, entries ({row}, {col}) and ({col}, {row}) differ by {difference}")]
+    NotSymmetric {
+        /// Name of the input.
+        input: &'static str,
+        /// Row of the worst pair.
+        row: usize,
+        /// Column of the worst pair.
+        col: usize,
+        /// |a_ij − a_ji|.
+        difference: f64,
+    },
+    /// A matrix that must be symmetric positive definite is not (Cholesky fails).
+    #[error("{input}: not positive definite{}", match contact { Some(c) => format!(" (diagonal block of contact {c})"), None => String::new() })]
+    NotPositiveDefinite {
+        /// Name of the input.
+        input: &'static str,
+        /// The contact whose diagonal block fails, when it can be named.
+        contact: Option<usize>,
+    },
+    /// G K Gᵀ is singular: the grasp is indeterminate (ker Gᵀ ≠ 0), so the stiffness-weighted
+    /// projector and Theorem 1 of Mercorelli are undefined.
+    #[error("G K Gᵀ is singular: the grasp is indeterminate (rank G = {rank} < {rows}); the stiffness-weighted projector needs ker Gᵀ = 0")]
+    IndeterminateGrasp {
+        /// Numerical rank of G.
+        rank: usize,
+        /// Rows of G.
+        rows: usize,
+    },
+    /// Two subspaces (or a subspace and a vector/matrix) live in spaces of different dimension.
+    #[error("subspace dimension mismatch: ambient dimension {left} vs {right}")]
+    AmbientMismatch {
+        /// Ambient dimension of the left operand.
+        left: usize,
+        /// Ambient dimension of the right operand.
+        right: usize,
+    },
+}
+
+/// The contact model of every contact of a grasp.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GraspContactModel {
+    /// Rigid grasp: a full wrench [f; m] (6 components) is transmitted, G_i = R_i.
+    Rigid,
+    /// Point contact with friction: a force f (3 components) is transmitted,
+    /// G_i = [I₃; S(r_i)].
+    PointWithFriction,
+}
+
+impl GraspContactModel {
+    /// Number of wrench components transmitted per contact (6 or 3).
+    pub fn wrench_dim(self) -> usize {
+        match self {
+            GraspContactModel::Rigid => 6,
+            GraspContactModel::PointWithFriction => 3,
+        }
+    }
+}
+
+/// Cross-product matrix S(r), S(r)x = r × x (Choi–Lee eq. 3).
+pub fn grasp_cross_matrix(r: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0)
+}
+
+/// R_i = [I₃ 0; S(r_i) I₃] (Choi–Lee eq. 3): moves a wrench [f; m] (world frame, N and N·m)
+/// from the grip point to the reference point, h_i = R_i F_i.
+pub fn grasp_wrench_transform(r: &Vector3<f64>) -> Matrix6<f64> {
+    let mut m = Matrix6::identity();
+    m.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&grasp_cross_matrix(r));
+    m
+}
+
+/// R_i⁻¹ = [I₃ 0; −S(r_i) I₃] (Choi–Lee eq. 4): F_i = R_i⁻¹ h_i.
+pub fn grasp_wrench_transform_inverse(r: &Vector3<f64>) -> Matrix6<f64> {
+    grasp_wrench_transform(&(-r))
+}
+
+/// The grasp matrix G (6 × n, n = l · wrench_dim) of l contacts, with its SVD-derived
+/// kernel, left kernel and pseudo-inverse. Immutable once built.
+#[derive(Clone, Debug)]
+pub struct GraspMatrix {
+    model: GraspContactModel,
+    offsets: Vec<Vector3<f64>>,
+    g: DMatrix<f64>,
+    tolerance: f64,
+    singular_values: DVector<f64>,
+    rank: usize,
+    pinv: DMatrix<f64>,
+    kernel: DMatrix<f64>,
+    left_kernel: DMatrix<f64>,
+}
+
+impl GraspMatrix {
+    /// Rigid grasps at offsets r_i (world frame, m): G = [R_1 … R_l], 6 × 6l.
+    pub fn rigid(offsets: &[Vector3<f64>]) -> Result<Self, GraspError> {
+        Self::new(GraspContactModel::Rigid, offsets, GRASP_RANK_TOLERANCE)
+    }
+
+    /// Point contacts with friction at offsets r_i: G = [G_1 … G_l], G_i = [I₃; S(r_i)], 6 × 3l.
+    pub fn point_contacts(offsets: &[Vector3<f64>]) -> Result<Self, GraspError> {
+        Self::new(
+            GraspContactModel::PointWithFriction,
+            offsets,
+            GRASP_RANK_TOLERANCE,
+        )
+    }
+
+    /// Same grasp with another relative rank tolerance (σ > tol · σ_max counts).
+    pub fn with_tolerance(&self, tolerance: f64) -> Result<Self, GraspError> {
+        Self::new(self.model, &self.offsets, tolerance)
+    }
+
+    /// General constructor.
+    pub fn new(
+        model: GraspContactModel,
+        offsets: &[Vector3<f64>],
+        tolerance: f64,
+    ) -> Result<Self, GraspError> {
+        if offsets.is_empty() {
+            return Err(GraspError::NoContacts);
+        }
+        for (i, r) in offsets.iter().enumerate() {
+            for (axis, &v) in ["x", "y", "z"].iter().zip(r.iter()) {
+                if !v.is_finite() {
+                    return Err(GraspError::NonFiniteOffset {
+                        contact: i,
+                        axis,
+                        value: v,
+                    });
+                }
+            }
+        }
+        let w = model.wrench_dim();
+        let n = w * offsets.len();
+        let mut g = DMatrix::zeros(6, n);
+        for (i, r) in offsets.iter().enumerate() {
+            let ri = grasp_wrench_transform(r);
+            g.view_mut((0, w * i), (6, w))
+                .copy_from(&ri.columns(0, w));
+        }
+        let svd = g.clone().svd(true, true);
+        let sigma_max = svd.singular_values.iter().cloned().fold(0.0, f64::max);
+        let rank = svd
+            .singular_values
+            .iter()
+            .filter(|&&s| s > tolerance * sigma_max)
+            .count();
+        let u = svd.u.as_ref().expect("U requested");
+        let vt = svd.v_t.as_ref().expect("Vᵀ requested");
+        let mut pinv = DMatrix::zeros(n, 6);
+        for k in 0..rank {
+            let s = svd.singular_values[k];
+            pinv += vt.row(k).transpose() * u.column(k).transpose() / s;
+        }
+        let row_space = vt.rows(0, rank).transpose(); // n × rank, orthonormal
+        let col_space = u.columns(0, rank).into_owned(); // 6 × rank
+        let kernel = Subspace::span(&row_space, 0.5)
+            .orthogonal_complement()
+            .basis()
+            .clone();
+        let left_kernel = Subspace::span(&col_space, 0.5)
+            .orthogonal_complement()
+            .basis()
+            .clone();
+        Ok(Self {
+            model,
+            offsets: offsets.to_vec(),
+            g,
+            tolerance,
+            singular_values: svd.singular_values.clone(),
+            rank,
+            pinv,
+            kernel,
+            left_kernel,
+        })
+    }
+
+    /// The contact model.
+    pub fn model(&self) -> GraspContactModel {
+        self.model
+    }
+
+    /// The grip offsets r_i (world frame, m).
+    pub fn offsets(&self) -> &[Vector3<f64>] {
+        &self.offsets
+    }
+
+    /// Number of contacts l.
+    pub fn num_contacts(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// Wrench components per contact (6 rigid, 3 point).
+    pub fn wrench_dim(&self) -> usize {
+        self.model.wrench_dim()
+    }
+
+    /// Columns of G (stacked contact-wrench dimension, l · wrench_dim).
+    pub fn num_columns(&self) -> usize {
+        self.g.ncols()
+    }
+
+    /// G itself (6 × n): stacked grip wrenches → resultant at the reference point.
+    pub fn matrix(&self) -> &DMatrix<f64> {
+        &self.g
+    }
+
+    /// The relative rank tolerance used.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Singular values of G, decreasing.
+    pub fn singular_values(&self) -> &DVector<f64> {
+        &self.singular_values
+    }
+
+    /// Numerical rank of G.
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Moore–Penrose pseudo-inverse G⁺ (n × 6), truncated at the rank tolerance. G⁺w is the
+    /// minimum-Euclidean-norm set of grip wrenches with resultant w (when w ∈ im G).
+    pub fn pseudo_inverse_matrix(&self) -> &DMatrix<f64> {
+        &self.pinv
+    }
+
+    /// Orthonormal basis of ker G (n × (n − rank)): the internal forces of Mercorelli
+    /// (Definition 2 and section 3), stacked grip wrenches with zero resultant.
+    pub fn kernel_basis(&self) -> &DMatrix<f64> {
+        &self.kernel
+    }
+
+    /// ker G as a [`Subspace`].
+    pub fn kernel(&self) -> Subspace {
+        Subspace::span(&self.kernel, 0.5)
+    }
+
+    /// Orthonormal basis of ker Gᵀ (6 × (6 − rank)): object twists that move no contact.
+    pub fn left_kernel_basis(&self) -> &DMatrix<f64> {
+        &self.left_kernel
+    }
+
+    /// Mercorelli Definition 2: graspable iff ker G ≠ 0 (internal forces exist).
+    pub fn graspable(&self) -> bool {
+        self.kernel.ncols() > 0
+    }
+
+    /// Mercorelli Definition 1: indeterminate iff ker Gᵀ ≠ 0.
+    pub fn indeterminate(&self) -> bool {
+        self.left_kernel.ncols() > 0
+    }
+
+    /// Resultant wrench G F at the reference point (world frame, force first) of stacked grip
+    /// wrenches `stacked` (length n).
+    pub fn resultant(&self, stacked: &[f64]) -> Result<Vector6<f64>, GraspError> {
+        check_stacked("stacked grip wrenches", stacked, self.num_columns())?;
+        Ok(self.resultant_unchecked(stacked))
+    }
+
+    /// G x without checks (x.len() == n).
+    pub(crate) fn resultant_unchecked(&self, x: &[f64]) -> Vector6<f64> {
+        let mut y = Vector6::zeros();
+        for (c, &xc) in x.iter().enumerate() {
+            if xc != 0.0 {
+                for r in 0..6 {
+                    y[r] += self.g[(r, c)] * xc;
+                }
+            }
+        }
+        y
+    }
+}
+
+pub(crate) fn check_stacked(input: &'static str, x: &[f64], n: usize) -> Result<(), GraspError> {
+    if x.len() != n {
+        return Err(GraspError::Dimension {
+            input,
+            expected_rows: n,
+            expected_cols: 1,
+            rows: x.len(),
+            cols: 1,
+        });
+    }
+    for (i, &v) in x.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(GraspError::NonFinite {
+                input,
+                row: i,
+                col: 0,
+                value: v,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Checks shape and finiteness of a matrix input.
+pub(crate) fn check_matrix(
+    input: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), GraspError> {
+    if m.nrows() != rows || m.ncols() != cols {
+        return Err(GraspError::Dimension {
+            input,
+            expected_rows: rows,
+            expected_cols: cols,
+            rows: m.nrows(),
+            cols: m.ncols(),
+        });
+    }
+    for c in 0..cols {
+        for r in 0..rows {
+            let v = m[(r, c)];
+            if !v.is_finite() {
+                return Err(GraspError::NonFinite {
+                    input,
+                    row: r,
+                    col: c,
+                    value: v,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks that `m` (n × n, finite) is symmetric (|a_ij − a_ji| ≤ 1e-9 · max|a|) and positive
+/// definite (Cholesky). When `block` is given, each diagonal block of that size is tested
+/// first so that the failing contact can be named.
+pub(crate) fn check_spd(
+    input: &'static str,
+    m: &DMatrix<f64>,
+    n: usize,
+    block: Option<usize>,
+) -> Result<(), GraspError> {
+    check_matrix(input, m, n, n)?;
+    let scale = m.amax();
+    let mut worst = (0usize, 0usize, 0.0f64);
+    for c in 0..n {
+        for r in 0..c {
+            let d = (m[(r, c)] - m[(c, r)]).abs();
+            if d > worst.2 {
+                worst = (r, c, d);
+            }
+        }
+    }
+    if worst.2 > 1e-9 * scale {
+        return Err(GraspError::NotSymmetric {
+            input,
+            row: worst.0,
+            col: worst.1,
+            difference: worst.2,
+        });
+    }
+    if let Some(b) = block
+        && b > 0
+        && n % b == 0
+    {
+        for i in 0..n / b {
+            let blk = m.view((b * i, b * i), (b, b)).into_owned();
+            if blk.cholesky().is_none() {
+                return Err(GraspError::NotPositiveDefinite {
+                    input,
+                    contact: Some(i),
+                });
+            }
+        }
+    }
+    if n > 0 && m.clone().cholesky().is_none() {
+        return Err(GraspError::NotPositiveDefinite {
+            input,
+            contact: None,
+        });
+    }
+    Ok(())
+}

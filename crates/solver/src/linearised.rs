@@ -1,1 +1,321 @@
-//! (to be written)
+//! Mercorelli's linearised model of a general manipulation system (eq. 4–8) and its
+//! reachable contact-force and internal-force subspaces (Proposition 2, Definition 3,
+//! Theorem 1, eq. 15–17).
+//!
+//! # Model
+//! q ∈ ℝ^{nq} joint positions, u ∈ ℝ^d object pose (d = 6: [position; small rotation] at the
+//! reference point, world frame), t ∈ ℝ^{nc} stacked contact forces **exerted on the object**
+//! (for rigid grasps: our stacked grip wrenches, force first, see [`crate::grasp`]).
+//! Contacts are visco-elastic, t = K (ʰc − ᵒc) + B (ʰċ − ᵒċ) (eq. 1), with ʰċ = J q̇ and
+//! ᵒċ = Gᵀ u̇ (eq. 2), so J (nc × nq) is the contact Jacobian of all arms (world-aligned, at the
+//! contact points, linear rows first per contact) and G (d × nc) is the grasp matrix. The
+//! dynamics are M_h q̈ + Q_h = −Jᵀ t + τ and M_o ü + Q_o = G t + w (eq. 3). Linearised at an
+//! equilibrium, neglecting gravity and the variation of J and G (eq. 4–7), with
+//! x = [δq; δu; δq̇; δu̇] ∈ ℝ^{2N}, N = nq + d:
+//!
+//! ```text
+//!   ẋ = A x + B_τ δτ + B_w δw,   A = [0 I; L_k L_b],  L_k = −M⁻¹P_k,  L_b = −M⁻¹P_b,
+//!   M = diag(M_h, M_o),  W = [Jᵀ; −G],  P_k = W K Wᵀ,  P_b = W B Wᵀ,
+//!   B_τ = [0; 0; M_h⁻¹; 0],  B_w = [0; 0; 0; M_o⁻¹],
+//!   δt = C_t x,  C_t = [K J, −K Gᵀ, B J, −B Gᵀ]                              (eq. 8)
+//! ```
+//!
+//! # What is computed, and what holds (checked in tests/mercorelli.rs)
+//! * `min 𝓘(A, im B_τ)` (Krylov, [`Subspace::min_invariant`]) and the reachable contact forces
+//!   **by definition** R_t,τ = C_t · min 𝓘(A, im B_τ) ([`LinearisedModel::reachable_contact_forces`]).
+//! * Proposition 2's closed form min 𝓘(K Gᵀ M_o⁻¹ G, im K J)
+//!   ([`LinearisedModel::proposition2_contact_forces`]). It equals the definition when
+//!   B = βK; without proportionality the definition is in general larger.
+//! * R_ii = R_t,τ ∩ ker G (Definition 3, [`LinearisedModel::reachable_internal_forces`]) and
+//!   Theorem 1's im((I − K Gᵀ (G K Gᵀ)⁻¹ G) K J) ([`LinearisedModel::theorem1_internal_forces`]).
+//!   With B = βK and ker Gᵀ = 0 they coincide. The paper's proof step (13) is not valid as
+//!   written (M_o⁻¹ ≠ (G K Gᵀ)⁻¹); the inclusion (9) holds because, with N = G K Gᵀ M_o⁻¹
+//!   invertible, N⁻¹ is a polynomial in N (Cayley–Hamilton), so K Gᵀ (G K Gᵀ)⁻¹ G K J =
+//!   K Gᵀ M_o⁻¹ N⁻¹ G K J lies in the Krylov space. (10) holds because that Krylov space lies
+//!   in im K J + im K Gᵀ and the projector kills im K Gᵀ. **Without** B ∝ K the inclusion (9),
+//!   Theorem-1 subspace ⊆ R_ii, is still observed on every random system (property test),
+//!   but equality fails in general (R_ii can be all of ker G).
+//! * E_ii = (I − K Gᵀ (G K Gᵀ)⁻¹ G) C_t (eq. 15), Q_k (eq. 16), Q_β (eq. 17). E_ii =
+//!   [Q_k 0 Q_β 0] holds when B = βK (then Q_β = β Q_k); in general the third block of E_ii is
+//!   P_K B J ≠ Q_β and the fourth is −P_K B Gᵀ ≠ 0. The paper's closing remark
+//!   "im Q_k = im Q_β when im K = im B" is false in general (K, B SPD always have the same
+//!   image); it is true for B ∝ K.
+//!
+//! Units: q in rad or m, u in [m; rad], t in [N; N·m], K in [N/m; N·m/rad], B in
+//! [N·s/m; N·m·s/rad], M_h, M_o in kg / kg·m². Everything here allocates; none of it is a
+//! per-step path.
+
+use nalgebra::DMatrix;
+
+use crate::grasp::{GraspError, GraspMatrix, check_matrix, check_spd};
+use crate::subspace::{
+    KRYLOV_RANK_TOLERANCE, SUBSPACE_ANGLE_TOLERANCE, SUBSPACE_RANK_TOLERANCE, Subspace,
+    subspace_numerical_rank,
+};
+
+/// Tolerances of the subspace computations (see [`crate::subspace`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearisedTolerances {
+    /// Relative rank tolerance of column spans (σ > tol · σ_max).
+    pub rank: f64,
+    /// Krylov deflation tolerance (relative to ‖A‖_F).
+    pub krylov: f64,
+    /// Angle tolerance (sin θ) for intersections.
+    pub angle: f64,
+}
+
+impl Default for LinearisedTolerances {
+    fn default() -> Self {
+        Self {
+            rank: SUBSPACE_RANK_TOLERANCE,
+            krylov: KRYLOV_RANK_TOLERANCE,
+            angle: SUBSPACE_ANGLE_TOLERANCE,
+        }
+    }
+}
+
+/// The linearised manipulation system of Mercorelli eq. 4–8 (immutable once built).
+#[derive(Clone, Debug)]
+pub struct LinearisedModel {
+    j: DMatrix<f64>,
+    g: DMatrix<f64>,
+    k: DMatrix<f64>,
+    b: DMatrix<f64>,
+    m_o: DMatrix<f64>,
+    a: DMatrix<f64>,
+    b_tau: DMatrix<f64>,
+    b_w: DMatrix<f64>,
+    c_t: DMatrix<f64>,
+    tol: LinearisedTolerances,
+}
+
+impl LinearisedModel {
+    /// Builds A, B_τ, B_w, C_t (eq. 6–8) from J (nc × nq), G (d × nc), K and B (nc × nc,
+    /// SPD), M_h (nq × nq, SPD) and M_o (d × d, SPD). Errors name the offending input.
+    pub fn new(
+        j: &DMatrix<f64>,
+        g: &DMatrix<f64>,
+        k: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        m_h: &DMatrix<f64>,
+        m_o: &DMatrix<f64>,
+    ) -> Result<Self, GraspError> {
+        let (nc, nq) = j.shape();
+        let d = g.nrows();
+        check_matrix("Jacobian J", j, nc, nq)?;
+        check_matrix("grasp matrix G", g, d, nc)?;
+        check_spd("stiffness K", k, nc, None)?;
+        check_spd("damping B", b, nc, None)?;
+        check_spd("hand inertia M_h", m_h, nq, None)?;
+        check_spd("object inertia M_o", m_o, d, None)?;
+        let nn = nq + d;
+        let mut m = DMatrix::zeros(nn, nn);
+        m.view_mut((0, 0), (nq, nq)).copy_from(m_h);
+        m.view_mut((nq, nq), (d, d)).copy_from(m_o);
+        let m_chol = m.cholesky().ok_or(GraspError::NotPositiveDefinite {
+            input: "M = diag(M_h, M_o)",
+            contact: None,
+        })?;
+        let mut w = DMatrix::zeros(nn, nc); // W = [Jᵀ; −G]
+        w.view_mut((0, 0), (nq, nc)).copy_from(&j.transpose());
+        w.view_mut((nq, 0), (d, nc)).copy_from(&(-g));
+        let p_k = &w * k * w.transpose();
+        let p_b = &w * b * w.transpose();
+        let l_k = -m_chol.solve(&p_k);
+        let l_b = -m_chol.solve(&p_b);
+        let mut a = DMatrix::zeros(2 * nn, 2 * nn);
+        a.view_mut((0, nn), (nn, nn))
+            .copy_from(&DMatrix::identity(nn, nn));
+        a.view_mut((nn, 0), (nn, nn)).copy_from(&l_k);
+        a.view_mut((nn, nn), (nn, nn)).copy_from(&l_b);
+        let m_h_inv = m_h
+            .clone()
+            .cholesky()
+            .ok_or(GraspError::NotPositiveDefinite {
+                input: "hand inertia M_h",
+                contact: None,
+            })?
+            .inverse();
+        let m_o_inv = m_o
+            .clone()
+            .cholesky()
+            .ok_or(GraspError::NotPositiveDefinite {
+                input: "object inertia M_o",
+                contact: None,
+            })?
+            .inverse();
+        let mut b_tau = DMatrix::zeros(2 * nn, nq);
+        b_tau.view_mut((nn, 0), (nq, nq)).copy_from(&m_h_inv);
+        let mut b_w = DMatrix::zeros(2 * nn, d);
+        b_w.view_mut((nn + nq, 0), (d, d)).copy_from(&m_o_inv);
+        let mut c_t = DMatrix::zeros(nc, 2 * nn);
+        let gt = g.transpose();
+        c_t.view_mut((0, 0), (nc, nq)).copy_from(&(k * j));
+        c_t.view_mut((0, nq), (nc, d)).copy_from(&(-(k * &gt)));
+        c_t.view_mut((0, nn), (nc, nq)).copy_from(&(b * j));
+        c_t.view_mut((0, nn + nq), (nc, d))
+            .copy_from(&(-(b * &gt)));
+        Ok(Self {
+            j: j.clone(),
+            g: g.clone(),
+            k: k.clone(),
+            b: b.clone(),
+            m_o: m_o.clone(),
+            a,
+            b_tau,
+            b_w,
+            c_t,
+            tol: LinearisedTolerances::default(),
+        })
+    }
+
+    /// As [`LinearisedModel::new`] with G taken from a [`GraspMatrix`] (d = 6).
+    pub fn from_grasp(
+        grasp: &GraspMatrix,
+        j: &DMatrix<f64>,
+        k: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        m_h: &DMatrix<f64>,
+        m_o: &DMatrix<f64>,
+    ) -> Result<Self, GraspError> {
+        Self::new(j, grasp.matrix(), k, b, m_h, m_o)
+    }
+
+    /// Same model with other tolerances.
+    pub fn with_tolerances(mut self, tol: LinearisedTolerances) -> Self {
+        self.tol = tol;
+        self
+    }
+
+    /// The tolerances in use.
+    pub fn tolerances(&self) -> LinearisedTolerances {
+        self.tol
+    }
+
+    /// Number of joints nq.
+    pub fn num_joints(&self) -> usize {
+        self.j.ncols()
+    }
+
+    /// Object pose dimension d.
+    pub fn object_dim(&self) -> usize {
+        self.g.nrows()
+    }
+
+    /// Stacked contact-force dimension nc.
+    pub fn num_contact_forces(&self) -> usize {
+        self.j.nrows()
+    }
+
+    /// Dynamic matrix A (eq. 6–7), 2N × 2N.
+    pub fn a(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+
+    /// Input matrix B_τ (eq. 6), 2N × nq.
+    pub fn b_tau(&self) -> &DMatrix<f64> {
+        &self.b_tau
+    }
+
+    /// Disturbance matrix B_w (eq. 6), 2N × d.
+    pub fn b_w(&self) -> &DMatrix<f64> {
+        &self.b_w
+    }
+
+    /// Contact-force output matrix C_t (eq. 8), nc × 2N.
+    pub fn c_t(&self) -> &DMatrix<f64> {
+        &self.c_t
+    }
+
+    /// β with B = βK if the damping is proportional to the stiffness
+    /// (‖B − βK‖_F ≤ 1e-9 ‖B‖_F for the least-squares β), else `None`.
+    pub fn damping_ratio(&self) -> Option<f64> {
+        let beta = self.b.dot(&self.k) / self.k.dot(&self.k);
+        let res = (&self.b - &self.k * beta).norm();
+        (res <= 1e-9 * self.b.norm()).then_some(beta)
+    }
+
+    /// min 𝓘(A, im B_τ), the reachable state subspace (Proposition 1), in ℝ^{2N}.
+    pub fn min_invariant_subspace(&self) -> Result<Subspace, GraspError> {
+        Subspace::min_invariant(&self.a, &self.b_tau, self.tol.krylov)
+    }
+
+    /// Reachable contact forces by definition, R_t,τ = C_t · min 𝓘(A, im B_τ) (Proposition 2,
+    /// left-hand side), in ℝ^{nc}.
+    pub fn reachable_contact_forces(&self) -> Result<Subspace, GraspError> {
+        self.min_invariant_subspace()?
+            .image(&self.c_t, self.tol.rank)
+    }
+
+    /// Proposition 2's closed form min 𝓘(K Gᵀ M_o⁻¹ G, im K J) (valid for B ∝ K).
+    pub fn proposition2_contact_forces(&self) -> Result<Subspace, GraspError> {
+        let m_o_inv = self
+            .m_o
+            .clone()
+            .cholesky()
+            .ok_or(GraspError::NotPositiveDefinite {
+                input: "object inertia M_o",
+                contact: None,
+            })?
+            .inverse();
+        let op = &self.k * self.g.transpose() * m_o_inv * &self.g;
+        Subspace::min_invariant(&op, &(&self.k * &self.j), self.tol.krylov)
+    }
+
+    /// ker G ⊂ ℝ^{nc} (rank tolerance `rank`).
+    pub fn grasp_kernel(&self) -> Subspace {
+        Subspace::kernel(&self.g, self.tol.rank)
+    }
+
+    /// Reachable internal forces by Definition 3: R_t,τ ∩ ker G.
+    pub fn reachable_internal_forces(&self) -> Result<Subspace, GraspError> {
+        self.reachable_contact_forces()?
+            .intersection(&self.grasp_kernel(), self.tol.angle)
+    }
+
+    /// The stiffness-weighted projector P_K = I − K Gᵀ (G K Gᵀ)⁻¹ G (nc × nc). Errors if
+    /// G K Gᵀ is singular (indeterminate grasp, ker Gᵀ ≠ 0).
+    pub fn stiffness_projector(&self) -> Result<DMatrix<f64>, GraspError> {
+        weighted_projector(&self.g, &self.k, self.tol.rank)
+    }
+
+    /// Q_k = (I − K Gᵀ (G K Gᵀ)⁻¹ G) K J (eq. 16), nc × nq.
+    pub fn q_k(&self) -> Result<DMatrix<f64>, GraspError> {
+        Ok(self.stiffness_projector()? * &self.k * &self.j)
+    }
+
+    /// Q_β = (I − B Gᵀ (G B Gᵀ)⁻¹ G) B J (eq. 17), nc × nq.
+    pub fn q_beta(&self) -> Result<DMatrix<f64>, GraspError> {
+        Ok(weighted_projector(&self.g, &self.b, self.tol.rank)? * &self.b * &self.j)
+    }
+
+    /// E_ii = (I − K Gᵀ (G K Gᵀ)⁻¹ G) C_t (eq. 15), nc × 2N: the regulated internal-force
+    /// output e_ii = E_ii x.
+    pub fn e_ii(&self) -> Result<DMatrix<f64>, GraspError> {
+        Ok(self.stiffness_projector()? * &self.c_t)
+    }
+
+    /// Theorem 1's subspace im((I − K Gᵀ (G K Gᵀ)⁻¹ G) K J) = im Q_k.
+    pub fn theorem1_internal_forces(&self) -> Result<Subspace, GraspError> {
+        Ok(Subspace::span(&self.q_k()?, self.tol.rank))
+    }
+}
+
+/// I − W Gᵀ (G W Gᵀ)⁻¹ G for SPD W; errors if G has deficient row rank.
+fn weighted_projector(
+    g: &DMatrix<f64>,
+    w: &DMatrix<f64>,
+    rank_tol: f64,
+) -> Result<DMatrix<f64>, GraspError> {
+    let d = g.nrows();
+    let rank = subspace_numerical_rank(&g.transpose(), rank_tol);
+    if rank < d {
+        return Err(GraspError::IndeterminateGrasp { rank, rows: d });
+    }
+    let wgt = w * g.transpose();
+    let chol = (g * &wgt)
+        .cholesky()
+        .ok_or(GraspError::IndeterminateGrasp { rank, rows: d })?;
+    let n = g.ncols();
+    Ok(DMatrix::identity(n, n) - &wgt * chol.solve(g))
+}
