@@ -1,1 +1,477 @@
-//! (to be written)
+//! Reference solvers on Clarabel (interior point, pure Rust): independent oracles for the exact
+//! solver, and the full formulation that shows what the zero-internal-force restriction costs.
+//!
+//! * [`ClarabelReducedSolver`]: the reduced QP, Choi–Lee eq. 18, as a [`ReducedQpSolver`]
+//!   back-end (same data as the exact solver: a_i, b_i, α_min, α_max).
+//! * [`solve_share_qp_clarabel`]: the same zero-internal-force problem written *before* the
+//!   reduction of eq. 14–17: variables α, cost eq. 12 with `V_i` formed explicitly, constraints
+//!   eq. 11, 13 (`τ_min − u ≤ α_i V_i F ≤ τ_max − u`, infinite bounds skipped) and `Σ α = 1`.
+//!   It checks the bound derivation of eq. 14–17, including eq. 16.
+//! * [`solve_full_clarabel`]: the full formulation, eq. 9: variables all `h_i` (6l), minimise
+//!   `Σ τ_iᵀ Q_i τ_i`, `τ_i = V_i h_i + u_i`, subject to `Σ h_i = F` and the torque bounds; internal
+//!   forces allowed, and no `0 ≤ α ≤ 1`.
+//!
+//! Clarabel minimises `½ xᵀPx + qᵀx` s.t. `Ax + s = b`, `s ∈ K`; P is passed upper triangular.
+//! Its `Solved`/`AlmostSolved` map to optimal, `PrimalInfeasible`/`AlmostPrimalInfeasible` to
+//! infeasible, anything else to [`SolverError::ClarabelFailed`]. Costs are recomputed from the
+//! returned torques (eq. 8), not taken from Clarabel's objective.
+//!
+//! # Internal wrench of a distribution
+//! For reference-point wrenches `h_i` with `Σ h_i = F`, [`split_along_resultant`] writes
+//! `h_i = β_i F + e_i` with `β_i = h_iᵀF / FᵀF` (Euclidean projection on F in wrench coordinates,
+//! N and N·m mixed as-is), so `Σ β_i = 1` and `Σ e_i = 0`. `e_i` is the part of the distribution
+//! that is not an α-split (Choi–Lee eq. 10, their definition of zero internal force: every `h_i`
+//! parallel to F). It is zero for every Choi–Lee solution; for the full optimum it is the internal
+//! wrench the zero-internal-force restriction forbids. (Other definitions — the Euclidean or
+//! stiffness-weighted projectors onto ker G of the grasp matrix — are in the grasp modules; apply
+//! them to the `grip_wrenches` given here.)
+
+use crate::error::SolverError;
+use crate::problem::LoadProblem;
+use crate::reduction::{ReducedProblem, ReducedQpSolver, ReducedStatus, torque_map};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use nalgebra::{DMatrix, DVector, Vector6};
+
+/// Settings of the Clarabel reference solves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceQpSettings {
+    /// Absolute and relative duality-gap and feasibility tolerance (Clarabel's `tol_gap_abs`,
+    /// `tol_gap_rel`, `tol_feas`). Default 1e-10, tighter than Clarabel's 1e-8 so that costs can
+    /// be compared to 1e-8 relative.
+    pub tolerance: f64,
+    /// Iteration limit. Default 200.
+    pub max_iter: u32,
+}
+
+impl Default for ReferenceQpSettings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-10,
+            max_iter: 200,
+        }
+    }
+}
+
+fn clarabel_settings(s: &ReferenceQpSettings) -> DefaultSettings<f64> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_gap_abs(s.tolerance)
+        .tol_gap_rel(s.tolerance)
+        .tol_feas(s.tolerance)
+        .max_iter(s.max_iter)
+        .build()
+        .expect("static Clarabel settings are valid")
+}
+
+/// Dense column-major matrix to Clarabel CSC, dropping exact zeros; `upper` keeps only the upper
+/// triangle (for P).
+fn to_csc(m: &DMatrix<f64>, upper: bool) -> CscMatrix<f64> {
+    let (rows, cols) = m.shape();
+    let mut colptr = Vec::with_capacity(cols + 1);
+    let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    colptr.push(0);
+    for c in 0..cols {
+        let end = if upper { (c + 1).min(rows) } else { rows };
+        for r in 0..end {
+            let v = m[(r, c)];
+            if v != 0.0 {
+                rowval.push(r);
+                nzval.push(v);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(rows, cols, colptr, rowval, nzval)
+}
+
+/// Outcome of a Clarabel solve: status and primal/dual vectors.
+struct ClarabelRun {
+    infeasible: bool,
+    x: Vec<f64>,
+    z: Vec<f64>,
+    iterations: u32,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_clarabel(
+    problem: &'static str,
+    p: &DMatrix<f64>,
+    q: &[f64],
+    a: &DMatrix<f64>,
+    b: &[f64],
+    n_eq: usize,
+    settings: &ReferenceQpSettings,
+) -> Result<ClarabelRun, SolverError> {
+    let pc = to_csc(p, true);
+    let ac = to_csc(a, false);
+    let mut cones = vec![SupportedConeT::ZeroConeT(n_eq)];
+    if b.len() > n_eq {
+        cones.push(SupportedConeT::NonnegativeConeT(b.len() - n_eq));
+    }
+    let mut solver = DefaultSolver::new(&pc, q, &ac, b, &cones, clarabel_settings(settings))
+        .map_err(|e| SolverError::ClarabelSetup {
+            problem,
+            message: e.to_string(),
+        })?;
+    solver.solve();
+    let sol = &solver.solution;
+    match sol.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(ClarabelRun {
+            infeasible: false,
+            x: sol.x.clone(),
+            z: sol.z.clone(),
+            iterations: sol.iterations,
+        }),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(ClarabelRun {
+            infeasible: true,
+            x: Vec::new(),
+            z: Vec::new(),
+            iterations: sol.iterations,
+        }),
+        status => Err(SolverError::ClarabelFailed {
+            problem,
+            status: format!("{status:?}"),
+            iterations: sol.iterations,
+        }),
+    }
+}
+
+/// Clarabel on the reduced QP (Choi–Lee eq. 18): `min ½ αᵀ(2A)α + Bα` s.t. `ηᵀα = 1`,
+/// `α ≤ α_max`, `−α ≤ −α_min`. A [`ReducedQpSolver`] back-end; allocates (reference only).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ClarabelReducedSolver {
+    /// Clarabel settings.
+    pub settings: ReferenceQpSettings,
+    /// Iterations of the last solve.
+    pub iterations: u32,
+}
+
+impl ReducedQpSolver for ClarabelReducedSolver {
+    fn name(&self) -> &'static str {
+        "clarabel-reduced"
+    }
+
+    fn solve_reduced(
+        &mut self,
+        r: &ReducedProblem,
+        alpha: &mut [f64],
+    ) -> Result<ReducedStatus, SolverError> {
+        let l = r.len();
+        let p = DMatrix::from_diagonal(&DVector::from_iterator(l, r.a.iter().map(|a| 2.0 * a)));
+        let mut a = DMatrix::zeros(1 + 2 * l, l);
+        let mut b = vec![0.0; 1 + 2 * l];
+        b[0] = 1.0;
+        for i in 0..l {
+            a[(0, i)] = 1.0;
+            a[(1 + i, i)] = 1.0;
+            b[1 + i] = r.alpha_max[i];
+            a[(1 + l + i, i)] = -1.0;
+            b[1 + l + i] = -r.alpha_min[i];
+        }
+        let run = run_clarabel("reduced", &p, &r.b, &a, &b, 1, &self.settings)?;
+        self.iterations = run.iterations;
+        if run.infeasible {
+            return Ok(ReducedStatus::Infeasible);
+        }
+        alpha.copy_from_slice(&run.x);
+        // Clarabel's KKT: Px + q + Aᵀz = 0, so z_0 = −λ in our convention.
+        Ok(ReducedStatus::Optimal {
+            multiplier: Some(-run.z[0]),
+        })
+    }
+}
+
+/// Zero-internal-force distribution computed by Clarabel before the reduction (see module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShareQpSolution {
+    /// α (eq. 10); empty if infeasible.
+    pub alpha: Vec<f64>,
+    /// τ_i = α_i V_i F + u_i; empty if infeasible.
+    pub torques: Vec<DVector<f64>>,
+    /// Φ (eq. 8) from the torques; NaN if infeasible.
+    pub cost: f64,
+    /// Clarabel found the problem infeasible.
+    pub infeasible: bool,
+    /// Clarabel iterations.
+    pub iterations: u32,
+}
+
+/// Clarabel on the zero-internal-force problem in α, written from eq. 5, 8, 10, 11, 13 without
+/// the interval reduction of eq. 14–17 (module docs).
+pub fn solve_share_qp_clarabel(
+    problem: &LoadProblem,
+    settings: &ReferenceQpSettings,
+) -> Result<ShareQpSolution, SolverError> {
+    let l = problem.num_robots();
+    let f = problem.wrench();
+    let vfs: Vec<DVector<f64>> = problem
+        .robots()
+        .iter()
+        .map(|r| torque_map(&r.jacobian, &r.offset) * f)
+        .collect();
+    let mut p = DMatrix::zeros(l, l);
+    let mut q = vec![0.0; l];
+    let mut rows: Vec<(usize, f64, f64)> = Vec::new(); // (robot, coefficient, rhs)
+    for (i, (r, vf)) in problem.robots().iter().zip(&vfs).enumerate() {
+        let qvf = r.weights.component_mul(vf);
+        p[(i, i)] = 2.0 * vf.dot(&qvf);
+        q[i] = 2.0 * r.bias.dot(&qvf);
+        rows.push((i, 1.0, 1.0)); // α ≤ 1 (eq. 11)
+        rows.push((i, -1.0, 0.0)); // −α ≤ 0
+        for j in 0..r.dof() {
+            if r.tau_max[j].is_finite() {
+                rows.push((i, vf[j], r.tau_max[j] - r.bias[j]));
+            }
+            if r.tau_min[j].is_finite() {
+                rows.push((i, -vf[j], -(r.tau_min[j] - r.bias[j])));
+            }
+        }
+    }
+    let mut a = DMatrix::zeros(1 + rows.len(), l);
+    let mut b = vec![0.0; 1 + rows.len()];
+    b[0] = 1.0;
+    for i in 0..l {
+        a[(0, i)] = 1.0;
+    }
+    for (k, &(i, coef, rhs)) in rows.iter().enumerate() {
+        a[(1 + k, i)] = coef;
+        b[1 + k] = rhs;
+    }
+    // Clarabel drops all-zero rows of A only through presolve of infinite b; a zero row with a
+    // negative rhs (eq. 16 violated) is a genuine infeasibility it must detect.
+    let run = run_clarabel("reduced-torque", &p, &q, &a, &b, 1, settings)?;
+    if run.infeasible {
+        return Ok(ShareQpSolution {
+            alpha: Vec::new(),
+            torques: Vec::new(),
+            cost: f64::NAN,
+            infeasible: true,
+            iterations: run.iterations,
+        });
+    }
+    let mut cost = 0.0;
+    let torques: Vec<DVector<f64>> = problem
+        .robots()
+        .iter()
+        .zip(&vfs)
+        .zip(&run.x)
+        .map(|((r, vf), &x)| {
+            let t = vf * x + &r.bias;
+            cost += t.dot(&r.weights.component_mul(&t));
+            t
+        })
+        .collect();
+    Ok(ShareQpSolution {
+        alpha: run.x,
+        torques,
+        cost,
+        infeasible: false,
+        iterations: run.iterations,
+    })
+}
+
+/// `h_i = β_i F + e_i` (module docs): the shares along F and the non-α-split remainder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResultantSplit {
+    /// β_i = h_iᵀF / FᵀF (0 if F = 0).
+    pub shares: Vec<f64>,
+    /// e_i = h_i − β_i F (world frame, at the reference point, force first).
+    pub internal: Vec<Vector6<f64>>,
+    /// `sqrt(Σ ‖e_i‖²)`.
+    pub internal_norm: f64,
+}
+
+/// Split reference-point wrenches `h_i` along the resultant F (module docs).
+pub fn split_along_resultant(h: &[Vector6<f64>], f: &Vector6<f64>) -> ResultantSplit {
+    let ff = f.norm_squared();
+    let shares: Vec<f64> = h
+        .iter()
+        .map(|hi| if ff > 0.0 { hi.dot(f) / ff } else { 0.0 })
+        .collect();
+    let internal: Vec<Vector6<f64>> = h.iter().zip(&shares).map(|(hi, &s)| hi - f * s).collect();
+    let internal_norm = internal
+        .iter()
+        .map(|e| e.norm_squared())
+        .sum::<f64>()
+        .sqrt();
+    ResultantSplit {
+        shares,
+        internal,
+        internal_norm,
+    }
+}
+
+/// A distribution over all robots' wrenches (eq. 9, full formulation or pseudo-inverse).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WrenchDistribution {
+    /// h_i, world frame at the reference point (eq. 3, 6).
+    pub reference_wrenches: Vec<Vector6<f64>>,
+    /// F_i = R_i⁻¹ h_i, world frame at robot i's grip point (eq. 4).
+    pub grip_wrenches: Vec<Vector6<f64>>,
+    /// τ_i = V_i h_i + u_i (eq. 5).
+    pub torques: Vec<DVector<f64>>,
+    /// Φ = Σ τ_iᵀ Q_i τ_i (eq. 8).
+    pub cost: f64,
+    /// The split along F and the internal remainder (module docs).
+    pub split: ResultantSplit,
+}
+
+impl WrenchDistribution {
+    /// Build from the stacked reference-point wrenches `x = [h_1; …; h_l]`.
+    pub fn from_stacked(problem: &LoadProblem, x: &[f64]) -> Self {
+        let mut hs = Vec::with_capacity(problem.num_robots());
+        let mut grips = Vec::with_capacity(problem.num_robots());
+        let mut torques = Vec::with_capacity(problem.num_robots());
+        let mut cost = 0.0;
+        for (i, r) in problem.robots().iter().enumerate() {
+            let h = Vector6::from_column_slice(&x[6 * i..6 * i + 6]);
+            let g = crate::reduction::reference_to_grip(&r.offset, &h);
+            let t = r.jacobian.tr_mul(&g) + &r.bias;
+            cost += t.dot(&r.weights.component_mul(&t));
+            hs.push(h);
+            grips.push(g);
+            torques.push(t);
+        }
+        let split = split_along_resultant(&hs, problem.wrench());
+        Self {
+            reference_wrenches: hs,
+            grip_wrenches: grips,
+            torques,
+            cost,
+            split,
+        }
+    }
+}
+
+/// Result of the full formulation (eq. 9).
+#[derive(Debug, Clone, PartialEq)]
+pub enum FullOutcome {
+    /// Optimal; the distribution and Clarabel's iteration count.
+    Optimal {
+        /// The optimum.
+        distribution: WrenchDistribution,
+        /// Clarabel iterations.
+        iterations: u32,
+    },
+    /// Clarabel found eq. 9 infeasible.
+    Infeasible {
+        /// Clarabel iterations.
+        iterations: u32,
+    },
+}
+
+impl FullOutcome {
+    /// The distribution, if optimal.
+    pub fn optimal(&self) -> Option<&WrenchDistribution> {
+        match self {
+            FullOutcome::Optimal { distribution, .. } => Some(distribution),
+            FullOutcome::Infeasible { .. } => None,
+        }
+    }
+}
+
+/// The block data of eq. 9: `P = blockdiag(2 V_iᵀ Q_i V_i)`, `q_i = 2 V_iᵀ Q_i u_i` over
+/// `x = [h_1; …; h_l]`, and the explicit `V_i` (eq. 5).
+pub(crate) fn full_quadratic(
+    problem: &LoadProblem,
+) -> (DMatrix<f64>, DVector<f64>, Vec<DMatrix<f64>>) {
+    let l = problem.num_robots();
+    let mut p = DMatrix::zeros(6 * l, 6 * l);
+    let mut q = DVector::zeros(6 * l);
+    let mut vs = Vec::with_capacity(l);
+    for (i, r) in problem.robots().iter().enumerate() {
+        let v = torque_map(&r.jacobian, &r.offset);
+        let qv = DMatrix::from_diagonal(&r.weights) * &v;
+        let vqv = v.transpose() * &qv * 2.0;
+        p.view_mut((6 * i, 6 * i), (6, 6)).copy_from(&vqv);
+        let g = qv.transpose() * &r.bias * 2.0;
+        q.rows_mut(6 * i, 6).copy_from(&g);
+        vs.push(DMatrix::from_iterator(v.nrows(), 6, v.iter().copied()));
+    }
+    (p, q, vs)
+}
+
+/// Clarabel on the full formulation (Choi–Lee eq. 9), see module docs. Infinite torque bounds
+/// are skipped.
+pub fn solve_full_clarabel(
+    problem: &LoadProblem,
+    settings: &ReferenceQpSettings,
+) -> Result<FullOutcome, SolverError> {
+    let l = problem.num_robots();
+    let (p, q, vs) = full_quadratic(problem);
+    let mut rows: Vec<(usize, usize, f64, f64)> = Vec::new(); // (robot, joint, sign, rhs)
+    for (i, r) in problem.robots().iter().enumerate() {
+        for j in 0..r.dof() {
+            if r.tau_max[j].is_finite() {
+                rows.push((i, j, 1.0, r.tau_max[j] - r.bias[j]));
+            }
+            if r.tau_min[j].is_finite() {
+                rows.push((i, j, -1.0, -(r.tau_min[j] - r.bias[j])));
+            }
+        }
+    }
+    let mut a = DMatrix::zeros(6 + rows.len(), 6 * l);
+    let mut b = vec![0.0; 6 + rows.len()];
+    for i in 0..l {
+        for k in 0..6 {
+            a[(k, 6 * i + k)] = 1.0;
+        }
+    }
+    b[..6].copy_from_slice(problem.wrench().as_slice());
+    for (row, &(i, j, sign, rhs)) in rows.iter().enumerate() {
+        for k in 0..6 {
+            a[(6 + row, 6 * i + k)] = sign * vs[i][(j, k)];
+        }
+        b[6 + row] = rhs;
+    }
+    let run = run_clarabel("full", &p, q.as_slice(), &a, &b, 6, settings)?;
+    if run.infeasible {
+        return Ok(FullOutcome::Infeasible {
+            iterations: run.iterations,
+        });
+    }
+    Ok(FullOutcome::Optimal {
+        distribution: WrenchDistribution::from_stacked(problem, &run.x),
+        iterations: run.iterations,
+    })
+}
+
+/// What the zero-internal-force restriction costs on one problem: Φ of the Choi–Lee optimum
+/// (eq. 18) against Φ of the full optimum (eq. 9).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RestrictionCost {
+    /// Φ of the exact zero-internal-force optimum, if feasible.
+    pub zero_internal_cost: Option<f64>,
+    /// Φ of the full optimum, if feasible.
+    pub full_cost: Option<f64>,
+    /// `zero_internal_cost / full_cost` (≥ 1 up to solver tolerance), if both exist and
+    /// `full_cost > 0`.
+    pub ratio: Option<f64>,
+    /// The full optimum (with its internal wrench), if feasible.
+    pub full: Option<WrenchDistribution>,
+}
+
+/// Solve both eq. 18 (exact) and eq. 9 (Clarabel) and compare their optima.
+pub fn restriction_cost(
+    problem: &LoadProblem,
+    settings: &ReferenceQpSettings,
+) -> Result<RestrictionCost, SolverError> {
+    let mut exact = crate::knapsack::LoadSolver::new();
+    let zero_internal_cost = exact.solve(problem)?.optimal().map(|d| d.cost);
+    let full = solve_full_clarabel(problem, settings)?.optimal().cloned();
+    let full_cost = full.as_ref().map(|d| d.cost);
+    let ratio = match (zero_internal_cost, full_cost) {
+        (Some(z), Some(f)) if f > 0.0 => Some(z / f),
+        _ => None,
+    };
+    Ok(RestrictionCost {
+        zero_internal_cost,
+        full_cost,
+        ratio,
+        full,
+    })
+}
