@@ -1,1 +1,293 @@
-//! (to be written)
+//! Errors of model construction: loading a URDF ([`crate::urdf`]), reducing a model
+//! ([`crate::reduce`]) and looking up joints and frames by name.
+//!
+//! Every variant names the element at fault (link, joint, attribute, file); none of the
+//! loader's code paths panic on bad input.
+
+use std::path::PathBuf;
+
+/// Why a [`crate::Model`] could not be built, or a name could not be found in it.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// The URDF file could not be read.
+    #[error("cannot read URDF file {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Any other error, found while loading this file (`source` says what and where).
+    #[error("in URDF file {}: {source}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The error in the file's contents.
+        #[source]
+        source: Box<ModelError>,
+    },
+    /// The text is not well-formed XML.
+    #[error("URDF is not well-formed XML: {message}")]
+    Xml {
+        /// Parser message (with line and column).
+        message: String,
+    },
+    /// The document element is not `<robot>`.
+    #[error("URDF root element is <{found}>, expected <robot>")]
+    NotARobot {
+        /// The name of the root element found.
+        found: String,
+    },
+    /// A required element or attribute is missing.
+    #[error("URDF {element}: missing {what}")]
+    Missing {
+        /// Where (e.g. `joint "elbow"`).
+        element: String,
+        /// What is missing (e.g. `<parent link=...>`).
+        what: String,
+    },
+    /// A number could not be parsed, has the wrong count of components, or is NaN/infinite.
+    #[error("URDF {element}: attribute {attribute}=\"{value}\" is not {expected}")]
+    InvalidNumber {
+        /// Where (e.g. `link "forearm" <inertial><origin>`).
+        element: String,
+        /// The attribute name.
+        attribute: String,
+        /// The attribute text.
+        value: String,
+        /// What was expected (e.g. `3 finite numbers`).
+        expected: String,
+    },
+    /// The `<robot>` has no `<link>`.
+    #[error("URDF robot \"{robot}\" has no <link>")]
+    NoLinks {
+        /// Robot name.
+        robot: String,
+    },
+    /// Two links share a name.
+    #[error("URDF: duplicate link name \"{name}\"")]
+    DuplicateLink {
+        /// The name.
+        name: String,
+    },
+    /// Two joints share a name.
+    #[error("URDF: duplicate joint name \"{name}\"")]
+    DuplicateJoint {
+        /// The name.
+        name: String,
+    },
+    /// A joint refers to a link that does not exist.
+    #[error("URDF joint \"{joint}\": {role} link \"{link}\" does not exist")]
+    UnknownLink {
+        /// The joint.
+        joint: String,
+        /// `parent` or `child`.
+        role: &'static str,
+        /// The missing link name.
+        link: String,
+    },
+    /// A link is the child of two joints.
+    #[error("URDF link \"{link}\" is the child of two joints, \"{first}\" and \"{second}\"")]
+    MultipleParents {
+        /// The link.
+        link: String,
+        /// First joint naming it as child.
+        first: String,
+        /// Second joint naming it as child.
+        second: String,
+    },
+    /// More than one link has no parent joint.
+    #[error(
+        "URDF has {count} root links (links that are no joint's child), e.g. \"{first}\" and \"{second}\"; expected one"
+    )]
+    MultipleRoots {
+        /// How many roots.
+        count: usize,
+        /// First root (in file order).
+        first: String,
+        /// Second root (in file order).
+        second: String,
+    },
+    /// The joints form a cycle (detected at this joint).
+    #[error("URDF joints form a cycle through joint \"{joint}\" (link \"{link}\")")]
+    Cycle {
+        /// A joint on the cycle.
+        joint: String,
+        /// Its child link.
+        link: String,
+    },
+    /// A joint type this crate does not model.
+    #[error(
+        "URDF joint \"{joint}\" has type \"{joint_type}\", which is not supported (only revolute, continuous, prismatic and fixed; a floating base is not modelled)"
+    )]
+    UnsupportedJointType {
+        /// The joint.
+        joint: String,
+        /// The URDF type string.
+        joint_type: String,
+    },
+    /// A revolute/continuous/prismatic joint with a zero `<axis>`.
+    #[error("URDF joint \"{joint}\": <axis xyz> is the zero vector")]
+    ZeroAxis {
+        /// The joint.
+        joint: String,
+    },
+    /// Lower position limit above the upper one.
+    #[error("URDF joint \"{joint}\": lower limit {lower} > upper limit {upper}")]
+    InvalidLimits {
+        /// The joint.
+        joint: String,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
+    /// A negative velocity or effort bound.
+    #[error("URDF joint \"{joint}\": <limit {which}> is negative ({value})")]
+    NegativeLimit {
+        /// The joint.
+        joint: String,
+        /// `velocity` or `effort`.
+        which: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A `<mimic>` naming a joint that does not exist.
+    #[error("URDF joint \"{joint}\": <mimic joint=\"{mimicked}\"> names no joint")]
+    UnknownMimicJoint {
+        /// The mimicking joint.
+        joint: String,
+        /// The name it refers to.
+        mimicked: String,
+    },
+    /// A negative link mass.
+    #[error("URDF link \"{link}\": negative mass {mass} kg")]
+    NegativeMass {
+        /// The link.
+        link: String,
+        /// The mass.
+        mass: f64,
+    },
+    /// The inertia tensor has a negative principal moment.
+    #[error(
+        "URDF link \"{link}\": inertia tensor is not positive semi-definite (principal moments {moments:?} kg·m²)"
+    )]
+    InertiaNotPositive {
+        /// The link.
+        link: String,
+        /// Principal moments (eigenvalues), ascending.
+        moments: [f64; 3],
+    },
+    /// The principal moments violate the triangle inequality `a + b >= c`.
+    #[error(
+        "URDF link \"{link}\": principal moments {moments:?} kg·m² violate the triangle inequality a + b >= c (no rigid body has this inertia)"
+    )]
+    InertiaTriangle {
+        /// The link.
+        link: String,
+        /// Principal moments (eigenvalues), ascending.
+        moments: [f64; 3],
+    },
+    /// urdf-rs rejected the document for a reason the loader's own checks did not catch.
+    #[error("URDF rejected by urdf-rs: {message}")]
+    Urdf {
+        /// urdf-rs's message.
+        message: String,
+    },
+    /// No moving joint of this name.
+    #[error("robot \"{robot}\" has no moving joint \"{name}\"{hint}")]
+    UnknownJoint {
+        /// Robot name.
+        robot: String,
+        /// The name looked up.
+        name: String,
+        /// A "did you mean" hint, or empty.
+        hint: String,
+    },
+    /// No frame of this name.
+    #[error("robot \"{robot}\" has no frame \"{name}\"{hint}")]
+    UnknownFrame {
+        /// Robot name.
+        robot: String,
+        /// The name looked up.
+        name: String,
+        /// A "did you mean" hint, or empty.
+        hint: String,
+    },
+    /// The same joint was given twice to [`crate::Model::reduced`].
+    #[error("joint \"{joint}\" is locked twice")]
+    DuplicateLock {
+        /// The joint.
+        joint: String,
+    },
+    /// A lock value that is NaN or infinite.
+    #[error("joint \"{joint}\": lock value {value} is not finite")]
+    NonFiniteLock {
+        /// The joint.
+        joint: String,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl ModelError {
+    /// The error without its file wrapper ([`ModelError::InFile`]): what went wrong.
+    pub fn cause(&self) -> &ModelError {
+        match self {
+            ModelError::InFile { source, .. } => source.cause(),
+            other => other,
+        }
+    }
+}
+
+/// A "did you mean" hint for a name not found among `candidates` (empty if nothing is close).
+pub(crate) fn did_you_mean<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> String {
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        let d = edit_distance(name, c);
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    match best {
+        Some((d, c)) if d <= (name.chars().count() / 3).max(2) => {
+            format!(" (did you mean \"{c}\"?)")
+        }
+        _ => String::new(),
+    }
+}
+
+/// Levenshtein distance (characters).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for (i, ca) in a.chars().enumerate() {
+        cur[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != *cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_basics() {
+        assert_eq!(edit_distance("tool0", "tool0"), 0);
+        assert_eq!(edit_distance("tool", "tool0"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(
+            did_you_mean("tol0", ["base", "tool0"].into_iter()),
+            " (did you mean \"tool0\"?)"
+        );
+        assert_eq!(did_you_mean("zzzzzzzz", ["base", "tool0"].into_iter()), "");
+    }
+}

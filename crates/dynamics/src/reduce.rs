@@ -1,1 +1,169 @@
-//! (to be written)
+//! Reduced models: chosen joints locked (frozen) at given values, like Pinocchio's
+//! `buildReducedModel` — the usual way to drop a gripper's fingers from an arm's dynamics.
+//!
+//! Locking joint `i` at `q_i` turns it into a fixed joint whose placement is the joint's
+//! placement at `q_i`: `X_i = placement_i · motion_i(q_i)` (revolute/continuous: rotation by
+//! `q_i` rad about the axis, prismatic: translation by `q_i` m along it). Then, exactly as the
+//! URDF loader merges fixed joints:
+//! - the locked joint's body is expressed in the frame of the nearest kept ancestor joint and
+//!   added to that joint's body (combined mass, centre of mass, parallel-axis inertia), or to
+//!   [`Model::universe_inertia`] if no ancestor is kept;
+//! - the children of a locked joint hang from that kept ancestor, their placements composed
+//!   with `X_i`;
+//! - every frame carried by the locked joint is re-attached to the kept ancestor with its
+//!   placement composed with `X_i`; the locked joint's own frame becomes a
+//!   [`FrameKind::FixedJoint`] frame. No frame is lost.
+//! - Kept joints keep their relative order and are renumbered `0..n'`; `subtree_end` is
+//!   rebuilt. A [`Diagnostic`] records each locked joint and its value.
+
+use crate::error::ModelError;
+use crate::model::{Axis, Diagnostic, FrameKind, Joint, JointType, Model, Placement};
+use crate::urdf::{add_body, compute_subtree_end, transform_inertia};
+use nalgebra::{Matrix3, Vector3};
+
+impl Model {
+    /// A new model with the joints named in `locked` frozen at the given values (rad or m,
+    /// one number per joint, also for continuous joints); see the [module docs](crate::reduce).
+    ///
+    /// Errors: [`ModelError::UnknownJoint`] for a name that is not a moving joint,
+    /// [`ModelError::DuplicateLock`] for a joint given twice, [`ModelError::NonFiniteLock`]
+    /// for a NaN or infinite value. A value outside the joint's limits is accepted (as in
+    /// Pinocchio) with a diagnostic.
+    pub fn reduced(&self, locked: &[(&str, f64)]) -> Result<Model, ModelError> {
+        let n = self.nv();
+        let mut lock: Vec<Option<f64>> = vec![None; n];
+        let mut diagnostics = self.diagnostics.clone();
+        for &(name, value) in locked {
+            let i = self.find_joint(name)?;
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteLock {
+                    joint: name.to_string(),
+                    value,
+                });
+            }
+            if lock[i].is_some() {
+                return Err(ModelError::DuplicateLock {
+                    joint: name.to_string(),
+                });
+            }
+            lock[i] = Some(value);
+            let l = &self.joints[i].limits;
+            let outside = if value < l.lower || value > l.upper {
+                format!(" (outside its limits [{}, {}])", l.lower, l.upper)
+            } else {
+                String::new()
+            };
+            diagnostics.push(Diagnostic {
+                element: name.to_string(),
+                message: format!("joint locked at {value}{outside}: merged into its parent body"),
+            });
+        }
+
+        let mut joints: Vec<Joint> = Vec::with_capacity(n);
+        let mut bodies = Vec::with_capacity(n);
+        let mut universe = self.universe_inertia;
+        // For each old joint: the kept joint (new index) whose frame carries its (moved) frame,
+        // and the placement of the old joint frame in that frame.
+        let mut attach: Vec<(Option<usize>, Placement)> = Vec::with_capacity(n);
+        for (i, j) in self.joints.iter().enumerate() {
+            let (carrier, x_parent) = match j.parent {
+                Some(p) => attach[p],
+                None => (None, Placement::identity()),
+            };
+            let placement = x_parent.compose(&j.placement);
+            match lock[i] {
+                None => {
+                    let k = joints.len();
+                    let mut kept = j.clone();
+                    kept.parent = carrier;
+                    kept.placement = placement;
+                    joints.push(kept);
+                    bodies.push(self.bodies[i]);
+                    attach.push((Some(k), Placement::identity()));
+                }
+                Some(q) => {
+                    let x = placement.compose(&locked_motion(j, q));
+                    let body = transform_inertia(&x, &self.bodies[i]);
+                    match carrier {
+                        Some(k) => add_body(&mut bodies[k], &body),
+                        None => add_body(&mut universe, &body),
+                    }
+                    attach.push((carrier, x));
+                }
+            }
+        }
+        let frames = self
+            .frames
+            .iter()
+            .map(|f| {
+                let mut f = f.clone();
+                if let Some(i) = f.parent_joint {
+                    let (carrier, x) = attach[i];
+                    f.parent_joint = carrier;
+                    f.placement = x.compose(&f.placement);
+                    if lock[i].is_some()
+                        && f.kind == FrameKind::Joint
+                        && f.name == self.joints[i].name
+                    {
+                        f.kind = FrameKind::FixedJoint;
+                    }
+                }
+                f
+            })
+            .collect();
+        let subtree_end = compute_subtree_end(&joints);
+        Ok(Model {
+            name: self.name.clone(),
+            root_link: self.root_link.clone(),
+            joints,
+            bodies,
+            universe_inertia: universe,
+            subtree_end,
+            frames,
+            diagnostics,
+        })
+    }
+
+    /// [`Model::reduced`] with each named joint locked at 0 clamped into its position limits
+    /// (`0.0.clamp(lower, upper)`), e.g. a gripper's fingers closed (the CLI's `--lock`).
+    pub fn reduced_at_zero(&self, names: &[&str]) -> Result<Model, ModelError> {
+        let mut locked = Vec::with_capacity(names.len());
+        for &name in names {
+            let l = &self.joints[self.find_joint(name)?].limits;
+            locked.push((name, 0.0f64.max(l.lower).min(l.upper)));
+        }
+        self.reduced(&locked)
+    }
+}
+
+/// Free-function form of [`Model::reduced`], named after Pinocchio's `buildReducedModel`.
+pub fn build_reduced_model(model: &Model, locked: &[(&str, f64)]) -> Result<Model, ModelError> {
+    model.reduced(locked)
+}
+
+/// The joint's motion at `q`: the placement of the moved joint frame in the joint frame at
+/// `q = 0`.
+fn locked_motion(j: &Joint, q: f64) -> Placement {
+    match j.joint_type {
+        JointType::Prismatic => Placement {
+            rotation: Matrix3::identity(),
+            translation: j.axis.vector() * q,
+        },
+        JointType::Revolute | JointType::Continuous => {
+            let (s, c) = q.sin_cos();
+            let rotation = match j.axis {
+                Axis::X => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+                Axis::Y => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+                Axis::Z => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+                // Rodrigues: c E + s [a]× + (1 − c) a aᵀ
+                Axis::Other(a) => {
+                    Matrix3::identity() * c + a.cross_matrix() * s + a * a.transpose() * (1.0 - c)
+                }
+            };
+            Placement {
+                rotation,
+                translation: Vector3::zeros(),
+            }
+        }
+    }
+}

@@ -1,1 +1,997 @@
-//! (to be written)
+//! Loading a [`Model`] from a URDF file or string ([`Model::from_urdf_file`],
+//! [`Model::from_urdf_str`]).
+//!
+//! The document is read with RustyXML (the XML parser urdf-rs itself uses) for the checks and
+//! facts urdf-rs cannot give (which elements and attributes are *present*), then handed to
+//! urdf-rs 0.10 for the typed parse. The result agrees with Pinocchio's URDF parser
+//! (`pinocchio.buildModelFromUrdf`, fixed base, mimic tags ignored) on joint order, joint
+//! placements, body inertias and frame placements; `tests/urdf_loading.rs` checks this against
+//! Pinocchio 4.1 output to 1e-12.
+//!
+//! # Conventions
+//! - **Fixed base.** The root link (the one link that is no joint's child) is welded to the
+//!   world; the world frame is the root link's frame.
+//! - **Joint order** is depth-first (pre-order) through the link tree from the root; the child
+//!   joints of one link are visited in ascending order of joint name (byte-wise, urdfdom's
+//!   `std::map` order, which is what Pinocchio does), *not* in file order. For a serial chain
+//!   this is the chain order. A parent joint always has a smaller index than its children and
+//!   the subtree of joint `i` is `i..subtree_end[i]`.
+//! - **Joint frames.** Moving joint `i`'s frame is the URDF child link's frame at `q[i] = 0`:
+//!   `joints[i].placement` is the URDF `<origin>` of the joint, composed with the origins of
+//!   any fixed joints between it and its parent moving joint. The URDF `<axis>` is kept in that
+//!   frame exactly (normalised; a negative axis is *not* flipped into the placement);
+//!   ±x/y/z axes after normalisation are specialised to [`Axis::X`]/`Y`/`Z` only when exactly
+//!   `+x`, `+y`, `+z`, anything else is [`Axis::Other`].
+//! - **Joint motion.** Revolute/continuous: rotation by `q[i]` (rad) about the axis
+//!   (right-hand rule); prismatic: translation by `q[i]` (m) along it.
+//! - **URDF rotations.** `rpy = (r, p, y)` are fixed-axis X-Y-Z angles:
+//!   `R = Rz(y) · Ry(p) · Rx(r)`. URDF ≥ 1.1 `quat_xyzw` is accepted (converted by urdf-rs).
+//! - **Inertials.** A link's `<inertial><origin xyz rpy>` places the centre of mass at `xyz`
+//!   and gives the axes in which `<inertia>` is written: the tensor about the centre of mass in
+//!   link axes is `R I Rᵀ`. A link without `<inertial>` is massless. Negative mass, a tensor
+//!   with a negative principal moment, or principal moments `a ≤ b ≤ c` with `a + b < c` are
+//!   errors; both checks allow a relative tolerance of [`INERTIA_REL_TOL`] × trace (CAD
+//!   exports print few digits; thin rods and flat plates sit exactly on the bound).
+//! - **Fixed joints are merged.** The child link's inertia is added to the body of the nearest
+//!   moving ancestor joint (combined mass, combined centre of mass, tensors rotated into the
+//!   joint frame and shifted with the parallel-axis theorem), or to
+//!   [`Model::universe_inertia`] when the link is welded to the world.
+//! - **Frames.** Every link is a [`FrameKind::Link`] frame, every fixed joint a
+//!   [`FrameKind::FixedJoint`] frame (placed like its child link), every moving joint a
+//!   [`FrameKind::Joint`] frame (the joint frame itself, identity placement). Frames are
+//!   listed in depth-first order, each joint's frame before its child link's.
+//! - **Limits.** Position limits of revolute and prismatic joints come from `<limit lower
+//!   upper>`; continuous joints have `(-inf, +inf)` whatever `<limit>` says. A bound the URDF
+//!   does not give is infinite, never zero: a joint without `<limit>` has infinite velocity and
+//!   effort bounds (like Pinocchio; urdf-rs would say 0), and so do `<limit>` elements missing
+//!   the `velocity` or `effort` attribute. Exception, as in urdfdom: in URDF < 1.2 a `<limit>`
+//!   without `lower`/`upper` means 0 for the missing bound (a diagnostic says so); in URDF
+//!   ≥ 1.2 it means unbounded. A revolute or prismatic joint without `<limit>` (urdfdom rejects
+//!   it) loads with unbounded position and a diagnostic. `lower > upper` and negative
+//!   velocity/effort bounds are errors.
+//! - **Mimic joints** load as independent joints ([`Joint::mimic_of`] records the tag), with a
+//!   diagnostic, as Pinocchio does by default.
+//! - **Geometry** is not needed for dynamics: visuals and collisions never stop loading. Each
+//!   mesh that cannot be found on disk gets a [`Diagnostic`]: `package://` URIs cannot be
+//!   resolved without ROS; relative paths are resolved against the URDF file's directory
+//!   ([`Model::from_urdf_file`]) or cannot be resolved at all ([`Model::from_urdf_str`]).
+//!   Malformed numbers in geometry are still errors (every number must be finite).
+//! - **Not supported:** `floating`, `planar` (and non-standard `spherical`) joints are a typed
+//!   error naming the joint; use a fixed base.
+//! - **Errors** ([`ModelError`]) name the link, joint or attribute at fault, and
+//!   [`Model::from_urdf_file`] wraps them in [`ModelError::InFile`] naming the file.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use xml::{Element, Xml};
+
+use crate::error::{ModelError, did_you_mean};
+use crate::model::{
+    Axis, Diagnostic, Frame, FrameKind, Inertia, Joint, JointLimits, JointType, Model, Placement,
+};
+
+/// Relative tolerance of the inertia checks: a principal moment may be as low as
+/// `-INERTIA_REL_TOL · trace`, and `a + b >= c - INERTIA_REL_TOL · trace`.
+pub const INERTIA_REL_TOL: f64 = 1e-6;
+
+impl Model {
+    /// Loads a fixed-base model from a URDF file (see the [module docs](crate::urdf) for the
+    /// conventions). Relative mesh paths are resolved against the file's directory (only to
+    /// report missing meshes: geometry is not loaded).
+    ///
+    /// Errors name the file ([`ModelError::Io`] or [`ModelError::InFile`]; use
+    /// [`ModelError::cause`] for the underlying error).
+    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let dir = path.parent().map(|d| {
+            if d.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                d
+            }
+        });
+        load_urdf(&text, dir).map_err(|e| ModelError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })
+    }
+
+    /// Loads a fixed-base model from URDF text. Relative mesh paths cannot be resolved (a
+    /// diagnostic says so); use [`Model::from_urdf_str_in`] to give a base directory.
+    pub fn from_urdf_str(urdf: &str) -> Result<Model, ModelError> {
+        load_urdf(urdf, None)
+    }
+
+    /// Loads a fixed-base model from URDF text, resolving relative mesh paths against `dir`.
+    pub fn from_urdf_str_in(urdf: &str, dir: impl AsRef<Path>) -> Result<Model, ModelError> {
+        load_urdf(urdf, Some(dir.as_ref()))
+    }
+
+    /// Index of the frame called `name` (see [`Model::frame_index`] for the link-first rule),
+    /// or [`ModelError::UnknownFrame`].
+    pub fn find_frame(&self, name: &str) -> Result<usize, ModelError> {
+        self.frame_index(name)
+            .ok_or_else(|| ModelError::UnknownFrame {
+                robot: self.name.clone(),
+                name: name.to_string(),
+                hint: did_you_mean(name, self.frames.iter().map(|f| f.name.as_str())),
+            })
+    }
+
+    /// Index of the moving joint called `name`, or [`ModelError::UnknownJoint`] (a fixed
+    /// joint is not a joint of the model: it is a frame).
+    pub fn find_joint(&self, name: &str) -> Result<usize, ModelError> {
+        self.joint_index(name)
+            .ok_or_else(|| ModelError::UnknownJoint {
+                robot: self.name.clone(),
+                name: name.to_string(),
+                hint: did_you_mean(name, self.joints.iter().map(|j| j.name.as_str())),
+            })
+    }
+}
+
+/// Loads URDF text; `base_dir` resolves relative mesh paths (diagnostics only).
+/// Same as [`Model::from_urdf_str`] / [`Model::from_urdf_str_in`].
+pub fn load_urdf(urdf: &str, base_dir: Option<&Path>) -> Result<Model, ModelError> {
+    let mut root: Element = urdf
+        .parse()
+        .map_err(|e: xml::BuilderError| ModelError::Xml {
+            message: e.to_string(),
+        })?;
+    if root.name != "robot" {
+        return Err(ModelError::NotARobot {
+            found: root.name.clone(),
+        });
+    }
+    let mut diagnostics = Vec::new();
+    let raw = preprocess(&mut root, base_dir, &mut diagnostics)?;
+    let robot = urdf_rs::read_from_string(&root.to_string()).map_err(|e| ModelError::Urdf {
+        message: e.to_string(),
+    })?;
+    build(&robot, &raw, diagnostics)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Raw XML pass: validation of every number, presence facts, clean-up for urdf-rs.
+// ---------------------------------------------------------------------------------------------
+
+/// What the XML says that urdf-rs's structs cannot tell apart.
+#[derive(Debug)]
+struct RawDoc {
+    robot: String,
+    links: Vec<String>,
+    joints: Vec<RawJoint>,
+}
+
+#[derive(Debug)]
+struct RawJoint {
+    name: String,
+    /// `<limit>` present.
+    has_limit: bool,
+}
+
+/// Number of numeric components of attribute `attr` of element `tag`, if it is numeric.
+fn numeric_arity(tag: &str, attr: &str) -> Option<usize> {
+    Some(match (tag, attr) {
+        ("origin", "xyz" | "rpy") => 3,
+        ("origin", "quat_xyzw") => 4,
+        ("mass", "value") => 1,
+        ("inertia", "ixx" | "ixy" | "ixz" | "iyy" | "iyz" | "izz") => 1,
+        ("axis", "xyz") => 3,
+        (
+            "limit",
+            "lower" | "upper" | "effort" | "velocity" | "acceleration" | "deceleration" | "jerk",
+        ) => 1,
+        ("dynamics", "damping" | "friction") => 1,
+        ("mimic", "multiplier" | "offset") => 1,
+        ("box", "size") => 3,
+        ("cylinder" | "capsule", "radius" | "length") => 1,
+        ("sphere", "radius") => 1,
+        ("mesh", "scale") => 3,
+        ("color", "rgba") => 4,
+        (
+            "safety_controller",
+            "soft_lower_limit" | "soft_upper_limit" | "k_position" | "k_velocity",
+        ) => 1,
+        ("calibration", "rising" | "falling") => 1,
+        _ => return None,
+    })
+}
+
+/// Checks every numeric attribute under `elem` (finite numbers, right count).
+fn check_numbers(elem: &Element, path: &str) -> Result<(), ModelError> {
+    for ((attr, _), value) in &elem.attributes {
+        if let Some(n) = numeric_arity(&elem.name, attr) {
+            let parsed: Vec<Option<f64>> = value
+                .split_whitespace()
+                .map(|s| s.parse::<f64>().ok().filter(|v| v.is_finite()))
+                .collect();
+            if parsed.len() != n || parsed.iter().any(Option::is_none) {
+                return Err(ModelError::InvalidNumber {
+                    element: path.to_string(),
+                    attribute: attr.clone(),
+                    value: value.clone(),
+                    expected: if n == 1 {
+                        "a finite number".to_string()
+                    } else {
+                        format!("{n} finite numbers")
+                    },
+                });
+            }
+        }
+    }
+    for child in child_elements(elem) {
+        check_numbers(child, &format!("{path} <{}>", child.name))?;
+    }
+    Ok(())
+}
+
+fn child_elements(elem: &Element) -> impl Iterator<Item = &Element> {
+    elem.children.iter().filter_map(|c| match c {
+        Xml::ElementNode(e) => Some(e),
+        _ => None,
+    })
+}
+
+fn child<'a>(elem: &'a Element, name: &str) -> Option<&'a Element> {
+    child_elements(elem).find(|e| e.name == name)
+}
+
+fn child_mut<'a>(elem: &'a mut Element, name: &str) -> Option<&'a mut Element> {
+    elem.children.iter_mut().find_map(|c| match c {
+        Xml::ElementNode(e) if e.name == name => Some(e),
+        _ => None,
+    })
+}
+
+fn attr<'a>(elem: &'a Element, name: &str) -> Option<&'a str> {
+    elem.get_attribute(name, None)
+}
+
+/// Parses a scalar attribute already validated by [`check_numbers`].
+fn attr_f64(elem: &Element, name: &str) -> Option<f64> {
+    attr(elem, name).and_then(|v| v.trim().parse().ok())
+}
+
+/// Keeps only the first child element called `name` (urdfdom reads the first one; urdf-rs
+/// would reject duplicates), with a diagnostic if any was dropped.
+fn keep_first(elem: &mut Element, name: &str, owner: &str, diags: &mut Vec<Diagnostic>) {
+    let mut seen = false;
+    let mut dropped = 0;
+    elem.children.retain(|c| match c {
+        Xml::ElementNode(e) if e.name == name => {
+            if seen {
+                dropped += 1;
+                false
+            } else {
+                seen = true;
+                true
+            }
+        }
+        _ => true,
+    });
+    if dropped > 0 {
+        diags.push(Diagnostic {
+            element: owner.to_string(),
+            message: format!("{dropped} extra <{name}> element(s) ignored (the first one is used)"),
+        });
+    }
+}
+
+/// The URDF version `(major, minor)` of `<robot version>`; missing or malformed is 1.0
+/// (as urdfdom and urdf-rs).
+fn urdf_version(root: &Element) -> (u32, u32) {
+    attr(root, "version")
+        .and_then(|v| {
+            let (a, b) = v.trim().split_once('.')?;
+            Some((a.parse().ok()?, b.parse().ok()?))
+        })
+        .unwrap_or((1, 0))
+}
+
+/// Validates the raw document, records presence facts, reports meshes, and rewrites the
+/// document into one urdf-rs accepts with the intended meaning (geometry removed, absent
+/// velocity/effort bounds written as `inf`, unused elements removed).
+fn preprocess(
+    root: &mut Element,
+    base_dir: Option<&Path>,
+    diags: &mut Vec<Diagnostic>,
+) -> Result<RawDoc, ModelError> {
+    let robot = attr(root, "name").unwrap_or("").to_string();
+    let v12 = urdf_version(root) >= (1, 2);
+    let mut links = Vec::new();
+    let mut joints = Vec::new();
+    let mut n_links = 0usize;
+    let mut n_joints = 0usize;
+    // Only <link> and <joint> matter for dynamics (urdf-rs also reads <material>).
+    root.children.retain(|c| match c {
+        Xml::ElementNode(e) => e.name == "link" || e.name == "joint",
+        _ => false,
+    });
+    for c in root.children.iter_mut() {
+        let Xml::ElementNode(e) = c else { continue };
+        if e.name == "link" {
+            n_links += 1;
+            let name = attr(e, "name").ok_or_else(|| ModelError::Missing {
+                element: format!("<link> #{n_links} (file order)"),
+                what: "attribute name".to_string(),
+            })?;
+            let name = name.to_string();
+            preprocess_link(e, &name, base_dir, diags)?;
+            links.push(name);
+        } else {
+            n_joints += 1;
+            let name = attr(e, "name").ok_or_else(|| ModelError::Missing {
+                element: format!("<joint> #{n_joints} (file order)"),
+                what: "attribute name".to_string(),
+            })?;
+            let name = name.to_string();
+            joints.push(preprocess_joint(e, &name, v12, diags)?);
+        }
+    }
+    Ok(RawDoc {
+        robot,
+        links,
+        joints,
+    })
+}
+
+fn preprocess_link(
+    e: &mut Element,
+    name: &str,
+    base_dir: Option<&Path>,
+    diags: &mut Vec<Diagnostic>,
+) -> Result<(), ModelError> {
+    let path = format!("link \"{name}\"");
+    check_numbers(e, &path)?;
+    // Geometry: report meshes, then drop visuals and collisions (not needed for dynamics).
+    for g in child_elements(e).filter(|g| g.name == "visual" || g.name == "collision") {
+        let Some(mesh) = child(g, "geometry").and_then(|geo| child(geo, "mesh")) else {
+            continue;
+        };
+        match attr(mesh, "filename") {
+            None => diags.push(Diagnostic {
+                element: name.to_string(),
+                message: format!("<{}> mesh without filename (ignored)", g.name),
+            }),
+            Some(file) => {
+                if let Some(why) = unresolved_mesh(file, base_dir) {
+                    diags.push(Diagnostic {
+                        element: name.to_string(),
+                        message: format!(
+                            "<{}> mesh \"{file}\" not resolved: {why} (geometry is not needed \
+                             for dynamics; inertials are used)",
+                            g.name
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    e.children.retain(|c| match c {
+        Xml::ElementNode(g) => g.name == "inertial",
+        _ => false,
+    });
+    keep_first(e, "inertial", name, diags);
+    if let Some(inertial) = child_mut(e, "inertial") {
+        inertial.children.retain(|c| match c {
+            Xml::ElementNode(g) => matches!(&*g.name, "origin" | "mass" | "inertia"),
+            _ => false,
+        });
+        for tag in ["origin", "mass", "inertia"] {
+            keep_first(inertial, tag, name, diags);
+        }
+        let mass_ok = child(inertial, "mass").is_some_and(|m| attr(m, "value").is_some());
+        if !mass_ok {
+            return Err(ModelError::Missing {
+                element: format!("{path} <inertial>"),
+                what: "<mass value=...>".to_string(),
+            });
+        }
+        if child(inertial, "inertia").is_none() {
+            diags.push(Diagnostic {
+                element: name.to_string(),
+                message: "<inertial> without <inertia>: loaded as a point mass (urdfdom rejects \
+                          this)"
+                    .to_string(),
+            });
+            inertial
+                .children
+                .push(Xml::ElementNode(Element::new("inertia".into(), None, [])));
+        }
+        let inertia = child_mut(inertial, "inertia").expect("inserted above");
+        let mut missing = Vec::new();
+        for k in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"] {
+            if inertia.get_attribute(k, None).is_none() {
+                inertia.set_attribute(k.into(), None, "0".into());
+                missing.push(k);
+            }
+        }
+        if !missing.is_empty() && missing.len() < 6 {
+            diags.push(Diagnostic {
+                element: name.to_string(),
+                message: format!(
+                    "<inertia> without {}: taken as 0 (urdfdom rejects this)",
+                    missing.join(", ")
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Why a mesh file name cannot be found on disk, or `None` if it exists.
+fn unresolved_mesh(file: &str, base_dir: Option<&Path>) -> Option<String> {
+    if file.starts_with("package://") {
+        return Some("package:// URIs need a ROS package path and cannot be resolved here".into());
+    }
+    if file.starts_with("http://") || file.starts_with("https://") {
+        return Some("remote meshes are not fetched".into());
+    }
+    let local: PathBuf = if let Some(p) = file.strip_prefix("file://") {
+        PathBuf::from(p)
+    } else {
+        let p = PathBuf::from(file);
+        if p.is_absolute() {
+            p
+        } else if let Some(dir) = base_dir {
+            dir.join(p)
+        } else {
+            return Some(
+                "relative path, and the URDF was loaded from a string without a base directory"
+                    .into(),
+            );
+        }
+    };
+    if local.exists() {
+        None
+    } else {
+        Some(format!("{} does not exist", local.display()))
+    }
+}
+
+fn preprocess_joint(
+    e: &mut Element,
+    name: &str,
+    v12: bool,
+    diags: &mut Vec<Diagnostic>,
+) -> Result<RawJoint, ModelError> {
+    let path = format!("joint \"{name}\"");
+    check_numbers(e, &path)?;
+    let jtype = attr(e, "type")
+        .ok_or_else(|| ModelError::Missing {
+            element: path.clone(),
+            what: "attribute type".to_string(),
+        })?
+        .to_string();
+    if !matches!(&*jtype, "revolute" | "continuous" | "prismatic" | "fixed") {
+        return Err(ModelError::UnsupportedJointType {
+            joint: name.to_string(),
+            joint_type: jtype,
+        });
+    }
+    // Only what the dynamics uses (urdf-rs is strict about <calibration>/<safety_controller>).
+    e.children.retain(|c| match c {
+        Xml::ElementNode(g) => matches!(
+            &*g.name,
+            "origin" | "parent" | "child" | "axis" | "limit" | "dynamics" | "mimic"
+        ),
+        _ => false,
+    });
+    for tag in [
+        "origin", "parent", "child", "axis", "limit", "dynamics", "mimic",
+    ] {
+        keep_first(e, tag, name, diags);
+    }
+    for role in ["parent", "child"] {
+        if child(e, role).is_none_or(|p| attr(p, "link").is_none()) {
+            return Err(ModelError::Missing {
+                element: path.clone(),
+                what: format!("<{role} link=...>"),
+            });
+        }
+    }
+    if child(e, "axis").is_some_and(|a| attr(a, "xyz").is_none()) {
+        return Err(ModelError::Missing {
+            element: format!("{path} <axis>"),
+            what: "attribute xyz".to_string(),
+        });
+    }
+    if child(e, "mimic").is_some_and(|m| attr(m, "joint").is_none()) {
+        return Err(ModelError::Missing {
+            element: format!("{path} <mimic>"),
+            what: "attribute joint".to_string(),
+        });
+    }
+    let fixed = jtype == "fixed";
+    if fixed {
+        // Limits, axis and dynamics of a fixed joint mean nothing (and must not fail).
+        e.children.retain(|c| match c {
+            Xml::ElementNode(g) => matches!(&*g.name, "origin" | "parent" | "child"),
+            _ => false,
+        });
+    }
+    let has_limit = child(e, "limit").is_some();
+    if let Some(limit) = child_mut(e, "limit") {
+        if jtype == "continuous" {
+            limit.remove_attribute("lower", None);
+            limit.remove_attribute("upper", None);
+        } else {
+            let lower = attr_f64(limit, "lower");
+            let upper = attr_f64(limit, "upper");
+            if let (Some(lower), Some(upper)) = (lower, upper)
+                && lower > upper
+            {
+                return Err(ModelError::InvalidLimits {
+                    joint: name.to_string(),
+                    lower,
+                    upper,
+                });
+            }
+            if !v12 && (lower.is_none() || upper.is_none()) {
+                diags.push(Diagnostic {
+                    element: name.to_string(),
+                    message: format!(
+                        "<limit> without {}: taken as 0 (URDF < 1.2 semantics, as urdfdom)",
+                        match (lower, upper) {
+                            (None, None) => "lower and upper",
+                            (None, _) => "lower",
+                            _ => "upper",
+                        }
+                    ),
+                });
+            }
+        }
+        for which in ["velocity", "effort"] {
+            match attr_f64(limit, which) {
+                Some(value) if value < 0.0 => {
+                    return Err(ModelError::NegativeLimit {
+                        joint: name.to_string(),
+                        which,
+                        value,
+                    });
+                }
+                Some(_) => {}
+                None => {
+                    limit.set_attribute(which.into(), None, "inf".into());
+                }
+            }
+        }
+    } else if matches!(&*jtype, "revolute" | "prismatic") {
+        diags.push(Diagnostic {
+            element: name.to_string(),
+            message: format!(
+                "{jtype} joint without <limit> (urdfdom rejects this): loaded with unbounded \
+                 position, velocity and effort"
+            ),
+        });
+    }
+    Ok(RawJoint {
+        name: name.to_string(),
+        has_limit,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model construction from urdf-rs's structs.
+// ---------------------------------------------------------------------------------------------
+
+/// `R = Rz(y) Ry(p) Rx(r)` (URDF fixed-axis roll-pitch-yaw).
+pub fn urdf_rpy_to_rotation(rpy: [f64; 3]) -> Matrix3<f64> {
+    let (sr, cr) = rpy[0].sin_cos();
+    let (sp, cp) = rpy[1].sin_cos();
+    let (sy, cy) = rpy[2].sin_cos();
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
+
+fn pose_to_placement(pose: &urdf_rs::Pose) -> Placement {
+    Placement {
+        rotation: urdf_rpy_to_rotation(*pose.rpy),
+        translation: Vector3::from(*pose.xyz),
+    }
+}
+
+/// The inertia `body` (expressed in frame B) expressed in frame A, where `x_a = placement * x_b`.
+pub(crate) fn transform_inertia(placement: &Placement, body: &Inertia) -> Inertia {
+    let r = &placement.rotation;
+    Inertia {
+        mass: body.mass,
+        com: r * body.com + placement.translation,
+        inertia: r * body.inertia * r.transpose(),
+    }
+}
+
+/// Adds `b` to `a` (both in the same frame): combined mass, centre of mass, and rotational
+/// inertia about the combined centre of mass (parallel-axis theorem), written as Pinocchio's
+/// `Inertia::operator+=`: `I = Ia + Ib + (ma mb / m) (|d|² E − d dᵀ)`, `d = ca − cb`.
+pub(crate) fn add_inertia(a: &mut Inertia, b: &Inertia) {
+    let m = a.mass + b.mass;
+    let m_inv = 1.0 / m.max(f64::EPSILON);
+    let d = a.com - b.com;
+    a.com = a.com * (a.mass * m_inv) + b.com * (b.mass * m_inv);
+    let k = a.mass * b.mass * m_inv;
+    a.inertia += b.inertia + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * k;
+    a.mass = m;
+}
+
+/// Validates and converts a link's `<inertial>` into its inertia in link frame.
+fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
+    let i = &link.inertial;
+    let mass = i.mass.value;
+    if mass < 0.0 {
+        return Err(ModelError::NegativeMass {
+            link: link.name.clone(),
+            mass,
+        });
+    }
+    let t = &i.inertia;
+    let tensor = Matrix3::new(
+        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+    );
+    let mut moments = SymmetricEigen::new(tensor).eigenvalues;
+    moments
+        .as_mut_slice()
+        .sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    let moments = [moments[0], moments[1], moments[2]];
+    let tol = INERTIA_REL_TOL * (t.ixx.abs() + t.iyy.abs() + t.izz.abs());
+    if moments[0] < -tol {
+        return Err(ModelError::InertiaNotPositive {
+            link: link.name.clone(),
+            moments,
+        });
+    }
+    if moments[0] + moments[1] < moments[2] - tol {
+        return Err(ModelError::InertiaTriangle {
+            link: link.name.clone(),
+            moments,
+        });
+    }
+    let origin = pose_to_placement(&i.origin);
+    Ok(transform_inertia(
+        &origin,
+        &Inertia {
+            mass,
+            com: Vector3::zeros(),
+            inertia: tensor,
+        },
+    ))
+}
+
+fn joint_axis(joint: &urdf_rs::Joint) -> Result<Axis, ModelError> {
+    let v = Vector3::from(*joint.axis.xyz);
+    let n = v.norm();
+    if n == 0.0 || !n.is_finite() {
+        return Err(ModelError::ZeroAxis {
+            joint: joint.name.clone(),
+        });
+    }
+    let u = v / n;
+    Ok(if u == Vector3::x() {
+        Axis::X
+    } else if u == Vector3::y() {
+        Axis::Y
+    } else if u == Vector3::z() {
+        Axis::Z
+    } else {
+        Axis::Other(u)
+    })
+}
+
+fn joint_limits(joint: &urdf_rs::Joint, jt: JointType, has_limit: bool) -> JointLimits {
+    let l = &joint.limit;
+    let (mut lower, mut upper, velocity, effort) = if has_limit {
+        (l.lower, l.upper, l.velocity, l.effort)
+    } else {
+        (
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::INFINITY,
+        )
+    };
+    if jt == JointType::Continuous {
+        lower = f64::NEG_INFINITY;
+        upper = f64::INFINITY;
+    }
+    JointLimits {
+        lower,
+        upper,
+        velocity,
+        effort,
+    }
+}
+
+/// Builds the model from urdf-rs's structs and the raw facts.
+fn build(
+    robot: &urdf_rs::Robot,
+    raw: &RawDoc,
+    mut diagnostics: Vec<Diagnostic>,
+) -> Result<Model, ModelError> {
+    let robot_name = if robot.name.is_empty() {
+        raw.robot.clone()
+    } else {
+        robot.name.clone()
+    };
+    if robot.links.len() != raw.links.len()
+        || robot.joints.len() != raw.joints.len()
+        || robot
+            .links
+            .iter()
+            .zip(&raw.links)
+            .any(|(a, b)| &a.name != b)
+        || robot
+            .joints
+            .iter()
+            .zip(&raw.joints)
+            .any(|(a, b)| a.name != b.name)
+    {
+        return Err(ModelError::Urdf {
+            message: "urdf-rs read a different set of links/joints than the XML has".into(),
+        });
+    }
+    if robot.links.is_empty() {
+        return Err(ModelError::NoLinks { robot: robot_name });
+    }
+
+    // Names.
+    let mut link_ix: HashMap<&str, usize> = HashMap::with_capacity(robot.links.len());
+    for (i, l) in robot.links.iter().enumerate() {
+        if link_ix.insert(l.name.as_str(), i).is_some() {
+            return Err(ModelError::DuplicateLink {
+                name: l.name.clone(),
+            });
+        }
+    }
+    let mut joint_names: HashMap<&str, usize> = HashMap::with_capacity(robot.joints.len());
+    for (i, j) in robot.joints.iter().enumerate() {
+        if joint_names.insert(j.name.as_str(), i).is_some() {
+            return Err(ModelError::DuplicateJoint {
+                name: j.name.clone(),
+            });
+        }
+    }
+
+    // Tree structure: parent joint of each link, child joints of each link.
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    let mut joint_links = Vec::with_capacity(robot.joints.len());
+    for (ji, j) in robot.joints.iter().enumerate() {
+        let p = *link_ix
+            .get(j.parent.link.as_str())
+            .ok_or_else(|| ModelError::UnknownLink {
+                joint: j.name.clone(),
+                role: "parent",
+                link: j.parent.link.clone(),
+            })?;
+        let c = *link_ix
+            .get(j.child.link.as_str())
+            .ok_or_else(|| ModelError::UnknownLink {
+                joint: j.name.clone(),
+                role: "child",
+                link: j.child.link.clone(),
+            })?;
+        if let Some(first) = parent_joint[c] {
+            return Err(ModelError::MultipleParents {
+                link: j.child.link.clone(),
+                first: robot.joints[first].name.clone(),
+                second: j.name.clone(),
+            });
+        }
+        parent_joint[c] = Some(ji);
+        children[p].push(ji);
+        joint_links.push((p, c));
+        if let Some(m) = &j.mimic
+            && !joint_names.contains_key(m.joint.as_str())
+        {
+            return Err(ModelError::UnknownMimicJoint {
+                joint: j.name.clone(),
+                mimicked: m.joint.clone(),
+            });
+        }
+    }
+    for ch in &mut children {
+        ch.sort_by(|&a, &b| {
+            robot.joints[a]
+                .name
+                .as_bytes()
+                .cmp(robot.joints[b].name.as_bytes())
+        });
+    }
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&l| parent_joint[l].is_none())
+        .collect();
+    if roots.len() > 1 {
+        return Err(ModelError::MultipleRoots {
+            count: roots.len(),
+            first: robot.links[roots[0]].name.clone(),
+            second: robot.links[roots[1]].name.clone(),
+        });
+    }
+    let Some(&root) = roots.first() else {
+        return Err(find_cycle(robot, &parent_joint, &joint_links, 0));
+    };
+
+    // Depth-first traversal (pre-order, children by ascending joint name), iterative.
+    let mut joints: Vec<Joint> = Vec::new();
+    let mut bodies: Vec<Inertia> = Vec::new();
+    let mut universe = Inertia::zero();
+    let mut frames: Vec<Frame> = Vec::new();
+    // Per link: carrying moving joint and placement of the link frame in its frame.
+    let mut carrier: Vec<Option<(Option<usize>, Placement)>> = vec![None; robot.links.len()];
+    carrier[root] = Some((None, Placement::identity()));
+    let root_inertia = link_inertia(&robot.links[root])?;
+    add_body(&mut universe, &root_inertia);
+    frames.push(Frame {
+        name: robot.links[root].name.clone(),
+        kind: FrameKind::Link,
+        parent_joint: None,
+        placement: Placement::identity(),
+    });
+    let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
+    let mut visited = 1usize;
+    while let Some(ji) = stack.pop() {
+        let j = &robot.joints[ji];
+        let (p, c) = joint_links[ji];
+        let (parent_carrier, parent_placement) =
+            carrier[p].expect("a joint is pushed only after its parent link is placed");
+        let origin = parent_placement.compose(&pose_to_placement(&j.origin));
+        let inertia = link_inertia(&robot.links[c])?;
+        let child_name = robot.links[c].name.clone();
+        if j.joint_type == urdf_rs::JointType::Fixed {
+            carrier[c] = Some((parent_carrier, origin));
+            let body = transform_inertia(&origin, &inertia);
+            match parent_carrier {
+                Some(k) => add_body(&mut bodies[k], &body),
+                None => add_body(&mut universe, &body),
+            }
+            frames.push(Frame {
+                name: j.name.clone(),
+                kind: FrameKind::FixedJoint,
+                parent_joint: parent_carrier,
+                placement: origin,
+            });
+            frames.push(Frame {
+                name: child_name,
+                kind: FrameKind::Link,
+                parent_joint: parent_carrier,
+                placement: origin,
+            });
+        } else {
+            let jt = match j.joint_type {
+                urdf_rs::JointType::Revolute => JointType::Revolute,
+                urdf_rs::JointType::Continuous => JointType::Continuous,
+                urdf_rs::JointType::Prismatic => JointType::Prismatic,
+                _ => {
+                    return Err(ModelError::UnsupportedJointType {
+                        joint: j.name.clone(),
+                        joint_type: format!("{:?}", j.joint_type).to_lowercase(),
+                    });
+                }
+            };
+            let axis = joint_axis(j)?;
+            let limits = joint_limits(j, jt, raw.joints[ji].has_limit);
+            let index = joints.len();
+            let (damping, friction) = j
+                .dynamics
+                .as_ref()
+                .map_or((0.0, 0.0), |d| (d.damping, d.friction));
+            let mimic_of = j.mimic.as_ref().map(|m| m.joint.clone());
+            if let Some(m) = &mimic_of {
+                diagnostics.push(Diagnostic {
+                    element: j.name.clone(),
+                    message: format!(
+                        "<mimic joint=\"{m}\"> ignored: loaded as an independent joint \
+                         (Pinocchio's default)"
+                    ),
+                });
+            }
+            joints.push(Joint {
+                name: j.name.clone(),
+                joint_type: jt,
+                parent: parent_carrier,
+                placement: origin,
+                axis,
+                limits,
+                damping,
+                friction,
+                child_link: child_name.clone(),
+                mimic_of,
+            });
+            bodies.push(inertia);
+            carrier[c] = Some((Some(index), Placement::identity()));
+            frames.push(Frame {
+                name: j.name.clone(),
+                kind: FrameKind::Joint,
+                parent_joint: Some(index),
+                placement: Placement::identity(),
+            });
+            frames.push(Frame {
+                name: child_name,
+                kind: FrameKind::Link,
+                parent_joint: Some(index),
+                placement: Placement::identity(),
+            });
+        }
+        visited += 1;
+        stack.extend(children[c].iter().rev().copied());
+    }
+    if visited != robot.links.len() {
+        let start = carrier.iter().position(Option::is_none).unwrap_or(0);
+        return Err(find_cycle(robot, &parent_joint, &joint_links, start));
+    }
+    let subtree_end = compute_subtree_end(&joints);
+    Ok(Model {
+        name: robot_name,
+        root_link: robot.links[root].name.clone(),
+        joints,
+        bodies,
+        universe_inertia: universe,
+        subtree_end,
+        frames,
+        diagnostics,
+    })
+}
+
+/// Adds a body unless it is exactly massless and inertialess (which would only add rounding).
+pub(crate) fn add_body(to: &mut Inertia, body: &Inertia) {
+    if body.mass != 0.0 || body.inertia != Matrix3::zeros() {
+        add_inertia(to, body);
+    }
+}
+
+/// Follows parent joints from link `start` (which is not connected to the root) until a link
+/// repeats: that joint is on a cycle.
+fn find_cycle(
+    robot: &urdf_rs::Robot,
+    parent_joint: &[Option<usize>],
+    joint_links: &[(usize, usize)],
+    start: usize,
+) -> ModelError {
+    let mut seen = vec![false; parent_joint.len()];
+    let mut link = start;
+    loop {
+        let Some(j) = parent_joint[link] else {
+            // Cannot happen for a link unreachable from the unique root; report generically.
+            return ModelError::Cycle {
+                joint: String::new(),
+                link: robot.links[link].name.clone(),
+            };
+        };
+        if seen[link] {
+            return ModelError::Cycle {
+                joint: robot.joints[j].name.clone(),
+                link: robot.links[link].name.clone(),
+            };
+        }
+        seen[link] = true;
+        link = joint_links[j].0;
+    }
+}
+
+/// `subtree_end[i]` for joints in depth-first order with `parent[i] < i`.
+pub(crate) fn compute_subtree_end(joints: &[Joint]) -> Vec<usize> {
+    let n = joints.len();
+    let mut end: Vec<usize> = (1..=n).collect();
+    for i in (0..n).rev() {
+        if let Some(p) = joints[i].parent {
+            end[p] = end[p].max(end[i]);
+        }
+    }
+    end
+}

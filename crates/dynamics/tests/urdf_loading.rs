@@ -1,0 +1,819 @@
+//! URDF loading: agreement with Pinocchio (joint order, placements, merged inertias, frames,
+//! limits), the documented conventions, and one test per error kind.
+
+#[path = "fixtures/reference.rs"]
+mod reference;
+
+use loadshare_dynamics::{Axis, FrameKind, JointType, Model, ModelError};
+use nalgebra::{Matrix3, Matrix6, Vector3};
+use proptest::prelude::*;
+use reference::{case, compare_model, fixture};
+
+fn load(name: &str) -> Model {
+    Model::from_urdf_file(fixture(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn err(urdf: &str) -> ModelError {
+    match Model::from_urdf_str(urdf) {
+        Ok(m) => panic!("expected an error, loaded {} joints", m.nv()),
+        Err(e) => e,
+    }
+}
+
+/// A robot with links `a`, `b` and one joint `j` (a→b) with the given type and inner XML.
+fn one_joint(jtype: &str, inner: &str) -> String {
+    format!(
+        r#"<robot name="r"><link name="a"/><link name="b"/>
+           <joint name="j" type="{jtype}"><parent link="a"/><child link="b"/>{inner}</joint>
+           </robot>"#
+    )
+}
+
+/// A robot whose link `b` (child of revolute `j`) has the given `<inertial>` body.
+fn with_inertial(inertial: &str) -> String {
+    one_joint(
+        "revolute",
+        r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#,
+    )
+    .replace(
+        r#"<link name="b"/>"#,
+        &format!(r#"<link name="b"><inertial>{inertial}</inertial></link>"#),
+    )
+}
+
+// ---------------------------------------------------------------- agreement with Pinocchio
+
+#[test]
+fn tree_matches_pinocchio() {
+    let r = reference::reference();
+    compare_model(&load("tree.urdf"), case(&r, "tree"));
+}
+
+#[test]
+fn panda_matches_pinocchio() {
+    let r = reference::reference();
+    compare_model(&load("panda_erd.urdf"), case(&r, "panda"));
+}
+
+#[test]
+fn joint_order_is_depth_first_by_joint_name() {
+    // Independent of Pinocchio: r_finger_a's child link sorts after r_finger_b's, but the
+    // joint names decide; the file lists the joints in shuffled order.
+    let m = load("tree.urdf");
+    let names: Vec<&str> = m.joint_names().collect();
+    assert_eq!(
+        names,
+        [
+            "torso_yaw",
+            "l_shoulder",
+            "l_elbow",
+            "l_wrist",
+            "r_shoulder",
+            "r_elbow",
+            "r_wrist",
+            "r_finger_a",
+            "r_finger_b"
+        ]
+    );
+    for (i, j) in m.joints.iter().enumerate() {
+        if let Some(p) = j.parent {
+            assert!(p < i, "parent before child");
+        }
+    }
+}
+
+#[test]
+fn subtree_end_matches_ancestry() {
+    for name in ["tree.urdf", "panda_erd.urdf"] {
+        let m = load(name);
+        let n = m.nv();
+        let is_ancestor = |a: usize, mut d: usize| loop {
+            if d == a {
+                return true;
+            }
+            match m.joints[d].parent {
+                Some(p) => d = p,
+                None => return false,
+            }
+        };
+        for i in 0..n {
+            let descendants: Vec<usize> = (0..n).filter(|&d| is_ancestor(i, d)).collect();
+            let expected: Vec<usize> = (i..m.subtree_end[i]).collect();
+            assert_eq!(descendants, expected, "{name}: subtree of joint {i}");
+        }
+    }
+}
+
+#[test]
+fn frames_exist_for_every_link_and_joint() {
+    let m = load("tree.urdf");
+    let text = std::fs::read_to_string(fixture("tree.urdf")).unwrap();
+    let robot = urdf_rs::read_from_string(&text).unwrap();
+    for l in &robot.links {
+        let f = &m.frames[m.find_frame(&l.name).unwrap()];
+        assert_eq!(f.kind, FrameKind::Link, "{}", l.name);
+    }
+    for j in &robot.joints {
+        let kind = if j.joint_type == urdf_rs::JointType::Fixed {
+            FrameKind::FixedJoint
+        } else {
+            FrameKind::Joint
+        };
+        assert!(
+            m.frames.iter().any(|f| f.name == j.name && f.kind == kind),
+            "{}",
+            j.name
+        );
+    }
+    assert_eq!(m.frames.len(), robot.links.len() + robot.joints.len());
+    assert_eq!(m.root_link, "base");
+}
+
+#[test]
+fn axes_are_specialised_only_when_exactly_positive_unit() {
+    let m = load("tree.urdf");
+    let axis = |n: &str| m.joints[m.find_joint(n).unwrap()].axis;
+    assert_eq!(axis("torso_yaw"), Axis::Z); // written "0 0 2"
+    assert_eq!(axis("l_elbow"), Axis::X);
+    assert_eq!(axis("r_shoulder"), Axis::Y);
+    assert_eq!(axis("r_elbow"), Axis::Other(Vector3::new(0.0, -1.0, 0.0)));
+    let s = 0.5f64.sqrt();
+    match axis("r_wrist") {
+        Axis::Other(v) => assert!((v - Vector3::new(s, s, 0.0)).norm() < 1e-15),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        m.joints[m.find_joint("r_wrist").unwrap()].joint_type,
+        JointType::Continuous
+    );
+    assert_eq!(
+        m.joints[m.find_joint("r_finger_a").unwrap()].joint_type,
+        JointType::Prismatic
+    );
+}
+
+#[test]
+fn total_mass_is_sum_of_link_masses() {
+    for name in ["tree.urdf", "panda_erd.urdf"] {
+        let m = load(name);
+        let text = std::fs::read_to_string(fixture(name)).unwrap();
+        let robot = urdf_rs::read_from_string(&text).unwrap();
+        let sum: f64 = robot.links.iter().map(|l| l.inertial.mass.value).sum();
+        assert!((m.total_mass() - sum).abs() < 1e-12, "{name}");
+    }
+}
+
+// ---------------------------------------------------------------- limits, mimic, geometry
+
+#[test]
+fn limits_semantics() {
+    let m = load("tree.urdf");
+    let lim = |n: &str| m.joints[m.find_joint(n).unwrap()].limits;
+    // revolute with a full <limit>
+    let l = lim("r_elbow");
+    assert_eq!(
+        (l.lower, l.upper, l.effort, l.velocity),
+        (-2.5, 0.3, 40.0, 3.0)
+    );
+    // continuous without <limit>: nothing bounded (urdf-rs alone would say effort 0)
+    let l = lim("r_wrist");
+    assert_eq!(l.lower, f64::NEG_INFINITY);
+    assert_eq!(l.upper, f64::INFINITY);
+    assert_eq!(l.effort, f64::INFINITY);
+    assert_eq!(l.velocity, f64::INFINITY);
+    // continuous with <limit effort velocity>: kept; position still unbounded
+    let l = lim("l_elbow");
+    assert_eq!((l.effort, l.velocity), (30.0, 2.5));
+    assert_eq!((l.lower, l.upper), (f64::NEG_INFINITY, f64::INFINITY));
+    let j = &m.joints[m.find_joint("r_elbow").unwrap()];
+    assert_eq!((j.damping, j.friction), (0.5, 0.1));
+}
+
+#[test]
+fn limit_without_effort_or_velocity_is_unbounded() {
+    let m =
+        Model::from_urdf_str(&one_joint("revolute", r#"<limit lower="-1" upper="2"/>"#)).unwrap();
+    let l = m.joints[0].limits;
+    assert_eq!((l.lower, l.upper), (-1.0, 2.0));
+    assert_eq!((l.effort, l.velocity), (f64::INFINITY, f64::INFINITY));
+}
+
+#[test]
+fn revolute_without_limit_loads_unbounded_with_diagnostic() {
+    let m = Model::from_urdf_str(&one_joint("revolute", "")).unwrap();
+    let l = m.joints[0].limits;
+    assert_eq!(
+        (l.lower, l.upper, l.effort, l.velocity),
+        (
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::INFINITY
+        )
+    );
+    assert!(
+        m.diagnostics
+            .iter()
+            .any(|d| d.element == "j" && d.message.contains("<limit>"))
+    );
+}
+
+#[test]
+fn missing_lower_upper_follow_the_urdf_version() {
+    let urdf = one_joint(
+        "prismatic",
+        r#"<limit upper="0.5" effort="3" velocity="1"/>"#,
+    );
+    let m = Model::from_urdf_str(&urdf).unwrap();
+    assert_eq!(
+        (m.joints[0].limits.lower, m.joints[0].limits.upper),
+        (0.0, 0.5)
+    );
+    assert!(
+        m.diagnostics
+            .iter()
+            .any(|d| d.element == "j" && d.message.contains("lower"))
+    );
+    let m =
+        Model::from_urdf_str(&urdf.replace(r#"name="r""#, r#"name="r" version="1.2""#)).unwrap();
+    assert_eq!(m.joints[0].limits.lower, f64::NEG_INFINITY);
+}
+
+#[test]
+fn mimic_joints_load_independently_with_diagnostic() {
+    let m = load("tree.urdf");
+    let a = &m.joints[m.find_joint("r_finger_a").unwrap()];
+    assert_eq!(a.mimic_of.as_deref(), Some("r_finger_b"));
+    assert!(
+        m.joints[m.find_joint("r_finger_b").unwrap()]
+            .mimic_of
+            .is_none()
+    );
+    assert!(
+        m.diagnostics
+            .iter()
+            .any(|d| d.element == "r_finger_a" && d.message.contains("mimic"))
+    );
+}
+
+#[test]
+fn package_meshes_do_not_stop_loading() {
+    let m = load("panda_erd.urdf");
+    let mesh_diags: Vec<_> = m
+        .diagnostics
+        .iter()
+        .filter(|d| d.message.contains("package://"))
+        .collect();
+    // one diagnostic per <mesh> of the file (a visual and a collision mesh for each of links
+    // 0..7, the hand and the two fingers: 20)
+    let text = std::fs::read_to_string(fixture("panda_erd.urdf")).unwrap();
+    assert_eq!(mesh_diags.len(), text.matches("<mesh ").count());
+    assert_eq!(mesh_diags.len(), 20);
+    assert!(mesh_diags.iter().any(|d| d.element == "panda_link3"));
+}
+
+#[test]
+fn relative_meshes_resolve_against_the_file_directory() {
+    let dir = std::env::temp_dir().join(format!("loadshare-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    std::fs::write(dir.join("meshes/present.stl"), b"solid x\nendsolid x\n").unwrap();
+    let urdf = r#"<robot name="r">
+        <link name="a"><visual><geometry><mesh filename="meshes/present.stl"/></geometry></visual></link>
+        <link name="b"><collision><geometry><mesh filename="meshes/absent.stl" scale="1 1 1"/></geometry></collision></link>
+        <joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint></robot>"#;
+    std::fs::write(dir.join("r.urdf"), urdf).unwrap();
+    let m = Model::from_urdf_file(dir.join("r.urdf")).unwrap();
+    let meshes: Vec<_> = m
+        .diagnostics
+        .iter()
+        .filter(|d| d.message.contains("mesh"))
+        .collect();
+    assert_eq!(meshes.len(), 1, "{meshes:?}");
+    assert_eq!(meshes[0].element, "b");
+    assert!(meshes[0].message.contains("absent.stl"));
+    // From a string there is no directory: both are unresolved.
+    let m = Model::from_urdf_str(urdf).unwrap();
+    assert_eq!(
+        m.diagnostics
+            .iter()
+            .filter(|d| d.message.contains("mesh"))
+            .count(),
+        2
+    );
+    // ... unless one is given.
+    let m = Model::from_urdf_str_in(urdf, &dir).unwrap();
+    assert_eq!(
+        m.diagnostics
+            .iter()
+            .filter(|d| d.message.contains("mesh"))
+            .count(),
+        1
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn lookup_by_name() {
+    let m = load("tree.urdf");
+    assert_eq!(m.find_joint("l_wrist").unwrap(), 3);
+    let f = m.find_frame("r_tool").unwrap();
+    assert_eq!(m.frames[f].kind, FrameKind::Link);
+    assert_eq!(m.frames[f].parent_joint, m.joint_index("r_wrist"));
+    match m.find_frame("r_tol").unwrap_err() {
+        ModelError::UnknownFrame { name, hint, .. } => {
+            assert_eq!(name, "r_tol");
+            assert!(hint.contains("r_tool"), "{hint}");
+        }
+        e => panic!("{e}"),
+    }
+    // a fixed joint is a frame, not a joint
+    assert!(m.find_frame("r_tool_fixed").is_ok());
+    let e = m.find_joint("r_tool_fixed").unwrap_err();
+    assert!(matches!(e, ModelError::UnknownJoint { .. }));
+    assert!(e.to_string().contains("r_tool_fixed") && e.to_string().contains("tree"));
+}
+
+// ---------------------------------------------------------------- inertials, independently
+
+/// 6×6 spatial inertia about the frame origin, `[m E, -m c×; m c×, I_c - m c× c×]` (angular
+/// rows second), from mass, centre of mass and inertia about it.
+fn spatial(mass: f64, com: Vector3<f64>, ic: Matrix3<f64>) -> Matrix6<f64> {
+    let cx = com.cross_matrix();
+    let mut s = Matrix6::zeros();
+    s.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(Matrix3::identity() * mass));
+    s.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-cx * mass));
+    s.fixed_view_mut::<3, 3>(3, 0).copy_from(&(cx * mass));
+    s.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(ic - cx * cx * mass));
+    s
+}
+
+/// Spatial inertia of a body given in frame B, expressed in frame A (`x_a = R x_b + t`):
+/// `Xᵀ S X` with the motion transform X from A to B, i.e. `S_a = X* S_b X`.
+fn spatial_in_parent(r: &Matrix3<f64>, t: &Vector3<f64>, s: &Matrix6<f64>) -> Matrix6<f64> {
+    // Motion transform from A coordinates to B coordinates: v_b = [Rᵀ, -Rᵀ t×; 0, Rᵀ] v_a
+    // with v = [linear; angular].
+    let rt = r.transpose();
+    let mut x = Matrix6::zeros();
+    x.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
+    x.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-rt * t.cross_matrix()));
+    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&rt);
+    x.transpose() * s * x
+}
+
+fn rpy(r: f64, p: f64, y: f64) -> Matrix3<f64> {
+    let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, r.cos(), -r.sin(), 0.0, r.sin(), r.cos());
+    let ry = Matrix3::new(p.cos(), 0.0, p.sin(), 0.0, 1.0, 0.0, -p.sin(), 0.0, p.cos());
+    let rz = Matrix3::new(y.cos(), -y.sin(), 0.0, y.sin(), y.cos(), 0.0, 0.0, 0.0, 1.0);
+    rz * ry * rx
+}
+
+#[test]
+fn inertial_rpy_rotates_the_tensor() {
+    // yaw 90°: the tensor written in inertial axes has ixx=1, iyy=2; in link axes x and y swap.
+    let m = Model::from_urdf_str(&with_inertial(
+        r#"<origin xyz="0.1 0.2 0.3" rpy="0 0 1.5707963267948966"/><mass value="2"/>
+           <inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="2.5"/>"#,
+    ))
+    .unwrap();
+    let b = &m.bodies[0];
+    assert_eq!(b.mass, 2.0);
+    assert!((b.com - Vector3::new(0.1, 0.2, 0.3)).norm() < 1e-15);
+    let expected = Matrix3::from_diagonal(&Vector3::new(2.0, 1.0, 2.5));
+    assert!((b.inertia - expected).norm() < 1e-14, "{}", b.inertia);
+}
+
+#[test]
+fn missing_inertial_is_massless_and_missing_inertia_is_a_point_mass() {
+    let m = Model::from_urdf_str(&one_joint("continuous", "")).unwrap();
+    assert_eq!(m.bodies[0].mass, 0.0);
+    assert_eq!(m.bodies[0].inertia, Matrix3::zeros());
+    let m =
+        Model::from_urdf_str(&with_inertial(r#"<origin xyz="0 0 1"/><mass value="3"/>"#)).unwrap();
+    assert_eq!(m.bodies[0].mass, 3.0);
+    assert_eq!(m.bodies[0].inertia, Matrix3::zeros());
+    assert!(
+        m.diagnostics
+            .iter()
+            .any(|d| d.element == "b" && d.message.contains("point mass"))
+    );
+}
+
+#[test]
+fn inertia_exactly_on_the_triangle_bound_loads() {
+    // A thin disc: ixx + iyy == izz.
+    let m = Model::from_urdf_str(&with_inertial(
+        r#"<mass value="1"/><inertia ixx="0.25" ixy="0" ixz="0" iyy="0.25" iyz="0" izz="0.5"/>"#,
+    ));
+    assert!(m.is_ok());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Merging links through fixed joints (random origins and inertial frames) gives the same
+    /// 6×6 spatial inertia as summing each link's spatial inertia transformed into the joint
+    /// frame — an independent formula (6×6 congruence) from the loader's COM/parallel-axis one.
+    #[test]
+    fn fixed_joint_merge_equals_sum_of_spatial_inertias(
+        origins in prop::collection::vec(
+            (prop::array::uniform3(-1.0f64..1.0), prop::array::uniform3(-3.2f64..3.2)), 3),
+        inertials in prop::collection::vec(
+            (0.0f64..5.0, prop::array::uniform3(-0.5f64..0.5), prop::array::uniform3(-3.2f64..3.2),
+             prop::array::uniform3(0.01f64..1.0)), 4),
+    ) {
+        // b --j (revolute)--> c0 --f0--> c1 --f1--> c2, and c0 --f2--> c3 (a small tree)
+        let link = |name: &str, k: usize| {
+            let (m, xyz, r, d) = inertials[k];
+            // principal moments from box-like dims (always satisfy the triangle inequality)
+            let (ix, iy, iz) = (d[1]*d[1] + d[2]*d[2], d[0]*d[0] + d[2]*d[2], d[0]*d[0] + d[1]*d[1]);
+            format!(r#"<link name="{name}"><inertial><origin xyz="{} {} {}" rpy="{} {} {}"/>
+                <mass value="{m}"/><inertia ixx="{ix}" ixy="0" ixz="0" iyy="{iy}" iyz="0" izz="{iz}"/>
+                </inertial></link>"#, xyz[0], xyz[1], xyz[2], r[0], r[1], r[2])
+        };
+        let fixed = |name: &str, p: &str, c: &str, k: usize| {
+            let (xyz, r) = origins[k];
+            format!(r#"<joint name="{name}" type="fixed"><parent link="{p}"/><child link="{c}"/>
+                <origin xyz="{} {} {}" rpy="{} {} {}"/></joint>"#,
+                xyz[0], xyz[1], xyz[2], r[0], r[1], r[2])
+        };
+        let urdf = format!(
+            r#"<robot name="p"><link name="b"/>{}{}{}{}
+            <joint name="j" type="revolute"><parent link="b"/><child link="c0"/><axis xyz="0 0 1"/>
+            <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>{}{}{}</robot>"#,
+            link("c0", 0), link("c1", 1), link("c2", 2), link("c3", 3),
+            fixed("f0", "c0", "c1", 0), fixed("f1", "c1", "c2", 1), fixed("f2", "c0", "c3", 2));
+        let m = Model::from_urdf_str(&urdf).unwrap();
+        prop_assert_eq!(m.nv(), 1);
+        // Placement of each link in the joint frame.
+        let pose = |k: usize| { let (x, r) = origins[k]; (rpy(r[0], r[1], r[2]), Vector3::from(x)) };
+        let (r0, t0) = pose(0);
+        let (r1, t1) = pose(1);
+        let (r2, t2) = pose(2);
+        let link_poses = [
+            (Matrix3::identity(), Vector3::zeros()),
+            (r0, t0),
+            (r0 * r1, r0 * t1 + t0),
+            (r2, t2),
+        ];
+        let mut expected = Matrix6::zeros();
+        for (k, (rl, tl)) in link_poses.iter().enumerate() {
+            let (mass, xyz, r, d) = inertials[k];
+            let ri = rpy(r[0], r[1], r[2]);
+            let principal = Matrix3::from_diagonal(&Vector3::new(
+                d[1]*d[1] + d[2]*d[2], d[0]*d[0] + d[2]*d[2], d[0]*d[0] + d[1]*d[1]));
+            let s_link = spatial(mass, Vector3::from(xyz), ri * principal * ri.transpose());
+            expected += spatial_in_parent(rl, tl, &s_link);
+        }
+        let b = &m.bodies[0];
+        let got = spatial(b.mass, b.com, b.inertia);
+        prop_assert!((got - expected).norm() <= 1e-12 * (1.0 + expected.norm()),
+            "diff {:e}", (got - expected).norm());
+        // frames of the fixed links are where the chain puts them
+        let c2 = &m.frames[m.find_frame("c2").unwrap()];
+        prop_assert!((c2.placement.rotation - link_poses[2].0).norm() < 1e-12);
+        prop_assert!((c2.placement.translation - link_poses[2].1).norm() < 1e-12);
+    }
+
+    /// Bad input never panics: any truncation or single-byte corruption of a valid URDF
+    /// either loads or returns an error.
+    #[test]
+    fn corrupted_urdf_never_panics(cut in 0usize..7000, pos in 0usize..7000, byte in 0u8..128) {
+        let text = std::fs::read_to_string(fixture("tree.urdf")).unwrap();
+        let mut bytes = text.into_bytes();
+        let p = pos % bytes.len();
+        bytes[p] = byte;
+        bytes.truncate(cut.max(1) % bytes.len() + 1);
+        let s = String::from_utf8_lossy(&bytes);
+        let _ = Model::from_urdf_str(&s);
+    }
+}
+
+// ---------------------------------------------------------------- one test per error kind
+
+#[test]
+fn error_io_names_the_file() {
+    let e = Model::from_urdf_file("/nonexistent/robot.urdf").unwrap_err();
+    assert!(matches!(e, ModelError::Io { .. }));
+    assert!(e.to_string().contains("/nonexistent/robot.urdf"));
+}
+
+#[test]
+fn error_in_file_names_the_file_and_the_element() {
+    let path = std::env::temp_dir().join(format!("loadshare-bad-{}.urdf", std::process::id()));
+    std::fs::write(&path, one_joint("floating", "")).unwrap();
+    let e = Model::from_urdf_file(&path).unwrap_err();
+    std::fs::remove_file(&path).unwrap();
+    assert!(matches!(e, ModelError::InFile { .. }));
+    assert!(matches!(e.cause(), ModelError::UnsupportedJointType { joint, .. } if joint == "j"));
+    let msg = e.to_string();
+    assert!(
+        msg.contains(&path.display().to_string()) && msg.contains("\"j\""),
+        "{msg}"
+    );
+}
+
+#[test]
+fn error_xml_syntax() {
+    let e = err(r#"<robot name="r"><link name="a"></robot>"#);
+    assert!(matches!(e, ModelError::Xml { .. }), "{e}");
+    assert!(matches!(err("not xml at all"), ModelError::Xml { .. }));
+    assert!(matches!(err(""), ModelError::Xml { .. }));
+}
+
+#[test]
+fn error_not_a_robot() {
+    assert!(matches!(err("<sdf/>"), ModelError::NotARobot { found } if found == "sdf"));
+}
+
+#[test]
+fn error_missing_elements_and_attributes() {
+    let cases = [
+        (
+            one_joint("revolute", "").replace(r#"<parent link="a"/>"#, ""),
+            "joint \"j\"",
+            "<parent",
+        ),
+        (
+            one_joint("revolute", "").replace(r#"<child link="b"/>"#, "<child/>"),
+            "joint \"j\"",
+            "<child",
+        ),
+        (
+            one_joint("revolute", "").replace(r#" type="revolute""#, ""),
+            "joint \"j\"",
+            "type",
+        ),
+        (
+            one_joint("revolute", r#"<axis/>"#),
+            "joint \"j\" <axis>",
+            "xyz",
+        ),
+        (
+            one_joint("revolute", r#"<mimic/>"#),
+            "joint \"j\" <mimic>",
+            "joint",
+        ),
+        (
+            with_inertial(r#"<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>"#),
+            "link \"b\" <inertial>",
+            "<mass",
+        ),
+        (
+            r#"<robot name="r"><link/></robot>"#.to_string(),
+            "<link> #1",
+            "name",
+        ),
+        (
+            r#"<robot name="r"><link name="a"/><joint type="fixed"/></robot>"#.to_string(),
+            "<joint> #1",
+            "name",
+        ),
+    ];
+    for (urdf, element, what) in cases {
+        match err(&urdf) {
+            ModelError::Missing {
+                element: e,
+                what: w,
+            } => {
+                assert!(e.starts_with(element), "{e}");
+                assert!(w.contains(what), "{w}");
+            }
+            e => panic!("{urdf}: {e}"),
+        }
+    }
+}
+
+#[test]
+fn error_invalid_numbers_name_the_element() {
+    let cases = [
+        (one_joint("revolute", r#"<origin xyz="0 NaN 0"/>"#), "joint \"j\" <origin>", "xyz"),
+        (one_joint("revolute", r#"<origin xyz="0 0"/>"#), "joint \"j\" <origin>", "xyz"),
+        (one_joint("revolute", r#"<origin rpy="0 0 inf"/>"#), "joint \"j\" <origin>", "rpy"),
+        (one_joint("revolute", r#"<limit lower="a" upper="1" effort="1" velocity="1"/>"#),
+            "joint \"j\" <limit>", "lower"),
+        (one_joint("fixed", r#"<limit lower="NaN"/>"#), "joint \"j\" <limit>", "lower"),
+        (with_inertial(r#"<mass value="inf"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>"#),
+            "link \"b\" <inertial> <mass>", "value"),
+        (with_inertial(r#"<mass value="1"/><inertia ixx="1" ixy="x" ixz="0" iyy="1" iyz="0" izz="1"/>"#),
+            "link \"b\" <inertial> <inertia>", "ixy"),
+        (one_joint("revolute", "").replace(r#"<link name="a"/>"#,
+            r#"<link name="a"><visual><geometry><box size="1 nan 1"/></geometry></visual></link>"#),
+            "link \"a\" <visual> <geometry> <box>", "size"),
+    ];
+    for (urdf, element, attribute) in cases {
+        match err(&urdf) {
+            ModelError::InvalidNumber {
+                element: e,
+                attribute: a,
+                ..
+            } => {
+                assert_eq!((e.as_str(), a.as_str()), (element, attribute), "{urdf}");
+            }
+            e => panic!("{urdf}: {e}"),
+        }
+    }
+}
+
+#[test]
+fn error_no_links() {
+    assert!(matches!(err(r#"<robot name="r"/>"#), ModelError::NoLinks { robot } if robot == "r"));
+}
+
+#[test]
+fn error_duplicate_names() {
+    let urdf = one_joint("fixed", "").replace(r#"<link name="b"/>"#, r#"<link name="a"/>"#);
+    assert!(matches!(err(&urdf), ModelError::DuplicateLink { name } if name == "a"));
+    let urdf = one_joint("fixed", "").replace(
+        "</robot>",
+        r#"<link name="c"/><joint name="j" type="fixed"><parent link="b"/><child link="c"/></joint></robot>"#,
+    );
+    assert!(matches!(err(&urdf), ModelError::DuplicateJoint { name } if name == "j"));
+}
+
+#[test]
+fn error_unknown_parent_or_child_link() {
+    let urdf = one_joint("fixed", "").replace(r#"<parent link="a"/>"#, r#"<parent link="x"/>"#);
+    assert!(matches!(err(&urdf),
+        ModelError::UnknownLink { joint, role: "parent", link } if joint == "j" && link == "x"));
+    let urdf = one_joint("fixed", "").replace(r#"<child link="b"/>"#, r#"<child link="y"/>"#);
+    assert!(matches!(err(&urdf),
+        ModelError::UnknownLink { role: "child", link, .. } if link == "y"));
+}
+
+#[test]
+fn error_link_with_two_parents() {
+    let urdf = one_joint("fixed", "").replace(
+        "</robot>",
+        r#"<link name="c"/><joint name="k" type="fixed"><parent link="c"/><child link="b"/></joint></robot>"#,
+    );
+    match err(&urdf) {
+        ModelError::MultipleParents {
+            link,
+            first,
+            second,
+        } => {
+            assert_eq!(
+                (link.as_str(), first.as_str(), second.as_str()),
+                ("b", "j", "k")
+            );
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn error_two_roots() {
+    let urdf = one_joint("fixed", "").replace("</robot>", r#"<link name="z"/></robot>"#);
+    match err(&urdf) {
+        ModelError::MultipleRoots {
+            count,
+            first,
+            second,
+        } => {
+            assert_eq!((count, first.as_str(), second.as_str()), (2, "a", "z"));
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn error_cycles() {
+    // every link has a parent: no root at all
+    let urdf = r#"<robot name="r"><link name="a"/><link name="b"/>
+        <joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>
+        <joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>"#;
+    assert!(matches!(err(urdf), ModelError::Cycle { .. }));
+    // a root, plus a loop not connected to it
+    let urdf = r#"<robot name="r"><link name="root"/><link name="c"/><link name="d"/>
+        <joint name="cd" type="revolute"><parent link="c"/><child link="d"/></joint>
+        <joint name="dc" type="fixed"><parent link="d"/><child link="c"/></joint></robot>"#;
+    match err(urdf) {
+        ModelError::Cycle { joint, .. } => assert!(joint == "cd" || joint == "dc"),
+        e => panic!("{e}"),
+    }
+    // a self-loop
+    let urdf = r#"<robot name="r"><link name="root"/><link name="c"/>
+        <joint name="cc" type="fixed"><parent link="c"/><child link="c"/></joint></robot>"#;
+    assert!(matches!(err(urdf), ModelError::Cycle { joint, .. } if joint == "cc"));
+}
+
+#[test]
+fn error_unsupported_joint_types() {
+    for t in ["floating", "planar", "spherical", "banana"] {
+        match err(&one_joint(t, "")) {
+            ModelError::UnsupportedJointType { joint, joint_type } => {
+                assert_eq!((joint.as_str(), joint_type.as_str()), ("j", t));
+            }
+            e => panic!("{t}: {e}"),
+        }
+    }
+}
+
+#[test]
+fn error_zero_axis() {
+    for t in ["revolute", "continuous", "prismatic"] {
+        let e = err(&one_joint(t, r#"<axis xyz="0 0 0"/>"#));
+        assert!(
+            matches!(e, ModelError::ZeroAxis { joint } if joint == "j"),
+            "{t}"
+        );
+    }
+    // a fixed joint's axis is irrelevant
+    assert!(Model::from_urdf_str(&one_joint("fixed", r#"<axis xyz="0 0 0"/>"#)).is_ok());
+}
+
+#[test]
+fn error_lower_above_upper() {
+    for t in ["revolute", "prismatic"] {
+        let e = err(&one_joint(
+            t,
+            r#"<limit lower="1" upper="-1" effort="1" velocity="1"/>"#,
+        ));
+        assert!(
+            matches!(e, ModelError::InvalidLimits { ref joint, lower, upper }
+                if joint == "j" && lower == 1.0 && upper == -1.0),
+            "{t}: {e}"
+        );
+    }
+    // continuous joints ignore lower/upper
+    let m = Model::from_urdf_str(&one_joint(
+        "continuous",
+        r#"<limit lower="1" upper="-1" effort="1" velocity="1"/>"#,
+    ))
+    .unwrap();
+    assert_eq!(m.joints[0].limits.upper, f64::INFINITY);
+}
+
+#[test]
+fn error_negative_effort_or_velocity() {
+    let e = err(&one_joint(
+        "revolute",
+        r#"<limit lower="-1" upper="1" effort="-2" velocity="1"/>"#,
+    ));
+    assert!(matches!(e, ModelError::NegativeLimit { which: "effort", value, .. } if value == -2.0));
+    let e = err(&one_joint(
+        "continuous",
+        r#"<limit effort="2" velocity="-1"/>"#,
+    ));
+    assert!(matches!(
+        e,
+        ModelError::NegativeLimit {
+            which: "velocity",
+            ..
+        }
+    ));
+}
+
+#[test]
+fn error_mimic_of_unknown_joint() {
+    let e = err(&one_joint("revolute", r#"<mimic joint="nope"/>"#));
+    assert!(
+        matches!(e, ModelError::UnknownMimicJoint { joint, mimicked }
+        if joint == "j" && mimicked == "nope")
+    );
+}
+
+#[test]
+fn error_negative_mass() {
+    let e = err(&with_inertial(
+        r#"<mass value="-1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>"#,
+    ));
+    assert!(matches!(e, ModelError::NegativeMass { link, mass } if link == "b" && mass == -1.0));
+}
+
+#[test]
+fn error_inertia_not_positive_semidefinite() {
+    // diagonal positive, but the off-diagonal term makes an eigenvalue negative (1 - 2 = -1)
+    let e = err(&with_inertial(
+        r#"<mass value="1"/><inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/>"#,
+    ));
+    match e {
+        ModelError::InertiaNotPositive { link, moments } => {
+            assert_eq!(link, "b");
+            assert!((moments[0] + 1.0).abs() < 1e-12, "{moments:?}");
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn error_inertia_triangle_inequality() {
+    let e = err(&with_inertial(
+        r#"<mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.3"/>"#,
+    ));
+    assert!(matches!(e, ModelError::InertiaTriangle { link, .. } if link == "b"),);
+    // just outside the documented relative tolerance (1e-6 of the trace) fails, inside loads
+    let on = |izz: f64| {
+        with_inertial(&format!(
+            r#"<mass value="1"/><inertia ixx="0.25" ixy="0" ixz="0" iyy="0.25" iyz="0" izz="{izz}"/>"#
+        ))
+    };
+    assert!(Model::from_urdf_str(&on(0.5 * (1.0 + 0.5e-6))).is_ok());
+    assert!(matches!(
+        err(&on(0.5 * (1.0 + 3e-6))),
+        ModelError::InertiaTriangle { .. }
+    ));
+}
