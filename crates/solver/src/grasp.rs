@@ -32,7 +32,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 use thiserror::Error;
 
-use crate::subspace::Subspace;
+use crate::subspace::{Subspace, subspace_thin_svd};
 
 /// Default relative rank tolerance of G (σ > tol · σ_max counts). Offsets given to about 12
 /// significant digits still decide collinearity correctly with this margin.
@@ -46,7 +46,9 @@ pub enum GraspError {
     #[error("grasp has no contacts (need at least one grip offset)")]
     NoContacts,
     /// A grip offset has a NaN or infinite component.
-    #[error("grip offset r_{contact} of contact {contact}: component {axis} is not finite ({value})")]
+    #[error(
+        "grip offset r_{contact} of contact {contact}: component {axis} is not finite ({value})"
+    )]
     NonFiniteOffset {
         /// Contact (robot) index, 0-based.
         contact: usize,
@@ -92,7 +94,9 @@ pub enum GraspError {
         value: f64,
     },
     /// A matrix that must be symmetric is not (|a_ij − a_ji| > 1e-9 · max|a|).
-    #[error("{input}: not symmetric, entries ({row}, {col}) and ({col}, {row}) differ by {difference}")]
+    #[error(
+        "{input}: not symmetric, entries ({row}, {col}) and ({col}, {row}) differ by {difference}"
+    )]
     NotSymmetric {
         /// Name of the input.
         input: &'static str,
@@ -113,7 +117,9 @@ pub enum GraspError {
     },
     /// G K Gᵀ is singular: the grasp is indeterminate (ker Gᵀ ≠ 0), so the stiffness-weighted
     /// projector and Theorem 1 of Mercorelli are undefined.
-    #[error("G K Gᵀ is singular: the grasp is indeterminate (rank G = {rank} < {rows}); the stiffness-weighted projector needs ker Gᵀ = 0")]
+    #[error(
+        "G K Gᵀ is singular: the grasp is indeterminate (rank G = {rank} < {rows}); the stiffness-weighted projector needs ker Gᵀ = 0"
+    )]
     IndeterminateGrasp {
         /// Numerical rank of G.
         rank: usize,
@@ -229,25 +235,18 @@ impl GraspMatrix {
         let mut g = DMatrix::zeros(6, n);
         for (i, r) in offsets.iter().enumerate() {
             let ri = grasp_wrench_transform(r);
-            g.view_mut((0, w * i), (6, w))
-                .copy_from(&ri.columns(0, w));
+            g.view_mut((0, w * i), (6, w)).copy_from(&ri.columns(0, w));
         }
-        let svd = g.clone().svd(true, true);
-        let sigma_max = svd.singular_values.iter().cloned().fold(0.0, f64::max);
-        let rank = svd
-            .singular_values
-            .iter()
-            .filter(|&&s| s > tolerance * sigma_max)
-            .count();
-        let u = svd.u.as_ref().expect("U requested");
-        let vt = svd.v_t.as_ref().expect("Vᵀ requested");
+        // Thin SVD G = L diag(σ) Rᵀ (one-sided Jacobi, see crate::subspace).
+        let (l, sigma, r) = subspace_thin_svd(&g);
+        let sigma_max = sigma.first().cloned().unwrap_or(0.0);
+        let rank = sigma.iter().filter(|&&s| s > tolerance * sigma_max).count();
         let mut pinv = DMatrix::zeros(n, 6);
         for k in 0..rank {
-            let s = svd.singular_values[k];
-            pinv += vt.row(k).transpose() * u.column(k).transpose() / s;
+            pinv += r.column(k) * l.column(k).transpose() / sigma[k];
         }
-        let row_space = vt.rows(0, rank).transpose(); // n × rank, orthonormal
-        let col_space = u.columns(0, rank).into_owned(); // 6 × rank
+        let row_space = r.columns(0, rank).into_owned(); // n × rank, orthonormal
+        let col_space = l.columns(0, rank).into_owned(); // 6 × rank
         let kernel = Subspace::span(&row_space, 0.5)
             .orthogonal_complement()
             .basis()
@@ -261,7 +260,7 @@ impl GraspMatrix {
             offsets: offsets.to_vec(),
             g,
             tolerance,
-            singular_values: svd.singular_values.clone(),
+            singular_values: DVector::from_vec(sigma),
             rank,
             pinv,
             kernel,

@@ -96,10 +96,14 @@ impl InternalForceProjector {
             wrench_dim: grasp.wrench_dim(),
             g: g.clone(),
             z,
-            k_chol: Some(k.clone().cholesky().ok_or(GraspError::NotPositiveDefinite {
-                input: "stiffness K",
-                contact: None,
-            })?),
+            k_chol: Some(
+                k.clone()
+                    .cholesky()
+                    .ok_or(GraspError::NotPositiveDefinite {
+                        input: "stiffness K",
+                        contact: None,
+                    })?,
+            ),
         })
     }
 

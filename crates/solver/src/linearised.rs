@@ -153,8 +153,7 @@ impl LinearisedModel {
         c_t.view_mut((0, 0), (nc, nq)).copy_from(&(k * j));
         c_t.view_mut((0, nq), (nc, d)).copy_from(&(-(k * &gt)));
         c_t.view_mut((0, nn), (nc, nq)).copy_from(&(b * j));
-        c_t.view_mut((0, nn + nq), (nc, d))
-            .copy_from(&(-(b * &gt)));
+        c_t.view_mut((0, nn + nq), (nc, d)).copy_from(&(-(b * &gt)));
         Ok(Self {
             j: j.clone(),
             g: g.clone(),

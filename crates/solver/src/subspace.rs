@@ -13,9 +13,15 @@
 //!   computed from sines (SVD of (I − UUᵀ)V) and large ones from cosines (SVD of UᵀV), so both
 //!   are accurate to about machine precision (Knyazev & Argentati, SIAM J. Sci. Comput. 2002).
 //!
+//! * **SVD**: every singular value decomposition here is a one-sided Jacobi SVD
+//!   ([`subspace_thin_svd`]). nalgebra 0.35's Golub–Kahan SVD was found to return a
+//!   factorisation with a reconstruction error of 8e-5 on a well-scaled 11 × 7 matrix of rank 5
+//!   (two orthonormal bases side by side); the Jacobi method is slower but accurate to about
+//!   machine precision relative to ‖A‖ (Demmel & Veselić, SIAM J. Matrix Anal. Appl. 1992).
+//!
 //! Every operation is pure and allocates; none of them is meant for a per-step hot path.
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 
 use crate::grasp::GraspError;
 
@@ -34,6 +40,75 @@ pub struct Subspace {
     basis: DMatrix<f64>,
 }
 
+/// Thin SVD m = L diag(σ) Rᵀ by one-sided (Hestenes) Jacobi rotations: returns
+/// (L: rows × k, σ: k values in decreasing order, R: cols × k) with k = min(rows, cols).
+/// Columns of L (resp. R for a wide matrix) that belong to σ = 0 are zero vectors.
+pub fn subspace_thin_svd(m: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>, DMatrix<f64>) {
+    if m.nrows() >= m.ncols() {
+        jacobi_tall(m)
+    } else {
+        let (l, s, r) = jacobi_tall(&m.transpose());
+        (r, s, l)
+    }
+}
+
+/// One-sided Jacobi on a tall matrix (rows ≥ cols): W = A V with orthogonal columns.
+fn jacobi_tall(a: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>, DMatrix<f64>) {
+    let (rows, n) = a.shape();
+    let mut w = a.clone();
+    let mut v = DMatrix::<f64>::identity(n, n);
+    for _sweep in 0..80 {
+        let mut rotated = false;
+        for p in 0..n {
+            for q in p + 1..n {
+                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                for i in 0..rows {
+                    let (x, y) = (w[(i, p)], w[(i, q)]);
+                    alpha += x * x;
+                    beta += y * y;
+                    gamma += x * y;
+                }
+                if gamma == 0.0 || gamma.abs() <= 1e-15 * (alpha * beta).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                for i in 0..rows {
+                    let (x, y) = (w[(i, p)], w[(i, q)]);
+                    w[(i, p)] = c * x - s * y;
+                    w[(i, q)] = s * x + c * y;
+                }
+                for i in 0..n {
+                    let (x, y) = (v[(i, p)], v[(i, q)]);
+                    v[(i, p)] = c * x - s * y;
+                    v[(i, q)] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    let norms: Vec<f64> = (0..n).map(|j| w.column(j).norm()).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| norms[j].total_cmp(&norms[i]));
+    let mut l = DMatrix::zeros(rows, n);
+    let mut r = DMatrix::zeros(n, n);
+    let mut sigma = Vec::with_capacity(n);
+    for (c, &j) in order.iter().enumerate() {
+        let s = norms[j];
+        sigma.push(s);
+        if s > 0.0 {
+            l.set_column(c, &(w.column(j) / s));
+        }
+        r.set_column(c, &v.column(j));
+    }
+    (l, sigma, r)
+}
+
 /// Numerical rank of `m`: the number of singular values σ > `rel_tol` · σ_max.
 pub fn subspace_numerical_rank(m: &DMatrix<f64>, rel_tol: f64) -> usize {
     subspace_orthonormal_basis(m, rel_tol).ncols()
@@ -46,40 +121,44 @@ pub fn subspace_orthonormal_basis(m: &DMatrix<f64>, rel_tol: f64) -> DMatrix<f64
     if m.ncols() == 0 || n == 0 {
         return DMatrix::zeros(n, 0);
     }
-    let svd = m.clone().svd(true, false);
-    let sigma_max = svd.singular_values.iter().cloned().fold(0.0, f64::max);
+    let (l, sigma, _) = subspace_thin_svd(m);
+    let sigma_max = sigma.first().cloned().unwrap_or(0.0);
     if sigma_max.is_nan() || sigma_max <= 0.0 {
         return DMatrix::zeros(n, 0);
     }
-    let r = svd
-        .singular_values
-        .iter()
-        .filter(|&&s| s > rel_tol * sigma_max)
-        .count();
-    // `svd` sorts the singular values in decreasing order, so the first r columns are kept.
-    let u = svd.u.expect("U requested");
-    u.columns(0, r).into_owned()
+    let r = sigma.iter().filter(|&&s| s > rel_tol * sigma_max).count();
+    l.columns(0, r).into_owned()
 }
 
-/// Orthonormal basis of the orthogonal complement of im(U) for U with orthonormal columns:
-/// the eigenvectors of the projector I − UUᵀ with eigenvalue ≈ 1 (the eigenvalues of a
-/// projector are 0 or 1, so the split at ½ is well conditioned).
+/// Orthonormal basis of the orthogonal complement of im(U) for U with orthonormal columns,
+/// by Gram–Schmidt of the unit vectors e_i against U, always taking the e_i with the largest
+/// remaining component (its norm is ≥ 1/√n, so the step is well conditioned); two passes.
 fn complement_of_orthonormal(u: &DMatrix<f64>) -> DMatrix<f64> {
     let n = u.nrows();
-    if u.ncols() == 0 {
-        return DMatrix::identity(n, n);
+    let k = u.ncols().min(n);
+    let mut q = DMatrix::zeros(n, n);
+    q.columns_mut(0, k).copy_from(&u.columns(0, k));
+    let mut used = vec![false; n];
+    for c in k..n {
+        let mut best: Option<(usize, DVector<f64>, f64)> = None;
+        for i in (0..n).filter(|&i| !used[i]) {
+            let mut e = DVector::zeros(n);
+            e[i] = 1.0;
+            for _ in 0..2 {
+                let qc = q.columns(0, c);
+                let coef = qc.transpose() * &e;
+                e -= qc * coef;
+            }
+            let nr = e.norm();
+            if best.as_ref().is_none_or(|b| nr > b.2) {
+                best = Some((i, e, nr));
+            }
+        }
+        let (i, e, nr) = best.expect("a unit vector remains while c < n");
+        used[i] = true;
+        q.set_column(c, &(e / nr));
     }
-    if u.ncols() >= n {
-        return DMatrix::zeros(n, 0);
-    }
-    let p = DMatrix::identity(n, n) - u * u.transpose();
-    let eig = SymmetricEigen::new(p);
-    let keep: Vec<usize> = (0..n).filter(|&i| eig.eigenvalues[i] > 0.5).collect();
-    let mut out = DMatrix::zeros(n, keep.len());
-    for (c, &i) in keep.iter().enumerate() {
-        out.set_column(c, &eig.eigenvectors.column(i));
-    }
-    out
+    q.columns(k, n - k).into_owned()
 }
 
 impl Subspace {
@@ -192,19 +271,12 @@ impl Subspace {
         let (u, v) = (&self.basis, &other.basis);
         let mut p = v - u * (u.transpose() * v);
         p -= u * (u.transpose() * &p); // second Gram–Schmidt pass
-        let q = v.ncols();
-        let svd = p.svd(false, true);
-        let vt = svd.v_t.expect("Vᵀ requested");
-        // thin SVD of an n × q matrix with n ≥ q (V has orthonormal columns): Vᵀ is q × q.
+        // Thin SVD of an n × q matrix with n ≥ q (V has orthonormal columns): R is q × q.
+        let (_, sigma, r) = subspace_thin_svd(&p);
         let mut cols = Vec::new();
-        for i in 0..q {
-            let s = if i < svd.singular_values.len() {
-                svd.singular_values[i]
-            } else {
-                0.0
-            };
+        for (i, &s) in sigma.iter().enumerate() {
             if s <= angle_tol {
-                cols.push(vt.row(i).transpose());
+                cols.push(r.column(i).into_owned());
             }
         }
         if cols.is_empty() {
@@ -229,16 +301,11 @@ impl Subspace {
         if k == 0 {
             return Ok(Vec::new());
         }
-        let mut cosines: Vec<f64> = (u.transpose() * v)
-            .svd(false, false)
-            .singular_values
-            .iter()
-            .cloned()
-            .collect();
+        let mut cosines = subspace_thin_svd(&(u.transpose() * v)).1;
         cosines.sort_by(|a, b| b.total_cmp(a)); // decreasing cosine = increasing angle
         let mut p = v - u * (u.transpose() * v);
         p -= u * (u.transpose() * &p);
-        let mut sines: Vec<f64> = p.svd(false, false).singular_values.iter().cloned().collect();
+        let mut sines = subspace_thin_svd(&p).1;
         sines.sort_by(|a, b| a.total_cmp(b)); // increasing sine = increasing angle
         let mut angles = Vec::with_capacity(k);
         for i in 0..k {
@@ -252,11 +319,7 @@ impl Subspace {
 
     /// Largest principal angle between S and T (0 if either is the zero subspace).
     pub fn largest_principal_angle(&self, other: &Self) -> Result<f64, GraspError> {
-        Ok(self
-            .principal_angles(other)?
-            .last()
-            .cloned()
-            .unwrap_or(0.0))
+        Ok(self.principal_angles(other)?.last().cloned().unwrap_or(0.0))
     }
 
     /// Whether T ⊆ S: every direction of T has sine of angle to S ≤ `angle_tol`, i.e.
@@ -274,11 +337,7 @@ impl Subspace {
         }
         let (u, v) = (&self.basis, &other.basis);
         let p = v - u * (u.transpose() * v);
-        Ok(p.svd(false, false)
-            .singular_values
-            .iter()
-            .cloned()
-            .fold(0.0, f64::max))
+        Ok(subspace_thin_svd(&p).1.first().cloned().unwrap_or(0.0))
     }
 
     /// Equality test: same dimension and largest principal angle ≤ `angle_tol`.
@@ -322,16 +381,11 @@ impl Subspace {
             let mut z = a * &newest;
             z -= &q * (q.transpose() * &z);
             z -= &q * (q.transpose() * &z);
-            let svd = z.svd(true, false);
-            let keep = svd
-                .singular_values
-                .iter()
-                .filter(|&&s| s > tol * a_norm)
-                .count();
+            let (u, sigma, _) = subspace_thin_svd(&z);
+            let keep = sigma.iter().filter(|&&s| s > tol * a_norm).count();
             if keep == 0 {
                 break;
             }
-            let u = svd.u.expect("U requested");
             newest = u.columns(0, keep).into_owned();
             // Guard against round-off drift: re-orthogonalise the new block against q.
             newest -= &q * (q.transpose() * &newest);
