@@ -154,14 +154,6 @@ pub enum ModelError {
         /// The value.
         value: f64,
     },
-    /// A `<mimic>` naming a joint that does not exist.
-    #[error("URDF joint \"{joint}\": <mimic joint=\"{mimicked}\"> names no joint")]
-    UnknownMimicJoint {
-        /// The mimicking joint.
-        joint: String,
-        /// The name it refers to.
-        mimicked: String,
-    },
     /// A negative link mass.
     #[error("URDF link \"{link}\": negative mass {mass} kg")]
     NegativeMass {

@@ -31,7 +31,10 @@
 //!   link axes is `R I Rᵀ`. A link without `<inertial>` is massless. Negative mass, a tensor
 //!   with a negative principal moment, or principal moments `a ≤ b ≤ c` with `a + b < c` are
 //!   errors; both checks allow a relative tolerance of [`INERTIA_REL_TOL`] × trace (CAD
-//!   exports print few digits; thin rods and flat plates sit exactly on the bound).
+//!   exports print few digits; thin rods and flat plates sit exactly on the bound). Many
+//!   published URDFs fail these checks (Pinocchio does not check): load them with
+//!   [`UrdfOptions::strict_inertia`] off ([`Model::from_urdf_file_with`]) to get a diagnostic
+//!   instead.
 //! - **Fixed joints are merged.** The child link's inertia is added to the body of the nearest
 //!   moving ancestor joint (combined mass, combined centre of mass, tensors rotated into the
 //!   joint frame and shifted with the parallel-axis theorem), or to
@@ -50,7 +53,7 @@
 //!   it) loads with unbounded position and a diagnostic. `lower > upper` and negative
 //!   velocity/effort bounds are errors.
 //! - **Mimic joints** load as independent joints ([`Joint::mimic_of`] records the tag), with a
-//!   diagnostic, as Pinocchio does by default.
+//!   diagnostic, as Pinocchio does by default (also when the mimicked joint does not exist).
 //! - **Geometry** is not needed for dynamics: visuals and collisions never stop loading. Each
 //!   mesh that cannot be found on disk gets a [`Diagnostic`]: `package://` URIs cannot be
 //!   resolved without ROS; relative paths are resolved against the URDF file's directory
@@ -76,6 +79,27 @@ use crate::model::{
 /// `-INERTIA_REL_TOL · trace`, and `a + b >= c - INERTIA_REL_TOL · trace`.
 pub const INERTIA_REL_TOL: f64 = 1e-6;
 
+/// Options of the URDF loader. `UrdfOptions::default()` is what [`Model::from_urdf_file`] and
+/// [`Model::from_urdf_str`] use.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UrdfOptions {
+    /// `true` (default): an inertia tensor with a negative principal moment or violating the
+    /// triangle inequality is an error ([`ModelError::InertiaNotPositive`],
+    /// [`ModelError::InertiaTriangle`]). `false`: it is loaded as written (as Pinocchio does)
+    /// with a [`Diagnostic`] — many published URDFs have such tensors (example-robot-data's
+    /// Allegro hand, ANYmal C, Unitree B1/Go1 bases, PR2, Romeo). Negative mass is always an
+    /// error.
+    pub strict_inertia: bool,
+}
+
+impl Default for UrdfOptions {
+    fn default() -> Self {
+        Self {
+            strict_inertia: true,
+        }
+    }
+}
+
 impl Model {
     /// Loads a fixed-base model from a URDF file (see the [module docs](crate::urdf) for the
     /// conventions). Relative mesh paths are resolved against the file's directory (only to
@@ -84,6 +108,14 @@ impl Model {
     /// Errors name the file ([`ModelError::Io`] or [`ModelError::InFile`]; use
     /// [`ModelError::cause`] for the underlying error).
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
+        Self::from_urdf_file_with(path, &UrdfOptions::default())
+    }
+
+    /// [`Model::from_urdf_file`] with options.
+    pub fn from_urdf_file_with(
+        path: impl AsRef<Path>,
+        options: &UrdfOptions,
+    ) -> Result<Model, ModelError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
             path: path.to_path_buf(),
@@ -96,10 +128,19 @@ impl Model {
                 d
             }
         });
-        load_urdf(&text, dir).map_err(|e| ModelError::InFile {
+        load_urdf_with(&text, dir, options).map_err(|e| ModelError::InFile {
             path: path.to_path_buf(),
             source: Box::new(e),
         })
+    }
+
+    /// [`Model::from_urdf_str_in`] with options (`dir = None`: no base directory).
+    pub fn from_urdf_str_with(
+        urdf: &str,
+        dir: Option<&Path>,
+        options: &UrdfOptions,
+    ) -> Result<Model, ModelError> {
+        load_urdf_with(urdf, dir, options)
     }
 
     /// Loads a fixed-base model from URDF text. Relative mesh paths cannot be resolved (a
@@ -139,6 +180,15 @@ impl Model {
 /// Loads URDF text; `base_dir` resolves relative mesh paths (diagnostics only).
 /// Same as [`Model::from_urdf_str`] / [`Model::from_urdf_str_in`].
 pub fn load_urdf(urdf: &str, base_dir: Option<&Path>) -> Result<Model, ModelError> {
+    load_urdf_with(urdf, base_dir, &UrdfOptions::default())
+}
+
+/// [`load_urdf`] with options.
+pub fn load_urdf_with(
+    urdf: &str,
+    base_dir: Option<&Path>,
+    options: &UrdfOptions,
+) -> Result<Model, ModelError> {
     let mut root: Element = urdf
         .parse()
         .map_err(|e: xml::BuilderError| ModelError::Xml {
@@ -154,7 +204,7 @@ pub fn load_urdf(urdf: &str, base_dir: Option<&Path>) -> Result<Model, ModelErro
     let robot = urdf_rs::read_from_string(&root.to_string()).map_err(|e| ModelError::Urdf {
         message: e.to_string(),
     })?;
-    build(&robot, &raw, diagnostics)
+    build(&robot, &raw, diagnostics, options)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -631,7 +681,11 @@ pub(crate) fn add_inertia(a: &mut Inertia, b: &Inertia) {
 }
 
 /// Validates and converts a link's `<inertial>` into its inertia in link frame.
-fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
+fn link_inertia(
+    link: &urdf_rs::Link,
+    options: &UrdfOptions,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Result<Inertia, ModelError> {
     let i = &link.inertial;
     let mass = i.mass.value;
     if mass < 0.0 {
@@ -650,16 +704,26 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
         .sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
     let moments = [moments[0], moments[1], moments[2]];
     let tol = INERTIA_REL_TOL * (t.ixx.abs() + t.iyy.abs() + t.izz.abs());
-    if moments[0] < -tol {
-        return Err(ModelError::InertiaNotPositive {
+    let invalid = if moments[0] < -tol {
+        Some(ModelError::InertiaNotPositive {
             link: link.name.clone(),
             moments,
-        });
-    }
-    if moments[0] + moments[1] < moments[2] - tol {
-        return Err(ModelError::InertiaTriangle {
+        })
+    } else if moments[0] + moments[1] < moments[2] - tol {
+        Some(ModelError::InertiaTriangle {
             link: link.name.clone(),
             moments,
+        })
+    } else {
+        None
+    };
+    if let Some(e) = invalid {
+        if options.strict_inertia {
+            return Err(e);
+        }
+        diagnostics.push(Diagnostic {
+            element: link.name.clone(),
+            message: format!("{e}; loaded as written (UrdfOptions::strict_inertia is off)"),
         });
     }
     let origin = pose_to_placement(&i.origin);
@@ -722,6 +786,7 @@ fn build(
     robot: &urdf_rs::Robot,
     raw: &RawDoc,
     mut diagnostics: Vec<Diagnostic>,
+    options: &UrdfOptions,
 ) -> Result<Model, ModelError> {
     let robot_name = if robot.name.is_empty() {
         raw.robot.clone()
@@ -799,9 +864,11 @@ fn build(
         if let Some(m) = &j.mimic
             && !joint_names.contains_key(m.joint.as_str())
         {
-            return Err(ModelError::UnknownMimicJoint {
-                joint: j.name.clone(),
-                mimicked: m.joint.clone(),
+            // Real files have these (example-robot-data's alex_psyonic_hands); the tag is
+            // ignored anyway, so this is not an error.
+            diagnostics.push(Diagnostic {
+                element: j.name.clone(),
+                message: format!("<mimic joint=\"{}\"> names no joint of this URDF", m.joint),
             });
         }
     }
@@ -835,7 +902,7 @@ fn build(
     // Per link: carrying moving joint and placement of the link frame in its frame.
     let mut carrier: Vec<Option<(Option<usize>, Placement)>> = vec![None; robot.links.len()];
     carrier[root] = Some((None, Placement::identity()));
-    let root_inertia = link_inertia(&robot.links[root])?;
+    let root_inertia = link_inertia(&robot.links[root], options, &mut diagnostics)?;
     add_body(&mut universe, &root_inertia);
     frames.push(Frame {
         name: robot.links[root].name.clone(),
@@ -851,7 +918,7 @@ fn build(
         let (parent_carrier, parent_placement) =
             carrier[p].expect("a joint is pushed only after its parent link is placed");
         let origin = parent_placement.compose(&pose_to_placement(&j.origin));
-        let inertia = link_inertia(&robot.links[c])?;
+        let inertia = link_inertia(&robot.links[c], options, &mut diagnostics)?;
         let child_name = robot.links[c].name.clone();
         if j.joint_type == urdf_rs::JointType::Fixed {
             carrier[c] = Some((parent_carrier, origin));

@@ -4,7 +4,7 @@
 #[path = "fixtures/reference.rs"]
 mod reference;
 
-use loadshare_dynamics::{Axis, FrameKind, JointType, Model, ModelError};
+use loadshare_dynamics::{Axis, FrameKind, JointType, Model, ModelError, UrdfOptions};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use proptest::prelude::*;
 use reference::{case, compare_model, fixture};
@@ -768,11 +768,14 @@ fn error_negative_effort_or_velocity() {
 }
 
 #[test]
-fn error_mimic_of_unknown_joint() {
-    let e = err(&one_joint("revolute", r#"<mimic joint="nope"/>"#));
+fn mimic_of_unknown_joint_is_only_a_diagnostic() {
+    // Pinocchio loads such files (example-robot-data's alex_psyonic_hands.urdf has them).
+    let m = Model::from_urdf_str(&one_joint("continuous", r#"<mimic joint="nope"/>"#)).unwrap();
+    assert_eq!(m.joints[0].mimic_of.as_deref(), Some("nope"));
     assert!(
-        matches!(e, ModelError::UnknownMimicJoint { joint, mimicked }
-        if joint == "j" && mimicked == "nope")
+        m.diagnostics
+            .iter()
+            .any(|d| d.element == "j" && d.message.contains("names no joint"))
     );
 }
 
@@ -800,6 +803,30 @@ fn error_inertia_not_positive_semidefinite() {
 }
 
 #[test]
+fn lenient_inertia_loads_with_a_diagnostic() {
+    let urdf = with_inertial(
+        r#"<mass value="1"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="3e-6"/>"#,
+    );
+    assert!(matches!(err(&urdf), ModelError::InertiaTriangle { .. }));
+    let lenient = UrdfOptions {
+        strict_inertia: false,
+    };
+    let m = Model::from_urdf_str_with(&urdf, None, &lenient).unwrap();
+    assert_eq!(m.bodies[0].inertia[(2, 2)], 3e-6);
+    assert!(
+        m.diagnostics
+            .iter()
+            .any(|d| d.element == "b" && d.message.contains("triangle"))
+    );
+    // negative mass stays an error
+    let urdf = with_inertial(r#"<mass value="-1"/>"#);
+    assert!(matches!(
+        Model::from_urdf_str_with(&urdf, None, &lenient).unwrap_err(),
+        ModelError::NegativeMass { .. }
+    ));
+}
+
+#[test]
 fn error_inertia_triangle_inequality() {
     let e = err(&with_inertial(
         r#"<mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.3"/>"#,
@@ -816,4 +843,64 @@ fn error_inertia_triangle_inequality() {
         err(&on(0.5 * (1.0 + 3e-6))),
         ModelError::InertiaTriangle { .. }
     ));
+}
+
+// ---------------------------------------------------------------- manual sweep (not in CI)
+
+/// Every example-robot-data URDF that Pinocchio loads must load here and agree with it.
+/// Manual: `make_model_reference.py --erd /tmp/erd.json`, then
+/// `LOADSHARE_ERD_REFERENCE=/tmp/erd.json cargo test --release -p loadshare-dynamics --test
+/// urdf_loading -- --ignored example_robot_data_sweep --nocapture`.
+#[test]
+#[ignore = "needs LOADSHARE_ERD_REFERENCE (generated with Pinocchio; URDFs not in the repo)"]
+fn example_robot_data_sweep() {
+    let path = std::env::var("LOADSHARE_ERD_REFERENCE").expect("LOADSHARE_ERD_REFERENCE");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mut compared = 0;
+    let mut failures = Vec::new();
+    for c in r["cases"].as_array().unwrap() {
+        let name = c["name"].as_str().unwrap();
+        let file = c["urdf"].as_str().unwrap();
+        let mut result = Model::from_urdf_file(file);
+        if let Err(e) = &result
+            && matches!(
+                e.cause(),
+                ModelError::InertiaNotPositive { .. } | ModelError::InertiaTriangle { .. }
+            )
+        {
+            println!("{name}: strict: {e}");
+            let lenient = UrdfOptions {
+                strict_inertia: false,
+            };
+            result = Model::from_urdf_file_with(file, &lenient);
+        }
+        if let Some(pin_err) = c.get("pinocchio_error") {
+            println!(
+                "{name}: Pinocchio rejects it ({pin_err}); loadshare: {:?}",
+                result.err().map(|e| e.to_string())
+            );
+            continue;
+        }
+        let m = match result {
+            Ok(m) => m,
+            Err(e) => {
+                failures.push(format!("{name}: {e}"));
+                continue;
+            }
+        };
+        if let Err(e) = std::panic::catch_unwind(|| compare_model(&m, c)) {
+            failures.push(format!("{name}: {:?}", e.downcast_ref::<String>()));
+            continue;
+        }
+        compared += 1;
+        println!(
+            "{name}: {} joints, {} frames, {} diagnostics: agrees",
+            m.nv(),
+            m.frames.len(),
+            m.diagnostics.len()
+        );
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(compared > 0);
 }
