@@ -199,6 +199,10 @@ pub fn load_urdf_with(
             found: root.name.clone(),
         });
     }
+    check_names(&root, "<robot>")?;
+    if urdf_version(&root) >= (1, 1) {
+        check_quat_rpy(&root, "<robot>")?;
+    }
     let mut diagnostics = Vec::new();
     let raw = preprocess(&mut root, base_dir, &mut diagnostics)?;
     let robot = urdf_rs::read_from_string(&root.to_string()).map_err(|e| ModelError::Urdf {
@@ -278,6 +282,62 @@ fn check_numbers(elem: &Element, path: &str) -> Result<(), ModelError> {
     }
     for child in child_elements(elem) {
         check_numbers(child, &format!("{path} <{}>", child.name))?;
+    }
+    Ok(())
+}
+
+/// Whether `name` is an XML name (`NameStartChar NameChar*`, with every non-ASCII character
+/// accepted). RustyXML accepts some malformed names (`a="1"0b="2"` reads as attribute `0b`)
+/// that urdf-rs's second parser (xml-rs) then rejects with a message naming no element.
+fn is_xml_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    let start = |c: char| c.is_ascii_alphabetic() || c == '_' || c == ':' || !c.is_ascii();
+    chars.next().is_some_and(start)
+        && chars.all(|c| start(c) || c.is_ascii_digit() || c == '-' || c == '.')
+}
+
+/// Rejects malformed element and attribute names anywhere in the document, naming where.
+fn check_names(elem: &Element, path: &str) -> Result<(), ModelError> {
+    if !is_xml_name(&elem.name) {
+        return Err(ModelError::Xml {
+            message: format!("invalid element name <{}> in {path}", elem.name),
+        });
+    }
+    for (name, _) in elem.attributes.keys() {
+        if !is_xml_name(name) {
+            return Err(ModelError::Xml {
+                message: format!("invalid attribute name \"{name}\" in {path}"),
+            });
+        }
+    }
+    for c in child_elements(elem) {
+        let p = match (c.name.as_str(), attr(c, "name")) {
+            (tag @ ("link" | "joint"), Some(n)) => format!("{tag} \"{n}\""),
+            (tag, _) => format!("{path} <{tag}>"),
+        };
+        check_names(c, &p)?;
+    }
+    Ok(())
+}
+
+/// URDF ≥ 1.1: an `<origin>` may give `rpy` or `quat_xyzw`, not both.
+fn check_quat_rpy(elem: &Element, path: &str) -> Result<(), ModelError> {
+    if elem.name == "origin"
+        && let (Some(q), Some(_)) = (attr(elem, "quat_xyzw"), attr(elem, "rpy"))
+    {
+        return Err(ModelError::InvalidNumber {
+            element: path.to_string(),
+            attribute: "quat_xyzw".into(),
+            value: q.to_string(),
+            expected: "allowed together with rpy (give one orientation)".into(),
+        });
+    }
+    for c in child_elements(elem) {
+        let p = match (c.name.as_str(), attr(c, "name")) {
+            (tag @ ("link" | "joint"), Some(n)) => format!("{tag} \"{n}\""),
+            (tag, _) => format!("{path} <{tag}>"),
+        };
+        check_quat_rpy(c, &p)?;
     }
     Ok(())
 }
@@ -569,6 +629,11 @@ fn preprocess_joint(
     }
     let has_limit = child(e, "limit").is_some();
     if let Some(limit) = child_mut(e, "limit") {
+        // URDF 1.2 acceleration/deceleration/jerk bounds are not used (and urdf-rs would
+        // reject some values with an unlocated message).
+        for unused in ["acceleration", "deceleration", "jerk"] {
+            limit.remove_attribute(unused, None);
+        }
         if jtype == "continuous" {
             limit.remove_attribute("lower", None);
             limit.remove_attribute("upper", None);

@@ -520,6 +520,19 @@ fn error_xml_syntax() {
     let e = err(r#"<robot name="r"><link name="a"></robot>"#);
     assert!(matches!(e, ModelError::Xml { .. }), "{e}");
     assert!(matches!(err("not xml at all"), ModelError::Xml { .. }));
+    // malformed attribute names (RustyXML reads `"0"0iyy=` as an attribute `0iyy`)
+    let urdf = with_inertial(
+        r#"<mass value="1"/><inertia ixx="1" ixy="0" ixz="0"0iyy="1" iyz="0" izz="1"/>"#,
+    );
+    match err(&urdf) {
+        ModelError::Xml { message } => {
+            assert!(
+                message.contains("0iyy") && message.contains("link \"b\""),
+                "{message}"
+            );
+        }
+        e => panic!("{e}"),
+    }
     assert!(matches!(err(""), ModelError::Xml { .. }));
 }
 
@@ -615,6 +628,24 @@ fn error_invalid_numbers_name_the_element() {
             e => panic!("{urdf}: {e}"),
         }
     }
+}
+
+#[test]
+fn urdf_1_1_quaternion_origins() {
+    // 90° about z as a quaternion (x y z w)
+    let h = 0.5f64.sqrt();
+    let urdf = one_joint(
+        "continuous",
+        &format!(r#"<origin xyz="1 0 0" quat_xyzw="0 0 {h} {h}"/>"#),
+    )
+    .replace(r#"name="r""#, r#"name="r" version="1.1""#);
+    let m = Model::from_urdf_str(&urdf).unwrap();
+    let expected = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    assert!((m.joints[0].placement.rotation - expected).norm() < 1e-12);
+    let both = urdf.replace("quat_xyzw", r#"rpy="0 0 0" quat_xyzw"#);
+    assert!(matches!(err(&both),
+        ModelError::InvalidNumber { element, attribute, .. }
+            if element == "joint \"j\" <origin>" && attribute == "quat_xyzw"));
 }
 
 #[test]
