@@ -65,7 +65,6 @@ struct GoldenJoint {
 }
 
 #[derive(Deserialize)]
-#[allow(dead_code)] // read by the locked-joint test (panda_arm7) once `Model::reduced` lands
 struct LockedJoint {
     name: String,
     value: f64,
@@ -229,12 +228,17 @@ fn load_model(g: &Golden) -> Model {
     let path = repo_root().join(&g.urdf);
     let model = Model::from_urdf_file(&path)
         .unwrap_or_else(|e| panic!("{}: cannot load {}: {e}", g.robot, path.display()));
-    assert!(
-        g.locked_joints.is_empty(),
-        "{}: locking joints is not implemented yet",
-        g.robot
-    );
+    if g.locked_joints.is_empty() {
+        return model;
+    }
+    let locks: Vec<(&str, f64)> = g
+        .locked_joints
+        .iter()
+        .map(|l| (l.name.as_str(), l.value))
+        .collect();
     model
+        .reduced(&locks)
+        .unwrap_or_else(|e| panic!("{}: cannot lock {locks:?}: {e}", g.robot))
 }
 
 /// The model description: joints, limits, masses, frames.
@@ -389,6 +393,11 @@ fn check_golden(file: &str) {
 #[test]
 fn ur5_matches_pinocchio() {
     check_golden("ur5.json");
+}
+
+#[test]
+fn panda_arm7_fingers_locked_matches_pinocchio() {
+    check_golden("panda_arm7.json");
 }
 
 #[test]
