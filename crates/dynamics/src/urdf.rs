@@ -36,9 +36,11 @@
 //!   [`UrdfOptions::strict_inertia`] off ([`Model::from_urdf_file_with`]) to get a diagnostic
 //!   instead.
 //! - **Fixed joints are merged.** The child link's inertia is added to the body of the nearest
-//!   moving ancestor joint (combined mass, combined centre of mass, tensors rotated into the
-//!   joint frame and shifted with the parallel-axis theorem), or to
-//!   [`Model::universe_inertia`] when the link is welded to the world.
+//!   moving ancestor joint, or to [`Model::universe_inertia`] when the link is welded to the
+//!   world. With each link `k` placed at `(R_k, t_k)` in that joint's frame: `m = Σ m_k`,
+//!   `c = Σ m_k (R_k c_k + t_k) / m`, and about `c`
+//!   `I = Σ [R_k I_k R_kᵀ + m_k (|d_k|² E − d_k d_kᵀ)]`, `d_k = R_k c_k + t_k − c`
+//!   (parallel-axis theorem; computed pairwise as Pinocchio's `Inertia::operator+=`).
 //! - **Frames.** Every link is a [`FrameKind::Link`] frame, every fixed joint a
 //!   [`FrameKind::FixedJoint`] frame (placed like its child link), every moving joint a
 //!   [`FrameKind::Joint`] frame (the joint frame itself, identity placement). Frames are
@@ -63,6 +65,35 @@
 //!   error naming the joint; use a fixed base.
 //! - **Errors** ([`ModelError`]) name the link, joint or attribute at fault, and
 //!   [`Model::from_urdf_file`] wraps them in [`ModelError::InFile`] naming the file.
+//!
+//! # Example
+//! ```
+//! use loadshare_dynamics::{Axis, FrameKind, Model};
+//!
+//! let urdf = r#"<robot name="arm">
+//!   <link name="base"/>
+//!   <link name="upper"><inertial><origin xyz="0 0 0.2"/><mass value="2"/>
+//!     <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.004"/></inertial></link>
+//!   <link name="tool"><inertial><mass value="0.5"/>
+//!     <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+//!   <joint name="shoulder" type="continuous"><parent link="base"/><child link="upper"/>
+//!     <origin xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint>
+//!   <joint name="flange" type="fixed"><parent link="upper"/><child link="tool"/>
+//!     <origin xyz="0 0 0.4"/></joint>
+//! </robot>"#;
+//! let model = Model::from_urdf_str(urdf)?;
+//! assert_eq!(model.nv(), 1); // the fixed joint is not a degree of freedom
+//! assert_eq!(model.joints[0].axis, Axis::Y);
+//! assert_eq!(model.joints[0].limits.effort, f64::INFINITY); // no <limit>: unbounded
+//! // the tool is merged into the shoulder's body: 2.5 kg, centre of mass at z = 0.24 m
+//! assert!((model.bodies[0].mass - 2.5).abs() < 1e-12);
+//! assert!((model.bodies[0].com.z - 0.24).abs() < 1e-12);
+//! // ... and stays available as a frame, 0.4 m above the shoulder joint
+//! let tool = &model.frames[model.find_frame("tool")?];
+//! assert_eq!((tool.kind, tool.parent_joint), (FrameKind::Link, Some(0)));
+//! assert_eq!(tool.placement.translation.z, 0.4);
+//! # Ok::<(), loadshare_dynamics::ModelError>(())
+//! ```
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
