@@ -242,8 +242,8 @@ impl GraspMatrix {
         let sigma_max = sigma.first().cloned().unwrap_or(0.0);
         let rank = sigma.iter().filter(|&&s| s > tolerance * sigma_max).count();
         let mut pinv = DMatrix::zeros(n, 6);
-        for k in 0..rank {
-            pinv += r.column(k) * l.column(k).transpose() / sigma[k];
+        for (k, &s) in sigma.iter().enumerate().take(rank) {
+            pinv += r.column(k) * l.column(k).transpose() / s;
         }
         let row_space = r.columns(0, rank).into_owned(); // n × rank, orthonormal
         let col_space = l.columns(0, rank).into_owned(); // 6 × rank
@@ -451,7 +451,7 @@ pub(crate) fn check_spd(
     }
     if let Some(b) = block
         && b > 0
-        && n % b == 0
+        && n.is_multiple_of(b)
     {
         for i in 0..n / b {
             let blk = m.view((b * i, b * i), (b, b)).into_owned();

@@ -130,34 +130,20 @@ pub fn subspace_orthonormal_basis(m: &DMatrix<f64>, rel_tol: f64) -> DMatrix<f64
     l.columns(0, r).into_owned()
 }
 
-/// Orthonormal basis of the orthogonal complement of im(U) for U with orthonormal columns,
-/// by Gram–Schmidt of the unit vectors e_i against U, always taking the e_i with the largest
-/// remaining component (its norm is ≥ 1/√n, so the step is well conditioned); two passes.
+/// Orthonormal basis of the orthogonal complement of im(U) for U with orthonormal columns:
+/// the last n − k columns of the orthogonal factor Q of the Householder QR of [U  Iₙ]
+/// (the first k columns of Q span im U because U has full column rank; Householder Q is
+/// orthogonal to machine precision).
 fn complement_of_orthonormal(u: &DMatrix<f64>) -> DMatrix<f64> {
     let n = u.nrows();
     let k = u.ncols().min(n);
-    let mut q = DMatrix::zeros(n, n);
-    q.columns_mut(0, k).copy_from(&u.columns(0, k));
-    let mut used = vec![false; n];
-    for c in k..n {
-        let mut best: Option<(usize, DVector<f64>, f64)> = None;
-        for i in (0..n).filter(|&i| !used[i]) {
-            let mut e = DVector::zeros(n);
-            e[i] = 1.0;
-            for _ in 0..2 {
-                let qc = q.columns(0, c);
-                let coef = qc.transpose() * &e;
-                e -= qc * coef;
-            }
-            let nr = e.norm();
-            if best.as_ref().is_none_or(|b| nr > b.2) {
-                best = Some((i, e, nr));
-            }
-        }
-        let (i, e, nr) = best.expect("a unit vector remains while c < n");
-        used[i] = true;
-        q.set_column(c, &(e / nr));
+    if k == n {
+        return DMatrix::zeros(n, 0);
     }
+    let mut m = DMatrix::zeros(n, k + n);
+    m.columns_mut(0, k).copy_from(&u.columns(0, k));
+    m.columns_mut(k, n).fill_with_identity();
+    let q = m.qr().q(); // n × n
     q.columns(k, n - k).into_owned()
 }
 

@@ -49,8 +49,8 @@ fn analytic_kernel(offsets: &[Vector3<f64>]) -> DMatrix<f64> {
     let l = offsets.len();
     let mut n = DMatrix::zeros(6 * l, 6 * (l - 1));
     let r1inv = grasp_wrench_transform_inverse(&offsets[0]);
-    for i in 1..l {
-        let riinv = grasp_wrench_transform_inverse(&offsets[i]);
+    for (i, ri) in offsets.iter().enumerate().skip(1) {
+        let riinv = grasp_wrench_transform_inverse(ri);
         for k in 0..6 {
             let col = 6 * (i - 1) + k;
             n.view_mut((0, col), (6, 1)).copy_from(&r1inv.column(k));

@@ -1,0 +1,72 @@
+//! The per-step path of the internal-force projectors allocates nothing: a counting global
+//! allocator observes zero allocations during `project_into` / `project_grip_wrenches_into`
+//! (this binary has a single test, so no other thread allocates meanwhile).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use loadshare_solver::{GraspMatrix, InternalForceProjector};
+use nalgebra::{DMatrix, Vector3, Vector6};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn projection_does_not_allocate() {
+    let offsets = [
+        Vector3::new(-0.5, 0.1, 0.0),
+        Vector3::new(0.5, -0.2, 0.1),
+        Vector3::new(0.0, 0.4, -0.3),
+    ];
+    let grasp = GraspMatrix::rigid(&offsets).unwrap();
+    let mut k = DMatrix::identity(18, 18) * 1000.0;
+    k[(7, 7)] = 3000.0;
+    let projectors = [
+        InternalForceProjector::euclidean(&grasp),
+        InternalForceProjector::stiffness_weighted(&grasp, &k).unwrap(),
+    ];
+    let wrenches: Vec<Vector6<f64>> = (0..3)
+        .map(|i| Vector6::from_fn(|r, _| (r as f64 + 1.0) * (i as f64 - 0.7)))
+        .collect();
+    let stacked: Vec<f64> = wrenches.iter().flat_map(|w| w.iter().cloned()).collect();
+    let mut out = vec![0.0; 18];
+    let mut outw = vec![Vector6::zeros(); 3];
+    for p in &projectors {
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        for _ in 0..100 {
+            p.project_into(&stacked, &mut out).unwrap();
+            p.project_grip_wrenches_into(&wrenches, &mut outw).unwrap();
+        }
+        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        assert_eq!(after - before, 0, "{:?} projector allocated", p.metric());
+        // And the result is the projection (not a no-op): G·(P F) = 0, P F ≠ F here.
+        let res = grasp.resultant(&out).unwrap();
+        assert!(res.norm() < 1e-9);
+        let moved: f64 = out.iter().zip(&stacked).map(|(a, b)| (a - b).abs()).sum();
+        assert!(moved > 1e-3);
+        let same: f64 = outw
+            .iter()
+            .flat_map(|w| w.iter().cloned())
+            .zip(&out)
+            .map(|(a, b)| (a - b).abs())
+            .sum();
+        assert!(same < 1e-12);
+    }
+}
