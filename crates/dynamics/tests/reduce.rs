@@ -30,6 +30,7 @@ fn reduced_models_match_pinocchio() {
         ("tree_reduced", "tree.urdf"),
         ("panda_fingers_locked", "panda_erd.urdf"),
         ("panda_fingers_and_joint4_locked", "panda_erd.urdf"),
+        ("asset_panda_arm7", "../../../../assets/urdf/panda.urdf"),
     ] {
         let c = case(&r, name);
         let l = locks(c);

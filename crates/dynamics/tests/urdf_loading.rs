@@ -56,6 +56,23 @@ fn panda_matches_pinocchio() {
 }
 
 #[test]
+fn project_assets_match_pinocchio() {
+    // assets/urdf/ (if an asset changes, rerun tests/fixtures/make_model_reference.py)
+    let r = reference::reference();
+    for name in ["asset_ur5", "asset_planar_3r", "asset_dual_arm_torso"] {
+        let c = case(&r, name);
+        let path = fixture(c["urdf"].as_str().unwrap());
+        let m = Model::from_urdf_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        compare_model(&m, c);
+        assert!(
+            m.diagnostics.is_empty(),
+            "{name}: the assets use no meshes or mimics: {:?}",
+            m.diagnostics
+        );
+    }
+}
+
+#[test]
 fn joint_order_is_depth_first_by_joint_name() {
     // Independent of Pinocchio: r_finger_a's child link sorts after r_finger_b's, but the
     // joint names decide; the file lists the joints in shuffled order.
