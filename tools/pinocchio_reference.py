@@ -31,6 +31,9 @@ Per state (n = number of joints = nv; matrices are lists of rows):
     jacobian       frame Jacobian LOCAL_WORLD_ALIGNED          [6][n]
                    (rows: linear velocity of the frame origin, then angular velocity; world axes)
     jacobian_local frame Jacobian LOCAL (same rows, frame axes) [6][n]
+    jacobian_offset  LOCAL_WORLD_ALIGNED Jacobian of the point `point_offset` (top level, m,
+                   given in the frame's own axes from its origin), computed by Pinocchio as
+                   the Jacobian of an extra frame placed there                 [6][n]
     jdot_qd        classical acceleration of the frame, LOCAL_WORLD_ALIGNED, with qdd = 0
                    (= d/dt(J) qd: [d2p/dt2; dw/dt])           [6]
     aba_tau, aba_qdd   aba(q, qd, aba_tau) = aba_qdd           [n]
@@ -71,6 +74,8 @@ GRAVITY = np.array([0.0, 0.0, -9.81])
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 LOCAL = pin.ReferenceFrame.LOCAL
 FD_STEP = 1e-6
+# A point rigidly attached to the frame (m, frame axes) for `jacobian_offset`.
+POINT_OFFSET = np.array([0.03, -0.02, 0.05])
 
 # Tolerances of the internal checks (absolute, on quantities of order 1..100).
 TOL = {
@@ -80,6 +85,7 @@ TOL = {
     "tau_ext_vs_tau_plus_JT_F": 1e-9,
     "jacobian_vs_fd": 1e-6,
     "jacobian_local_vs_fd": 1e-6,
+    "jacobian_offset_vs_fd": 1e-6,
     "jdot_qd_vs_fd": 1e-5,
     "coriolis_vs_christoffel_fd": 1e-5,
     "continuous_vs_revolute_copy": 1e-9,
@@ -178,7 +184,15 @@ def fext_from_world_wrench(model, data, fid, wrench_by_robot):
     return fext
 
 
-def compute(model, data, fid, q, qd, qdd, aba_tau, wrench):
+def add_offset_frame(model, fid):
+    """A frame at POINT_OFFSET (frame axes) from frame `fid`, on the same joint."""
+    f = model.frames[fid]
+    placement = f.placement * pin.SE3(np.eye(3), POINT_OFFSET)
+    frame = pin.Frame("loadshare_point_offset", f.parentJoint, fid, placement, pin.FrameType.OP_FRAME)
+    return model.addFrame(frame, False)  # False: do not touch the body inertia
+
+
+def compute(model, data, fid, q, qd, qdd, aba_tau, wrench, fid_offset):
     r = {}
     r["tau"] = pin.rnea(model, data, q, qd, qdd).copy()
     M = pin.crba(model, data, q).copy()
@@ -191,6 +205,7 @@ def compute(model, data, fid, q, qd, qdd, aba_tau, wrench):
     r["frame_rotation"] = data.oMf[fid].rotation.copy()
     r["jacobian"] = pin.computeFrameJacobian(model, data, q, fid, LWA).copy()
     r["jacobian_local"] = pin.computeFrameJacobian(model, data, q, fid, LOCAL).copy()
+    r["jacobian_offset"] = pin.computeFrameJacobian(model, data, q, fid_offset, LWA).copy()
     pin.forwardKinematics(model, data, q, qd, np.zeros(model.nv))
     r["jdot_qd"] = pin.getFrameClassicalAcceleration(model, data, fid, LWA).vector.copy()
     r["aba_tau"] = aba_tau.copy()
@@ -207,7 +222,7 @@ def frame_placement(model, data, q, fid):
     return pin.SE3(data.oMf[fid])
 
 
-def checks(model, data, fid, q, qd, qdd, r):
+def checks(model, data, fid, fid_offset, q, qd, qdd, r):
     """Residuals of the internal cross-checks for one state."""
     h = FD_STEP
     res = {}
@@ -218,7 +233,7 @@ def checks(model, data, fid, q, qd, qdd, r):
     res["tau_ext_vs_tau_plus_JT_F"] = np.abs(r["tau_ext"] - (r["tau"] + r["jacobian"].T @ r["ext_wrench"])).max()
     # Jacobians against central differences of the placement along each joint direction.
     nv = model.nv
-    Jfd, Jlfd = np.zeros((6, nv)), np.zeros((6, nv))
+    Jfd, Jlfd, Jofd = np.zeros((6, nv)), np.zeros((6, nv)), np.zeros((6, nv))
     P0 = frame_placement(model, data, q, fid)
     for k in range(nv):
         e = np.zeros(nv)
@@ -229,8 +244,13 @@ def checks(model, data, fid, q, qd, qdd, r):
         Jfd[3:, k] = pin.log3(Pp.rotation @ Pm.rotation.T) / (2 * h)
         Jlfd[:3, k] = P0.rotation.T @ Jfd[:3, k]
         Jlfd[3:, k] = pin.log3(P0.rotation.T @ Pp.rotation @ Pm.rotation.T @ P0.rotation) / (2 * h)
+        Op = frame_placement(model, data, pin.integrate(model, q, e), fid_offset)
+        Om = frame_placement(model, data, pin.integrate(model, q, -e), fid_offset)
+        Jofd[:3, k] = (Op.translation - Om.translation) / (2 * h)
+        Jofd[3:, k] = Jfd[3:, k]
     res["jacobian_vs_fd"] = np.abs(Jfd - r["jacobian"]).max()
     res["jacobian_local_vs_fd"] = np.abs(Jlfd - r["jacobian_local"]).max()
+    res["jacobian_offset_vs_fd"] = np.abs(Jofd - r["jacobian_offset"]).max()
     qp, qm = pin.integrate(model, q, h * qd), pin.integrate(model, q, -h * qd)
     Jp = pin.computeFrameJacobian(model, data, qp, fid, LWA).copy()
     Jm = pin.computeFrameJacobian(model, data, qm, fid, LWA).copy()
@@ -288,11 +308,13 @@ def main():
 
     urdf_root, urdf_joints = parse_urdf_joints(a.urdf)
     model, locked = load(a.urdf, lock)
-    data = model.createData()
     if not model.existFrame(a.frame):
         sys.exit(f"{a.urdf}: no frame {a.frame!r}")
     fid = model.getFrameId(a.frame)
     joints = joint_table(model, urdf_joints)
+    frame_names = [f.name for f in model.frames if f.name != "universe"]
+    fid_offset = add_offset_frame(model, fid)
+    data = model.createData()
     n = len(joints)
     assert n == model.nv
     lo = np.array([-math.pi if j["type"] == "continuous" else j["lower"] for j in joints])
@@ -301,7 +323,9 @@ def main():
     if has_continuous:
         model_rev = revolute_copy(urdf_root, lock)
         assert list(model_rev.names) == list(model.names) and model_rev.nq == model.nv
-        data_rev, fid_rev = model_rev.createData(), model_rev.getFrameId(a.frame)
+        fid_rev = model_rev.getFrameId(a.frame)
+        fid_rev_offset = add_offset_frame(model_rev, fid_rev)
+        data_rev = model_rev.createData()
 
     rng = np.random.default_rng(a.seed)
     worst = {k: 0.0 for k in TOL if k != "continuous_vs_revolute_copy" or has_continuous}
@@ -313,10 +337,10 @@ def main():
         aba_tau = rng.uniform(-5.0, 5.0, n)
         wrench = np.concatenate([rng.uniform(-20.0, 20.0, 3), rng.uniform(-5.0, 5.0, 3)])
         q = to_pin(model, joints, th)
-        r = compute(model, data, fid, q, qd, qdd, aba_tau, wrench)
-        res = checks(model, data, fid, q, qd, qdd, r)
+        r = compute(model, data, fid, q, qd, qdd, aba_tau, wrench, fid_offset)
+        res = checks(model, data, fid, fid_offset, q, qd, qdd, r)
         if has_continuous:
-            r2 = compute(model_rev, data_rev, fid_rev, th, qd, qdd, aba_tau, wrench)
+            r2 = compute(model_rev, data_rev, fid_rev, th, qd, qdd, aba_tau, wrench, fid_rev_offset)
             res["continuous_vs_revolute_copy"] = max(np.abs(np.asarray(r2[k]) - np.asarray(r[k])).max() for k in r)
         for k, v in res.items():
             worst[k] = max(worst[k], float(v))
@@ -327,7 +351,7 @@ def main():
             pin.framesForwardKinematics(model, data, q)
             state["frames_world"] = {
                 f.name: {"translation": rows(data.oMf[i].translation), "rotation": rows(data.oMf[i].rotation)}
-                for i, f in enumerate(model.frames) if f.name != "universe"}
+                for i, f in enumerate(model.frames) if f.name in frame_names}
         states.append(state)
 
     failed = {k: v for k, v in worst.items() if not v <= TOL[k]}
@@ -357,6 +381,7 @@ def main():
             "matrices": "lists of rows",
             "jacobian": "6 x n, LOCAL_WORLD_ALIGNED: linear velocity of the frame origin then angular velocity, world axes",
             "jacobian_local": "6 x n, LOCAL: same, in the frame's own axes",
+            "jacobian_offset": "6 x n, LOCAL_WORLD_ALIGNED Jacobian of the point point_offset (frame axes, from the frame origin)",
             "jdot_qd": "classical acceleration of the frame origin at qdd = 0, world axes (linear then angular)",
             "ext_wrench": "force then moment (N, N m) the robot applies TO the environment, at the frame origin, world axes; tau_ext = tau + J^T ext_wrench",
             "limits": "null = infinite (continuous position limits, absent <limit>)",
@@ -372,7 +397,8 @@ def main():
         "moving_mass": float(pin.computeTotalMass(model)),
         "universe_mass": float(model.inertias[0].mass),
         "frame": a.frame,
-        "frame_names": [f.name for f in model.frames if f.name != "universe"],
+        "frame_names": frame_names,
+        "point_offset": POINT_OFFSET.tolist(),
         "states": states,
         "validation": {"max_residual": worst, "tolerance": {k: TOL[k] for k in worst}, "fd_step": FD_STEP},
     }

@@ -14,6 +14,7 @@
 //! | `coriolis` | `coriolis_matrix(q, q̇)` |
 //! | `frame_position`, `frame_rotation` | `forward_kinematics` + `frame_placement` |
 //! | `jacobian`, `jacobian_local` | `frame_jacobian(.., LocalWorldAligned / Local)` |
+//! | `jacobian_offset` | `frame_jacobian(.., Some(point_offset), LocalWorldAligned)` |
 //! | `jdot_qd` | `frame_jdot_qd(q, q̇)` (world-aligned classical acceleration at q̈ = 0) |
 //! | `aba_qdd` | `aba(q, q̇, aba_tau)` |
 //! | `tau_ext` | `rnea(q, q̇, q̈)` with `ext_wrench` applied by the robot at the frame |
@@ -49,6 +50,7 @@ struct Golden {
     universe_mass: f64,
     frame: String,
     frame_names: Vec<String>,
+    point_offset: [f64; 3],
     states: Vec<State>,
 }
 
@@ -58,6 +60,7 @@ struct GoldenJoint {
     #[serde(rename = "type")]
     kind: String,
     axis: [f64; 3],
+    mimic_ignored: bool,
     lower: Option<f64>,
     upper: Option<f64>,
     velocity: Option<f64>,
@@ -90,6 +93,7 @@ struct State {
     frame_rotation: [[f64; 3]; 3],
     jacobian: Vec<Vec<f64>>,
     jacobian_local: Vec<Vec<f64>>,
+    jacobian_offset: Vec<Vec<f64>>,
     jdot_qd: [f64; 6],
     aba_tau: Vec<f64>,
     aba_qdd: Vec<f64>,
@@ -254,6 +258,13 @@ fn check_model(g: &Golden, model: &Model, c: &mut Checker) {
             JointType::Prismatic => "prismatic",
         };
         assert_eq!(kind, gj.kind, "{}: type of joint {}", g.robot, j.name);
+        assert_eq!(
+            j.mimic_of.is_some(),
+            gj.mimic_ignored,
+            "{}: joint {} has a <mimic> tag (loaded as an independent joint)",
+            g.robot,
+            j.name
+        );
         let axis = j.axis.vector();
         c.close("joint axis", 0, axis.as_slice(), &gj.axis);
         let lim = &j.limits;
@@ -302,6 +313,7 @@ fn check_model(g: &Golden, model: &Model, c: &mut Checker) {
 fn check_states(g: &Golden, model: &Model, c: &mut Checker) {
     let mut data = Data::new(model);
     let grav = Vector3::from(g.gravity);
+    let offset = Vector3::from(g.point_offset);
     let frame = model
         .frame_index(&g.frame)
         .unwrap_or_else(|| panic!("{}: no frame {}", g.robot, g.frame));
@@ -365,6 +377,17 @@ fn check_states(g: &Golden, model: &Model, c: &mut Checker) {
             .unwrap()
             .clone();
         c.close_matrix("jacobian_local", s, &jl, &st.jacobian_local);
+        let jo = frame_jacobian(
+            model,
+            &mut data,
+            q,
+            frame,
+            Some(offset),
+            ReferenceFrame::LocalWorldAligned,
+        )
+        .unwrap()
+        .clone();
+        c.close_matrix("jacobian_offset", s, &jo, &st.jacobian_offset);
 
         let dd = frame_jdot_qd(model, &mut data, q, qd, frame).unwrap();
         c.close("jdot_qd", s, dd.as_slice(), &st.jdot_qd);
