@@ -237,6 +237,27 @@ fn hand_example_two_pushers_on_a_bar() {
         (m.b_w()[(10, 0)] - 1.0 / 3.0).abs() < 1e-15
             && (m.b_w()[(15, 5)] - 1.0 / 0.3).abs() < 1e-12
     );
+    // Entries of A and C_t derived by hand from eq. 6–8. State x = [q1, q2, u (6), q̇1, q̇2,
+    // u̇ (6)]; row 8 is q̈1 = (−k1 (q1 − u_x) − βk1 (q̇1 − u̇_x) + τ1)/m1 with m1 = 2, and row 10
+    // is ü_x = (k1 (q1 − u_x) + k2 (q2 − u_x) + damping)/m, m = 3.
+    let am = m.a();
+    assert!((am[(0, 8)] - 1.0).abs() < 1e-15 && am[(0, 0)].abs() < 1e-15);
+    assert!((am[(8, 0)] + k1 / 2.0).abs() < 1e-9);
+    assert!((am[(8, 2)] - k1 / 2.0).abs() < 1e-9);
+    assert!((am[(8, 8)] + beta * k1 / 2.0).abs() < 1e-9);
+    assert!((am[(8, 10)] - beta * k1 / 2.0).abs() < 1e-9);
+    assert!((am[(10, 2)] + (k1 + k2) / 3.0).abs() < 1e-9);
+    assert!((am[(10, 1)] - k2 / 3.0).abs() < 1e-9);
+    assert!(am[(8, 1)].abs() < 1e-12 && am[(11, 2)].abs() < 1e-12);
+    let ct = m.c_t();
+    assert!((ct[(0, 0)] - k1).abs() < 1e-12 && (ct[(0, 2)] + k1).abs() < 1e-12);
+    assert!((ct[(0, 8)] - beta * k1).abs() < 1e-12 && (ct[(0, 10)] + beta * k1).abs() < 1e-12);
+    assert!((ct[(6, 1)] - k2).abs() < 1e-12 && (ct[(6, 2)] + k2).abs() < 1e-12);
+    // Contact 1's moment rows see the object rotation: −K Gᵀ has −k1 in (3, 5) (ω_x row 3 of
+    // R_1ᵀ = [I −S(r_1); 0 I] is e_{ω_x}); and its force rows see ω through −S(r_1).
+    assert!((ct[(3, 5)] + k1).abs() < 1e-12);
+    // −K·(−S(r_1)) in rows 0..3, columns ω (5..8): −S(r_1)[1][2] = −(−r_x) = −a → entry k1·a.
+    assert!((ct[(1, 7)] - k1 * a).abs() < 1e-12);
     let mi = m.min_invariant_subspace().unwrap();
     assert_eq!(mi.dim(), 6);
     assert_invariant(m.a(), m.b_tau(), &mi);
