@@ -535,7 +535,8 @@ fn preprocess_link(
                 what: "<mass value=...>".to_string(),
             });
         }
-        if child(inertial, "inertia").is_none() {
+        let inserted = child(inertial, "inertia").is_none();
+        if inserted {
             diags.push(Diagnostic {
                 element: name.to_string(),
                 message: "<inertial> without <inertia>: loaded as a point mass (urdfdom rejects \
@@ -554,7 +555,7 @@ fn preprocess_link(
                 missing.push(k);
             }
         }
-        if !missing.is_empty() && missing.len() < 6 {
+        if !missing.is_empty() && !inserted {
             diags.push(Diagnostic {
                 element: name.to_string(),
                 message: format!(

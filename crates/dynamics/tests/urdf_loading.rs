@@ -416,6 +416,20 @@ fn missing_inertial_is_massless_and_missing_inertia_is_a_point_mass() {
             .iter()
             .any(|d| d.element == "b" && d.message.contains("point mass"))
     );
+    // <inertia> with only the diagonal: off-diagonal terms 0, with a diagnostic
+    let m = Model::from_urdf_str(&with_inertial(
+        r#"<mass value="3"/><inertia ixx="1" iyy="2" izz="2.5"/>"#,
+    ))
+    .unwrap();
+    assert_eq!(
+        m.bodies[0].inertia,
+        Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 2.5))
+    );
+    assert!(
+        m.diagnostics
+            .iter()
+            .any(|d| d.element == "b" && d.message.contains("ixy, ixz, iyz"))
+    );
 }
 
 #[test]
