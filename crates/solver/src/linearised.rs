@@ -25,7 +25,13 @@
 //!   **by definition** R_t,τ = C_t · min 𝓘(A, im B_τ) ([`LinearisedModel::reachable_contact_forces`]).
 //! * Proposition 2's closed form min 𝓘(K Gᵀ M_o⁻¹ G, im K J)
 //!   ([`LinearisedModel::proposition2_contact_forces`]). It equals the definition when
-//!   B = βK; without proportionality the definition is in general larger.
+//!   B = βK: write a state as [a; b] and s = a + βb, so C_t [a; b] = K Wᵀ s; A maps [a; b] to
+//!   [b; −N s] with N = M⁻¹ W K Wᵀ, and from [0; E], E = M⁻¹[I; 0], the s of the Krylov
+//!   vectors are s₀ = βE, s₁ = E − β²NE, s₂ = −2βNE + β³N²E, …, which span {NᵏE}. Hence
+//!   R_t,τ = span{K Wᵀ Nᵏ E} = span{Xᵏ K J} with X = K Wᵀ M⁻¹ W = K(J M_h⁻¹ Jᵀ + Gᵀ M_o⁻¹ G);
+//!   the J-term maps into im K J, so this is min 𝓘(K Gᵀ M_o⁻¹ G, im K J). Without
+//!   proportionality the definition is in general larger (and still contains the closed form,
+//!   as observed by the property test).
 //! * R_ii = R_t,τ ∩ ker G (Definition 3, [`LinearisedModel::reachable_internal_forces`]) and
 //!   Theorem 1's im((I − K Gᵀ (G K Gᵀ)⁻¹ G) K J) ([`LinearisedModel::theorem1_internal_forces`]).
 //!   With B = βK and ker Gᵀ = 0 they coincide. The paper's proof step (13) is not valid as
