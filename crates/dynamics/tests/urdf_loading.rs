@@ -966,3 +966,15 @@ fn example_robot_data_sweep() {
     assert!(failures.is_empty(), "{failures:#?}");
     assert!(compared > 0);
 }
+
+#[test]
+fn single_link_robot_has_no_degree_of_freedom() {
+    let m = Model::from_urdf_str(
+        r#"<robot name="r"><link name="a"><inertial><mass value="2"/>
+           <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"#,
+    )
+    .unwrap();
+    assert_eq!((m.nv(), m.frames.len(), m.root_link.as_str()), (0, 1, "a"));
+    assert_eq!((m.universe_inertia.mass, m.moving_mass()), (2.0, 0.0));
+    assert!(m.subtree_end.is_empty());
+}
