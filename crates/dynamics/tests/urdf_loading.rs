@@ -944,13 +944,23 @@ fn example_robot_data_sweep() {
             );
             continue;
         }
-        let m = match result {
+        let mut m = match result {
             Ok(m) => m,
             Err(e) => {
                 failures.push(format!("{name}: {e}"));
                 continue;
             }
         };
+        let locks: Vec<(String, f64)> = c["lock"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| (l[0].as_str().unwrap().to_string(), l[1].as_f64().unwrap()))
+            .collect();
+        if !locks.is_empty() {
+            let l: Vec<(&str, f64)> = locks.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+            m = m.reduced(&l).unwrap();
+        }
         if let Err(e) = std::panic::catch_unwind(|| compare_model(&m, c)) {
             failures.push(format!("{name}: {:?}", e.downcast_ref::<String>()));
             continue;
