@@ -240,16 +240,44 @@ impl LinearisedModel {
         (res <= 1e-9 * self.b.norm()).then_some(beta)
     }
 
-    /// min 𝓘(A, im B_τ), the reachable state subspace (Proposition 1), in ℝ^{2N}.
+    /// min 𝓘(A, im B_τ), the reachable state subspace (Proposition 1), in ℝ^{2N}
+    /// (original coordinates x = [δq; δu; δq̇; δu̇]).
+    ///
+    /// Computed on the balanced pair (T A T⁻¹, T B_τ), T = diag(I_N, I_N/ω), ω = √‖L_k‖_F:
+    /// Krylov subspaces commute with similarity (min 𝓘(TAT⁻¹, T im B) = T min 𝓘(A, im B)),
+    /// and balancing keeps the rank decisions meaningful when stiff contacts make ‖L_k‖ ≫ 1
+    /// (without it, K ≈ 1e10 N/m on a 10 g object loses directions).
     pub fn min_invariant_subspace(&self) -> Result<Subspace, GraspError> {
-        Subspace::min_invariant(&self.a, &self.b_tau, self.tol.krylov)
+        let (q_s, omega) = self.balanced_min_invariant()?;
+        let nn = self.a.nrows() / 2;
+        let mut q = q_s;
+        q.rows_mut(nn, nn).scale_mut(omega); // T⁻¹ Q_s
+        Ok(Subspace::span_full_rank(&q))
+    }
+
+    /// Orthonormal basis Q_s of min 𝓘(T A T⁻¹, T im B_τ) and ω (see
+    /// [`LinearisedModel::min_invariant_subspace`]).
+    fn balanced_min_invariant(&self) -> Result<(DMatrix<f64>, f64), GraspError> {
+        let nn = self.a.nrows() / 2;
+        let lk_norm = self.a.view((nn, 0), (nn, nn)).norm();
+        let omega = if lk_norm > 0.0 { lk_norm.sqrt() } else { 1.0 };
+        let mut a_s = self.a.clone();
+        a_s.view_mut((0, nn), (nn, nn)).scale_mut(omega);
+        a_s.view_mut((nn, 0), (nn, nn)).scale_mut(1.0 / omega);
+        let mut b_s = self.b_tau.clone();
+        b_s.rows_mut(nn, nn).scale_mut(1.0 / omega);
+        let q_s = Subspace::min_invariant(&a_s, &b_s, self.tol.krylov)?;
+        Ok((q_s.basis().clone(), omega))
     }
 
     /// Reachable contact forces by definition, R_t,τ = C_t · min 𝓘(A, im B_τ) (Proposition 2,
-    /// left-hand side), in ℝ^{nc}.
+    /// left-hand side), in ℝ^{nc}. Evaluated as (C_t T⁻¹) · Q_s in the balanced coordinates.
     pub fn reachable_contact_forces(&self) -> Result<Subspace, GraspError> {
-        self.min_invariant_subspace()?
-            .image(&self.c_t, self.tol.rank)
+        let (q_s, omega) = self.balanced_min_invariant()?;
+        let nn = self.a.nrows() / 2;
+        let mut c_s = self.c_t.clone();
+        c_s.columns_mut(nn, nn).scale_mut(omega); // C_t T⁻¹
+        Ok(Subspace::span(&(c_s * q_s), self.tol.rank))
     }
 
     /// Proposition 2's closed form min 𝓘(K Gᵀ M_o⁻¹ G, im K J) (valid for B ∝ K).

@@ -122,6 +122,27 @@ proptest! {
         prop_assert!(e.columns(2 * nq + d, d).amax() < 1e-9 * scale);
     }
 
+    /// Theorem 1 and Proposition 2 with stiff, lightly damped contacts on a light object
+    /// (K up to 1e10 N/m, β down to 1e-7 s, M_o scaled by 0.01): ‖L_k‖ reaches 1e12, which
+    /// the balancing in `min_invariant_subspace` must handle.
+    #[test]
+    fn theorem1_with_stiff_contacts(
+        seed in any::<u64>(), l in 2usize..4, log_k in 0.0f64..10.0, log_beta in -7.0f64..-2.0
+    ) {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let s = random_system(&mut rng, l, 3);
+        let k = &s.k * 10f64.powf(log_k);
+        let b = &k * 10f64.powf(log_beta);
+        let m_o = &s.m_o * 0.01;
+        let m = LinearisedModel::from_grasp(&s.grasp, &s.j, &k, &b, &s.m_h, &m_o).unwrap();
+        let rii = m.reachable_internal_forces().unwrap();
+        let t1 = m.theorem1_internal_forces().unwrap();
+        prop_assert!(rii.approx_eq(&t1, ANGLE_TOL).unwrap(), "dims {} {}", rii.dim(), t1.dim());
+        let rt = m.reachable_contact_forces().unwrap();
+        let p2 = m.proposition2_contact_forces().unwrap();
+        prop_assert!(rt.approx_eq(&p2, ANGLE_TOL).unwrap(), "dims {} {}", rt.dim(), p2.dim());
+    }
+
     /// Without K ∝ B (independent random SPD K and B): the inclusion (9),
     /// im((I − KGᵀ(GKGᵀ)⁻¹G)KJ) ⊆ R_t,τ ∩ ker G, still holds on every random system, and
     /// Proposition 2's closed form stays inside the reachable set by definition. (Equality is
