@@ -31,9 +31,9 @@ use crate::reduction::{
 use nalgebra::{DVector, Vector6};
 
 #[inline]
-fn share_at(a: f64, b: f64, lo: f64, hi: f64, lambda: f64, right: bool) -> f64 {
-    if a > 0.0 {
-        ((lambda - b) / (2.0 * a)).clamp(lo, hi)
+fn share_at(inv: f64, b: f64, lo: f64, hi: f64, lambda: f64, right: bool) -> f64 {
+    if inv > 0.0 {
+        ((lambda - b) * inv).clamp(lo, hi)
     } else if lambda > b || (right && lambda == b) {
         hi
     } else {
@@ -42,12 +42,20 @@ fn share_at(a: f64, b: f64, lo: f64, hi: f64, lambda: f64, right: bool) -> f64 {
 }
 
 #[inline]
-fn share_sum(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64], lambda: f64, right: bool) -> f64 {
+fn share_sum(inv: &[f64], b: &[f64], lo: &[f64], hi: &[f64], lambda: f64, right: bool) -> f64 {
     let mut s = 0.0;
-    for i in 0..a.len() {
-        s += share_at(a[i], b[i], lo[i], hi[i], lambda, right);
+    for i in 0..inv.len() {
+        s += share_at(inv[i], b[i], lo[i], hi[i], lambda, right);
     }
     s
+}
+
+/// Reusable scratch space of [`solve_quadratic_knapsack`]: the 2l breakpoints and the l
+/// reciprocals `1/(2a_i)`. Grows on demand, never shrinks, so repeated solves do not allocate.
+#[derive(Debug, Clone, Default)]
+pub struct KnapsackWorkspace {
+    breakpoints: Vec<f64>,
+    inv: Vec<f64>,
 }
 
 /// Solve the continuous quadratic knapsack problem (Choi–Lee eq. 18)
@@ -57,20 +65,20 @@ fn share_sum(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64], lambda: f64, right: b
 /// Writes the minimiser into `alpha` and returns the multiplier λ of `Σ α = 1` (KKT:
 /// `2 a_i α_i + b_i − λ` is 0 if `lo_i < α_i < hi_i`, ≥ 0 at `lo_i`, ≤ 0 at `hi_i`), or `None` if
 /// the problem is infeasible (`lo_i > hi_i`, `Σ lo > 1 + tol` or `Σ hi < 1 − tol`,
-/// tol = [`alpha_sum_tolerance`]). `breakpoints` is scratch space (reused, grows to 2l).
+/// tol = [`alpha_sum_tolerance`]).
 pub fn solve_quadratic_knapsack(
     a: &[f64],
     b: &[f64],
     lo: &[f64],
     hi: &[f64],
-    breakpoints: &mut Vec<f64>,
+    workspace: &mut KnapsackWorkspace,
     alpha: &mut [f64],
 ) -> Option<f64> {
     let l = a.len();
     debug_assert!(b.len() == l && lo.len() == l && hi.len() == l && alpha.len() == l);
     let (mut slo, mut shi) = (0.0, 0.0);
     for i in 0..l {
-        if !(lo[i] <= hi[i]) {
+        if lo[i] > hi[i] || lo[i].is_nan() || hi[i].is_nan() {
             return None;
         }
         slo += lo[i];
@@ -95,32 +103,45 @@ pub fn solve_quadratic_knapsack(
             .fold(f64::NEG_INFINITY, f64::max);
         return Some(lambda);
     }
+    let KnapsackWorkspace { breakpoints, inv } = workspace;
     breakpoints.clear();
+    inv.clear();
     for i in 0..l {
-        breakpoints.push(b[i] + 2.0 * a[i] * lo[i]);
-        breakpoints.push(b[i] + 2.0 * a[i] * hi[i]);
+        // 1/(2a_i), or 0 marking a linear robot (a_i = 0, or so small that 1/(2a_i) overflows),
+        // whose two breakpoints are exactly b_i.
+        let w = 0.5 / a[i];
+        if a[i] > 0.0 && w.is_finite() {
+            inv.push(w);
+            breakpoints.push(b[i] + 2.0 * a[i] * lo[i]);
+            breakpoints.push(b[i] + 2.0 * a[i] * hi[i]);
+        } else {
+            inv.push(0.0);
+            breakpoints.push(b[i]);
+            breakpoints.push(b[i]);
+        }
     }
+    let inv = &inv[..];
     breakpoints.sort_unstable_by(f64::total_cmp);
     let m = breakpoints.len();
     // Smallest k with s⁺(λ_k) ≥ 1.
-    let k = breakpoints.partition_point(|&x| share_sum(a, b, lo, hi, x, true) < 1.0);
+    let k = breakpoints.partition_point(|&x| share_sum(inv, b, lo, hi, x, true) < 1.0);
     let lambda;
     if k == m {
         // Only reachable through rounding (s⁺(max breakpoint) = Σ hi > 1 in exact arithmetic).
         lambda = breakpoints[m - 1];
         for i in 0..l {
-            alpha[i] = share_at(a[i], b[i], lo[i], hi[i], lambda, true);
+            alpha[i] = share_at(inv[i], b[i], lo[i], hi[i], lambda, true);
         }
     } else {
         let lk = breakpoints[k];
-        let left = share_sum(a, b, lo, hi, lk, false);
+        let left = share_sum(inv, b, lo, hi, lk, false);
         if left <= 1.0 || k == 0 {
             // λ* = λ_k; step robots at λ_k share the remainder.
             lambda = lk;
             let (mut rest, mut step_lo, mut step_width) = (1.0, 0.0, 0.0);
             for i in 0..l {
-                if a[i] > 0.0 || b[i] != lk {
-                    alpha[i] = share_at(a[i], b[i], lo[i], hi[i], lk, false);
+                if inv[i] > 0.0 || b[i] != lk {
+                    alpha[i] = share_at(inv[i], b[i], lo[i], hi[i], lk, false);
                     rest -= alpha[i];
                 } else {
                     step_lo += lo[i];
@@ -133,7 +154,7 @@ pub fn solve_quadratic_knapsack(
                 0.0
             };
             for i in 0..l {
-                if a[i] == 0.0 && b[i] == lk {
+                if inv[i] == 0.0 && b[i] == lk {
                     alpha[i] = lo[i] + (hi[i] - lo[i]) * t;
                 }
             }
@@ -143,17 +164,16 @@ pub fn solve_quadratic_knapsack(
             let mid = 0.5 * (l0 + l1);
             let (mut rest, mut wsum, mut wb) = (1.0, 0.0, 0.0);
             for i in 0..l {
-                let free = a[i] > 0.0 && {
-                    let x = (mid - b[i]) / (2.0 * a[i]);
+                let free = inv[i] > 0.0 && {
+                    let x = (mid - b[i]) * inv[i];
                     lo[i] < x && x < hi[i]
                 };
                 if free {
-                    let w = 0.5 / a[i];
-                    wsum += w;
-                    wb += w * b[i];
+                    wsum += inv[i];
+                    wb += inv[i] * b[i];
                     alpha[i] = f64::NAN; // marker, set below
                 } else {
-                    alpha[i] = share_at(a[i], b[i], lo[i], hi[i], mid, false);
+                    alpha[i] = share_at(inv[i], b[i], lo[i], hi[i], mid, false);
                     rest -= alpha[i];
                 }
             }
@@ -161,14 +181,14 @@ pub fn solve_quadratic_knapsack(
                 lambda = ((rest + wb) / wsum).clamp(l0, l1);
                 for i in 0..l {
                     if alpha[i].is_nan() {
-                        alpha[i] = ((lambda - b[i]) * (0.5 / a[i])).clamp(lo[i], hi[i]);
+                        alpha[i] = ((lambda - b[i]) * inv[i]).clamp(lo[i], hi[i]);
                     }
                 }
             } else {
                 // Rounding only: no free robot although s crosses 1 inside the interval.
                 lambda = lk;
                 for i in 0..l {
-                    alpha[i] = share_at(a[i], b[i], lo[i], hi[i], lk, false);
+                    alpha[i] = share_at(inv[i], b[i], lo[i], hi[i], lk, false);
                 }
             }
         }
@@ -195,7 +215,7 @@ pub fn solve_quadratic_knapsack(
 /// buffer, so repeated solves do not allocate.
 #[derive(Debug, Clone, Default)]
 pub struct KnapsackSolver {
-    breakpoints: Vec<f64>,
+    workspace: KnapsackWorkspace,
 }
 
 impl KnapsackSolver {
@@ -221,7 +241,7 @@ impl ReducedQpSolver for KnapsackSolver {
                 &r.b,
                 &r.alpha_min,
                 &r.alpha_max,
-                &mut self.breakpoints,
+                &mut self.workspace,
                 alpha,
             ) {
                 Some(lambda) => ReducedStatus::Optimal {
@@ -300,12 +320,13 @@ impl LoadDistribution {
                 self.torques[i] = DVector::zeros(n);
             }
             let x = alpha[i];
-            let tau = &mut self.torques[i];
-            let vf = &reduced.vf[i];
+            let tau = self.torques[i].as_mut_slice();
+            let vf = reduced.vf[i].as_slice();
+            let (bias, weights) = (robot.bias.as_slice(), robot.weights.as_slice());
             for j in 0..n {
-                let t = x * vf[j] + robot.bias[j];
+                let t = x * vf[j] + bias[j];
                 tau[j] = t;
-                cost += robot.weights[j] * t * t;
+                cost += weights[j] * t * t;
             }
             self.reference_wrenches[i] = reduced.wrench * x;
             self.grip_wrenches[i] = reduced.grip_unit[i] * x;

@@ -316,20 +316,26 @@ impl ReducedProblem {
             // g = R_i⁻¹ F (eq. 4), closed form.
             let g = reference_to_grip(&robot.offset, &f);
             self.grip_unit[i] = g;
-            let gabs = g.abs();
-            let vf = &mut self.vf[i];
+            let ga = g.abs();
+            let (jac, bias) = (robot.jacobian.as_slice(), robot.bias.as_slice());
+            let (tau_min, tau_max) = (robot.tau_min.as_slice(), robot.tau_max.as_slice());
+            let weights = robot.weights.as_slice();
+            let vf = self.vf[i].as_mut_slice();
             let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
             let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
             let (mut lo_src, mut hi_src) = (AlphaBoundSource::Share, AlphaBoundSource::Share);
             let mut degenerate = 0;
             let mut bias_violation = None;
-            for j in 0..robot.dof() {
-                let col = robot.jacobian.fixed_view::<6, 1>(0, j);
-                let mut w = col.dot(&g); // (V_i F)_j = (J_iᵀ R_i⁻¹ F)_j, eq. 5
-                let scale = col.abs().dot(&gabs);
-                let u = robot.bias[j];
-                let (tmin, tmax) = (robot.tau_min[j], robot.tau_max[j]);
-                let q = robot.weights[j];
+            // J_i is column-major 6 × n_i: column j is jac[6j..6j+6].
+            for (j, col) in jac.chunks_exact(6).enumerate() {
+                // (V_i F)_j = (J_iᵀ R_i⁻¹ F)_j (eq. 5), and the magnitude of its terms.
+                let (mut w, mut scale) = (0.0, 0.0);
+                for k in 0..6 {
+                    w += col[k] * g[k];
+                    scale += col[k].abs() * ga[k];
+                }
+                let u = bias[j];
+                let (tmin, tmax) = (tau_min[j], tau_max[j]);
                 if w.abs() <= tol * scale {
                     // eq. 16
                     w = 0.0;
@@ -342,7 +348,7 @@ impl ReducedProblem {
                         }
                     }
                 } else {
-                    // eq. 14
+                    // eq. 14: α·w ≤ τ_max − u and α·w ≥ τ_min − u.
                     let (ub, ub_bound, lb, lb_bound) = if w > 0.0 {
                         (
                             (tmax - u) / w,
@@ -376,6 +382,7 @@ impl ReducedProblem {
                 }
                 vf[j] = w;
                 // eq. 12
+                let q = weights[j];
                 let qw = q * w;
                 a += qw * w;
                 b += 2.0 * qw * u;

@@ -56,7 +56,7 @@ pub fn two_robot_closed_form(
     lo: [f64; 2],
     hi: [f64; 2],
 ) -> Option<TwoRobotSolution> {
-    if !(lo[0] <= hi[0] && lo[1] <= hi[1]) {
+    if lo[0] > hi[0] || lo[1] > hi[1] || lo.iter().chain(&hi).any(|v| v.is_nan()) {
         return None;
     }
     // eq. 22

@@ -147,7 +147,7 @@ fn closed_form_agrees_on_the_hand_cases() {
 
 #[test]
 fn knapsack_hand_cases() {
-    let mut bp = Vec::new();
+    let mut bp = KnapsackWorkspace::default();
     let mut x = [0.0; 2];
     // α1² + 3 α2²: α = (3/4, 1/4), λ = 2 · 1 · 3/4.
     let lam = solve_quadratic_knapsack(

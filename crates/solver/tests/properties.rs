@@ -133,7 +133,7 @@ proptest! {
             prop_assert!(rel_close(e.cost, c.cost, 1e-12));
         }
         let [a, b, lo, hi] = random_knapsack(seed, 2, 0.3);
-        let mut bp = Vec::new();
+        let mut bp = KnapsackWorkspace::default();
         let mut x = [0.0; 2];
         let lam = solve_quadratic_knapsack(&a, &b, &lo, &hi, &mut bp, &mut x);
         let cfs = two_robot_closed_form([a[0], a[1]], [b[0], b[1]], [lo[0], lo[1]], [hi[0], hi[1]]);
@@ -154,7 +154,7 @@ proptest! {
     #[test]
     fn knapsack_equals_brute_force(seed in any::<u64>(), l in 1usize..=5) {
         let [a, b, lo, hi] = random_knapsack(seed, l, 0.0);
-        let mut bp = Vec::new();
+        let mut bp = KnapsackWorkspace::default();
         let mut x = vec![0.0; l];
         let lam = solve_quadratic_knapsack(&a, &b, &lo, &hi, &mut bp, &mut x);
         let brute = brute_force_cost(&a, &b, &lo, &hi);
@@ -175,7 +175,7 @@ proptest! {
             // ties: many equal breakpoints
             for v in b.iter_mut() { *v = (*v).round(); }
         }
-        let mut bp = Vec::new();
+        let mut bp = KnapsackWorkspace::default();
         let mut x = vec![0.0; l];
         let lam = solve_quadratic_knapsack(&a, &b, &lo, &hi, &mut bp, &mut x);
         let reduced = ReducedProblem {

@@ -166,10 +166,8 @@ pub fn brute_force_cost(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64]) -> Option<
         if !valid {
             continue;
         }
-        if ws == 0.0 {
-            if rest.abs() > 1e-12 {
-                continue;
-            }
+        if ws == 0.0 && rest.abs() > 1e-12 {
+            continue;
         }
         let lambda = if ws > 0.0 { (rest + wb) / ws } else { 0.0 };
         for i in 0..l {
