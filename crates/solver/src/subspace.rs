@@ -4,7 +4,7 @@
 //! angles, inclusion and equality tests, and the minimal A-invariant subspace containing im B
 //! (Basile–Marro's `min 𝓘(A, im B)`, computed as an orthonormalised Krylov sequence).
 //!
-//! # Tolerances
+//! # Numerics
 //! * **Rank** (`rel_tol`): a singular value σ counts when σ > `rel_tol` · σ_max of the matrix
 //!   whose span is taken (default [`SUBSPACE_RANK_TOLERANCE`]). A matrix whose largest singular
 //!   value is zero (or which has no columns) spans the zero subspace.
@@ -12,11 +12,12 @@
 //!   principal angle is ≤ `angle_tol` (default [`SUBSPACE_ANGLE_TOLERANCE`]). Small angles are
 //!   computed from sines (SVD of (I − UUᵀ)V) and large ones from cosines (SVD of UᵀV), so both
 //!   are accurate to about machine precision (Knyazev & Argentati, SIAM J. Sci. Comput. 2002).
-//!
 //! * **SVD**: every singular value decomposition here is a one-sided Jacobi SVD
 //!   ([`subspace_thin_svd`]). nalgebra 0.35's Golub–Kahan SVD was found to return a
 //!   factorisation with a reconstruction error of 8e-5 on a well-scaled 11 × 7 matrix of rank 5
-//!   (two orthonormal bases side by side); the Jacobi method is slower but accurate to about
+//!   (two orthonormal bases side by side) — the open upstream bug dimforge/nalgebra#1172
+//!   ("SVD: occasional failure to decompose", reproduced there on 0.35.0, also for full-rank
+//!   input when singular vectors are requested); the Jacobi method is slower but accurate to about
 //!   machine precision relative to ‖A‖ (Demmel & Veselić, SIAM J. Matrix Anal. Appl. 1992).
 //!
 //! Every operation is pure and allocates; none of them is meant for a per-step hot path.
