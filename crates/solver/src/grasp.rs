@@ -126,6 +126,18 @@ pub enum GraspError {
         /// Rows of G.
         rows: usize,
     },
+    /// An input matrix has no rows or no columns where at least one is needed.
+    #[error("{input} is empty (no rows or no columns)")]
+    Empty {
+        /// Name of the input.
+        input: &'static str,
+    },
+    /// A rank tolerance that is negative, NaN or infinite.
+    #[error("rank tolerance must be finite and non-negative, got {value}")]
+    InvalidTolerance {
+        /// The offending value.
+        value: f64,
+    },
     /// Two subspaces (or a subspace and a vector/matrix) live in spaces of different dimension.
     #[error("subspace dimension mismatch: ambient dimension {left} vs {right}")]
     AmbientMismatch {
@@ -218,6 +230,9 @@ impl GraspMatrix {
     ) -> Result<Self, GraspError> {
         if offsets.is_empty() {
             return Err(GraspError::NoContacts);
+        }
+        if !(tolerance.is_finite() && tolerance >= 0.0) {
+            return Err(GraspError::InvalidTolerance { value: tolerance });
         }
         for (i, r) in offsets.iter().enumerate() {
             for (axis, &v) in ["x", "y", "z"].iter().zip(r.iter()) {

@@ -108,6 +108,16 @@ impl LinearisedModel {
     ) -> Result<Self, GraspError> {
         let (nc, nq) = j.shape();
         let d = g.nrows();
+        if nc == 0 || nq == 0 {
+            return Err(GraspError::Empty {
+                input: "Jacobian J",
+            });
+        }
+        if d == 0 {
+            return Err(GraspError::Empty {
+                input: "grasp matrix G",
+            });
+        }
         check_matrix("Jacobian J", j, nc, nq)?;
         check_matrix("grasp matrix G", g, d, nc)?;
         check_spd("stiffness K", k, nc, None)?;

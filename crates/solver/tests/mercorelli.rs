@@ -428,6 +428,24 @@ fn typed_errors() {
     ));
     // Definition 3 is still computable: ker G is the squeeze along the bar.
     assert_eq!(m.grasp_kernel().dim(), 1);
+    // Empty inputs.
+    let e = LinearisedModel::new(
+        &DMatrix::zeros(12, 0),
+        grasp.matrix(),
+        &k,
+        &k,
+        &DMatrix::zeros(0, 0),
+        &m_o,
+    )
+    .unwrap_err();
+    assert_eq!(
+        e,
+        GraspError::Empty {
+            input: "Jacobian J"
+        }
+    );
+    let e = grasp.with_tolerance(f64::NAN).unwrap_err();
+    assert!(matches!(e, GraspError::InvalidTolerance { .. }));
     // Subspace ambient mismatch is an error, not a panic.
     assert!(matches!(
         Subspace::full(3).intersection(&Subspace::full(4), 1e-9),
