@@ -489,3 +489,129 @@ fn validation_errors_name_robot_and_joint() {
         }
     ));
 }
+
+#[test]
+fn eq16_degenerate_joints_agree_with_clarabel() {
+    let settings = ReferenceQpSettings::default();
+    // (V F)_0 = f_x = 0: joint 0 of robot 0 carries only its bias u_0.
+    for (bias, tau_max, feasible) in [(5.0, 1.0, false), (0.5, 1.0, true)] {
+        let (f, mut robots) = symmetric_pair();
+        robots[0].bias[0] = bias;
+        robots[0].tau_max[0] = tau_max;
+        robots[1].tau_max[2] = 0.4 * W; // make robot 0 carry ≥ 0.6 W
+        let p = LoadProblem::from_wrench(f, robots).unwrap();
+        let mut solver = LoadSolver::new();
+        let exact = solver
+            .solve(&p)
+            .unwrap()
+            .optimal()
+            .map(|d| (d.cost, d.alpha.clone()));
+        assert_eq!(exact.is_some(), feasible);
+        assert_eq!(solver.reduced().degenerate[0], 4); // R⁻¹F = (0, 0, W, −D W, 0, 0)
+        let share = solve_share_qp_clarabel(&p, &settings).unwrap();
+        assert_eq!(share.infeasible, !feasible);
+        let mut alpha = vec![0.0; 2];
+        let status = ClarabelReducedSolver::default()
+            .solve_reduced(solver.reduced(), &mut alpha)
+            .unwrap();
+        assert_eq!(status == ReducedStatus::Infeasible, !feasible);
+        if let Some((cost, a)) = exact {
+            assert!(close(a[0], 0.6, 1e-14), "{a:?}");
+            assert!(close(cost, share.cost, 1e-8), "{cost} vs {}", share.cost);
+            // u_0 = 0.5 adds 0.5² to the Choi–Lee cost (the degenerate joint carries no load).
+            let a0 = W * W * (1.0 + D * D);
+            assert!(close(cost, a0 * (0.36 + 0.16) + 0.25, 1e-13));
+        }
+    }
+}
+
+#[test]
+fn full_formulation_and_pseudo_inverse_on_the_symmetric_pair() {
+    let settings = ReferenceQpSettings::default();
+    let (f, robots) = symmetric_pair();
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    // Unbounded, u = 0: the optimum of eq. 9 minimises Σ ‖R_i⁻¹ h_i‖² s.t. h_1 + h_2 = F. With
+    // internal forces allowed it is cheaper than the α-split: the two robots can trade moment
+    // about x (an internal wrench) to cancel the r × f terms.
+    let cmp = restriction_cost(&p, &settings).unwrap();
+    let pinv = weighted_pseudo_inverse(&p).unwrap();
+    assert!(pinv.violations.is_empty());
+    let full = cmp.full.as_ref().unwrap();
+    assert!(close(full.cost, pinv.distribution.cost, 1e-7));
+    // Hand solution: F_i = R_i⁻¹ h_i = [f_i; m_i − r_i × f_i]; by symmetry f_i = F_f / 2 and the
+    // moments m_1 + m_2 = 0 with m_i = r_i × f_i make every grip moment zero:
+    // Φ = 2 ‖(0, 0, W/2)‖² = W²/2.
+    assert!(close(full.cost, W * W / 2.0, 1e-7), "{}", full.cost);
+    let z = cmp.zero_internal_cost.unwrap();
+    assert!(close(z, W * W * (1.0 + D * D) / 2.0, 1e-13));
+    assert!(close(cmp.ratio.unwrap(), 1.0 + D * D, 1e-7));
+    // The internal wrench of the full optimum: ±(r_i × f_i) about x, i.e. (0,0,0, ±D W/2, 0, 0).
+    assert!(close(full.split.internal[0][3].abs(), D * W / 2.0, 1e-7));
+    assert!(close(
+        full.split.internal_norm,
+        (2.0f64).sqrt() * D * W / 2.0,
+        1e-7
+    ));
+    // The pseudo-inverse ignores bounds: it reports which ones it violates.
+    let (f, mut robots) = symmetric_pair();
+    for r in robots.iter_mut() {
+        r.tau_max[2] = 0.55 * W;
+    }
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    let pinv = weighted_pseudo_inverse(&p).unwrap();
+    assert!(pinv.violations.is_empty()); // 0.5 W lift each is within 0.55 W
+    let (f, mut robots) = symmetric_pair();
+    robots[0].tau_max[2] = 0.3 * W;
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    let pinv = weighted_pseudo_inverse(&p).unwrap();
+    assert_eq!(pinv.violations.len(), 1);
+    assert_eq!((pinv.violations[0].robot, pinv.violations[0].joint), (0, 2));
+    assert!(close(pinv.violations[0].excess, 0.2 * W, 1e-9));
+}
+
+#[test]
+fn every_method_by_name() {
+    let settings = ReferenceQpSettings::default();
+    for m in LoadMethod::ALL {
+        assert_eq!(LoadMethod::from_name(m.name()), Some(m));
+    }
+    assert_eq!(LoadMethod::from_name("simplex"), None);
+    let (f, mut robots) = symmetric_pair();
+    robots[0].tau_max[2] = 0.3 * W;
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    let r: Vec<LoadReport> = LoadMethod::ALL
+        .iter()
+        .map(|&m| solve_with_method(&p, m, &settings).unwrap())
+        .collect();
+    assert!(r.iter().all(|x| x.optimal && x.wrench[2] == W));
+    assert!(close(r[0].alpha[0], 0.3, 1e-14) && close(r[1].alpha[0], 0.3, 1e-8));
+    assert!(close(r[0].cost.unwrap(), r[1].cost.unwrap(), 1e-8));
+    assert!(r[0].internal_norm <= 1e-12 && r[1].internal_norm <= 1e-9);
+    assert!(r[2].cost.unwrap() <= r[0].cost.unwrap());
+    assert!(r[2].torques[0][2] <= 0.3 * W + 1e-7);
+    assert!(r[2].internal_norm > 1.0); // the full optimum uses internal moments
+    assert!(r[3].cost.unwrap() <= r[2].cost.unwrap() + 1e-7 && r[3].violations.len() == 1);
+    assert_eq!(r[0].torques.len(), 2);
+    let g0 = Vector6::from_column_slice(&r[0].grip_wrenches[0]);
+    assert!((g0 - Vector6::new(0.0, 0.0, 0.3 * W, -0.3 * D * W, 0.0, 0.0)).norm() < 1e-12);
+    // Infeasible: exact and clarabel-reduced say so with the reduction's reason; the full
+    // formulation may still be feasible (it has no 0 ≤ α ≤ 1 and allows internal wrenches).
+    let (f, mut robots) = symmetric_pair();
+    robots[0].tau_max[2] = 0.4 * W;
+    robots[1].tau_max[2] = 0.4 * W;
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    for m in [LoadMethod::Exact, LoadMethod::ClarabelReduced] {
+        let x = solve_with_method(&p, m, &settings).unwrap();
+        assert!(!x.optimal && x.cost.is_none() && x.alpha.is_empty());
+        assert!(matches!(
+            x.infeasibility,
+            Some(Infeasibility::SumMaxBelowOne { .. })
+        ));
+    }
+    // Lift 0.4 W + 0.4 W < W: no distribution at all can hold the object.
+    assert!(
+        !solve_with_method(&p, LoadMethod::ClarabelFull, &settings)
+            .unwrap()
+            .optimal
+    );
+}
