@@ -16,7 +16,10 @@
 
 use crate::data::{Data, DimensionError, check_dims};
 use crate::model::Model;
-use crate::spatial::{Force, Motion, SpatialInertia, joint_local_placement, skew, world_subspace};
+use crate::spatial::{
+    Force, Motion, SpatialInertia, joint_local_placement, joint_world_placement, skew,
+    world_subspace,
+};
 use nalgebra::{DMatrix, Matrix6};
 
 /// Coriolis matrix `C(q, q̇)` (N·m·s/rad, …) into `data.coriolis`, such that `C(q, q̇) q̇` is
@@ -31,10 +34,12 @@ pub fn coriolis_matrix<'a>(
     let n = model.joints.len();
     for i in 0..n {
         let j = &model.joints[i];
-        let li = joint_local_placement(j, q[i]);
         let (x, vp) = match j.parent {
-            Some(p) => (data.joint_placements[p].compose(&li), data.velocities[p]),
-            None => (li, Motion::zero()),
+            Some(p) => (
+                joint_world_placement(j, &data.joint_placements[p], q[i]),
+                data.velocities[p],
+            ),
+            None => (joint_local_placement(j, q[i]), Motion::zero()),
         };
         let s = world_subspace(j, &x);
         // World-frame velocities are stored in `velocities` for the duration of this call.
@@ -46,7 +51,6 @@ pub fn coriolis_matrix<'a>(
         data.composite[i] = y;
         data.velocities[i] = v;
         data.joint_placements[i] = x;
-        data.local_placements[i] = li;
     }
     let c = data.coriolis.as_mut_slice();
     c.fill(0.0);

@@ -10,7 +10,9 @@
 
 use crate::data::{Data, DimensionError, check_dims};
 use crate::model::Model;
-use crate::spatial::{SpatialInertia, joint_local_placement, world_subspace};
+use crate::spatial::{
+    SpatialInertia, joint_local_placement, joint_world_placement, world_subspace,
+};
 use nalgebra::DMatrix;
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
@@ -23,15 +25,13 @@ pub fn crba<'a>(
     check_dims(model, data, &[("q", q.len())])?;
     let n = model.joints.len();
     for (i, j) in model.joints.iter().enumerate() {
-        let li = joint_local_placement(j, q[i]);
         let x = match j.parent {
-            Some(p) => data.joint_placements[p].compose(&li),
-            None => li,
+            Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
+            None => joint_local_placement(j, q[i]),
         };
         data.world_subspace[i] = world_subspace(j, &x);
         data.composite[i] = SpatialInertia::from_inertia_placed(&model.bodies[i], &x);
         data.joint_placements[i] = x;
-        data.local_placements[i] = li;
     }
     let m = data.mass_matrix.as_mut_slice();
     m.fill(0.0);

@@ -59,7 +59,8 @@ pub struct Data {
     /// the Coriolis matrix (all joints), by `frame_jacobian`/`frame_jdot_qd` (only the joints
     /// supporting the frame) and by RNEA only when external wrenches are given.
     pub joint_placements: Vec<Placement>,
-    /// Placement of each joint frame in its parent joint frame at the current `q` (`liMi`).
+    /// Placement of each joint frame in its parent joint frame at the current `q` (`liMi`):
+    /// filled by RNEA, ABA and `frame_jdot_qd` (supporting joints).
     pub local_placements: Vec<Placement>,
     /// Spatial velocity of each joint frame, in that frame (RNEA, ABA, drift).
     pub velocities: Vec<Motion>,

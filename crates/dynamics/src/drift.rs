@@ -12,7 +12,7 @@
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::kinematics::support_kinematics;
 use crate::model::Model;
-use crate::spatial::{Motion, joint_motion};
+use crate::spatial::{Motion, joint_local_placement, joint_motion};
 use nalgebra::Vector6;
 
 /// `J̇ q̇` (m/s², rad/s²) of frame `frame`: classical acceleration of its origin at `(q, q̇)` with
@@ -31,7 +31,8 @@ pub fn frame_jdot_qd(
     for s in (0..data.support.len()).rev() {
         let i = data.support[s];
         let j = &model.joints[i];
-        let li = &data.local_placements[i];
+        let li = joint_local_placement(j, q[i]);
+        data.local_placements[i] = li;
         let vj = joint_motion(j, qd[i]);
         let (v, a) = match j.parent {
             Some(p) => {

@@ -5,20 +5,18 @@
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::model::{Model, Placement};
-use crate::spatial::joint_local_placement;
+use crate::spatial::{joint_local_placement, joint_world_placement};
 
-/// Forward kinematics: fills `data.local_placements` and `data.joint_placements` (world
-/// placement of every joint frame, m and rotation matrices) for the configuration `q`
+/// Forward kinematics: fills `data.joint_placements` (world placement of every joint frame,
+/// m and rotation matrices) for the configuration `q`
 /// (rad or m, model joint order).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DimensionError> {
     check_dims(model, data, &[("q", q.len())])?;
     for (i, j) in model.joints.iter().enumerate() {
-        let li = joint_local_placement(j, q[i]);
         data.joint_placements[i] = match j.parent {
-            Some(p) => data.joint_placements[p].compose(&li),
-            None => li,
+            Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
+            None => joint_local_placement(j, q[i]),
         };
-        data.local_placements[i] = li;
     }
     Ok(())
 }
@@ -39,8 +37,8 @@ pub fn frame_placement(
     })
 }
 
-/// Fill `data.support` with the joints supporting `frame` (leaf first) and compute their local
-/// and world placements only (the other joints' placements are left untouched).
+/// Fill `data.support` with the joints supporting `frame` (leaf first) and compute their world
+/// placements only (the other joints' placements are left untouched).
 /// Preconditions (checked by callers): dimensions and frame index valid.
 pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], frame: usize) {
     data.support.clear();
@@ -52,11 +50,9 @@ pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], fram
     for s in (0..data.support.len()).rev() {
         let i = data.support[s];
         let j = &model.joints[i];
-        let li = joint_local_placement(j, q[i]);
         data.joint_placements[i] = match j.parent {
-            Some(p) => data.joint_placements[p].compose(&li),
-            None => li,
+            Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
+            None => joint_local_placement(j, q[i]),
         };
-        data.local_placements[i] = li;
     }
 }

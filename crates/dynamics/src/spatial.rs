@@ -513,37 +513,117 @@ pub(crate) fn joint_local_placement(j: &Joint, q: f64) -> Placement {
             translation: pl.translation + pl.rotation * (j.axis.vector() * q),
         },
         JointType::Revolute | JointType::Continuous => {
-            let (s, c) = q.sin_cos();
-            let r = &pl.rotation;
-            let rotation = match j.axis {
-                Axis::X => {
-                    let c1 = r.column(1);
-                    let c2 = r.column(2);
-                    let n1 = c1 * c + c2 * s;
-                    let n2 = c2 * c - c1 * s;
-                    Matrix3::from_columns(&[r.column(0).into_owned(), n1, n2])
-                }
-                Axis::Y => {
-                    let c0 = r.column(0);
-                    let c2 = r.column(2);
-                    let n0 = c0 * c - c2 * s;
-                    let n2 = c0 * s + c2 * c;
-                    Matrix3::from_columns(&[n0, r.column(1).into_owned(), n2])
-                }
-                Axis::Z => {
-                    let c0 = r.column(0);
-                    let c1 = r.column(1);
-                    let n0 = c0 * c + c1 * s;
-                    let n1 = c1 * c - c0 * s;
-                    Matrix3::from_columns(&[n0, n1, r.column(2).into_owned()])
-                }
-                Axis::Other(a) => r * axis_rotation(&a, s, c),
-            };
+            let (s, c) = sin_cos(q);
             Placement {
-                rotation,
+                rotation: rotate_about_axis(&pl.rotation, &j.axis, s, c),
                 translation: pl.translation,
             }
         }
+    }
+}
+
+/// World placement of joint `j`'s frame, `parent · placement · J(q)`, computed as
+/// `(R_parent R_placement) Rot(axis, q)` so that an identity placement rotation (most URDF
+/// joints) skips a 3×3 product and the joint rotation touches two columns only.
+#[inline(always)]
+pub(crate) fn joint_world_placement(j: &Joint, parent: &Placement, q: f64) -> Placement {
+    let pl = &j.placement;
+    let base = if pl.rotation == Matrix3::identity() {
+        parent.rotation
+    } else {
+        parent.rotation * pl.rotation
+    };
+    let translation = parent.rotation * pl.translation + parent.translation;
+    match j.joint_type {
+        JointType::Prismatic => Placement {
+            translation: translation + base * (j.axis.vector() * q),
+            rotation: base,
+        },
+        JointType::Revolute | JointType::Continuous => {
+            let (s, c) = sin_cos(q);
+            Placement {
+                rotation: rotate_about_axis(&base, &j.axis, s, c),
+                translation,
+            }
+        }
+    }
+}
+
+/// `r · Rot(axis, angle)` given `(sin, cos)` of the angle; coordinate axes mix two columns.
+#[inline(always)]
+fn rotate_about_axis(r: &Matrix3<f64>, axis: &Axis, s: f64, c: f64) -> Matrix3<f64> {
+    match axis {
+        Axis::X => {
+            let c1 = r.column(1);
+            let c2 = r.column(2);
+            let n1 = c1 * c + c2 * s;
+            let n2 = c2 * c - c1 * s;
+            Matrix3::from_columns(&[r.column(0).into_owned(), n1, n2])
+        }
+        Axis::Y => {
+            let c0 = r.column(0);
+            let c2 = r.column(2);
+            let n0 = c0 * c - c2 * s;
+            let n2 = c0 * s + c2 * c;
+            Matrix3::from_columns(&[n0, r.column(1).into_owned(), n2])
+        }
+        Axis::Z => {
+            let c0 = r.column(0);
+            let c1 = r.column(1);
+            let n0 = c0 * c + c1 * s;
+            let n1 = c1 * c - c0 * s;
+            Matrix3::from_columns(&[n0, n1, r.column(2).into_owned()])
+        }
+        Axis::Other(a) => r * axis_rotation(a, s, c),
+    }
+}
+
+/// `(sin x, cos x)` in pure Rust (fdlibm's kernels, Cody–Waite reduction by π/2 in three
+/// 33-bit parts), accurate to ~1 ulp for |x| < 2²⁰; larger or non-finite arguments fall back to
+/// `f64::sin_cos`. Why not `f64::sin_cos`: glibc's `sincos` (its FMA/AVX variant) costs
+/// ~50 ns per call here when called from SSE2 code (a third of CRBA's time on a UR5), this
+/// inlines to ~20 multiply-adds.
+#[inline(always)]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
+    const PIO2_1: f64 = 1.5707963267341256;
+    const PIO2_2: f64 = 6.077100506303966e-11;
+    const PIO2_3: f64 = 2.0222662487111665e-21;
+    const PIO2_3T: f64 = 8.4784276603689e-32;
+    // Also catches NaN and ±∞ (`is_finite` alone would not bound |n|).
+    if x.is_nan() || x.abs() >= 1_048_576.0 {
+        return x.sin_cos();
+    }
+    // Round to nearest by the 1.5·2⁵² trick (`f64::round` is a libm call without SSE4.1).
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let n = (x * FRAC_2_PI + SHIFTER) - SHIFTER;
+    // n·PIO2_k is exact (|n| < 2²⁰, each part has 33 significant bits).
+    let r = (((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_3) - n * PIO2_3T;
+    let z = r * r;
+    // fdlibm __kernel_sin / __kernel_cos on [−π/4, π/4].
+    const S1: f64 = -0.16666666666666632;
+    const S2: f64 = 0.00833333333332249;
+    const S3: f64 = -0.0001984126982985795;
+    const S4: f64 = 2.7557313707070068e-06;
+    const S5: f64 = -2.5050760253406863e-08;
+    const S6: f64 = 1.58969099521155e-10;
+    const C1: f64 = 0.0416666666666666;
+    const C2: f64 = -0.001388888888887411;
+    const C3: f64 = 2.480158728947673e-05;
+    const C4: f64 = -2.7557314351390663e-07;
+    const C5: f64 = 2.087572321298175e-09;
+    const C6: f64 = -1.1359647557788195e-11;
+    let ps = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+    let sin_r = r + (z * r) * (S1 + z * ps);
+    let pc = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let cos_r = w + (((1.0 - w) - hz) + z * pc);
+    match (n as i64) & 3 {
+        0 => (sin_r, cos_r),
+        1 => (cos_r, -sin_r),
+        2 => (-sin_r, -cos_r),
+        _ => (-cos_r, sin_r),
     }
 }
 
@@ -651,6 +731,38 @@ mod tests {
         assert!((x.act_inv_force(&x.act_force(&f)).to_vector() - f.to_vector()).norm() < 1e-12);
         // Power is frame-invariant.
         assert!((m.dot(&f) - x.act_motion(&m).dot(&x.act_force(&f))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sin_cos_matches_libm() {
+        let mut worst: f64 = 0.0;
+        let mut x = -1000.0f64;
+        while x < 1000.0 {
+            for y in [x, x * 1e-3, x * 1e-9, x * 1e3] {
+                let (s, c) = sin_cos(y);
+                let (s0, c0) = y.sin_cos();
+                worst = worst.max((s - s0).abs()).max((c - c0).abs());
+            }
+            x += 0.000_913_7;
+        }
+        // A few ulps of 1: the kernels are fdlibm's, only the reduction differs.
+        assert!(worst < 4.0 * f64::EPSILON, "worst {worst:e}");
+        for k in -40..40 {
+            // Near multiples of π/2 the small result keeps its relative accuracy.
+            let y = k as f64 * std::f64::consts::FRAC_PI_2;
+            let (s, c) = sin_cos(y);
+            let (s0, c0) = y.sin_cos();
+            assert!(
+                (s - s0).abs() <= 4.0 * f64::EPSILON * s0.abs(),
+                "{k}: {s:e} {s0:e}"
+            );
+            assert!(
+                (c - c0).abs() <= 4.0 * f64::EPSILON * c0.abs(),
+                "{k}: {c:e} {c0:e}"
+            );
+        }
+        assert!(sin_cos(f64::NAN).0.is_nan());
+        assert_eq!(sin_cos(1e300), 1e300f64.sin_cos());
     }
 
     #[test]

@@ -164,16 +164,16 @@ fn build_model(specs: &[JointSpec]) -> Model {
             subtree_end[p] = subtree_end[p].max(subtree_end[i]);
         }
     }
-    Model {
-        name: "random".into(),
-        root_link: "base".into(),
-        joints,
-        bodies,
-        universe_inertia: Inertia::zero(),
-        subtree_end,
-        frames,
-        diagnostics: vec![],
-    }
+    // Start from a loaded one-link model so that fields this test does not care about (and
+    // fields added later) keep valid values, then install the random tree.
+    let mut model = Model::from_urdf_str(r#"<robot name="random"><link name="base"/></robot>"#)
+        .expect("one-link URDF");
+    model.joints = joints;
+    model.bodies = bodies;
+    model.universe_inertia = Inertia::zero();
+    model.subtree_end = subtree_end;
+    model.frames = frames;
+    model
 }
 
 #[derive(Clone, Debug)]
