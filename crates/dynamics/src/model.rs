@@ -181,6 +181,18 @@ pub struct Frame {
     pub placement: Placement,
 }
 
+/// A URDF link as written (before merging): its own mass and its frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Link {
+    /// URDF link name.
+    pub name: String,
+    /// The link's own `<inertial><mass>` (kg), 0 without `<inertial>`.
+    pub mass: f64,
+    /// Index into [`Model::frames`] of the link's frame (whose `parent_joint` tells which
+    /// moving joint carries the link, `None` when welded to the world).
+    pub frame: usize,
+}
+
 /// Something noteworthy about a loaded model that is not an error (mimic joints loaded as
 /// independent joints, meshes not found on disk, …).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -210,6 +222,9 @@ pub struct Model {
     pub subtree_end: Vec<usize>,
     /// All named frames: every link, every fixed joint, every moving joint.
     pub frames: Vec<Frame>,
+    /// Every URDF link with its own mass, in traversal order (for reports: the dynamics use
+    /// the merged [`Model::bodies`]).
+    pub links: Vec<Link>,
     /// Load-time diagnostics.
     pub diagnostics: Vec<Diagnostic>,
 }

@@ -120,6 +120,7 @@ impl Model {
             universe_inertia: universe,
             subtree_end,
             frames,
+            links: self.links.clone(),
             diagnostics,
         })
     }

@@ -103,6 +103,7 @@ use xml::{Element, Xml};
 
 use crate::error::{ModelError, did_you_mean};
 use crate::model::{
+    Link,
     Axis, Diagnostic, Frame, FrameKind, Inertia, Joint, JointLimits, JointType, Model, Placement,
 };
 
@@ -1001,6 +1002,12 @@ fn build(
     carrier[root] = Some((None, Placement::identity()));
     let root_inertia = link_inertia(&robot.links[root], options, &mut diagnostics)?;
     add_body(&mut universe, &root_inertia);
+    let mut links: Vec<Link> = Vec::with_capacity(robot.links.len());
+    links.push(Link {
+        name: robot.links[root].name.clone(),
+        mass: root_inertia.mass,
+        frame: frames.len(),
+    });
     frames.push(Frame {
         name: robot.links[root].name.clone(),
         kind: FrameKind::Link,
@@ -1029,6 +1036,11 @@ fn build(
                 kind: FrameKind::FixedJoint,
                 parent_joint: parent_carrier,
                 placement: origin,
+            });
+            links.push(Link {
+                name: child_name.clone(),
+                mass: inertia.mass,
+                frame: frames.len(),
             });
             frames.push(Frame {
                 name: child_name,
@@ -1085,6 +1097,11 @@ fn build(
                 parent_joint: Some(index),
                 placement: Placement::identity(),
             });
+            links.push(Link {
+                name: child_name.clone(),
+                mass: inertia.mass,
+                frame: frames.len(),
+            });
             frames.push(Frame {
                 name: child_name,
                 kind: FrameKind::Link,
@@ -1108,6 +1125,7 @@ fn build(
         universe_inertia: universe,
         subtree_end,
         frames,
+        links,
         diagnostics,
     })
 }
