@@ -1,0 +1,183 @@
+//! `loadshare inspect`: a quick sanity check of a robot file.
+
+use std::path::Path;
+
+use loadshare_dynamics::{Axis, FrameKind, JointType, Model};
+use serde_json::{Value, json};
+
+use super::{CliError, emit, robot};
+
+fn finite_or_null(x: f64) -> Value {
+    if x.is_finite() { json!(x) } else { Value::Null }
+}
+
+fn joint_type_name(t: JointType) -> &'static str {
+    match t {
+        JointType::Revolute => "revolute",
+        JointType::Continuous => "continuous",
+        JointType::Prismatic => "prismatic",
+    }
+}
+
+fn frame_kind_name(k: FrameKind) -> &'static str {
+    match k {
+        FrameKind::Link => "link",
+        FrameKind::FixedJoint => "fixed_joint",
+        FrameKind::Joint => "joint",
+    }
+}
+
+/// The `--json` document.
+pub fn report(model: &Model) -> Value {
+    let joints: Vec<Value> = model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let a = j.axis.vector();
+            json!({
+                "index": i,
+                "name": j.name,
+                "type": joint_type_name(j.joint_type),
+                "axis": [a.x, a.y, a.z],
+                "parent": j.parent.map(|p| model.joints[p].name.clone()),
+                "child_link": j.child_link,
+                "lower": finite_or_null(j.limits.lower),
+                "upper": finite_or_null(j.limits.upper),
+                "velocity": finite_or_null(j.limits.velocity),
+                "effort": finite_or_null(j.limits.effort),
+                "mimic_of": j.mimic_of,
+            })
+        })
+        .collect();
+    let links: Vec<Value> = model
+        .links
+        .iter()
+        .map(|l| {
+            json!({
+                "name": l.name,
+                "mass": l.mass,
+                "carried_by": model.frames[l.frame].parent_joint.map(|p| model.joints[p].name.clone()),
+            })
+        })
+        .collect();
+    let frames: Vec<Value> = model
+        .frames
+        .iter()
+        .map(|f| {
+            json!({
+                "name": f.name,
+                "kind": frame_kind_name(f.kind),
+                "parent_joint": f.parent_joint.map(|p| model.joints[p].name.clone()),
+            })
+        })
+        .collect();
+    let diagnostics: Vec<Value> = model
+        .diagnostics
+        .iter()
+        .map(|d| json!({"element": d.element, "message": d.message}))
+        .collect();
+    json!({
+        "robot": model.name,
+        "root_link": model.root_link,
+        "dof": model.nv(),
+        "total_mass": model.total_mass(),
+        "moving_mass": model.moving_mass(),
+        "joints": joints,
+        "links": links,
+        "frames": frames,
+        "diagnostics": diagnostics,
+    })
+}
+
+fn fmt_limit(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.4}")
+    } else if x > 0.0 {
+        "inf".to_string()
+    } else {
+        "-inf".to_string()
+    }
+}
+
+fn axis_name(a: &Axis) -> String {
+    match a {
+        Axis::X => "+x".into(),
+        Axis::Y => "+y".into(),
+        Axis::Z => "+z".into(),
+        Axis::Other(v) => format!("({:.4}, {:.4}, {:.4})", v.x, v.y, v.z),
+    }
+}
+
+/// The human-readable report.
+pub fn text(model: &Model) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "robot {:?}: {} DoF, root link {:?}, total mass {:.4} kg ({:.4} kg moving)",
+        model.name,
+        model.nv(),
+        model.root_link,
+        model.total_mass(),
+        model.moving_mass()
+    );
+    let _ = writeln!(s, "\njoints (model order, depth-first):");
+    let _ = writeln!(
+        s,
+        "  {:>2}  {:<24} {:<10} {:<12} {:>10} {:>10} {:>10} {:>10}",
+        "#", "name", "type", "axis", "lower", "upper", "velocity", "effort"
+    );
+    for (i, j) in model.joints.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  {:>2}  {:<24} {:<10} {:<12} {:>10} {:>10} {:>10} {:>10}{}",
+            i,
+            j.name,
+            joint_type_name(j.joint_type),
+            axis_name(&j.axis),
+            fmt_limit(j.limits.lower),
+            fmt_limit(j.limits.upper),
+            fmt_limit(j.limits.velocity),
+            fmt_limit(j.limits.effort),
+            j.mimic_of
+                .as_ref()
+                .map(|m| format!("  (mimics {m}; loaded as independent)"))
+                .unwrap_or_default()
+        );
+    }
+    let _ = writeln!(s, "\nlinks:");
+    for l in &model.links {
+        let carrier = model.frames[l.frame]
+            .parent_joint
+            .map(|p| model.joints[p].name.as_str())
+            .unwrap_or("world");
+        let _ = writeln!(s, "  {:<28} {:>10.4} kg  on {}", l.name, l.mass, carrier);
+    }
+    let _ = writeln!(s, "\nframes:");
+    for f in &model.frames {
+        let _ = writeln!(s, "  {:<28} {}", f.name, frame_kind_name(f.kind));
+    }
+    if !model.diagnostics.is_empty() {
+        let _ = writeln!(s, "\ndiagnostics:");
+        for d in &model.diagnostics {
+            let _ = writeln!(s, "  {}: {}", d.element, d.message);
+        }
+    }
+    s
+}
+
+/// Runs `inspect`.
+pub fn run(urdf: Option<&Path>, json: bool) -> Result<(), CliError> {
+    let model = robot::load(urdf, &[])?;
+    if json {
+        emit(&report(&model).to_string())
+    } else {
+        let header = if urdf.is_none() {
+            "(embedded default robot; pass --urdf PATH for another)\n\n"
+        } else {
+            ""
+        };
+        emit(&format!("{header}{}", text(&model).trim_end()))
+    }
+}

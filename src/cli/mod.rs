@@ -1,0 +1,232 @@
+//! Argument parsing, dispatch and the CLI's error type.
+
+mod bench;
+mod dynamics;
+mod inspect;
+mod robot;
+mod solve;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Optimal load distribution for cooperative multi-robot manipulation.
+///
+/// Without a subcommand, inspects the embedded default robot (a UR5-class arm).
+#[derive(Parser, Debug)]
+#[command(name = "loadshare", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Joints (type, axis, limits), links (mass), total mass, frames, DoF of a robot file.
+    Inspect {
+        /// URDF file (default: the embedded UR5-class arm).
+        #[arg(long)]
+        urdf: Option<PathBuf>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// τ, D, G, H+G, frame placement, frame Jacobian and J̇q̇ for a list of states (JSON).
+    Dynamics {
+        /// URDF file (default: the embedded UR5-class arm).
+        #[arg(long)]
+        urdf: Option<PathBuf>,
+        /// Frame whose placement, Jacobian and drift are reported (default `tool0` for the
+        /// embedded arm).
+        #[arg(long)]
+        frame: Option<String>,
+        /// JSON file `{"states":[{"q":[..],"qd":[..],"qdd":[..]}]}`, model joint order; `-` for stdin.
+        #[arg(long)]
+        states: PathBuf,
+        /// Gravity vector in the world frame (m/s²).
+        #[arg(long, default_value = "0,0,-9.81", allow_hyphen_values = true, value_parser = parse_vec3)]
+        gravity: [f64; 3],
+        /// Joints to freeze at 0 (clamped into their limits) before anything is computed.
+        #[arg(long, value_delimiter = ',')]
+        lock: Vec<String>,
+    },
+    /// Median ns per call of fk, jacobian, rnea, crba, aba and coriolis over random states.
+    Bench {
+        /// URDF file (default: the embedded UR5-class arm).
+        #[arg(long)]
+        urdf: Option<PathBuf>,
+        /// Frame for the Jacobian (default `tool0` for the embedded arm).
+        #[arg(long)]
+        frame: Option<String>,
+        /// Number of random states per timed loop.
+        #[arg(long, default_value_t = 1000)]
+        n: usize,
+        /// Timed repetitions (round-robin over the algorithms); the median is reported.
+        #[arg(long, default_value_t = 51)]
+        reps: usize,
+        /// Seed of the random states.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Joints to freeze at 0 (clamped into their limits).
+        #[arg(long, value_delimiter = ',')]
+        lock: Vec<String>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Solve a load-distribution problem (JSON file, `-` for stdin) and print the solution as JSON.
+    Solve {
+        /// Problem file.
+        file: PathBuf,
+        /// Solver.
+        #[arg(long, value_enum, default_value_t = Method::Exact)]
+        method: Method,
+    },
+}
+
+/// Which load-distribution solver `solve` uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Choi–Lee reduced QP solved exactly (quadratic knapsack, zero internal force).
+    Exact,
+    /// The same reduced QP solved by Clarabel.
+    ClarabelReduced,
+    /// The full formulation (Choi–Lee eq. 9, internal forces allowed) solved by Clarabel.
+    ClarabelFull,
+    /// Weighted pseudo-inverse distribution, torque bounds ignored (baseline).
+    PseudoInverse,
+}
+
+fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three comma-separated numbers x,y,z, got {s:?}"
+        ));
+    }
+    let mut v = [0.0; 3];
+    for (k, p) in parts.iter().enumerate() {
+        v[k] = p
+            .parse::<f64>()
+            .map_err(|e| format!("component {k} ({p:?}) of {s:?}: {e}"))?;
+        if !v[k].is_finite() {
+            return Err(format!("component {k} of {s:?} is not finite"));
+        }
+    }
+    Ok(v)
+}
+
+/// Everything the CLI can fail with.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A file could not be read.
+    #[error("cannot read {path}")]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Standard output could not be written.
+    #[error("cannot write to standard output")]
+    Write {
+        #[source]
+        source: std::io::Error,
+    },
+    /// A JSON input did not parse or did not match the schema.
+    #[error("{path}: invalid JSON input")]
+    Json {
+        path: PathBuf,
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The robot model could not be loaded or reduced.
+    #[error("robot model")]
+    Model(#[from] loadshare_dynamics::ModelError),
+    /// An input does not fit the model (wrong length, frame index out of range).
+    #[error("dynamics")]
+    Dimension(#[from] loadshare_dynamics::DimensionError),
+    /// An input is inconsistent (wrong length, unknown frame, …).
+    #[error("{0}")]
+    Input(String),
+    /// The solver rejected the problem.
+    #[error("load-distribution problem")]
+    Solver(#[from] loadshare_solver::SolverError),
+    /// The grasp (internal-force report) rejected its input.
+    #[error("grasp")]
+    Grasp(#[from] loadshare_solver::GraspError),
+}
+
+impl CliError {
+    /// 2 for bad input, 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Read { .. } | CliError::Write { .. } => 1,
+            _ => 2,
+        }
+    }
+}
+
+/// Writes `text` and a newline to stdout. A closed pipe (`loadshare … | head`) is not an error.
+pub(crate) fn emit(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let r = out
+        .write_all(text.as_bytes())
+        .and_then(|()| out.write_all(b"\n"))
+        .and_then(|()| out.flush());
+    match r {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.map_err(|source| CliError::Write { source }),
+    }
+}
+
+/// Reads a whole file, or stdin for `-`.
+pub(crate) fn read_input(path: &std::path::Path) -> Result<String, CliError> {
+    use std::io::Read;
+    if path.as_os_str() == "-" {
+        let mut s = String::new();
+        std::io::stdin()
+            .read_to_string(&mut s)
+            .map_err(|source| CliError::Read {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        Ok(s)
+    } else {
+        std::fs::read_to_string(path).map_err(|source| CliError::Read {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
+/// Runs one command.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        None => inspect::run(None, false),
+        Some(Command::Inspect { urdf, json }) => inspect::run(urdf.as_deref(), json),
+        Some(Command::Dynamics {
+            urdf,
+            frame,
+            states,
+            gravity,
+            lock,
+        }) => dynamics::run(urdf.as_deref(), frame.as_deref(), &states, gravity, &lock),
+        Some(Command::Bench {
+            urdf,
+            frame,
+            n,
+            reps,
+            seed,
+            lock,
+            json,
+        }) => bench::run(
+            urdf.as_deref(),
+            frame.as_deref(),
+            &bench::BenchOptions { n, reps, seed },
+            &lock,
+            json,
+        ),
+        Some(Command::Solve { file, method }) => solve::run(&file, method),
+    }
+}

@@ -1,0 +1,50 @@
+//! Loading the robot a command works on: a URDF file or the embedded default, with joints
+//! optionally locked, and the frame it reports on.
+
+use std::path::Path;
+
+use loadshare_dynamics::Model;
+
+use super::CliError;
+
+/// The embedded default robot: the project's UR5-class arm (`assets/urdf/ur5.urdf`).
+pub const DEFAULT_URDF: &str = include_str!("../../assets/urdf/ur5.urdf");
+/// The frame used with the embedded default robot when `--frame` is not given.
+pub const DEFAULT_FRAME: &str = "tool0";
+
+/// Loads `urdf` (or the embedded default), then locks `lock` at 0 clamped into each joint's
+/// position limits (Pinocchio's `buildReducedModel` convention).
+pub fn load(urdf: Option<&Path>, lock: &[String]) -> Result<Model, CliError> {
+    let model = match urdf {
+        Some(path) => Model::from_urdf_file(path)?,
+        None => Model::from_urdf_str(DEFAULT_URDF)?,
+    };
+    if lock.is_empty() {
+        return Ok(model);
+    }
+    let mut values = Vec::with_capacity(lock.len());
+    for name in lock {
+        let j = model.find_joint(name)?;
+        let lim = &model.joints[j].limits;
+        values.push((name.as_str(), 0.0_f64.clamp(lim.lower, lim.upper)));
+    }
+    Ok(model.reduced(&values)?)
+}
+
+/// The frame index for `--frame` (required for a URDF file, `tool0` for the default robot).
+pub fn frame(model: &Model, urdf: Option<&Path>, frame: Option<&str>) -> Result<usize, CliError> {
+    match (frame, urdf) {
+        (Some(name), _) => Ok(model.find_frame(name)?),
+        (None, None) => Ok(model.find_frame(DEFAULT_FRAME)?),
+        (None, Some(path)) => Err(CliError::Input(format!(
+            "--frame is required with --urdf {} (frames: {})",
+            path.display(),
+            model
+                .frames
+                .iter()
+                .map(|f| f.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
+    }
+}

@@ -1,0 +1,372 @@
+//! `loadshare solve FILE`: a load-distribution problem in JSON, solved by the chosen method.
+//!
+//! Input schema (all vectors world frame, SI units; `null` for an infinite torque bound):
+//! ```json
+//! {"gravity":[0,0,-9.81],
+//!  "object":{"mass":m,"inertia":[[3]x3],"acceleration":[3],"angular_velocity":[3],
+//!            "angular_acceleration":[3]},
+//!  "robots":[{"jacobian":[[n]x6],"offset":[3],"u":[n],"tau_min":[n],"tau_max":[n],
+//!             "weights":[n]}],
+//!  "contact_stiffness":[[6]..]}
+//! ```
+//! `jacobian` is robot i's grip Jacobian, 6 rows of n (world-aligned at the grip point, linear
+//! rows first); `offset` is the grip point minus the object reference point (its centre of mass);
+//! `u` = D q̈ + H + G (Choi–Lee eq. 5). `contact_stiffness` (optional) gives per robot the diagonal
+//! of its grip stiffness K_i (N/m ×3, N·m/rad ×3), for the stiffness-weighted internal force.
+//!
+//! Output: `{"status":"optimal"|"infeasible","method":..,"alpha":[l],"tau":[[n]..],"cost":Φ,
+//! "wrench":[6],"reference_wrenches":[[6]..],"grip_wrenches":[[6]..],"internal":{..},
+//! "diagnostics":{..}}`. On an infeasible problem `alpha`, `tau`, `cost`, … are `null` and
+//! `diagnostics.infeasibility` says which bound of which joint of which robot.
+
+use std::path::Path;
+
+use loadshare_solver::{
+    ActiveBounds, AlphaBoundSource, ClarabelReducedSolver, FullOutcome, Infeasibility,
+    InternalComponent, LoadDistribution, LoadOutcome, LoadProblem, LoadSolver, ObjectState,
+    ReducedQpSolver, ReferenceQpSettings, RobotTerms, TorqueBound, internal_force_report,
+    restriction_cost, solve_full_clarabel, weighted_pseudo_inverse,
+};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+use serde::Deserialize;
+use serde_json::{Value, json};
+
+use super::{CliError, Method, emit, read_input};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProblemJson {
+    gravity: [f64; 3],
+    object: ObjectJson,
+    robots: Vec<RobotJson>,
+    #[serde(default)]
+    contact_stiffness: Option<Vec<[f64; 6]>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectJson {
+    mass: f64,
+    inertia: [[f64; 3]; 3],
+    acceleration: [f64; 3],
+    angular_velocity: [f64; 3],
+    angular_acceleration: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotJson {
+    jacobian: Vec<Vec<f64>>,
+    offset: [f64; 3],
+    u: Vec<f64>,
+    tau_min: Vec<Option<f64>>,
+    tau_max: Vec<Option<f64>>,
+    weights: Vec<f64>,
+}
+
+fn robot_terms(i: usize, r: RobotJson) -> Result<RobotTerms, CliError> {
+    if r.jacobian.len() != 6 {
+        return Err(CliError::Input(format!(
+            "robot {i}: `jacobian` has {} rows, expected 6 (linear rows first)",
+            r.jacobian.len()
+        )));
+    }
+    let n = r.jacobian[0].len();
+    if let Some(k) = r.jacobian.iter().position(|row| row.len() != n) {
+        return Err(CliError::Input(format!(
+            "robot {i}: `jacobian` row {k} has {} entries, row 0 has {n}",
+            r.jacobian[k].len()
+        )));
+    }
+    let jac = DMatrix::from_fn(6, n, |row, col| r.jacobian[row][col]);
+    // Length and value checks (NaN, weights, τ_min > τ_max) are the solver's: it names robot
+    // and joint.
+    let lo = DVector::from_iterator(
+        r.tau_min.len(),
+        r.tau_min.iter().map(|x| x.unwrap_or(f64::NEG_INFINITY)),
+    );
+    let hi = DVector::from_iterator(
+        r.tau_max.len(),
+        r.tau_max.iter().map(|x| x.unwrap_or(f64::INFINITY)),
+    );
+    Ok(RobotTerms {
+        jacobian: jac,
+        offset: Vector3::from(r.offset),
+        bias: DVector::from_vec(r.u),
+        tau_min: lo,
+        tau_max: hi,
+        weights: DVector::from_vec(r.weights),
+    })
+}
+
+fn vec6(v: &Vector6<f64>) -> [f64; 6] {
+    [v[0], v[1], v[2], v[3], v[4], v[5]]
+}
+
+fn bound_name(b: TorqueBound) -> &'static str {
+    match b {
+        TorqueBound::Min => "tau_min",
+        TorqueBound::Max => "tau_max",
+    }
+}
+
+fn source_json(s: &AlphaBoundSource) -> Value {
+    match s {
+        AlphaBoundSource::Share => json!({"kind": "share"}),
+        AlphaBoundSource::Joint { joint, bound } => {
+            json!({"kind": "joint", "joint": joint, "bound": bound_name(*bound)})
+        }
+    }
+}
+
+fn active_json(a: &ActiveBounds) -> Value {
+    json!({
+        "at_min": a.at_min.as_ref().map(source_json),
+        "at_max": a.at_max.as_ref().map(source_json),
+    })
+}
+
+fn infeasibility_json(r: &Infeasibility) -> Value {
+    let detail = match r {
+        Infeasibility::BiasOutsideBounds {
+            robot,
+            joint,
+            bias,
+            tau_min,
+            tau_max,
+            violated,
+        } => json!({"kind": "bias_outside_bounds", "robot": robot, "joint": joint, "u": bias,
+                    "tau_min": tau_min, "tau_max": tau_max, "violated": bound_name(*violated)}),
+        Infeasibility::EmptyInterval {
+            robot,
+            alpha_min,
+            alpha_max,
+            lower,
+            upper,
+        } => json!({"kind": "empty_interval", "robot": robot, "alpha_min": alpha_min,
+                    "alpha_max": alpha_max, "margin": alpha_min - alpha_max,
+                    "lower": source_json(lower), "upper": source_json(upper)}),
+        Infeasibility::SumMaxBelowOne { sum, margin } => {
+            json!({"kind": "sum_alpha_max_below_one", "sum": sum, "margin": margin})
+        }
+        Infeasibility::SumMinAboveOne { sum, margin } => {
+            json!({"kind": "sum_alpha_min_above_one", "sum": sum, "margin": margin})
+        }
+    };
+    json!({"reason": r.to_string(), "detail": detail})
+}
+
+fn component_json(c: &InternalComponent) -> Value {
+    json!({
+        "per_robot": c.per_contact.iter().map(vec6).collect::<Vec<_>>(),
+        "norm": c.norm,
+        "metric_norm": c.metric_norm,
+    })
+}
+
+/// The `"internal"` object: the internal component of the grip wrenches under each definition.
+fn internal_json(
+    problem: &LoadProblem,
+    grips: &[Vector6<f64>],
+    stiffness: Option<&DMatrix<f64>>,
+) -> Result<Value, CliError> {
+    let offsets: Vec<Vector3<f64>> = problem.robots().iter().map(|r| r.offset).collect();
+    let rep = internal_force_report(&offsets, grips, stiffness)?;
+    Ok(json!({
+        "resultant": vec6(&rep.resultant),
+        "euclidean": component_json(&rep.euclidean),
+        "stiffness_weighted": rep.stiffness_weighted.as_ref().map(component_json),
+        "choi_lee_residual": rep.choi_lee_residual,
+        "definitions": {
+            "euclidean": "(I - G+ G) F_stacked: orthogonal projection of the stacked grip wrenches onto ker G",
+            "stiffness_weighted": "(I - K G^T (G K G^T)^-1 G) F_stacked (Mercorelli); null without contact_stiffness",
+            "choi_lee_residual": "distance of the reference-point wrenches h_i from non-negative multiples of F (zero for an alpha split)",
+        },
+    }))
+}
+
+fn stiffness_matrix(k: &[[f64; 6]], l: usize) -> Result<DMatrix<f64>, CliError> {
+    if k.len() != l {
+        return Err(CliError::Input(format!(
+            "`contact_stiffness` has {} entries, expected one per robot ({l})",
+            k.len()
+        )));
+    }
+    let mut m = DMatrix::zeros(6 * l, 6 * l);
+    for (i, d) in k.iter().enumerate() {
+        for (c, &x) in d.iter().enumerate() {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(CliError::Input(format!(
+                    "robot {i}: contact_stiffness[{c}] = {x} must be finite and > 0"
+                )));
+            }
+            m[(6 * i + c, 6 * i + c)] = x;
+        }
+    }
+    Ok(m)
+}
+
+/// Solves the reduced problem with `solver`; returns the distribution or why there is none, and
+/// the reduced problem (Choi–Lee eq. 12–17) as JSON.
+fn run_reduced<B: ReducedQpSolver>(
+    solver: &mut LoadSolver<B>,
+    problem: &LoadProblem,
+) -> Result<(Result<LoadDistribution, Infeasibility>, Value), CliError> {
+    let outcome = match solver.solve(problem)? {
+        LoadOutcome::Optimal(d) => Ok(d.clone()),
+        LoadOutcome::Infeasible(r) => Err(r),
+    };
+    let reduced = solver.reduced();
+    let reduced_json = json!({
+        "a": reduced.a, "b": reduced.b, "c": reduced.c,
+        "alpha_min": reduced.alpha_min, "alpha_max": reduced.alpha_max,
+        "alpha_min_source": reduced.lower_source.iter().map(source_json).collect::<Vec<_>>(),
+        "alpha_max_source": reduced.upper_source.iter().map(source_json).collect::<Vec<_>>(),
+        "degenerate_joints": reduced.degenerate,
+    });
+    Ok((outcome, reduced_json))
+}
+
+fn rows_of(t: &[DVector<f64>]) -> Vec<Vec<f64>> {
+    t.iter().map(|v| v.as_slice().to_vec()).collect()
+}
+
+/// Builds the problem and runs the method (the document printed by `solve`).
+pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliError> {
+    let p: ProblemJson = serde_json::from_str(text).map_err(|source| CliError::Json {
+        path: file.to_path_buf(),
+        source,
+    })?;
+    let o = &p.object;
+    let object = ObjectState {
+        mass: o.mass,
+        inertia: Matrix3::from_fn(|r, c| o.inertia[r][c]),
+        acceleration: Vector3::from(o.acceleration),
+        angular_velocity: Vector3::from(o.angular_velocity),
+        angular_acceleration: Vector3::from(o.angular_acceleration),
+    };
+    let l = p.robots.len();
+    let robots = p
+        .robots
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| robot_terms(i, r))
+        .collect::<Result<Vec<_>, _>>()?;
+    let problem = LoadProblem::new(object, Vector3::from(p.gravity), robots)?;
+    let stiffness = p
+        .contact_stiffness
+        .as_deref()
+        .map(|k| stiffness_matrix(k, l))
+        .transpose()?;
+    let wrench = vec6(problem.wrench());
+    let settings = ReferenceQpSettings::default();
+    let method_name = match method {
+        Method::Exact => "exact",
+        Method::ClarabelReduced => "clarabel-reduced",
+        Method::ClarabelFull => "clarabel-full",
+        Method::PseudoInverse => "pseudo-inverse",
+    };
+    let infeasible = |diagnostics: Value| {
+        json!({
+            "status": "infeasible", "method": method_name, "alpha": null, "tau": null,
+            "cost": null, "wrench": wrench, "reference_wrenches": null, "grip_wrenches": null,
+            "internal": null, "diagnostics": diagnostics,
+        })
+    };
+    match method {
+        Method::Exact | Method::ClarabelReduced => {
+            let (outcome, reduced_json) = if method == Method::Exact {
+                run_reduced(&mut LoadSolver::new(), &problem)?
+            } else {
+                run_reduced(
+                    &mut LoadSolver::with_backend(ClarabelReducedSolver::default()),
+                    &problem,
+                )?
+            };
+            match outcome {
+                Err(reason) => Ok(infeasible(json!({
+                    "infeasibility": infeasibility_json(&reason),
+                    "reduced": reduced_json,
+                }))),
+                Ok(d) => {
+                    let internal = internal_json(&problem, &d.grip_wrenches, stiffness.as_ref())?;
+                    Ok(json!({
+                        "status": "optimal", "method": method_name,
+                        "alpha": d.alpha, "tau": rows_of(&d.torques), "cost": d.cost,
+                        "wrench": wrench,
+                        "reference_wrenches": d.reference_wrenches.iter().map(vec6).collect::<Vec<_>>(),
+                        "grip_wrenches": d.grip_wrenches.iter().map(vec6).collect::<Vec<_>>(),
+                        "internal": internal,
+                        "diagnostics": {
+                            "multiplier": d.multiplier,
+                            "active_bounds": d.active.iter().map(active_json).collect::<Vec<_>>(),
+                            "reduced": reduced_json,
+                        },
+                    }))
+                }
+            }
+        }
+        Method::ClarabelFull => {
+            let cmp = restriction_cost(&problem, &settings)?;
+            match solve_full_clarabel(&problem, &settings)? {
+                FullOutcome::Infeasible { iterations } => Ok(infeasible(json!({
+                    "infeasibility": {"reason": "Clarabel found the full formulation (Choi-Lee eq. 9) infeasible"},
+                    "iterations": iterations,
+                }))),
+                FullOutcome::Optimal {
+                    distribution: d,
+                    iterations,
+                } => {
+                    let internal = internal_json(&problem, &d.grip_wrenches, stiffness.as_ref())?;
+                    Ok(json!({
+                        "status": "optimal", "method": method_name,
+                        "alpha": d.split.shares, "tau": rows_of(&d.torques), "cost": d.cost,
+                        "wrench": wrench,
+                        "reference_wrenches": d.reference_wrenches.iter().map(vec6).collect::<Vec<_>>(),
+                        "grip_wrenches": d.grip_wrenches.iter().map(vec6).collect::<Vec<_>>(),
+                        "internal": internal,
+                        "diagnostics": {
+                            "iterations": iterations,
+                            "alpha_meaning": "shares of F along the resultant: h_i = alpha_i F + e_i",
+                            "internal_wrench": d.split.internal.iter().map(vec6).collect::<Vec<_>>(),
+                            "internal_wrench_norm": d.split.internal_norm,
+                            "zero_internal_cost": cmp.zero_internal_cost,
+                            "full_cost": cmp.full_cost,
+                            "cost_ratio_zero_internal_over_full": cmp.ratio,
+                        },
+                    }))
+                }
+            }
+        }
+        Method::PseudoInverse => {
+            let pinv = weighted_pseudo_inverse(&problem)?;
+            let d = &pinv.distribution;
+            let internal = internal_json(&problem, &d.grip_wrenches, stiffness.as_ref())?;
+            Ok(json!({
+                "status": "optimal", "method": method_name,
+                "alpha": d.split.shares, "tau": rows_of(&d.torques), "cost": d.cost,
+                "wrench": wrench,
+                "reference_wrenches": d.reference_wrenches.iter().map(vec6).collect::<Vec<_>>(),
+                "grip_wrenches": d.grip_wrenches.iter().map(vec6).collect::<Vec<_>>(),
+                "internal": internal,
+                "diagnostics": {
+                    "bounds_ignored": true,
+                    "bound_violations": pinv.violations.iter().map(|v| json!({
+                        "robot": v.robot, "joint": v.joint, "bound": bound_name(v.bound),
+                        "tau": v.torque, "limit": v.limit, "excess": v.excess,
+                    })).collect::<Vec<_>>(),
+                    "balance_residual": pinv.balance_residual,
+                    "internal_wrench": d.split.internal.iter().map(vec6).collect::<Vec<_>>(),
+                    "internal_wrench_norm": d.split.internal_norm,
+                },
+            }))
+        }
+    }
+}
+
+/// Runs `solve`.
+pub fn run(file: &Path, method: Method) -> Result<(), CliError> {
+    let text = read_input(file)?;
+    let doc = solve_json(&text, file, method)?;
+    emit(&doc.to_string())
+}
