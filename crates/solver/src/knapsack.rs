@@ -30,10 +30,16 @@ use crate::reduction::{
 };
 use nalgebra::{DVector, Vector6};
 
-#[inline]
+/// `x` clamped to `[lo, hi]` (`lo ≤ hi` checked by the caller); branch-free, never panics.
+#[inline(always)]
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    x.max(lo).min(hi)
+}
+
+#[inline(always)]
 fn share_at(inv: f64, b: f64, lo: f64, hi: f64, lambda: f64, right: bool) -> f64 {
     if inv > 0.0 {
-        ((lambda - b) * inv).clamp(lo, hi)
+        clamp((lambda - b) * inv, lo, hi)
     } else if lambda > b || (right && lambda == b) {
         hi
     } else {
@@ -41,7 +47,7 @@ fn share_at(inv: f64, b: f64, lo: f64, hi: f64, lambda: f64, right: bool) -> f64
     }
 }
 
-#[inline]
+#[inline(always)]
 fn share_sum(inv: &[f64], b: &[f64], lo: &[f64], hi: &[f64], lambda: f64, right: bool) -> f64 {
     let mut s = 0.0;
     for i in 0..inv.len() {
@@ -149,7 +155,7 @@ pub fn solve_quadratic_knapsack(
                 }
             }
             let t = if step_width > 0.0 {
-                ((rest - step_lo) / step_width).clamp(0.0, 1.0)
+                clamp((rest - step_lo) / step_width, 0.0, 1.0)
             } else {
                 0.0
             };
@@ -178,10 +184,10 @@ pub fn solve_quadratic_knapsack(
                 }
             }
             if wsum > 0.0 {
-                lambda = ((rest + wb) / wsum).clamp(l0, l1);
+                lambda = clamp((rest + wb) / wsum, l0, l1);
                 for i in 0..l {
                     if alpha[i].is_nan() {
-                        alpha[i] = ((lambda - b[i]) * inv[i]).clamp(lo[i], hi[i]);
+                        alpha[i] = clamp((lambda - b[i]) * inv[i], lo[i], hi[i]);
                     }
                 }
             } else {
@@ -202,7 +208,7 @@ pub fn solve_quadratic_knapsack(
             }
             let free = alpha[i] > lo[i] && alpha[i] < hi[i];
             if pass == 1 || free {
-                let new = (alpha[i] + resid).clamp(lo[i], hi[i]);
+                let new = clamp(alpha[i] + resid, lo[i], hi[i]);
                 resid -= new - alpha[i];
                 alpha[i] = new;
             }

@@ -5,9 +5,10 @@
 //! `τ_i = V_i h_i + u_i` (eq. 5), s.t. `Σ h_i = F` (eq. 6), internal forces allowed. With
 //! `x = [h_1; …; h_l]`, `P = blockdiag(2 V_iᵀQ_iV_i)`, `q_i = 2 V_iᵀQ_iu_i`, `G = [I … I]`, the
 //! optimum is given by the normal (KKT) equations `[P Gᵀ; G 0] [x; ν] = [−q; F]`. They are
-//! always consistent (the cost is a sum of squares, bounded below), and solved with an SVD
-//! pseudo-inverse (singular values below 1e-12 × the largest are dropped) so that redundant or
-//! deficient robots (n_i < 6, singular J_i) still give an optimal (minimum-norm) solution. When all
+//! always consistent (the cost is a sum of squares, bounded below). They are solved by full-pivot
+//! LU, or, if singular, by the symmetric-eigendecomposition pseudo-inverse (eigenvalues below
+//! 1e-12 × the largest dropped), so that redundant or deficient robots (n_i < 6, singular J_i)
+//! still give an optimal (minimum-norm) solution; the KKT residual is checked either way. When all
 //! `V_iᵀQ_iV_i` are invertible and u = 0 this is the textbook
 //! `h_i = W_i⁻¹ (Σ_k W_k⁻¹)⁻¹ F`, `W_i = V_iᵀQ_iV_i`. The result reports which torque bounds it
 //! violates.
@@ -64,22 +65,38 @@ pub fn weighted_pseudo_inverse(
     let mut rhs = DVector::zeros(n + 6);
     rhs.rows_mut(0, n).copy_from(&(-q));
     rhs.rows_mut(n, 6).copy_from(problem.wrench());
-    let svd = k.svd(true, true);
-    let eps = 1e-12 * svd.singular_values.max();
-    let sol = svd
-        .solve(&rhs, eps)
-        .map_err(|_| SolverError::NonFiniteResult {
-            robot: None,
-            quantity: "pseudo-inverse KKT solve",
-            value: f64::NAN,
-        })?;
-    if sol.iter().any(|v| !v.is_finite()) {
-        return Err(SolverError::NonFiniteResult {
-            robot: None,
-            quantity: "pseudo-inverse KKT solution",
-            value: f64::NAN,
-        });
-    }
+    // Full-pivot LU first; if the KKT matrix is singular (P singular on ker G: redundant wrench
+    // directions of equal cost), the minimum-norm solution from the symmetric eigendecomposition
+    // K = U Λ Uᵀ, eigenvalues below 1e-12 max|λ| dropped. (nalgebra's SVD solve was seen to return
+    // a wrong solution, residual 0.3, on a well-conditioned 18 × 18 KKT matrix, so it is not used.)
+    let residual_ok = |x: &DVector<f64>| {
+        let r = (&k * x - &rhs).norm();
+        r <= 1e-9 * (k.norm() * x.norm() + rhs.norm())
+    };
+    let sol = match k.clone().full_piv_lu().solve(&rhs) {
+        Some(x) if x.iter().all(|v| v.is_finite()) && residual_ok(&x) => x,
+        _ => {
+            let eig = k.clone().symmetric_eigen();
+            let cut = 1e-12 * eig.eigenvalues.amax();
+            let ut_rhs = eig.eigenvectors.transpose() * &rhs;
+            let scaled = DVector::from_iterator(
+                n + 6,
+                ut_rhs
+                    .iter()
+                    .zip(eig.eigenvalues.iter())
+                    .map(|(&c, &e)| if e.abs() > cut { c / e } else { 0.0 }),
+            );
+            let x = &eig.eigenvectors * scaled;
+            if !(x.iter().all(|v| v.is_finite()) && residual_ok(&x)) {
+                return Err(SolverError::NonFiniteResult {
+                    robot: None,
+                    quantity: "pseudo-inverse KKT solution (eq. 9 without bounds)",
+                    value: (&k * &x - &rhs).norm(),
+                });
+            }
+            x
+        }
+    };
     let distribution = WrenchDistribution::from_stacked(problem, &sol.as_slice()[..n]);
     let total = distribution
         .reference_wrenches

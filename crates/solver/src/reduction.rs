@@ -316,7 +316,8 @@ impl ReducedProblem {
             // g = R_i⁻¹ F (eq. 4), closed form.
             let g = reference_to_grip(&robot.offset, &f);
             self.grip_unit[i] = g;
-            let ga = g.abs();
+            let g6: [f64; 6] = g.into();
+            let ga: [f64; 6] = g6.map(f64::abs);
             let (jac, bias) = (robot.jacobian.as_slice(), robot.bias.as_slice());
             let (tau_min, tau_max) = (robot.tau_min.as_slice(), robot.tau_max.as_slice());
             let weights = robot.weights.as_slice();
@@ -328,10 +329,11 @@ impl ReducedProblem {
             let mut bias_violation = None;
             // J_i is column-major 6 × n_i: column j is jac[6j..6j+6].
             for (j, col) in jac.chunks_exact(6).enumerate() {
+                let col: &[f64; 6] = col.try_into().expect("chunks of 6");
                 // (V_i F)_j = (J_iᵀ R_i⁻¹ F)_j (eq. 5), and the magnitude of its terms.
                 let (mut w, mut scale) = (0.0, 0.0);
                 for k in 0..6 {
-                    w += col[k] * g[k];
+                    w += col[k] * g6[k];
                     scale += col[k].abs() * ga[k];
                 }
                 let u = bias[j];
@@ -348,36 +350,35 @@ impl ReducedProblem {
                         }
                     }
                 } else {
-                    // eq. 14: α·w ≤ τ_max − u and α·w ≥ τ_min − u.
-                    let (ub, ub_bound, lb, lb_bound) = if w > 0.0 {
-                        (
-                            (tmax - u) / w,
-                            TorqueBound::Max,
-                            (tmin - u) / w,
-                            TorqueBound::Min,
-                        )
+                    // eq. 14: α·w ≤ τ_max − u and α·w ≥ τ_min − u, i.e. for w > 0
+                    // α ≤ (τ_max − u)/w and α ≥ (τ_min − u)/w, the roles swapped for w < 0.
+                    // eq. 15 and 17: a quotient is formed only if the product test says it
+                    // tightens the current interval (infinite or slack bounds cost no division).
+                    let (up, up_bound, down, down_bound) = if w > 0.0 {
+                        (tmax - u, TorqueBound::Max, tmin - u, TorqueBound::Min)
                     } else {
-                        (
-                            (tmin - u) / w,
-                            TorqueBound::Min,
-                            (tmax - u) / w,
-                            TorqueBound::Max,
-                        )
+                        (tmin - u, TorqueBound::Min, tmax - u, TorqueBound::Max)
                     };
-                    // eq. 15 and 17
-                    if lb > lo {
-                        lo = lb;
-                        lo_src = AlphaBoundSource::Joint {
-                            joint: j,
-                            bound: lb_bound,
-                        };
+                    // w > 0: up/w < hi ⇔ up < hi·w; w < 0: up/w < hi ⇔ up > hi·w.
+                    if (w > 0.0 && up < hi * w) || (w < 0.0 && up > hi * w) {
+                        let ub = up / w;
+                        if ub < hi {
+                            hi = ub;
+                            hi_src = AlphaBoundSource::Joint {
+                                joint: j,
+                                bound: up_bound,
+                            };
+                        }
                     }
-                    if ub < hi {
-                        hi = ub;
-                        hi_src = AlphaBoundSource::Joint {
-                            joint: j,
-                            bound: ub_bound,
-                        };
+                    if (w > 0.0 && down > lo * w) || (w < 0.0 && down < lo * w) {
+                        let lb = down / w;
+                        if lb > lo {
+                            lo = lb;
+                            lo_src = AlphaBoundSource::Joint {
+                                joint: j,
+                                bound: down_bound,
+                            };
+                        }
                     }
                 }
                 vf[j] = w;

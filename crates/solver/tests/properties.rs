@@ -8,9 +8,15 @@ use ld_common::*;
 use loadshare_solver::*;
 use proptest::prelude::*;
 
+/// 256 cases from a fixed seed, so CI runs are reproducible (set `PROPTEST_RNG_SEED` to explore).
 fn config() -> ProptestConfig {
+    let seed = std::env::var("PROPTEST_RNG_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x10AD_5EED);
     ProptestConfig {
         cases: 256,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
         ..ProptestConfig::default()
     }
 }
@@ -194,6 +200,47 @@ proptest! {
             None => prop_assert_eq!(status, ReducedStatus::Infeasible),
         }
     }
+}
+
+/// Regression: a well-conditioned 2-robot instance on which an SVD-based KKT solve returned
+/// a pseudo-inverse distribution off balance by 0.33 N (found by the property test above).
+#[test]
+fn pseudo_inverse_regression_balances_the_wrench() {
+    let p = random_problem(6145234059802286651, 2);
+    let pinv = weighted_pseudo_inverse(&p).unwrap();
+    assert!(
+        pinv.balance_residual <= 1e-9 * (1.0 + p.wrench().norm()),
+        "{}",
+        pinv.balance_residual
+    );
+}
+
+/// Robots with fewer joints than wrench components (n_i = 2, l = 3): the KKT matrix of the
+/// pseudo-inverse is singular (P is singular on ker G); the eigen fallback still balances F and,
+/// with no bounds, matches Clarabel on the full formulation.
+#[test]
+fn pseudo_inverse_with_deficient_robots() {
+    use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+    let robots: Vec<RobotTerms> = (0..3)
+        .map(|i| {
+            let j = DMatrix::from_fn(6, 2, |r, c| {
+                ((r * 5 + c * 3 + i * 7) % 11) as f64 / 11.0 - 0.4
+            });
+            let off = Vector3::new(0.1 * i as f64, -0.2, 0.05);
+            RobotTerms::unbounded(j, off, DVector::from_vec(vec![0.3, -0.1 * i as f64]))
+        })
+        .collect();
+    let p = LoadProblem::from_wrench(Vector6::new(1.0, -2.0, 9.0, 0.3, 0.1, -0.2), robots).unwrap();
+    let pinv = weighted_pseudo_inverse(&p).unwrap();
+    assert!(pinv.balance_residual <= 1e-9, "{}", pinv.balance_residual);
+    let full = solve_full_clarabel(&p, &ReferenceQpSettings::default()).unwrap();
+    let full = full.optimal().expect("unbounded problem is feasible");
+    assert!(
+        rel_close(full.cost, pinv.distribution.cost, 1e-6),
+        "{} vs {}",
+        full.cost,
+        pinv.distribution.cost
+    );
 }
 
 /// The generator is not vacuous: over 300 seeds it yields feasible and infeasible instances of
