@@ -6,7 +6,10 @@
 //!   solving it exactly, recovering τ_i, h_i, F_i, Φ — the full hot path of [`LoadSolver::solve`];
 //! * `closed_form/l=2`: the two-robot closed form (eq. 19–23) on reduced data, and
 //!   `build+closed_form/l=2` through `LoadSolver`;
-//! * `clarabel_reduced/l=L`, `clarabel_full/l=L` for L = 2, 3 with 6-joint robots.
+//! * `clarabel_reduced/l=L`, `clarabel_full/l=L` for L = 2, 3 with 6-joint robots, with the
+//!   reference settings ([`ReferenceQpSettings::default`]: tolerances 1e-10, not Clarabel's 1e-8),
+//!   including problem setup (Clarabel has no warm start here); `clarabel_full/l=2` solves the
+//!   same instance as `build+exact/l=2`.
 //!
 //! Run: `CARGO_TARGET_DIR=/tmp/tgt-s1 cargo bench -p loadshare-solver --bench solver --
 //! --warm-up-time 1 --measurement-time 3`.
@@ -109,7 +112,12 @@ fn benches(c: &mut Criterion) {
 
     let settings = ReferenceQpSettings::default();
     for l in [2usize, 3] {
-        let p = feasible_problem(13, l);
+        // l = 2: the same instance as `build+exact/l=2`, so the two can be compared directly.
+        let p = if l == 2 {
+            p2.clone()
+        } else {
+            feasible_problem(13, l)
+        };
         let reduced = ReducedProblem::new(&p, &ReductionOptions::default()).unwrap();
         let mut alpha = vec![0.0; l];
         let mut cr = ClarabelReducedSolver::default();

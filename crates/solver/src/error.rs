@@ -178,7 +178,7 @@ pub enum SolverError {
         row: usize,
         /// Column of the worst pair.
         col: usize,
-        /// I[row][col] − I[col][row].
+        /// `I[row][col] − I[col][row]`.
         difference: f64,
     },
     /// The inertia tensor is singular or not positive definite: its smallest eigenvalue is not

@@ -297,8 +297,9 @@ pub struct LoadDistribution {
 }
 
 impl LoadDistribution {
-    /// Fill from the shares `alpha` (eq. 10) of `reduced`/`problem`. Allocates only when the
-    /// problem's shape changed.
+    /// Fill from the shares `alpha` (eq. 10); `reduced` must be the reduction of `problem`
+    /// (as left by [`ReducedProblem::reduce`]) and `alpha` have one entry per robot, else this
+    /// panics on an index. Allocates only when the problem's shape changed.
     pub fn fill(
         &mut self,
         problem: &LoadProblem,
