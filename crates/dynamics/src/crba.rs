@@ -34,8 +34,21 @@ pub fn crba<'a>(
         data.joint_placements[i] = x;
     }
     let m = data.mass_matrix.as_mut_slice();
-    m.fill(0.0);
     for i in (0..n).rev() {
+        // Entries of column i that nothing writes (joints neither supporting nor supported by
+        // i): rows above i that are not ancestors, rows past i's subtree. Rows of i's subtree
+        // were written (by symmetry) when its descendants were processed.
+        let end = model.subtree_end[i].clamp(i + 1, n);
+        m[i * n + end..(i + 1) * n].fill(0.0);
+        let mut depth = 0;
+        let mut k = model.joints[i].parent;
+        while let Some(a) = k {
+            depth += 1;
+            k = model.joints[a].parent;
+        }
+        if depth < i {
+            m[i * n..i * n + i].fill(0.0);
+        }
         let yc = data.composite[i];
         let f = yc.apply(&data.world_subspace[i]);
         let mut k = Some(i);

@@ -324,7 +324,7 @@ impl SpatialInertia {
     #[inline]
     pub fn from_inertia_placed(b: &Inertia, x: &Placement) -> Self {
         let c = x.act_point(&b.com);
-        let ic = x.rotation * b.inertia * x.rotation.transpose();
+        let ic = rotate_symmetric(&x.rotation, &b.inertia);
         Self {
             mass: b.mass,
             first_moment: c * b.mass,
@@ -339,7 +339,7 @@ impl SpatialInertia {
     pub fn transformed(&self, x: &Placement) -> Self {
         let p = &x.translation;
         let hr = x.rotation * self.first_moment;
-        let mut rot = x.rotation * self.rotational * x.rotation.transpose();
+        let mut rot = rotate_symmetric(&x.rotation, &self.rotational);
         // [a][b] = b aᵀ − (a·b) 1, so [h][p] + [p][h] = p hᵀ + h pᵀ − 2 (h·p) 1.
         let hp = hr.dot(p);
         let pp = p.dot(p);
@@ -391,6 +391,36 @@ impl AddAssign for SpatialInertia {
         self.first_moment += o.first_moment;
         self.rotational += o.rotational;
     }
+}
+
+/// The rotation vector `θ a` of a rotation matrix (SO(3) logarithm, `|θ| ≤ π`), through the
+/// unit quaternion `(w, v)` with `w ≥ 0`: `θ a = 2 atan2(|v|, w) v / |v|`, which stays accurate
+/// near 0 and near π (unlike `acos((tr R − 1)/2)`).
+pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(*r),
+    );
+    let (mut w, mut v) = (q.w, q.imag());
+    if w < 0.0 {
+        w = -w;
+        v = -v;
+    }
+    let s = v.norm();
+    if s < 1e-300 {
+        return Vector3::zeros();
+    }
+    v * (2.0 * s.atan2(w) / s)
+}
+
+/// `R S Rᵀ` for a symmetric `S` (only `S`'s symmetry is used: 45 instead of 54 products).
+#[inline(always)]
+pub(crate) fn rotate_symmetric(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let a = r * s;
+    let e =
+        |i: usize, j: usize| a[(i, 0)] * r[(j, 0)] + a[(i, 1)] * r[(j, 1)] + a[(i, 2)] * r[(j, 2)];
+    let (m00, m01, m02) = (e(0, 0), e(0, 1), e(0, 2));
+    let (m11, m12, m22) = (e(1, 1), e(1, 2), e(2, 2));
+    Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
 }
 
 /// `−m [c]² = m (|c|² 1 − c cᵀ)` (parallel-axis term).
@@ -466,9 +496,9 @@ impl ArticulatedInertia {
     pub fn transformed(&self, x: &Placement) -> Self {
         let r = &x.rotation;
         let rt = r.transpose();
-        let a = r * self.a * rt;
+        let a = rotate_symmetric(r, &self.a);
         let b = r * self.b * rt;
-        let c = r * self.c * rt;
+        let c = rotate_symmetric(r, &self.c);
         let p = skew(&x.translation);
         let bp = b - a * p;
         // C_p = C' − B'ᵀ P + P B' − P A' P = C' + P (B' − A' P) − B'ᵀ P
@@ -763,6 +793,28 @@ mod tests {
         }
         assert!(sin_cos(f64::NAN).0.is_nan());
         assert_eq!(sin_cos(1e300), 1e300f64.sin_cos());
+    }
+
+    #[test]
+    fn log3_inverts_exp() {
+        for (k, w) in [
+            Vector3::new(0.3, -0.2, 0.1),
+            Vector3::new(1e-9, 2e-9, -1e-9),
+            Vector3::new(0.0, 0.0, 3.1),
+            Vector3::new(-1.0, 2.0, 0.5).normalize() * (std::f64::consts::PI - 1e-7),
+            Vector3::new(2.0, -1.0, 0.0),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let r = *nalgebra::Rotation3::from_scaled_axis(*w).matrix();
+            let got = log3(&r);
+            assert!(
+                (got - w).norm() <= 1e-9 * w.norm().max(1e-9),
+                "{k}: {got} vs {w}"
+            );
+        }
+        assert_eq!(log3(&Matrix3::identity()), Vector3::zeros());
     }
 
     #[test]
