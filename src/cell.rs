@@ -1,0 +1,632 @@
+//! The bridge from per-robot dynamics (`loadshare-dynamics`, one robot in its own base frame) to
+//! the load-distribution problem (`loadshare-solver`, everything in one world frame).
+//!
+//! # Frames and units
+//! * **World frame**: the cell's frame. The solver works in it: object state, gravity vector,
+//!   grip Jacobians `J_i`, grip offsets `r_i`, wrenches `F`, `F_i`, `h_i` (Choi–Lee eq. 1–8).
+//! * **Base frame of robot i**: the frame the dynamics crate calls "world" for that robot (the
+//!   URDF root link). [`CellRobot::base`] is the placement *world ← base*:
+//!   `x_world = R_base x_base + t_base` (m; `R_base` orthonormal, det +1).
+//! * Units: SI (m, kg, s, rad, N, N·m). Wrenches are stacked force first `[f; m]`.
+//!
+//! # What is computed (per robot i, at joint state (q, q̇, q̈))
+//! * `J_i = blockdiag(R_base, R_base) J_i^base`, with `J_i^base` the grip frame's
+//!   `LocalWorldAligned` Jacobian from the dynamics crate (base axes, at the grip frame origin,
+//!   linear rows first). So `J_i q̇ = [v_grip; ω]` in world axes (Choi–Lee eq. 1).
+//! * `r_i = p_grip − p_ref` (eq. 3), world, where `p_grip = R_base p_grip^base + t_base`.
+//! * `u_i = D(q) q̈ + H(q, q̇) + G(q)` (eq. 5) = `rnea(q, q̇, q̈, g_base)` with the gravity vector
+//!   expressed in the base frame, `g_base = R_baseᵀ g_world` (no external wrench).
+//! * torque bounds (eq. 7) and weights (eq. 8) are copied from [`CellRobot`].
+//!
+//! The inverse bridge ([`CooperativeCell::grip_wrench_in_base`]) turns the solver's `F_i`
+//! (world axes, at the grip point, applied **by** robot i **on** the object) into an
+//! [`ExternalWrench`] for that robot's RNEA: `[R_baseᵀ f; R_baseᵀ m]` at the grip frame origin
+//! (the moment is about the same point, so only the axes change). Then
+//! `rnea(q, q̇, q̈, g_base, [that wrench]) = u_i + J_iᵀ F_i = τ_i` (Choi–Lee eq. 1).
+
+use loadshare_dynamics::{
+    Data, DimensionError, ExternalWrench, Model, Placement, ReferenceFrame, forward_kinematics,
+    frame_jacobian, frame_placement, rnea,
+};
+use loadshare_solver::{
+    AlphaBoundSource, Infeasibility, LoadProblem, ObjectState, ReducedProblem, RobotTerms,
+    SolverError, TorqueBound,
+};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use thiserror::Error;
+
+/// What can go wrong in the bridge. Every variant names the robot (by its cell name).
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum CellError {
+    /// The grip frame name is not a frame of the robot's model.
+    #[error("robot `{robot}`: unknown grip frame `{frame}` (model `{model}`)")]
+    UnknownFrame {
+        /// Robot name in the cell.
+        robot: String,
+        /// Frame name asked for.
+        frame: String,
+        /// Model (URDF robot) name.
+        model: String,
+    },
+    /// A per-joint vector (q, q̇, q̈, τ bounds, weights) has the wrong length.
+    #[error("robot `{robot}`: `{argument}` has length {got}, expected {expected}")]
+    Length {
+        /// Robot name.
+        robot: String,
+        /// Argument name.
+        argument: &'static str,
+        /// Expected length (the robot's number of joints).
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// A value is NaN/infinite where a finite one is needed (joint state, base placement).
+    #[error("robot `{robot}`: `{argument}`[{index}] = {value} is not finite")]
+    NonFinite {
+        /// Robot name.
+        robot: String,
+        /// Argument name.
+        argument: &'static str,
+        /// Entry index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The base rotation is not a rotation matrix (‖RᵀR − 1‖ or |det R − 1| above 1e-9).
+    #[error(
+        "robot `{robot}`: base rotation is not orthonormal with det +1 (deviation {deviation:e})"
+    )]
+    InvalidBase {
+        /// Robot name.
+        robot: String,
+        /// max(‖RᵀR − 1‖_max, |det R − 1|).
+        deviation: f64,
+    },
+    /// The dynamics crate rejected an input.
+    #[error("robot `{robot}`: dynamics")]
+    Dynamics {
+        /// Robot name.
+        robot: String,
+        /// The underlying error.
+        #[source]
+        source: DimensionError,
+    },
+    /// The number of joint states differs from the number of robots.
+    #[error("{got} joint states given for a cell of {expected} robots")]
+    StateCount {
+        /// Robots in the cell.
+        expected: usize,
+        /// States given.
+        got: usize,
+    },
+    /// A robot index out of range.
+    #[error("robot index {index} out of range: the cell has {count} robots")]
+    RobotIndex {
+        /// Given index.
+        index: usize,
+        /// Robots in the cell.
+        count: usize,
+    },
+    /// The solver rejected the assembled problem.
+    #[error("load-distribution problem")]
+    Solver(#[from] SolverError),
+}
+
+/// One robot's joint state (model joint order): `q` (rad, m), `qd` (rad/s, m/s),
+/// `qdd` (rad/s², m/s²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointState<'a> {
+    /// Positions.
+    pub q: &'a [f64],
+    /// Velocities.
+    pub qd: &'a [f64],
+    /// Accelerations.
+    pub qdd: &'a [f64],
+}
+
+/// One fixed-base arm of the cell: its model and workspace, its base placement, its grip frame,
+/// torque bounds (Choi–Lee eq. 7) and weights (eq. 8).
+#[derive(Debug, Clone)]
+pub struct CellRobot {
+    /// Name used in every error and report.
+    pub name: String,
+    /// The robot's model (its own base frame).
+    pub model: Model,
+    /// The reusable workspace of `model`.
+    pub data: Data,
+    /// World ← base placement (`x_world = rotation · x_base + translation`, m).
+    pub base: Placement,
+    /// Index of the grip frame in `model.frames`.
+    pub grip_frame: usize,
+    /// Lower torque bounds (N·m or N), default `−effort` (−∞ where the URDF gives none).
+    pub tau_min: DVector<f64>,
+    /// Upper torque bounds (N·m or N), default `+effort` (+∞ where the URDF gives none).
+    pub tau_max: DVector<f64>,
+    /// Diagonal of Q_i (eq. 8), default all ones.
+    pub weights: DVector<f64>,
+}
+
+impl CellRobot {
+    /// A robot gripping at frame `grip_frame`, with bounds ±effort and unit weights.
+    pub fn new(
+        name: impl Into<String>,
+        model: Model,
+        base: Placement,
+        grip_frame: &str,
+    ) -> Result<Self, CellError> {
+        let name = name.into();
+        let Some(frame) = model.frame_index(grip_frame) else {
+            return Err(CellError::UnknownFrame {
+                robot: name,
+                frame: grip_frame.to_string(),
+                model: model.name.clone(),
+            });
+        };
+        check_base(&name, &base)?;
+        let n = model.nv();
+        let effort = |k: usize| model.joints[k].limits.effort;
+        let tau_max = DVector::from_fn(n, |k, _| effort(k));
+        let tau_min = -&tau_max;
+        Ok(Self {
+            name,
+            data: Data::new(&model),
+            model,
+            base,
+            grip_frame: frame,
+            tau_min,
+            tau_max,
+            weights: DVector::from_element(n, 1.0),
+        })
+    }
+
+    /// Number of joints n_i.
+    pub fn dof(&self) -> usize {
+        self.model.nv()
+    }
+
+    /// Replace the base placement (world ← base), validated.
+    pub fn set_base(&mut self, base: Placement) -> Result<(), CellError> {
+        check_base(&self.name, &base)?;
+        self.base = base;
+        Ok(())
+    }
+
+    /// World placement of the grip frame at `q` (forward kinematics, then `base · oMf`).
+    pub fn grip_placement(&mut self, q: &[f64]) -> Result<Placement, CellError> {
+        self.check_len("q", q)?;
+        forward_kinematics(&self.model, &mut self.data, q).map_err(|source| {
+            CellError::Dynamics {
+                robot: self.name.clone(),
+                source,
+            }
+        })?;
+        let x = frame_placement(&self.model, &self.data, self.grip_frame).map_err(|source| {
+            CellError::Dynamics {
+                robot: self.name.clone(),
+                source,
+            }
+        })?;
+        Ok(self.base.compose(&x))
+    }
+
+    /// Gravity vector in this robot's base frame, `R_baseᵀ g_world` (m/s²).
+    pub fn gravity_in_base(&self, gravity_world: &Vector3<f64>) -> Vector3<f64> {
+        self.base.rotation.tr_mul(gravity_world)
+    }
+
+    /// Fill `out` with this robot's solver terms (module docs) at `state`, for the object
+    /// reference point `reference` (world, m) and gravity `gravity_world` (m/s²). `out`'s buffers
+    /// are reused when they already have the right shape (no allocation then).
+    pub fn terms_into(
+        &mut self,
+        state: &JointState<'_>,
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+        out: &mut RobotTerms,
+    ) -> Result<(), CellError> {
+        self.check_len("q", state.q)?;
+        self.check_len("qd", state.qd)?;
+        self.check_len("qdd", state.qdd)?;
+        self.check_len_v("tau_min", &self.tau_min)?;
+        self.check_len_v("tau_max", &self.tau_max)?;
+        self.check_len_v("weights", &self.weights)?;
+        let n = self.dof();
+        let g_base = self.gravity_in_base(gravity_world);
+        let r = self.base.rotation;
+        // Jacobian (base axes, at the grip origin) and grip position.
+        frame_jacobian(
+            &self.model,
+            &mut self.data,
+            state.q,
+            self.grip_frame,
+            None,
+            ReferenceFrame::LocalWorldAligned,
+        )
+        .map_err(|source| CellError::Dynamics {
+            robot: self.name.clone(),
+            source,
+        })?;
+        let x = frame_placement(&self.model, &self.data, self.grip_frame).map_err(|source| {
+            CellError::Dynamics {
+                robot: self.name.clone(),
+                source,
+            }
+        })?;
+        if out.jacobian.shape() != (6, n) {
+            out.jacobian = DMatrix::zeros(6, n);
+        }
+        for k in 0..n {
+            let jb = self.data.jacobian.column(k);
+            let lin = r * Vector3::new(jb[0], jb[1], jb[2]);
+            let ang = r * Vector3::new(jb[3], jb[4], jb[5]);
+            let mut col = out.jacobian.column_mut(k);
+            col[0] = lin.x;
+            col[1] = lin.y;
+            col[2] = lin.z;
+            col[3] = ang.x;
+            col[4] = ang.y;
+            col[5] = ang.z;
+        }
+        out.offset = self.base.act_point(&x.translation) - reference;
+        // u_i (eq. 5).
+        let tau = rnea(
+            &self.model,
+            &mut self.data,
+            state.q,
+            state.qd,
+            state.qdd,
+            &g_base,
+            &[],
+        )
+        .map_err(|source| CellError::Dynamics {
+            robot: self.name.clone(),
+            source,
+        })?;
+        copy_into(&mut out.bias, tau);
+        copy_into(&mut out.tau_min, &self.tau_min);
+        copy_into(&mut out.tau_max, &self.tau_max);
+        copy_into(&mut out.weights, &self.weights);
+        Ok(())
+    }
+
+    /// This robot's solver terms (allocating version of [`Self::terms_into`]).
+    pub fn terms(
+        &mut self,
+        state: &JointState<'_>,
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+    ) -> Result<RobotTerms, CellError> {
+        let n = self.dof();
+        let mut out =
+            RobotTerms::unbounded(DMatrix::zeros(6, n), Vector3::zeros(), DVector::zeros(n));
+        self.terms_into(state, reference, gravity_world, &mut out)?;
+        Ok(out)
+    }
+
+    /// The inverse bridge: the solver's grip wrench `F_i` (world axes, at the grip point, applied
+    /// by this robot on the object) as an [`ExternalWrench`] at the grip frame in base axes,
+    /// `[R_baseᵀ f; R_baseᵀ m]`, for this robot's `rnea`.
+    pub fn grip_wrench_in_base(&self, grip_wrench_world: &Vector6<f64>) -> ExternalWrench {
+        let rt = self.base.rotation.transpose();
+        let f = rt * grip_wrench_world.fixed_rows::<3>(0);
+        let m = rt * grip_wrench_world.fixed_rows::<3>(3);
+        ExternalWrench {
+            frame: self.grip_frame,
+            wrench: Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z),
+        }
+    }
+
+    /// Joint torques τ_i from the robot's own RNEA with the grip wrench as external wrench:
+    /// `rnea(q, q̇, q̈, g_base, [F_i in base]) = D q̈ + H + G + J_iᵀ F_i` (Choi–Lee eq. 1), N·m.
+    pub fn torques_with_grip_wrench(
+        &mut self,
+        state: &JointState<'_>,
+        gravity_world: &Vector3<f64>,
+        grip_wrench_world: &Vector6<f64>,
+    ) -> Result<&DVector<f64>, CellError> {
+        self.check_len("q", state.q)?;
+        self.check_len("qd", state.qd)?;
+        self.check_len("qdd", state.qdd)?;
+        let w = self.grip_wrench_in_base(grip_wrench_world);
+        let g_base = self.gravity_in_base(gravity_world);
+        let name = &self.name;
+        rnea(
+            &self.model,
+            &mut self.data,
+            state.q,
+            state.qd,
+            state.qdd,
+            &g_base,
+            &[w],
+        )
+        .map_err(|source| CellError::Dynamics {
+            robot: name.clone(),
+            source,
+        })
+    }
+
+    fn check_len(&self, argument: &'static str, v: &[f64]) -> Result<(), CellError> {
+        let n = self.dof();
+        if v.len() != n {
+            return Err(CellError::Length {
+                robot: self.name.clone(),
+                argument,
+                expected: n,
+                got: v.len(),
+            });
+        }
+        if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(CellError::NonFinite {
+                robot: self.name.clone(),
+                argument,
+                index,
+                value,
+            });
+        }
+        Ok(())
+    }
+
+    fn check_len_v(&self, argument: &'static str, v: &DVector<f64>) -> Result<(), CellError> {
+        if v.len() != self.dof() {
+            return Err(CellError::Length {
+                robot: self.name.clone(),
+                argument,
+                expected: self.dof(),
+                got: v.len(),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn copy_into(dst: &mut DVector<f64>, src: &DVector<f64>) {
+    if dst.len() != src.len() {
+        *dst = src.clone();
+    } else {
+        dst.copy_from(src);
+    }
+}
+
+fn check_base(name: &str, base: &Placement) -> Result<(), CellError> {
+    for (index, &value) in base
+        .rotation
+        .iter()
+        .chain(base.translation.iter())
+        .enumerate()
+    {
+        if !value.is_finite() {
+            return Err(CellError::NonFinite {
+                robot: name.to_string(),
+                argument: "base (rotation column-major, then translation)",
+                index,
+                value,
+            });
+        }
+    }
+    let r = &base.rotation;
+    let dev = (r.transpose() * r - nalgebra::Matrix3::identity())
+        .amax()
+        .max((r.determinant() - 1.0).abs());
+    if dev > 1e-9 {
+        return Err(CellError::InvalidBase {
+            robot: name.to_string(),
+            deviation: dev,
+        });
+    }
+    Ok(())
+}
+
+/// Several fixed-base arms rigidly grasping one object, in one world frame.
+#[derive(Debug, Clone, Default)]
+pub struct CooperativeCell {
+    /// The robots, in the solver's robot order.
+    pub robots: Vec<CellRobot>,
+}
+
+impl CooperativeCell {
+    /// A cell of these robots.
+    pub fn new(robots: Vec<CellRobot>) -> Self {
+        Self { robots }
+    }
+
+    /// Robot `i`.
+    pub fn robot(&self, i: usize) -> Result<&CellRobot, CellError> {
+        self.robots.get(i).ok_or(CellError::RobotIndex {
+            index: i,
+            count: self.robots.len(),
+        })
+    }
+
+    /// Robot `i`, mutably.
+    pub fn robot_mut(&mut self, i: usize) -> Result<&mut CellRobot, CellError> {
+        let count = self.robots.len();
+        self.robots
+            .get_mut(i)
+            .ok_or(CellError::RobotIndex { index: i, count })
+    }
+
+    /// Every robot's solver terms (module docs) for the joint states `states` (one per robot),
+    /// object reference point `reference` (world, m; the object's centre of mass, see the
+    /// solver's conventions) and gravity `gravity_world` (m/s²), into `out` (buffers reused when
+    /// the shapes match; `out` is resized to the number of robots).
+    pub fn terms_into(
+        &mut self,
+        states: &[JointState<'_>],
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+        out: &mut Vec<RobotTerms>,
+    ) -> Result<(), CellError> {
+        if states.len() != self.robots.len() {
+            return Err(CellError::StateCount {
+                expected: self.robots.len(),
+                got: states.len(),
+            });
+        }
+        out.truncate(self.robots.len());
+        for (i, (robot, state)) in self.robots.iter_mut().zip(states).enumerate() {
+            if i == out.len() {
+                out.push(robot.terms(state, reference, gravity_world)?);
+            } else {
+                robot.terms_into(state, reference, gravity_world, &mut out[i])?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The Choi–Lee problem (eq. 1–8) at one instant: the object's state `object` (world, about
+    /// its centre of mass `reference`, m), gravity `gravity_world` (m/s²), and each robot's
+    /// joint state.
+    pub fn problem(
+        &mut self,
+        object: ObjectState,
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+        states: &[JointState<'_>],
+    ) -> Result<LoadProblem, CellError> {
+        let mut terms = Vec::with_capacity(self.robots.len());
+        self.terms_into(states, reference, gravity_world, &mut terms)?;
+        Ok(LoadProblem::new(object, *gravity_world, terms)?)
+    }
+
+    /// Refill an existing problem for a new instant (same robots) without allocating: each
+    /// robot's terms are written into `scratch`, swapped into the problem with
+    /// `LoadProblem::set_robot` (validated), and the previous terms are kept as the next
+    /// scratch. `scratch` may start empty (it is then filled by the first swap).
+    pub fn update_problem(
+        &mut self,
+        problem: &mut LoadProblem,
+        scratch: &mut Vec<RobotTerms>,
+        object: ObjectState,
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+        states: &[JointState<'_>],
+    ) -> Result<(), CellError> {
+        if states.len() != self.robots.len() || problem.num_robots() != self.robots.len() {
+            return Err(CellError::StateCount {
+                expected: self.robots.len(),
+                got: states.len().min(problem.num_robots()),
+            });
+        }
+        if scratch.len() != self.robots.len() {
+            scratch.clear();
+            scratch.extend(problem.robots().iter().cloned());
+        }
+        for (i, (robot, state)) in self.robots.iter_mut().zip(states).enumerate() {
+            robot.terms_into(state, reference, gravity_world, &mut scratch[i])?;
+            let fresh = std::mem::replace(
+                &mut scratch[i],
+                RobotTerms {
+                    jacobian: DMatrix::zeros(0, 0),
+                    offset: Vector3::zeros(),
+                    bias: DVector::zeros(0),
+                    tau_min: DVector::zeros(0),
+                    tau_max: DVector::zeros(0),
+                    weights: DVector::zeros(0),
+                },
+            );
+            scratch[i] = problem.set_robot(i, fresh)?;
+        }
+        problem.set_object(object, *gravity_world)?;
+        Ok(())
+    }
+
+    /// The inverse bridge for robot `i` (see [`CellRobot::grip_wrench_in_base`]).
+    pub fn grip_wrench_in_base(
+        &self,
+        i: usize,
+        grip_wrench_world: &Vector6<f64>,
+    ) -> Result<ExternalWrench, CellError> {
+        Ok(self.robot(i)?.grip_wrench_in_base(grip_wrench_world))
+    }
+
+    /// A human-readable explanation of an infeasible instant that names robots and joints by
+    /// name: for `BiasOutsideBounds` and `EmptyInterval` the joint(s) at fault; for the sums
+    /// (`SumMaxBelowOne`, `SumMinAboveOne`) every robot's binding bound, read from the solver's
+    /// reduced problem (`LoadSolver::reduced`, eq. 17).
+    pub fn explain(&self, reason: &Infeasibility, reduced: &ReducedProblem) -> String {
+        let robot = |i: usize| {
+            self.robots
+                .get(i)
+                .map_or_else(|| format!("#{i}"), |r| r.name.clone())
+        };
+        let joint = |i: usize, j: usize| {
+            self.robots
+                .get(i)
+                .and_then(|r| r.model.joints.get(j))
+                .map_or_else(|| format!("#{j}"), |jt| jt.name.clone())
+        };
+        let source = |i: usize, s: &AlphaBoundSource| match s {
+            AlphaBoundSource::Share => "the share limit (eq. 11)".to_string(),
+            AlphaBoundSource::Joint { joint: j, bound } => {
+                format!("joint `{}` at {}", joint(i, *j), bound_name(*bound))
+            }
+        };
+        match *reason {
+            Infeasibility::BiasOutsideBounds {
+                robot: i,
+                joint: j,
+                bias,
+                tau_min,
+                tau_max,
+                violated,
+            } => format!(
+                "robot `{}`, joint `{}`: torque {bias} is outside [{tau_min}, {tau_max}] \
+                 whatever its share ({} violated, eq. 16)",
+                robot(i),
+                joint(i, j),
+                bound_name(violated)
+            ),
+            Infeasibility::EmptyInterval {
+                robot: i,
+                alpha_min,
+                alpha_max,
+                ref lower,
+                ref upper,
+            } => format!(
+                "robot `{}`: alpha_min = {alpha_min} ({}) > alpha_max = {alpha_max} ({}) (eq. 17)",
+                robot(i),
+                source(i, lower),
+                source(i, upper)
+            ),
+            Infeasibility::SumMaxBelowOne { sum, .. } => {
+                let parts: Vec<String> = (0..reduced.alpha_max.len().min(self.robots.len()))
+                    .map(|i| {
+                        format!(
+                            "robot `{}` alpha_max = {} ({})",
+                            robot(i),
+                            reduced.alpha_max[i],
+                            source(i, &reduced.upper_source[i])
+                        )
+                    })
+                    .collect();
+                format!(
+                    "the robots can carry at most {sum} of the load (sum of alpha_max < 1): {}",
+                    parts.join("; ")
+                )
+            }
+            Infeasibility::SumMinAboveOne { sum, .. } => {
+                let parts: Vec<String> = (0..reduced.alpha_min.len().min(self.robots.len()))
+                    .map(|i| {
+                        format!(
+                            "robot `{}` alpha_min = {} ({})",
+                            robot(i),
+                            reduced.alpha_min[i],
+                            source(i, &reduced.lower_source[i])
+                        )
+                    })
+                    .collect();
+                format!(
+                    "the robots' smallest shares add up to {sum} > 1: {}",
+                    parts.join("; ")
+                )
+            }
+        }
+    }
+}
+
+fn bound_name(b: TorqueBound) -> &'static str {
+    match b {
+        TorqueBound::Min => "tau_min",
+        TorqueBound::Max => "tau_max",
+    }
+}
