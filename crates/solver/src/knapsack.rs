@@ -130,7 +130,16 @@ pub fn solve_quadratic_knapsack(
     breakpoints.sort_unstable_by(f64::total_cmp);
     let m = breakpoints.len();
     // Smallest k with s⁺(λ_k) ≥ 1.
-    let k = breakpoints.partition_point(|&x| share_sum(inv, b, lo, hi, x, true) < 1.0);
+    // (Hand-written binary search, so that `share_sum` inlines.)
+    let (mut k, mut end) = (0, m);
+    while k < end {
+        let mid = k + (end - k) / 2;
+        if share_sum(inv, b, lo, hi, breakpoints[mid], true) < 1.0 {
+            k = mid + 1;
+        } else {
+            end = mid;
+        }
+    }
     let lambda;
     if k == m {
         // Only reachable through rounding (s⁺(max breakpoint) = Σ hi > 1 in exact arithmetic).
@@ -318,7 +327,8 @@ impl LoadDistribution {
         self.grip_wrenches.resize(l, Vector6::zeros());
         self.active.resize(l, ActiveBounds::default());
         self.torques.truncate(l);
-        let mut cost = 0.0;
+        // Shapes first (the only place that may allocate), so the numeric loop below has no
+        // calls and keeps its accumulators in registers.
         for (i, robot) in problem.robots().iter().enumerate() {
             let n = robot.dof();
             if i == self.torques.len() {
@@ -326,22 +336,30 @@ impl LoadDistribution {
             } else if self.torques[i].len() != n {
                 self.torques[i] = DVector::zeros(n);
             }
+        }
+        let mut cost = 0.0;
+        for (i, robot) in problem.robots().iter().enumerate() {
             let x = alpha[i];
             let tau = self.torques[i].as_mut_slice();
             let vf = reduced.vf[i].as_slice();
-            let (bias, weights) = (robot.bias.as_slice(), robot.weights.as_slice());
-            for j in 0..n {
-                let t = x * vf[j] + bias[j];
-                tau[j] = t;
-                cost += weights[j] * t * t;
+            let mut robot_cost = 0.0;
+            for (((t, &v), &u), &w) in tau
+                .iter_mut()
+                .zip(vf)
+                .zip(robot.bias.as_slice())
+                .zip(robot.weights.as_slice())
+            {
+                let torque = x * v + u; // eq. 5, 10
+                *t = torque;
+                robot_cost += w * torque * torque; // eq. 8
             }
+            cost += robot_cost;
             self.reference_wrenches[i] = reduced.wrench * x;
             self.grip_wrenches[i] = reduced.grip_unit[i] * x;
             let (lo, hi) = (reduced.alpha_min[i], reduced.alpha_max[i]);
-            self.active[i] = ActiveBounds {
-                at_min: (x <= lo + ACTIVE_SHARE_TOL).then_some(reduced.lower_source[i]),
-                at_max: (x >= hi - ACTIVE_SHARE_TOL).then_some(reduced.upper_source[i]),
-            };
+            let at_min = (x <= lo + ACTIVE_SHARE_TOL).then_some(reduced.lower_source[i]);
+            let at_max = (x >= hi - ACTIVE_SHARE_TOL).then_some(reduced.upper_source[i]);
+            self.active[i] = ActiveBounds { at_min, at_max };
         }
         self.cost = cost;
     }

@@ -317,7 +317,6 @@ impl ReducedProblem {
             let g = reference_to_grip(&robot.offset, &f);
             self.grip_unit[i] = g;
             let g6: [f64; 6] = g.into();
-            let ga: [f64; 6] = g6.map(f64::abs);
             let (jac, bias) = (robot.jacobian.as_slice(), robot.bias.as_slice());
             let (tau_min, tau_max) = (robot.tau_min.as_slice(), robot.tau_max.as_slice());
             let weights = robot.weights.as_slice();
@@ -333,8 +332,9 @@ impl ReducedProblem {
                 // (V_i F)_j = (J_iᵀ R_i⁻¹ F)_j (eq. 5), and the magnitude of its terms.
                 let (mut w, mut scale) = (0.0, 0.0);
                 for k in 0..6 {
-                    w += col[k] * g6[k];
-                    scale += col[k].abs() * ga[k];
+                    let term = col[k] * g6[k];
+                    w += term;
+                    scale += term.abs(); // |J_kj| |g_k|
                 }
                 let u = bias[j];
                 let (tmin, tmax) = (tau_min[j], tau_max[j]);
