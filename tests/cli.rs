@@ -1,0 +1,479 @@
+//! Tests of the `loadshare` binary (run as a subprocess): `inspect` and `dynamics` against the
+//! Pinocchio goldens in `tests/data/*.json`, `bench`'s output shape, and `solve` on the
+//! generated scenario files in `assets/scenarios/` (see `examples/make_problem.rs`), including
+//! bad inputs (non-zero exit, the element at fault named on stderr, never a panic).
+//!
+//! Tolerance for golden comparisons: `|a − b| ≤ 1e-9 · max(1, ‖b‖_∞)` per quantity (relative to
+//! the quantity's magnitude; an entry that Pinocchio computes as 2e-14 and we as 0 must not fail
+//! a per-entry relative test).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::{Value, json};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_loadshare"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run loadshare")
+}
+
+fn stdout_json(out: &Output) -> Value {
+    assert!(
+        out.status.success(),
+        "exit {:?}, stderr: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is one JSON document")
+}
+
+/// Non-zero exit, no panic, stderr mentions every needle.
+fn assert_fails_naming(out: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "expected failure, got success; stdout: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(!err.contains("panicked"), "panic: {err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr does not name `{n}`: {err}");
+    }
+}
+
+fn golden(name: &str) -> Value {
+    let text = std::fs::read_to_string(root().join("tests/data").join(name)).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn temp_file(name: &str, contents: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("loadshare-cli-{}-{name}", std::process::id()));
+    std::fs::write(&p, contents).unwrap();
+    p
+}
+
+fn flat(v: &Value) -> Vec<f64> {
+    match v {
+        Value::Number(n) => vec![n.as_f64().unwrap()],
+        Value::Array(a) => a.iter().flat_map(flat).collect(),
+        other => panic!("not numeric: {other}"),
+    }
+}
+
+fn assert_close(what: &str, got: &Value, want: &Value, tol: f64) {
+    let (g, w) = (flat(got), flat(want));
+    assert_eq!(
+        g.len(),
+        w.len(),
+        "{what}: {} entries vs {}",
+        g.len(),
+        w.len()
+    );
+    let scale = w.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+    for (k, (a, b)) in g.iter().zip(&w).enumerate() {
+        assert!(
+            (a - b).abs() <= tol * scale,
+            "{what}[{k}]: {a} vs golden {b}"
+        );
+    }
+}
+
+#[test]
+fn no_arguments_inspects_the_embedded_robot() {
+    let out = run(&[]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("embedded") && text.contains("ur5"), "{text}");
+    assert!(text.contains("shoulder_pan_joint"), "{text}");
+}
+
+#[test]
+fn inspect_json_agrees_with_the_goldens() {
+    for (asset, gold) in [
+        ("ur5.urdf", "ur5.json"),
+        ("panda.urdf", "panda.json"),
+        ("planar_3r.urdf", "planar_3r.json"),
+        ("dual_arm_torso.urdf", "dual_arm_torso.json"),
+    ] {
+        let path = root().join("assets/urdf").join(asset);
+        let doc = stdout_json(&run(&[
+            "inspect",
+            "--json",
+            "--urdf",
+            path.to_str().unwrap(),
+        ]));
+        let g = golden(gold);
+        assert_eq!(doc["dof"], g["nv"], "{asset}");
+        let names: Vec<&Value> = doc["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| &j["name"])
+            .collect();
+        let gnames: Vec<&Value> = g["joint_names"].as_array().unwrap().iter().collect();
+        assert_eq!(names, gnames, "{asset}");
+        assert_close(
+            &format!("{asset} total_mass"),
+            &doc["total_mass"],
+            &g["total_mass"],
+            1e-12,
+        );
+        assert_close(
+            &format!("{asset} moving_mass"),
+            &doc["moving_mass"],
+            &g["moving_mass"],
+            1e-12,
+        );
+        for (j, gj) in doc["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(g["joints"].as_array().unwrap())
+        {
+            for key in ["effort", "velocity", "lower", "upper"] {
+                // Goldens write an absent limit as null or a huge number; compare finite ones.
+                if let (Some(a), Some(b)) = (j[key].as_f64(), gj[key].as_f64()) {
+                    if b.abs() < 1e10 {
+                        assert!(
+                            (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                            "{asset} {key}: {a} vs {b}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `dynamics` on the goldens' states: every reported quantity agrees with Pinocchio.
+fn dynamics_against(gold: &str, asset: &str, lock: Option<&str>) {
+    let g = golden(gold);
+    let states: Vec<Value> = g["states"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| json!({"q": s["q"], "qd": s["qd"], "qdd": s["qdd"]}))
+        .collect();
+    let file = temp_file(
+        &format!("{gold}-states.json"),
+        &json!({ "states": states }).to_string(),
+    );
+    let urdf = root().join("assets/urdf").join(asset);
+    let frame = g["frame"].as_str().unwrap();
+    let mut args = vec![
+        "dynamics",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--frame",
+        frame,
+        "--states",
+        file.to_str().unwrap(),
+    ];
+    if let Some(l) = lock {
+        args.extend(["--lock", l]);
+    }
+    let doc = stdout_json(&run(&args));
+    assert_eq!(doc["joint_names"], g["joint_names"], "{gold}");
+    let results = doc["results"].as_array().unwrap();
+    assert_eq!(results.len(), states.len());
+    for (k, (r, s)) in results
+        .iter()
+        .zip(g["states"].as_array().unwrap())
+        .enumerate()
+    {
+        for key in [
+            "tau",
+            "mass_matrix",
+            "gravity",
+            "nonlinear",
+            "frame_position",
+            "frame_rotation",
+            "jacobian",
+            "jdot_qd",
+        ] {
+            assert_close(&format!("{gold} state {k} {key}"), &r[key], &s[key], 1e-9);
+        }
+    }
+    let _ = std::fs::remove_file(file);
+}
+
+#[test]
+fn dynamics_ur5_agrees_with_pinocchio() {
+    dynamics_against("ur5.json", "ur5.urdf", None);
+}
+
+#[test]
+fn dynamics_panda_locked_agrees_with_pinocchio() {
+    dynamics_against(
+        "panda_arm7.json",
+        "panda.urdf",
+        Some("panda_finger_joint1,panda_finger_joint2"),
+    );
+}
+
+#[test]
+fn dynamics_empty_states_and_zero_gravity() {
+    let empty = temp_file("empty.json", r#"{"states":[]}"#);
+    let urdf = root().join("assets/urdf/ur5.urdf");
+    let doc = stdout_json(&run(&[
+        "dynamics",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--frame",
+        "tool0",
+        "--states",
+        empty.to_str().unwrap(),
+    ]));
+    assert_eq!(doc["joint_names"], golden("ur5.json")["joint_names"]);
+    assert_eq!(doc["results"], json!([]));
+    let g = golden("ur5.json");
+    let s = &g["states"][0];
+    let one = temp_file(
+        "one.json",
+        &json!({"states": [{"q": s["q"], "qd": s["qd"], "qdd": s["qdd"]}]}).to_string(),
+    );
+    let doc = stdout_json(&run(&[
+        "dynamics",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--frame",
+        "tool0",
+        "--states",
+        one.to_str().unwrap(),
+        "--gravity",
+        "0,0,0",
+    ]));
+    let r = &doc["results"][0];
+    assert!(
+        flat(&r["gravity"]).iter().all(|&x| x == 0.0),
+        "{}",
+        r["gravity"]
+    );
+    // τ without gravity = τ_golden − G_golden.
+    let want: Vec<f64> = flat(&s["tau"])
+        .iter()
+        .zip(flat(&s["gravity"]))
+        .map(|(t, gv)| t - gv)
+        .collect();
+    assert_close("tau at zero gravity", &r["tau"], &json!(want), 1e-9);
+    let _ = std::fs::remove_file(empty);
+    let _ = std::fs::remove_file(one);
+}
+
+#[test]
+fn bench_json_has_every_algorithm() {
+    // Not a speed claim: only that every algorithm was timed (median ns per call, and the
+    // per-algorithm statistics are ordered min ≤ median ≤ max).
+    let doc = stdout_json(&run(&["bench", "--json", "--n", "50", "--reps", "3"]));
+    for key in ["fk", "jacobian", "rnea", "crba", "aba", "coriolis"] {
+        let v = doc["median_ns"][key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("no median_ns.{key} in {doc}"));
+        assert!(v > 0.0 && v.is_finite(), "{key} = {v}");
+        let st = &doc["stats"][key];
+        let (lo, med, hi) = (
+            st["min"].as_f64().unwrap(),
+            st["median"].as_f64().unwrap(),
+            st["max"].as_f64().unwrap(),
+        );
+        assert!(lo > 0.0 && lo <= med && med <= hi, "{key}: {st}");
+    }
+    assert_eq!(doc["n_states"], 50);
+    assert_eq!(doc["reps"], 3);
+}
+
+fn scenario(name: &str) -> PathBuf {
+    root().join("assets/scenarios").join(name)
+}
+
+fn solve(path: &Path, method: &str) -> Value {
+    stdout_json(&run(&["solve", path.to_str().unwrap(), "--method", method]))
+}
+
+#[test]
+fn solve_scenarios_with_every_method() {
+    for file in ["two_ur5_box.json", "two_ur5_panda_box.json"] {
+        let p = scenario(file);
+        let mut cost = std::collections::HashMap::new();
+        for method in [
+            "exact",
+            "clarabel-reduced",
+            "clarabel-full",
+            "pseudo-inverse",
+        ] {
+            let d = solve(&p, method);
+            assert_eq!(d["status"], "optimal", "{file} {method}: {d}");
+            let alpha = flat(&d["alpha"]);
+            let sum: f64 = alpha.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-6, "{file} {method}: sum alpha {sum}");
+            cost.insert(method, d["cost"].as_f64().unwrap());
+        }
+        let (e, r, f) = (
+            cost["exact"],
+            cost["clarabel-reduced"],
+            cost["clarabel-full"],
+        );
+        assert!(
+            (e - r).abs() <= 1e-6 * e.abs(),
+            "{file}: exact {e} vs clarabel-reduced {r}"
+        );
+        assert!(
+            f <= e * (1.0 + 1e-6),
+            "{file}: clarabel-full {f} > exact {e}"
+        );
+    }
+    // The symmetric two-UR5 instant: equal shares.
+    let d = solve(&scenario("two_ur5_box.json"), "exact");
+    let a = flat(&d["alpha"]);
+    assert!(
+        (a[0] - 0.5).abs() < 1e-9 && (a[1] - 0.5).abs() < 1e-9,
+        "{a:?}"
+    );
+}
+
+#[test]
+fn solve_heavy_box_is_infeasible_with_reason() {
+    let d = solve(&scenario("two_ur5_box_heavy.json"), "exact");
+    assert_eq!(d["status"], "infeasible");
+    assert_eq!(d["alpha"], Value::Null);
+    let inf = &d["diagnostics"]["infeasibility"];
+    assert!(
+        inf["reason"].as_str().unwrap().contains("alpha_max"),
+        "{inf}"
+    );
+    assert_eq!(inf["detail"]["kind"], "sum_alpha_max_below_one");
+    // Each robot's largest share is set by a joint's bound.
+    for s in d["diagnostics"]["reduced"]["alpha_max_source"]
+        .as_array()
+        .unwrap()
+    {
+        assert_eq!(s["kind"], "joint", "{s}");
+    }
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let base: Value =
+        serde_json::from_str(&std::fs::read_to_string(scenario("two_ur5_box.json")).unwrap())
+            .unwrap();
+    // Missing file.
+    assert_fails_naming(
+        &run(&["solve", "/nonexistent/problem.json"]),
+        &["/nonexistent/problem.json"],
+    );
+    // Malformed JSON (truncated).
+    let p = temp_file("trunc.json", r#"{"gravity":[0,0,"#);
+    assert_fails_naming(
+        &run(&["solve", p.to_str().unwrap()]),
+        &[p.to_str().unwrap(), "line 1"],
+    );
+    // NaN is not JSON: rejected by the parser, located.
+    let text = base.to_string().replacen("\"mass\":3.0", "\"mass\":NaN", 1);
+    assert!(text.contains("NaN"));
+    let p = temp_file("nan.json", &text);
+    assert_fails_naming(
+        &run(&["solve", p.to_str().unwrap()]),
+        &[p.to_str().unwrap(), "column"],
+    );
+    // Wrong Jacobian shape.
+    let mut bad = base.clone();
+    bad["robots"][0]["jacobian"].as_array_mut().unwrap().pop();
+    let p = temp_file("jac.json", &bad.to_string());
+    assert_fails_naming(
+        &run(&["solve", p.to_str().unwrap()]),
+        &["robot 0", "jacobian", "5 rows"],
+    );
+    let mut bad = base.clone();
+    bad["robots"][1]["jacobian"][2]
+        .as_array_mut()
+        .unwrap()
+        .pop();
+    let p = temp_file("jacrow.json", &bad.to_string());
+    assert_fails_naming(
+        &run(&["solve", p.to_str().unwrap()]),
+        &["robot 1", "jacobian", "row 2"],
+    );
+    // tau_min > tau_max.
+    let mut bad = base.clone();
+    bad["robots"][1]["tau_min"][3] = json!(50.0);
+    let p = temp_file("rev.json", &bad.to_string());
+    assert_fails_naming(
+        &run(&["solve", p.to_str().unwrap()]),
+        &["robot 1", "joint 3", "tau_min"],
+    );
+    // Wrong vector length.
+    let mut bad = base.clone();
+    bad["robots"][0]["u"].as_array_mut().unwrap().pop();
+    let p = temp_file("ulen.json", &bad.to_string());
+    assert_fails_naming(&run(&["solve", p.to_str().unwrap()]), &["robot 0"]);
+    // Unknown frame, unknown lock joint.
+    let empty = temp_file("empty2.json", r#"{"states":[]}"#);
+    let ur5 = root().join("assets/urdf/ur5.urdf");
+    assert_fails_naming(
+        &run(&[
+            "dynamics",
+            "--urdf",
+            ur5.to_str().unwrap(),
+            "--frame",
+            "no_such_frame",
+            "--states",
+            empty.to_str().unwrap(),
+        ]),
+        &["no_such_frame"],
+    );
+    let panda = root().join("assets/urdf/panda.urdf");
+    assert_fails_naming(
+        &run(&[
+            "dynamics",
+            "--urdf",
+            panda.to_str().unwrap(),
+            "--frame",
+            "panda_hand_tcp",
+            "--lock",
+            "no_such_joint",
+            "--states",
+            empty.to_str().unwrap(),
+        ]),
+        &["no_such_joint"],
+    );
+    // A URDF whose joint names a parent link that does not exist.
+    let urdf = std::fs::read_to_string(&ur5).unwrap();
+    let ghost = urdf.replacen(
+        "<parent link=\"shoulder_link\"/>",
+        "<parent link=\"ghost_link\"/>",
+        1,
+    );
+    assert_ne!(
+        ghost, urdf,
+        "the UR5 asset changed: update the substitution"
+    );
+    let p = temp_file("ghost.urdf", &ghost);
+    assert_fails_naming(
+        &run(&["inspect", "--urdf", p.to_str().unwrap()]),
+        &["ghost_link", "shoulder_lift_joint"],
+    );
+    // Wrong state length for dynamics.
+    let short = temp_file(
+        "short.json",
+        r#"{"states":[{"q":[0,0,0],"qd":[0,0,0,0,0,0],"qdd":[0,0,0,0,0,0]}]}"#,
+    );
+    assert_fails_naming(
+        &run(&[
+            "dynamics",
+            "--urdf",
+            ur5.to_str().unwrap(),
+            "--frame",
+            "tool0",
+            "--states",
+            short.to_str().unwrap(),
+        ]),
+        &["q"],
+    );
+}
