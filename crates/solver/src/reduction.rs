@@ -386,21 +386,27 @@ impl ReducedProblem {
                 let q = weights[j];
                 let qw = q * w;
                 a += qw * w;
-                b += 2.0 * qw * u;
+                b += qw * u; // doubled below
                 c += q * u * u;
             }
-            for (quantity, value) in [
-                ("a_i (eq. 12)", a),
-                ("b_i (eq. 12)", b),
-                ("c_i (eq. 12)", c),
-            ] {
-                if !value.is_finite() {
-                    return Err(SolverError::NonFiniteResult {
-                        robot: Some(i),
-                        quantity,
-                        value,
-                    });
-                }
+            b *= 2.0;
+            let total = a + b + c;
+            if !total.is_finite() {
+                // Cold path: name the first non-finite quantity (or their overflowing sum).
+                let (quantity, value) = if !a.is_finite() {
+                    ("a_i (eq. 12)", a)
+                } else if !b.is_finite() {
+                    ("b_i (eq. 12)", b)
+                } else if !c.is_finite() {
+                    ("c_i (eq. 12)", c)
+                } else {
+                    ("a_i + b_i + c_i (eq. 12)", total)
+                };
+                return Err(SolverError::NonFiniteResult {
+                    robot: Some(i),
+                    quantity,
+                    value,
+                });
             }
             if let Some((joint, violated)) = bias_violation {
                 let src = AlphaBoundSource::Joint {

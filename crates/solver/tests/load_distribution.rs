@@ -615,3 +615,20 @@ fn every_method_by_name() {
             .optimal
     );
 }
+
+#[test]
+fn overflow_in_the_reduction_is_a_typed_error() {
+    let (f, mut robots) = symmetric_pair();
+    robots[1].weights[0] = 1e300;
+    robots[1].bias[0] = 1e10; // c_1 = 1e300 · 1e20 overflows
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    let err = LoadSolver::new().solve(&p).unwrap_err();
+    assert_eq!(
+        err,
+        SolverError::NonFiniteResult {
+            robot: Some(1),
+            quantity: "c_i (eq. 12)",
+            value: f64::INFINITY
+        }
+    );
+}
