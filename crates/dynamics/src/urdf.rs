@@ -103,8 +103,8 @@ use xml::{Element, Xml};
 
 use crate::error::{ModelError, did_you_mean};
 use crate::model::{
-    Link,
-    Axis, Diagnostic, Frame, FrameKind, Inertia, Joint, JointLimits, JointType, Model, Placement,
+    Axis, Diagnostic, Frame, FrameKind, Inertia, Joint, JointLimits, JointType, Link, Model,
+    Placement,
 };
 
 /// Relative tolerance of the inertia checks: a principal moment may be as low as
