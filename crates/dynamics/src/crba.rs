@@ -24,31 +24,31 @@ pub fn crba<'a>(
 ) -> Result<&'a DMatrix<f64>, DimensionError> {
     check_dims(model, data, &[("q", q.len())])?;
     let n = model.joints.len();
+    // Two passes: the placement recursion is a serial chain of 3×3 products; the inertias
+    // and subspace columns are independent per joint, so they pipeline in their own loop.
     for (i, j) in model.joints.iter().enumerate() {
-        let x = match j.parent {
+        data.joint_placements[i] = match j.parent {
             Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
             None => joint_local_placement(j, q[i]),
         };
-        data.world_subspace[i] = world_subspace(j, &x);
-        data.composite[i] = SpatialInertia::from_inertia_placed(&model.bodies[i], &x);
-        data.joint_placements[i] = x;
+    }
+    for (i, j) in model.joints.iter().enumerate() {
+        let x = &data.joint_placements[i];
+        data.world_subspace[i] = world_subspace(j, x);
+        data.composite[i] = SpatialInertia::from_inertia_placed(&model.bodies[i], x);
     }
     let m = data.mass_matrix.as_mut_slice();
+    // In a serial chain (joint i's parent is i − 1) every entry is written below; otherwise
+    // the entries of joint pairs where neither supports the other stay zero.
+    let chain = model
+        .joints
+        .iter()
+        .enumerate()
+        .all(|(i, j)| j.parent == i.checked_sub(1));
+    if !chain {
+        m.fill(0.0);
+    }
     for i in (0..n).rev() {
-        // Entries of column i that nothing writes (joints neither supporting nor supported by
-        // i): rows above i that are not ancestors, rows past i's subtree. Rows of i's subtree
-        // were written (by symmetry) when its descendants were processed.
-        let end = model.subtree_end[i].clamp(i + 1, n);
-        m[i * n + end..(i + 1) * n].fill(0.0);
-        let mut depth = 0;
-        let mut k = model.joints[i].parent;
-        while let Some(a) = k {
-            depth += 1;
-            k = model.joints[a].parent;
-        }
-        if depth < i {
-            m[i * n..i * n + i].fill(0.0);
-        }
         let yc = data.composite[i];
         let f = yc.apply(&data.world_subspace[i]);
         let mut k = Some(i);

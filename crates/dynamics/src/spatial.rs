@@ -321,10 +321,10 @@ impl SpatialInertia {
 
     /// The body inertia `b` (given in a child frame) expressed in the parent frame of the
     /// placement `x` (`c' = R c + p`, `I_c' = R I_c Rᵀ`, then the parallel-axis theorem).
-    #[inline]
+    #[inline(always)]
     pub fn from_inertia_placed(b: &Inertia, x: &Placement) -> Self {
         let c = x.act_point(&b.com);
-        let ic = rotate_symmetric(&x.rotation, &b.inertia);
+        let ic = x.rotation * b.inertia * x.rotation.transpose();
         Self {
             mass: b.mass,
             first_moment: c * b.mass,
@@ -339,7 +339,7 @@ impl SpatialInertia {
     pub fn transformed(&self, x: &Placement) -> Self {
         let p = &x.translation;
         let hr = x.rotation * self.first_moment;
-        let mut rot = rotate_symmetric(&x.rotation, &self.rotational);
+        let mut rot = x.rotation * self.rotational * x.rotation.transpose();
         // [a][b] = b aᵀ − (a·b) 1, so [h][p] + [p][h] = p hᵀ + h pᵀ − 2 (h·p) 1.
         let hp = hr.dot(p);
         let pp = p.dot(p);
@@ -410,17 +410,6 @@ pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
         return Vector3::zeros();
     }
     v * (2.0 * s.atan2(w) / s)
-}
-
-/// `R S Rᵀ` for a symmetric `S` (only `S`'s symmetry is used: 45 instead of 54 products).
-#[inline(always)]
-pub(crate) fn rotate_symmetric(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
-    let a = r * s;
-    let e =
-        |i: usize, j: usize| a[(i, 0)] * r[(j, 0)] + a[(i, 1)] * r[(j, 1)] + a[(i, 2)] * r[(j, 2)];
-    let (m00, m01, m02) = (e(0, 0), e(0, 1), e(0, 2));
-    let (m11, m12, m22) = (e(1, 1), e(1, 2), e(2, 2));
-    Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
 }
 
 /// `−m [c]² = m (|c|² 1 − c cᵀ)` (parallel-axis term).
@@ -496,9 +485,9 @@ impl ArticulatedInertia {
     pub fn transformed(&self, x: &Placement) -> Self {
         let r = &x.rotation;
         let rt = r.transpose();
-        let a = rotate_symmetric(r, &self.a);
+        let a = r * self.a * rt;
         let b = r * self.b * rt;
-        let c = rotate_symmetric(r, &self.c);
+        let c = r * self.c * rt;
         let p = skew(&x.translation);
         let bp = b - a * p;
         // C_p = C' − B'ᵀ P + P B' − P A' P = C' + P (B' − A' P) − B'ᵀ P
@@ -649,12 +638,15 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let cos_r = w + (((1.0 - w) - hz) + z * pc);
-    match (n as i64) & 3 {
-        0 => (sin_r, cos_r),
-        1 => (cos_r, -sin_r),
-        2 => (-sin_r, -cos_r),
-        _ => (-cos_r, sin_r),
-    }
+    // Quadrant k: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s). Random angles make a
+    // `match` here mispredict; selects and sign tables compile without branches.
+    const SIN_SIGN: [f64; 4] = [1.0, 1.0, -1.0, -1.0];
+    const COS_SIGN: [f64; 4] = [1.0, -1.0, -1.0, 1.0];
+    let k = ((n as i64) & 3) as usize;
+    let swap = k & 1 == 1;
+    let a = if swap { cos_r } else { sin_r };
+    let b = if swap { sin_r } else { cos_r };
+    (a * SIN_SIGN[k], b * COS_SIGN[k])
 }
 
 /// Rodrigues' formula `1 + sin q [a] + (1 − cos q) [a]²` for a unit axis `a`.
