@@ -275,6 +275,29 @@ impl ReducedProblem {
 
     fn resize_for(&mut self, problem: &LoadProblem) {
         let l = problem.num_robots();
+        // (The fields are public, so every length is checked, not just one.)
+        let same_shape = [
+            self.a.len(),
+            self.b.len(),
+            self.c.len(),
+            self.alpha_min.len(),
+            self.alpha_max.len(),
+            self.lower_source.len(),
+            self.upper_source.len(),
+            self.grip_unit.len(),
+            self.degenerate.len(),
+            self.vf.len(),
+        ]
+        .iter()
+        .all(|&n| n == l)
+            && self
+                .vf
+                .iter()
+                .zip(problem.robots())
+                .all(|(v, r)| v.len() == r.dof());
+        if same_shape {
+            return;
+        }
         self.a.resize(l, 0.0);
         self.b.resize(l, 0.0);
         self.c.resize(l, 0.0);
