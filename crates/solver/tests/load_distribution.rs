@@ -632,3 +632,41 @@ fn overflow_in_the_reduction_is_a_typed_error() {
         }
     );
 }
+
+#[test]
+fn reused_solver_handles_shape_changes() {
+    // Problems of different robot counts and joint counts through one workspace give the same
+    // answers as fresh solvers.
+    let (f, robots) = symmetric_pair();
+    let mut three = robots.clone();
+    let mut j = DMatrix::zeros(6, 3);
+    j[(2, 0)] = 1.0;
+    j[(3, 1)] = 1.0;
+    j[(4, 2)] = 1.0;
+    three.push(RobotTerms::unbounded(
+        j,
+        Vector3::new(D, 0.0, 0.0),
+        DVector::zeros(3),
+    ));
+    let problems = [
+        LoadProblem::from_wrench(f, three.clone()).unwrap(),
+        LoadProblem::from_wrench(f, robots.clone()).unwrap(),
+        LoadProblem::from_wrench(f, vec![three[2].clone(), robots[0].clone()]).unwrap(),
+        LoadProblem::from_wrench(f, three).unwrap(),
+    ];
+    let mut reused = LoadSolver::new();
+    for p in &problems {
+        let a = reused.solve(p).unwrap().optimal().unwrap().clone();
+        let b = LoadSolver::new()
+            .solve(p)
+            .unwrap()
+            .optimal()
+            .unwrap()
+            .clone();
+        assert_eq!(a, b);
+        assert_eq!(a.torques.len(), p.num_robots());
+        for (t, r) in a.torques.iter().zip(p.robots()) {
+            assert_eq!(t.len(), r.dof());
+        }
+    }
+}
