@@ -32,25 +32,30 @@ pub fn coriolis_matrix<'a>(
 ) -> Result<&'a DMatrix<f64>, DimensionError> {
     check_dims(model, data, &[("q", q.len()), ("qd", qd.len())])?;
     let n = model.joints.len();
-    for i in 0..n {
-        let j = &model.joints[i];
-        let (x, vp) = match j.parent {
-            Some(p) => (
-                joint_world_placement(j, &data.joint_placements[p], q[i]),
-                data.velocities[p],
-            ),
-            None => (joint_local_placement(j, q[i]), Motion::zero()),
+    // Placements (a serial chain of 3×3 products) first; the per-body work is independent
+    // and pipelines in the following loops.
+    for (i, j) in model.joints.iter().enumerate() {
+        data.joint_placements[i] = match j.parent {
+            Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
+            None => joint_local_placement(j, q[i]),
         };
-        let s = world_subspace(j, &x);
+    }
+    for (i, j) in model.joints.iter().enumerate() {
+        let s = world_subspace(j, &data.joint_placements[i]);
         // World-frame velocities are stored in `velocities` for the duration of this call.
-        let v = vp + s * qd[i];
+        let vp = match j.parent {
+            Some(p) => data.velocities[p],
+            None => Motion::zero(),
+        };
+        data.velocities[i] = vp + s * qd[i];
         data.world_subspace[i] = s;
-        data.world_subspace_dot[i] = v.cross(&s);
-        let y = SpatialInertia::from_inertia_placed(&model.bodies[i], &x);
+    }
+    for i in 0..n {
+        let v = data.velocities[i];
+        data.world_subspace_dot[i] = v.cross(&data.world_subspace[i]);
+        let y = SpatialInertia::from_inertia_placed(&model.bodies[i], &data.joint_placements[i]);
         data.coriolis_b[i] = body_b(&y, &v);
         data.composite[i] = y;
-        data.velocities[i] = v;
-        data.joint_placements[i] = x;
     }
     let c = data.coriolis.as_mut_slice();
     c.fill(0.0);
