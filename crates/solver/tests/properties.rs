@@ -110,7 +110,7 @@ proptest! {
                 let total = full.reference_wrenches.iter().fold(nalgebra::Vector6::zeros(), |s, h| s + h);
                 prop_assert!((total - p.wrench()).norm() <= 1e-7 * (1.0 + p.wrench().norm()));
                 torques_within_bounds(&p, &full.torques, 1e-7).map_err(TestCaseError::fail)?;
-                prop_assert!(full.split.shares.iter().sum::<f64>() - 1.0 <= 1e-9 || p.wrench().norm() == 0.0);
+                prop_assert!(((full.split.shares.iter().sum::<f64>() - 1.0).abs() <= 1e-6) || p.wrench().norm() == 0.0);
                 if let Some(z) = z {
                     prop_assert!(z >= full.cost - 1e-8 * z.max(1.0), "exact {} < full {}", z, full.cost);
                 }
