@@ -275,6 +275,9 @@ pub struct LoadProblem {
     object: Option<(ObjectState, Vector3<f64>)>,
     wrench: Vector6<f64>,
     robots: Vec<RobotTerms>,
+    /// max |(J_i)_kj| per robot, cached at validation (a bound used by the reduction's
+    /// degeneracy test, eq. 16).
+    jacobian_max: Vec<f64>,
 }
 
 impl LoadProblem {
@@ -288,10 +291,11 @@ impl LoadProblem {
         object.validate(&gravity)?;
         let wrench = object.required_wrench(&gravity);
         check_wrench(&wrench, true)?;
-        let p = Self {
+        let mut p = Self {
             object: Some((object, gravity)),
             wrench,
             robots,
+            jacobian_max: Vec::new(),
         };
         p.validate_robots()?;
         Ok(p)
@@ -301,23 +305,30 @@ impl LoadProblem {
     /// reference point, force first; the quantity of Choi–Lee eq. 2 and 6).
     pub fn from_wrench(wrench: Vector6<f64>, robots: Vec<RobotTerms>) -> Result<Self, SolverError> {
         check_wrench(&wrench, false)?;
-        let p = Self {
+        let mut p = Self {
             object: None,
             wrench,
             robots,
+            jacobian_max: Vec::new(),
         };
         p.validate_robots()?;
         Ok(p)
     }
 
-    fn validate_robots(&self) -> Result<(), SolverError> {
+    fn validate_robots(&mut self) -> Result<(), SolverError> {
         if self.robots.is_empty() {
             return Err(SolverError::NoRobots);
         }
         for (i, r) in self.robots.iter().enumerate() {
             r.validate(i)?;
         }
+        self.jacobian_max = self.robots.iter().map(|r| r.jacobian.amax()).collect();
         Ok(())
+    }
+
+    /// `max_kj |(J_i)_kj|` of robot i's Jacobian (cached when the robot was validated).
+    pub fn jacobian_max(&self, i: usize) -> f64 {
+        self.jacobian_max[i]
     }
 
     /// The resultant wrench F (eq. 2): world frame, at the reference point, force first.
@@ -363,6 +374,7 @@ impl LoadProblem {
             });
         }
         robot.validate(i)?;
+        self.jacobian_max[i] = robot.jacobian.amax();
         Ok(std::mem::replace(&mut self.robots[i], robot))
     }
 

@@ -340,6 +340,7 @@ impl ReducedProblem {
             let g = reference_to_grip(&robot.offset, &f);
             self.grip_unit[i] = g;
             let g6: [f64; 6] = g.into();
+            let jmax_g1 = problem.jacobian_max(i) * g6.iter().map(|v| v.abs()).sum::<f64>();
             let (jac, bias) = (robot.jacobian.as_slice(), robot.bias.as_slice());
             let (tau_min, tau_max) = (robot.tau_min.as_slice(), robot.tau_max.as_slice());
             let weights = robot.weights.as_slice();
@@ -353,15 +354,22 @@ impl ReducedProblem {
             for (j, col) in jac.chunks_exact(6).enumerate() {
                 let col: &[f64; 6] = col.try_into().expect("chunks of 6");
                 // (V_i F)_j = (J_iᵀ R_i⁻¹ F)_j (eq. 5), and the magnitude of its terms.
-                let (mut w, mut scale) = (0.0, 0.0);
+                let mut w = 0.0;
                 for k in 0..6 {
-                    let term = col[k] * g6[k];
-                    w += term;
-                    scale += term.abs(); // |J_kj| |g_k|
+                    w += col[k] * g6[k];
                 }
+                // The exact scale Σ_k |J_kj| |g_k| is needed only if |w| is below tol times its
+                // upper bound max|J_i| · ‖g‖₁ (same decision, fewer operations).
+                let degenerate_joint = w.abs() <= tol * jmax_g1 && {
+                    let mut scale = 0.0;
+                    for k in 0..6 {
+                        scale += (col[k] * g6[k]).abs();
+                    }
+                    w.abs() <= tol * scale
+                };
                 let u = bias[j];
                 let (tmin, tmax) = (tau_min[j], tau_max[j]);
-                if w.abs() <= tol * scale {
+                if degenerate_joint {
                     // eq. 16
                     w = 0.0;
                     degenerate += 1;
