@@ -138,14 +138,19 @@ fn inspect_json_agrees_with_the_goldens() {
             .zip(g["joints"].as_array().unwrap())
         {
             for key in ["effort", "velocity", "lower", "upper"] {
-                // Goldens write an absent limit as null or a huge number; compare finite ones.
-                if let (Some(a), Some(b)) = (j[key].as_f64(), gj[key].as_f64()) {
-                    if b.abs() < 1e10 {
-                        assert!(
-                            (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
-                            "{asset} {key}: {a} vs {b}"
-                        );
-                    }
+                // Both write an absent limit as null.
+                match (j[key].as_f64(), gj[key].as_f64()) {
+                    (Some(a), Some(b)) => assert!(
+                        (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                        "{asset} {key}: {a} vs {b}"
+                    ),
+                    (a, b) => assert!(
+                        a.is_none() && b.is_none() && j[key].is_null() && gj[key].is_null(),
+                        "{asset} {} {key}: {} vs golden {}",
+                        gj["name"],
+                        j[key],
+                        gj[key]
+                    ),
                 }
             }
         }
