@@ -1,12 +1,15 @@
 //! criterion benchmarks `<robot>/<algorithm>` of the dynamics algorithms, set up like
 //! Pinocchio's timing harness (`shared/tools/pinref/bench.cpp`) so the medians compare:
 //! 1000 random states (q uniform within the joint limits, [−π, π] where unbounded;
-//! q̇, q̈ uniform in [−2, 2]; τ = RNEA(q, q̇, q̈) so that ABA's problem is well posed), one call
-//! per iteration, cycling through the states.
+//! q̇, q̈ uniform in [−2, 2]; τ = RNEA(q, q̇, q̈) so that ABA's problem is well posed); one
+//! criterion iteration is a pass over all states, the reported time is per call (the median
+//! pass of each sample, see `bench_robot`).
 //!
-//! Robots: `assets/urdf/ur5.urdf` (frame `tool0`) and `assets/urdf/panda.urdf` (frame
-//! `panda_hand`); override with `LOADSHARE_BENCH_UR5` / `LOADSHARE_BENCH_PANDA` (path to a URDF)
-//! and `LOADSHARE_BENCH_UR5_FRAME` / `LOADSHARE_BENCH_PANDA_FRAME`.
+//! Robots: `ur5` = `assets/urdf/ur5.urdf` (frame `tool0`), `panda` = `assets/urdf/panda.urdf`
+//! (frame `panda_hand`, 9 DoF with the two finger joints) and `panda7` (the same with the
+//! finger joints locked at 0: the 7-DoF arm). Override the files with `LOADSHARE_BENCH_UR5` /
+//! `LOADSHARE_BENCH_PANDA` and the frames with `LOADSHARE_BENCH_UR5_FRAME` /
+//! `LOADSHARE_BENCH_PANDA_FRAME`.
 //!
 //! ```sh
 //! cargo bench -p loadshare-dynamics --bench dynamics -- --warm-up-time 1 --measurement-time 3
@@ -71,8 +74,14 @@ fn asset(env: &str, default: &str) -> String {
         .unwrap_or_else(|_| format!("{}/../../assets/urdf/{default}", env!("CARGO_MANIFEST_DIR")))
 }
 
-fn bench_robot(c: &mut Criterion, robot: &str, path: &str, frame_name: &str) {
-    let model = match Model::from_urdf_file(path) {
+fn bench_robot(c: &mut Criterion, robot: &str, path: &str, frame_name: &str, lock: &[&str]) {
+    let model = match Model::from_urdf_file(path).and_then(|m| {
+        if lock.is_empty() {
+            Ok(m)
+        } else {
+            m.reduced_at_zero(lock)
+        }
+    }) {
         Ok(m) => m,
         Err(e) => {
             eprintln!("skipping {robot}: {e}");
@@ -142,11 +151,19 @@ fn bench_robot(c: &mut Criterion, robot: &str, path: &str, frame_name: &str) {
 fn benches(c: &mut Criterion) {
     let ur5 = asset("LOADSHARE_BENCH_UR5", "ur5.urdf");
     let ur5_frame = std::env::var("LOADSHARE_BENCH_UR5_FRAME").unwrap_or_else(|_| "tool0".into());
-    bench_robot(c, "ur5", &ur5, &ur5_frame);
+    bench_robot(c, "ur5", &ur5, &ur5_frame, &[]);
     let panda = asset("LOADSHARE_BENCH_PANDA", "panda.urdf");
     let panda_frame =
         std::env::var("LOADSHARE_BENCH_PANDA_FRAME").unwrap_or_else(|_| "panda_hand".into());
-    bench_robot(c, "panda", &panda, &panda_frame);
+    bench_robot(c, "panda", &panda, &panda_frame, &[]);
+    // The 7-DoF arm: fingers locked at 0 (bench_native ... --lock panda_finger_joint1,...).
+    bench_robot(
+        c,
+        "panda7",
+        &panda,
+        &panda_frame,
+        &["panda_finger_joint1", "panda_finger_joint2"],
+    );
 }
 
 criterion_group!(dynamics, benches);

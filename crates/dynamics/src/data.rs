@@ -62,7 +62,8 @@ pub struct Data {
     /// Placement of each joint frame in its parent joint frame at the current `q` (`liMi`):
     /// filled by RNEA, ABA and `frame_jdot_qd` (supporting joints).
     pub local_placements: Vec<Placement>,
-    /// Spatial velocity of each joint frame, in that frame (RNEA, ABA, drift).
+    /// Spatial velocity of each joint frame, in that frame (RNEA, ABA, drift; after
+    /// `coriolis_matrix`: in world coordinates at the world origin).
     pub velocities: Vec<Motion>,
     /// Spatial acceleration of each joint frame, in that frame (RNEA: including the fictitious
     /// gravity acceleration `−g` of the base; ABA idem; drift: without gravity).

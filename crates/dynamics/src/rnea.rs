@@ -7,8 +7,8 @@
 //! `f_i = I_i a_i + v_i ×* I_i v_i + F_i` (`F_i`: wrenches the body exerts on the environment);
 //! backward: `τ_i = S_iᵀ f_i`, `f_λ += X_i* f_i`.
 //!
-//! The result is the left-hand side of Choi–Lee eq. 1 minus nothing:
-//! `τ = D(q) q̈ + H(q, q̇) + G(q) + Jᵀ F`.
+//! The result is the joint torque of Choi–Lee eq. 1, `τ = D(q) q̈ + H(q, q̇) + G(q) + Jᵀ F`
+//! (N·m for revolute, N for prismatic joints).
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::model::Model;
