@@ -647,3 +647,71 @@ proptest! {
 thread_local! {
     static PAIR: BoxCell = ur5_pair();
 }
+
+/// A URDF joint without an effort limit gets infinite torque bounds (never zero), and the
+/// solver accepts them; a base rotated about an arbitrary axis still gives a world Jacobian
+/// equal to blockdiag(R, R) times the base-frame one.
+#[test]
+fn missing_effort_limits_are_infinite_bounds() {
+    let model = Model::from_urdf_file(urdf("dual_arm_torso.urdf")).unwrap();
+    let unbounded: Vec<usize> = (0..model.nv())
+        .filter(|&j| model.joints[j].limits.effort.is_infinite())
+        .collect();
+    assert!(
+        !unbounded.is_empty(),
+        "the asset has a joint without effort limit"
+    );
+    let axis = Vector3::new(1.0, 2.0, -0.5).normalize();
+    let angle: f64 = 0.7;
+    let k = loadshare::dynamics::skew(&axis);
+    let rot = Matrix3::identity() + k * angle.sin() + k * k * (1.0 - angle.cos());
+    let base = Placement {
+        rotation: rot,
+        translation: Vector3::new(0.2, -0.1, 0.3),
+    };
+    let mut r = CellRobot::new("torso", model.clone(), base, "left_tool").unwrap();
+    for &j in &unbounded {
+        assert_eq!(r.tau_max[j], f64::INFINITY);
+        assert_eq!(r.tau_min[j], f64::NEG_INFINITY);
+    }
+    let q: Vec<f64> = (0..model.nv()).map(|j| 0.1 * j as f64 - 0.3).collect();
+    let z = vec![0.0; model.nv()];
+    let terms = r
+        .terms(
+            &JointState {
+                q: &q,
+                qd: &z,
+                qdd: &z,
+            },
+            &Vector3::zeros(),
+            &G,
+        )
+        .unwrap();
+    // Base-frame Jacobian from the dynamics crate directly.
+    let mut data = loadshare::dynamics::Data::new(&model);
+    let jb = loadshare::dynamics::frame_jacobian(
+        &model,
+        &mut data,
+        &q,
+        r.grip_frame,
+        None,
+        loadshare::dynamics::ReferenceFrame::LocalWorldAligned,
+    )
+    .unwrap()
+    .clone();
+    let mut six = nalgebra::Matrix6::zeros();
+    six.fixed_view_mut::<3, 3>(0, 0).copy_from(&rot);
+    six.fixed_view_mut::<3, 3>(3, 3).copy_from(&rot);
+    assert!((&terms.jacobian - six * jb).amax() < 1e-14);
+    // u = G(q) computed with the gravity vector in base axes.
+    let gb = loadshare::dynamics::gravity(&model, &mut data, &q, &(rot.transpose() * G))
+        .unwrap()
+        .clone();
+    assert!((&terms.bias - gb).amax() < 1e-12);
+    let problem = LoadProblem::new(
+        ObjectState::at_rest(1.0, Matrix3::identity() * 0.01),
+        G,
+        vec![terms],
+    );
+    assert!(problem.is_ok(), "{problem:?}");
+}
