@@ -715,3 +715,88 @@ fn missing_effort_limits_are_infinite_bounds() {
     );
     assert!(problem.is_ok(), "{problem:?}");
 }
+
+/// The committed `assets/scenarios/two_ur5_box.json` (written by `examples/make_problem.rs`) is
+/// what the bridge gives today: Jacobians and offsets at the IK grasp, and u = rnea(q, 0, q̈)
+/// with q̈ solved here independently (LU of the 6 × 6 base-frame Jacobian, J q̈ = a, q̇ = 0)
+/// for the box's upward acceleration in the file.
+#[test]
+fn committed_scenario_file_matches_the_bridge() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/two_ur5_box.json");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let num = |v: &serde_json::Value| v.as_f64().unwrap();
+    let acc = Vector3::new(
+        num(&doc["object"]["acceleration"][0]),
+        num(&doc["object"]["acceleration"][1]),
+        num(&doc["object"]["acceleration"][2]),
+    );
+    assert!(acc.z > 0.0, "the scenario is a lift");
+    let mut s = ur5_pair();
+    for i in 0..2 {
+        let robot = &mut s.cell.robots[i];
+        let q = s.q[i].as_slice().to_vec();
+        let z = vec![0.0; 6];
+        let t = robot
+            .terms(
+                &JointState {
+                    q: &q,
+                    qd: &z,
+                    qdd: &z,
+                },
+                &s.centre,
+                &G,
+            )
+            .unwrap();
+        let file = &doc["robots"][i];
+        for r in 0..6 {
+            for c in 0..6 {
+                let want = num(&file["jacobian"][r][c]);
+                assert!(
+                    (t.jacobian[(r, c)] - want).abs() < 1e-9,
+                    "robot {i} J[{r}][{c}]"
+                );
+            }
+        }
+        for k in 0..3 {
+            assert!((t.offset[k] - num(&file["offset"][k])).abs() < 1e-9);
+        }
+        let jb = loadshare::dynamics::frame_jacobian(
+            &robot.model,
+            &mut robot.data,
+            &q,
+            robot.grip_frame,
+            None,
+            loadshare::dynamics::ReferenceFrame::LocalWorldAligned,
+        )
+        .unwrap()
+        .clone();
+        let ab = robot.base.rotation.transpose() * acc;
+        let rhs = DVector::from_vec(vec![ab.x, ab.y, ab.z, 0.0, 0.0, 0.0]);
+        let qdd = jb.lu().solve(&rhs).expect("non-singular grasp");
+        let gb = robot.base.rotation.transpose() * G;
+        let u = rnea(
+            &robot.model,
+            &mut robot.data,
+            &q,
+            &z,
+            qdd.as_slice(),
+            &gb,
+            &[],
+        )
+        .unwrap()
+        .clone();
+        for j in 0..6 {
+            let want = num(&file["u"][j]);
+            assert!(
+                (u[j] - want).abs() < 1e-8 * (1.0 + want.abs()),
+                "robot {i} u[{j}]: {} vs {want}",
+                u[j]
+            );
+            assert_eq!(
+                num(&file["tau_max"][j]),
+                robot.model.joints[j].limits.effort
+            );
+        }
+    }
+}

@@ -479,6 +479,17 @@ fn bad_inputs_fail_cleanly() {
             "--states",
             short.to_str().unwrap(),
         ]),
-        &["q"],
+        &["state 0", "q"],
+    );
+    // A non-finite gravity component is rejected by argument parsing.
+    assert_fails_naming(
+        &run(&[
+            "dynamics",
+            "--states",
+            short.to_str().unwrap(),
+            "--gravity",
+            "0,0,nan",
+        ]),
+        &["--gravity", "not finite"],
     );
 }
