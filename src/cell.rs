@@ -99,6 +99,14 @@ pub enum CellError {
         /// States given.
         got: usize,
     },
+    /// The problem to refill has a different number of robots than the cell.
+    #[error("the problem has {got} robots but the cell has {expected}")]
+    ProblemRobotCount {
+        /// Robots in the cell.
+        expected: usize,
+        /// Robots in the problem.
+        got: usize,
+    },
     /// A robot index out of range.
     #[error("robot index {index} out of range: the cell has {count} robots")]
     RobotIndex {
@@ -501,10 +509,16 @@ impl CooperativeCell {
         gravity_world: &Vector3<f64>,
         states: &[JointState<'_>],
     ) -> Result<(), CellError> {
-        if states.len() != self.robots.len() || problem.num_robots() != self.robots.len() {
+        if states.len() != self.robots.len() {
             return Err(CellError::StateCount {
                 expected: self.robots.len(),
-                got: states.len().min(problem.num_robots()),
+                got: states.len(),
+            });
+        }
+        if problem.num_robots() != self.robots.len() {
+            return Err(CellError::ProblemRobotCount {
+                expected: self.robots.len(),
+                got: problem.num_robots(),
             });
         }
         if scratch.len() != self.robots.len() {

@@ -11,7 +11,7 @@ use loadshare::dynamics::{ExternalWrench, Model, Placement, rnea};
 use loadshare::scenario::{BoxCell, cuboid_inertia, rot_z, two_ur5_box, two_ur5_panda_box};
 use loadshare::solver::{
     AlphaBoundSource, Infeasibility, LoadDistribution, LoadOutcome, LoadProblem, LoadSolver,
-    ObjectState, ReferenceQpSettings, TorqueBound, solve_full_clarabel,
+    ObjectState, ReferenceQpSettings, TorqueBound, solve_full_clarabel, weighted_pseudo_inverse,
 };
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 use proptest::prelude::*;
@@ -166,6 +166,23 @@ fn check_solution(
         full.cost,
         d.cost
     );
+    // The weighted pseudo-inverse is the same objective without torque bounds: its cost is a
+    // lower bound of the full optimum, and equal to it when it violates no bound.
+    let pinv = weighted_pseudo_inverse(problem).unwrap();
+    let pc = pinv.distribution.cost;
+    assert!(
+        pc <= full.cost * (1.0 + 1e-6) + 1e-9,
+        "pinv {pc} > full {}",
+        full.cost
+    );
+    if pinv.violations.is_empty() {
+        assert!(
+            rel_close(pc, full.cost, 1e-6),
+            "pinv {pc} vs full {}",
+            full.cost
+        );
+    }
+    assert!(pinv.balance_residual < 1e-9 * (1.0 + f_obj.amax()));
 }
 
 /// At share `alpha` of robot `i` (grip wrench `α R_i⁻¹ F`, r_i from FK), the external-wrench
@@ -576,7 +593,32 @@ fn terms_buffers_are_reused_and_update_matches_fresh_build() {
         .unwrap();
     let fresh = s.cell.problem(o2, &s.centre, &G, &moved.views()).unwrap();
     assert_eq!(problem, fresh);
-    let _ = rot_z(0.0);
+    // A problem of another cell size is refused.
+    let mut one = CooperativeCell::new(vec![s.cell.robots[0].clone()]);
+    let e = one
+        .update_problem(
+            &mut problem,
+            &mut scratch,
+            object,
+            &s.centre,
+            &G,
+            &moved.views()[..1],
+        )
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            CellError::ProblemRobotCount {
+                expected: 1,
+                got: 2
+            }
+        ),
+        "{e}"
+    );
+    // Base of robot B is robot A's rotated by π about z (scenario geometry).
+    let (ra, rb) = (&s.cell.robots[0].base, &s.cell.robots[1].base);
+    assert!((rot_z(std::f64::consts::PI) * ra.rotation - rb.rotation).amax() < 1e-15);
+    assert!((rot_z(std::f64::consts::PI) * ra.translation - rb.translation).amax() < 1e-15);
 }
 
 proptest! {
