@@ -686,8 +686,84 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// Rz(π)-symmetric instants of the two-UR5 cell: both arms in the same random joint state
+    /// (bases related by Rz(π)), object motion along / about the z axis (invariant under Rz(π)):
+    /// the optimum shares equally and the two arms' joint torques are identical.
+    #[test]
+    fn symmetric_instants_share_equally(
+        dq in proptest::collection::vec(-0.3f64..0.3, 6),
+        qd in proptest::collection::vec(-1.0f64..1.0, 6),
+        qdd in proptest::collection::vec(-2.0f64..2.0, 6),
+        mass in 0.5f64..8.0,
+        az in -3.0f64..3.0,
+        wz in -1.0f64..1.0,
+        wdz in -2.0f64..2.0,
+    ) {
+        let s = PAIR.with(|p| p.clone());
+        let mut cell = s.cell;
+        let q: Vec<f64> = (0..6).map(|j| s.q[0][j] + dq[j]).collect();
+        let states = States { q: vec![q.clone(), q], qd: vec![qd.clone(), qd], qdd: vec![qdd.clone(), qdd] };
+        let pa = cell.robots[0].grip_placement(&states.q[0]).unwrap().translation;
+        let pb = cell.robots[1].grip_placement(&states.q[1]).unwrap().translation;
+        let centre = (pa + pb) / 2.0;
+        prop_assert!(centre.x.abs() < 1e-12 && centre.y.abs() < 1e-12);
+        let mut object = box_object(mass, &s.dims);
+        object.acceleration = Vector3::new(0.0, 0.0, az);
+        object.angular_velocity = Vector3::new(0.0, 0.0, wz);
+        object.angular_acceleration = Vector3::new(0.0, 0.0, wdz);
+        let problem = cell.problem(object.clone(), &centre, &G, &states.views()).unwrap();
+        let mut solver = LoadSolver::new();
+        if let LoadOutcome::Optimal(d) = solver.solve(&problem).unwrap() {
+            let d = d.clone();
+            prop_assert!((d.alpha[0] - 0.5).abs() < 1e-9, "{:?}", d.alpha);
+            let scale = 1.0 + d.torques[0].amax();
+            prop_assert!((&d.torques[0] - &d.torques[1]).amax() < 1e-9 * scale);
+            check_solution(&mut cell, &states, &object, &centre, &problem, &d);
+        } else {
+            // Symmetric infeasibility: both robots have the same largest share.
+            let red = solver.reduced();
+            prop_assert!((red.alpha_max[0] - red.alpha_max[1]).abs() < 1e-9);
+        }
+    }
+
+    /// Random instants of the three-robot cell (n = 6, 6, 7): the identities of
+    /// `check_solution` on optimal instants.
+    #[test]
+    fn three_robot_cell_identities(
+        dq in proptest::collection::vec(-0.2f64..0.2, 19),
+        qd in proptest::collection::vec(-1.0f64..1.0, 19),
+        qdd in proptest::collection::vec(-2.0f64..2.0, 19),
+        mass in 0.5f64..10.0,
+        acc in proptest::array::uniform3(-3.0f64..3.0),
+        omega in proptest::array::uniform3(-1.0f64..1.0),
+        omega_dot in proptest::array::uniform3(-2.0f64..2.0),
+    ) {
+        let t = TRIO.with(|p| p.clone());
+        let mut cell = t.cell;
+        let offs = [0usize, 6, 12, 19];
+        let states = States {
+            q: (0..3).map(|i| (offs[i]..offs[i + 1]).map(|k| t.q[i][k - offs[i]] + dq[k]).collect()).collect(),
+            qd: (0..3).map(|i| qd[offs[i]..offs[i + 1]].to_vec()).collect(),
+            qdd: (0..3).map(|i| qdd[offs[i]..offs[i + 1]].to_vec()).collect(),
+        };
+        let mut object = box_object(mass, &t.dims);
+        object.acceleration = Vector3::from(acc);
+        object.angular_velocity = Vector3::from(omega);
+        object.angular_acceleration = Vector3::from(omega_dot);
+        let problem = cell.problem(object.clone(), &t.centre, &G, &states.views()).unwrap();
+        let mut solver = LoadSolver::new();
+        if let LoadOutcome::Optimal(d) = solver.solve(&problem).unwrap() {
+            let d = d.clone();
+            check_solution(&mut cell, &states, &object, &t.centre, &problem, &d);
+        }
+    }
+}
+
 thread_local! {
     static PAIR: BoxCell = ur5_pair();
+    static TRIO: BoxCell = three_robots();
 }
 
 /// A URDF joint without an effort limit gets infinite torque bounds (never zero), and the
