@@ -23,6 +23,36 @@
 //! [`ExternalWrench`] for that robot's RNEA: `[R_baseᵀ f; R_baseᵀ m]` at the grip frame origin
 //! (the moment is about the same point, so only the axes change). Then
 //! `rnea(q, q̇, q̈, g_base, [that wrench]) = u_i + J_iᵀ F_i = τ_i` (Choi–Lee eq. 1).
+//!
+//! # Example
+//! ```
+//! use loadshare::cell::{CellRobot, CooperativeCell, JointState};
+//! use loadshare::dynamics::{Model, Placement};
+//! use loadshare::solver::{LoadSolver, ObjectState};
+//! use nalgebra::{Matrix3, Vector3};
+//!
+//! let ur5 = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/urdf/ur5.urdf"))?;
+//! let left = Placement { rotation: Matrix3::identity(), translation: Vector3::new(-0.6, 0.0, 0.0) };
+//! let right = Placement {
+//!     rotation: Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0), // Rz(π)
+//!     translation: Vector3::new(0.6, 0.0, 0.0),
+//! };
+//! let mut cell = CooperativeCell::new(vec![
+//!     CellRobot::new("left", ur5.clone(), left, "tool0")?,
+//!     CellRobot::new("right", ur5, right, "tool0")?,
+//! ]);
+//! let q = [0.0, -1.2, 1.5, -0.3, 1.57, 0.0];
+//! let zero = [0.0; 6];
+//! let state = JointState { q: &q, qd: &zero, qdd: &zero };
+//! let reference = Vector3::new(0.0, 0.0, 0.5); // object centre of mass, world (m)
+//! let object = ObjectState::at_rest(2.0, Matrix3::identity() * 0.01);
+//! let g = Vector3::new(0.0, 0.0, -9.81);
+//! let problem = cell.problem(object, &reference, &g, &[state, state])?;
+//! let mut solver = LoadSolver::new();
+//! let share = solver.solve(&problem)?.optimal().map(|d| d.alpha.clone());
+//! assert_eq!(share.map(|a| a.len()), Some(2));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use loadshare_dynamics::{
     Data, DimensionError, ExternalWrench, Model, Placement, ReferenceFrame, forward_kinematics,
