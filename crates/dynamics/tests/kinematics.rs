@@ -4,6 +4,42 @@
 use loadshare_dynamics::*;
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3, Vector6};
 use proptest::prelude::*;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+/// Counts heap allocations per thread, to check that the algorithms allocate nothing after
+/// `Data::new` (tests run on parallel threads, hence the thread-local count).
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards every call unchanged to the system allocator; the only addition is a
+// thread-local counter increment (a const-initialised `Cell`, which never allocates).
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
 
 const L1: f64 = 0.7;
 const L2: f64 = 0.45;
@@ -371,4 +407,48 @@ fn bad_dimensions_are_typed_errors() {
         frame_jdot_qd(&m, &mut d, &q, &q, base).unwrap(),
         Vector6::zeros()
     );
+}
+
+#[test]
+fn hot_paths_allocate_nothing() {
+    for (file, frame) in [("ur5.urdf", "tool0"), ("panda.urdf", "panda_hand")] {
+        let m = asset(file);
+        let n = m.nv();
+        let f = m.frame_index(frame).unwrap();
+        let mut d = Data::new(&m);
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let q: Vec<f64> = (0..n).map(|i| 0.1 * i as f64 - 0.3).collect();
+        let v: Vec<f64> = (0..n).map(|i| 0.2 - 0.05 * i as f64).collect();
+        let ext = [ExternalWrench {
+            frame: f,
+            wrench: Vector6::new(1.0, 2.0, 3.0, 0.1, 0.2, 0.3),
+        }];
+        let before = allocations();
+        for _ in 0..3 {
+            forward_kinematics(&m, &mut d, &q).unwrap();
+            frame_placement(&m, &d, f).unwrap();
+            frame_jacobian(
+                &m,
+                &mut d,
+                &q,
+                f,
+                Some(Vector3::new(0.0, 0.0, 0.1)),
+                ReferenceFrame::Local,
+            )
+            .unwrap();
+            frame_jacobian_from_fk(&m, &mut d, f, None, ReferenceFrame::LocalWorldAligned).unwrap();
+            frame_jdot_qd(&m, &mut d, &q, &v, f).unwrap();
+            rnea(&m, &mut d, &q, &v, &v, &g, &ext).unwrap();
+            gravity(&m, &mut d, &q, &g).unwrap();
+            nonlinear(&m, &mut d, &q, &v, &g).unwrap();
+            crba(&m, &mut d, &q).unwrap();
+            coriolis_matrix(&m, &mut d, &q, &v).unwrap();
+            aba(&m, &mut d, &q, &v, &v, &g).unwrap();
+        }
+        assert_eq!(
+            allocations() - before,
+            0,
+            "{file}: the algorithms allocated"
+        );
+    }
 }
