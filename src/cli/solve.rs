@@ -22,14 +22,13 @@
 use std::path::Path;
 
 use loadshare_solver::{
-    ActiveBounds, AlphaBoundSource, ClarabelReducedSolver, FullOutcome, Infeasibility,
-    InternalComponent, LoadDistribution, LoadOutcome, LoadProblem, LoadSolver, ObjectState,
-    ReducedQpSolver, ReferenceQpSettings, RobotTerms, TorqueBound, internal_force_report,
-    restriction_cost, solve_full_clarabel, weighted_pseudo_inverse,
+    ActiveBounds, AlphaBoundSource, Infeasibility, InternalComponent, LoadMethod, LoadProblem,
+    ObjectState, ReducedProblem, ReductionOptions, ReferenceQpSettings, RobotTerms, TorqueBound,
+    internal_force_report, restriction_cost, solve_with_method,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use serde::Deserialize;
-use serde_json::{Value, json};
+use serde_json::{Map, Value, json};
 
 use super::{CliError, Method, emit, read_input};
 
@@ -206,29 +205,27 @@ fn stiffness_matrix(k: &[[f64; 6]], l: usize) -> Result<DMatrix<f64>, CliError> 
     Ok(m)
 }
 
-/// Solves the reduced problem with `solver`; returns the distribution or why there is none, and
-/// the reduced problem (Choi–Lee eq. 12–17) as JSON.
-fn run_reduced<B: ReducedQpSolver>(
-    solver: &mut LoadSolver<B>,
-    problem: &LoadProblem,
-) -> Result<(Result<LoadDistribution, Infeasibility>, Value), CliError> {
-    let outcome = match solver.solve(problem)? {
-        LoadOutcome::Optimal(d) => Ok(d.clone()),
-        LoadOutcome::Infeasible(r) => Err(r),
-    };
-    let reduced = solver.reduced();
-    let reduced_json = json!({
-        "a": reduced.a, "b": reduced.b, "c": reduced.c,
-        "alpha_min": reduced.alpha_min, "alpha_max": reduced.alpha_max,
-        "alpha_min_source": reduced.lower_source.iter().map(source_json).collect::<Vec<_>>(),
-        "alpha_max_source": reduced.upper_source.iter().map(source_json).collect::<Vec<_>>(),
-        "degenerate_joints": reduced.degenerate,
-    });
-    Ok((outcome, reduced_json))
+/// The reduced problem (Choi–Lee eq. 12–17) as JSON.
+fn reduced_json(problem: &LoadProblem) -> Result<Value, CliError> {
+    let r = ReducedProblem::new(problem, &ReductionOptions::default())?;
+    Ok(json!({
+        "a": r.a, "b": r.b, "c": r.c,
+        "alpha_min": r.alpha_min, "alpha_max": r.alpha_max,
+        "alpha_min_source": r.lower_source.iter().map(source_json).collect::<Vec<_>>(),
+        "alpha_max_source": r.upper_source.iter().map(source_json).collect::<Vec<_>>(),
+        "degenerate_joints": r.degenerate,
+    }))
 }
 
-fn rows_of(t: &[DVector<f64>]) -> Vec<Vec<f64>> {
-    t.iter().map(|v| v.as_slice().to_vec()).collect()
+impl From<Method> for LoadMethod {
+    fn from(m: Method) -> Self {
+        match m {
+            Method::Exact => LoadMethod::Exact,
+            Method::ClarabelReduced => LoadMethod::ClarabelReduced,
+            Method::ClarabelFull => LoadMethod::ClarabelFull,
+            Method::PseudoInverse => LoadMethod::PseudoInverse,
+        }
+    }
 }
 
 /// Builds the problem and runs the method (the document printed by `solve`).
@@ -258,110 +255,91 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
         .as_deref()
         .map(|k| stiffness_matrix(k, l))
         .transpose()?;
-    let wrench = vec6(problem.wrench());
+    let method = LoadMethod::from(method);
     let settings = ReferenceQpSettings::default();
-    let method_name = match method {
-        Method::Exact => "exact",
-        Method::ClarabelReduced => "clarabel-reduced",
-        Method::ClarabelFull => "clarabel-full",
-        Method::PseudoInverse => "pseudo-inverse",
-    };
-    let infeasible = |diagnostics: Value| {
-        json!({
-            "status": "infeasible", "method": method_name, "alpha": null, "tau": null,
-            "cost": null, "wrench": wrench, "reference_wrenches": null, "grip_wrenches": null,
-            "internal": null, "diagnostics": diagnostics,
-        })
-    };
+    let report = solve_with_method(&problem, method, &settings)?;
+
+    let mut diag = Map::new();
+    if let Some(reason) = &report.infeasibility {
+        diag.insert("infeasibility".into(), infeasibility_json(reason));
+    } else if !report.optimal {
+        diag.insert(
+            "infeasibility".into(),
+            json!({"reason": format!("{} found no distribution within the torque bounds", method.name())}),
+        );
+    }
+    if let Some(m) = report.multiplier {
+        diag.insert("multiplier".into(), json!(m));
+    }
+    if !report.active.is_empty() {
+        diag.insert(
+            "active_bounds".into(),
+            report.active.iter().map(active_json).collect(),
+        );
+    }
+    if let Some(it) = report.iterations {
+        diag.insert("iterations".into(), json!(it));
+    }
     match method {
-        Method::Exact | Method::ClarabelReduced => {
-            let (outcome, reduced_json) = if method == Method::Exact {
-                run_reduced(&mut LoadSolver::new(), &problem)?
-            } else {
-                run_reduced(
-                    &mut LoadSolver::with_backend(ClarabelReducedSolver::default()),
-                    &problem,
-                )?
-            };
-            match outcome {
-                Err(reason) => Ok(infeasible(json!({
-                    "infeasibility": infeasibility_json(&reason),
-                    "reduced": reduced_json,
-                }))),
-                Ok(d) => {
-                    let internal = internal_json(&problem, &d.grip_wrenches, stiffness.as_ref())?;
-                    Ok(json!({
-                        "status": "optimal", "method": method_name,
-                        "alpha": d.alpha, "tau": rows_of(&d.torques), "cost": d.cost,
-                        "wrench": wrench,
-                        "reference_wrenches": d.reference_wrenches.iter().map(vec6).collect::<Vec<_>>(),
-                        "grip_wrenches": d.grip_wrenches.iter().map(vec6).collect::<Vec<_>>(),
-                        "internal": internal,
-                        "diagnostics": {
-                            "multiplier": d.multiplier,
-                            "active_bounds": d.active.iter().map(active_json).collect::<Vec<_>>(),
-                            "reduced": reduced_json,
-                        },
-                    }))
-                }
-            }
+        LoadMethod::Exact | LoadMethod::ClarabelReduced => {
+            diag.insert("reduced".into(), reduced_json(&problem)?);
         }
-        Method::ClarabelFull => {
+        LoadMethod::ClarabelFull => {
             let cmp = restriction_cost(&problem, &settings)?;
-            match solve_full_clarabel(&problem, &settings)? {
-                FullOutcome::Infeasible { iterations } => Ok(infeasible(json!({
-                    "infeasibility": {"reason": "Clarabel found the full formulation (Choi-Lee eq. 9) infeasible"},
-                    "iterations": iterations,
-                }))),
-                FullOutcome::Optimal {
-                    distribution: d,
-                    iterations,
-                } => {
-                    let internal = internal_json(&problem, &d.grip_wrenches, stiffness.as_ref())?;
-                    Ok(json!({
-                        "status": "optimal", "method": method_name,
-                        "alpha": d.split.shares, "tau": rows_of(&d.torques), "cost": d.cost,
-                        "wrench": wrench,
-                        "reference_wrenches": d.reference_wrenches.iter().map(vec6).collect::<Vec<_>>(),
-                        "grip_wrenches": d.grip_wrenches.iter().map(vec6).collect::<Vec<_>>(),
-                        "internal": internal,
-                        "diagnostics": {
-                            "iterations": iterations,
-                            "alpha_meaning": "shares of F along the resultant: h_i = alpha_i F + e_i",
-                            "internal_wrench": d.split.internal.iter().map(vec6).collect::<Vec<_>>(),
-                            "internal_wrench_norm": d.split.internal_norm,
-                            "zero_internal_cost": cmp.zero_internal_cost,
-                            "full_cost": cmp.full_cost,
-                            "cost_ratio_zero_internal_over_full": cmp.ratio,
-                        },
-                    }))
-                }
-            }
+            diag.insert("zero_internal_cost".into(), json!(cmp.zero_internal_cost));
+            diag.insert("full_cost".into(), json!(cmp.full_cost));
+            diag.insert(
+                "cost_ratio_zero_internal_over_full".into(),
+                json!(cmp.ratio),
+            );
         }
-        Method::PseudoInverse => {
-            let pinv = weighted_pseudo_inverse(&problem)?;
-            let d = &pinv.distribution;
-            let internal = internal_json(&problem, &d.grip_wrenches, stiffness.as_ref())?;
-            Ok(json!({
-                "status": "optimal", "method": method_name,
-                "alpha": d.split.shares, "tau": rows_of(&d.torques), "cost": d.cost,
-                "wrench": wrench,
-                "reference_wrenches": d.reference_wrenches.iter().map(vec6).collect::<Vec<_>>(),
-                "grip_wrenches": d.grip_wrenches.iter().map(vec6).collect::<Vec<_>>(),
-                "internal": internal,
-                "diagnostics": {
-                    "bounds_ignored": true,
-                    "bound_violations": pinv.violations.iter().map(|v| json!({
-                        "robot": v.robot, "joint": v.joint, "bound": bound_name(v.bound),
-                        "tau": v.torque, "limit": v.limit, "excess": v.excess,
-                    })).collect::<Vec<_>>(),
-                    "balance_residual": pinv.balance_residual,
-                    "internal_wrench": d.split.internal.iter().map(vec6).collect::<Vec<_>>(),
-                    "internal_wrench_norm": d.split.internal_norm,
-                },
-            }))
+        LoadMethod::PseudoInverse => {
+            diag.insert("bounds_ignored".into(), json!(true));
+            diag.insert(
+                "bound_violations".into(),
+                report
+                    .violations
+                    .iter()
+                    .map(|v| {
+                        json!({"robot": v.robot, "joint": v.joint, "bound": bound_name(v.bound),
+                               "tau": v.torque, "limit": v.limit, "excess": v.excess})
+                    })
+                    .collect(),
+            );
         }
     }
+    if !report.optimal {
+        return Ok(json!({
+            "status": "infeasible", "method": method.name(), "alpha": null, "tau": null,
+            "cost": null, "wrench": report.wrench, "reference_wrenches": null,
+            "grip_wrenches": null, "internal": null, "diagnostics": Value::Object(diag),
+        }));
+    }
+    if matches!(method, LoadMethod::ClarabelFull | LoadMethod::PseudoInverse) {
+        diag.insert(
+            "alpha_meaning".into(),
+            json!(
+                "shares of F along the resultant: h_i = alpha_i F + e_i, e_i the internal wrench"
+            ),
+        );
+    }
+    diag.insert("internal_wrench".into(), json!(report.internal));
+    diag.insert("internal_wrench_norm".into(), json!(report.internal_norm));
+    let grips: Vec<Vector6<f64>> = report
+        .grip_wrenches
+        .iter()
+        .map(|w| Vector6::from_column_slice(w))
+        .collect();
+    let internal = internal_json(&problem, &grips, stiffness.as_ref())?;
+    Ok(json!({
+        "status": "optimal", "method": method.name(),
+        "alpha": report.alpha, "tau": report.torques, "cost": report.cost,
+        "wrench": report.wrench,
+        "reference_wrenches": report.reference_wrenches,
+        "grip_wrenches": report.grip_wrenches,
+        "internal": internal,
+        "diagnostics": Value::Object(diag),
+    }))
 }
 
 /// Runs `solve`.
