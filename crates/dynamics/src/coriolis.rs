@@ -86,15 +86,31 @@ pub fn coriolis_matrix<'a>(
 
 /// `B = ½ (v×* I − I v× + X(I v))` (linear-first 6×6; see module docs).
 fn body_b(y: &SpatialInertia, v: &Motion) -> Matrix6<f64> {
-    let ym = y.to_matrix();
-    let xv = v.cross_matrix();
-    let ydot = -(xv.transpose() * ym) - ym * xv;
-    let h = y.apply(v);
-    let mut x = Matrix6::zeros();
-    let fl = skew(&h.linear);
-    let na = skew(&h.angular);
-    x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-fl));
-    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-fl));
-    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-na));
-    (ydot + x) * 0.5
+    // Blocks of İ = v×* I − I v× with I = [[m 1, −[h]], [[h], I_o]], v = (v_l, ω), using
+    // [a][b] − [b][a] = [a × b] and [a][b] + [b][a] = b aᵀ + a bᵀ − 2 (a·b) 1:
+    //   İ_00 = 0,  İ_01 = [h × ω − m v_l],  İ_10 = [m v_l − h × ω],
+    //   İ_11 = [ω] I_o − I_o [ω] − (h v_lᵀ + v_l hᵀ − 2 (v_l·h) 1);
+    // and X(f, n) = [[0, −[f]], [−[f], −[n]]] for (f, n) = I v.
+    let h = &y.first_moment;
+    let vl = &v.linear;
+    let w = &v.angular;
+    let f = y.apply(v);
+    let hw = h.cross(w);
+    let mv = vl * y.mass;
+    let b01 = skew(&(hw - mv - f.linear));
+    let b10 = skew(&(mv - hw - f.linear));
+    let sw = skew(w);
+    let mut b11 = sw * y.rotational
+        - y.rotational * sw
+        - (h * vl.transpose() + vl * h.transpose())
+        - skew(&f.angular);
+    let d = 2.0 * vl.dot(h);
+    b11[(0, 0)] += d;
+    b11[(1, 1)] += d;
+    b11[(2, 2)] += d;
+    let mut b = Matrix6::zeros();
+    b.fixed_view_mut::<3, 3>(0, 3).copy_from(&(b01 * 0.5));
+    b.fixed_view_mut::<3, 3>(3, 0).copy_from(&(b10 * 0.5));
+    b.fixed_view_mut::<3, 3>(3, 3).copy_from(&(b11 * 0.5));
+    b
 }
