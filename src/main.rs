@@ -21,10 +21,16 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            let mut last = e.to_string();
+            eprintln!("error: {last}");
             let mut source = std::error::Error::source(&e);
             while let Some(s) = source {
-                eprintln!("  caused by: {s}");
+                // Some errors already spell out their cause: print each message once.
+                let text = s.to_string();
+                if !last.contains(&text) {
+                    eprintln!("  caused by: {text}");
+                }
+                last = text;
                 source = s.source();
             }
             ExitCode::from(e.exit_code())

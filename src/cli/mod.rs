@@ -140,19 +140,19 @@ pub enum CliError {
         source: serde_json::Error,
     },
     /// The robot model could not be loaded or reduced.
-    #[error("robot model")]
+    #[error(transparent)]
     Model(#[from] loadshare_dynamics::ModelError),
     /// An input does not fit the model (wrong length, frame index out of range).
-    #[error("dynamics")]
+    #[error(transparent)]
     Dimension(#[from] loadshare_dynamics::DimensionError),
     /// An input is inconsistent (wrong length, unknown frame, …).
     #[error("{0}")]
     Input(String),
     /// The solver rejected the problem.
-    #[error("load-distribution problem")]
+    #[error(transparent)]
     Solver(#[from] loadshare_solver::SolverError),
     /// The grasp (internal-force report) rejected its input.
-    #[error("grasp")]
+    #[error(transparent)]
     Grasp(#[from] loadshare_solver::GraspError),
 }
 

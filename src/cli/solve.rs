@@ -205,6 +205,27 @@ fn stiffness_matrix(k: &[[f64; 6]], l: usize) -> Result<DMatrix<f64>, CliError> 
     Ok(m)
 }
 
+/// For a capacity failure (Σ α_max < 1 or Σ α_min > 1), what limits each robot's share: the
+/// bound of eq. 17 and the joint torque bound (eq. 14) or share limit (eq. 11) behind it.
+fn binding_json(problem: &LoadProblem, reason: &Infeasibility) -> Result<Option<Value>, CliError> {
+    let upper = match reason {
+        Infeasibility::SumMaxBelowOne { .. } => true,
+        Infeasibility::SumMinAboveOne { .. } => false,
+        _ => return Ok(None),
+    };
+    let r = ReducedProblem::new(problem, &ReductionOptions::default())?;
+    let rows = (0..r.len())
+        .map(|i| {
+            if upper {
+                json!({"robot": i, "alpha_max": r.alpha_max[i], "source": source_json(&r.upper_source[i])})
+            } else {
+                json!({"robot": i, "alpha_min": r.alpha_min[i], "source": source_json(&r.lower_source[i])})
+            }
+        })
+        .collect();
+    Ok(Some(Value::Array(rows)))
+}
+
 /// The reduced problem (Choi–Lee eq. 12–17) as JSON.
 fn reduced_json(problem: &LoadProblem) -> Result<Value, CliError> {
     let r = ReducedProblem::new(problem, &ReductionOptions::default())?;
@@ -261,7 +282,11 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
 
     let mut diag = Map::new();
     if let Some(reason) = &report.infeasibility {
-        diag.insert("infeasibility".into(), infeasibility_json(reason));
+        let mut why = infeasibility_json(reason);
+        if let Some(binding) = binding_json(&problem, reason)? {
+            why["binding"] = binding;
+        }
+        diag.insert("infeasibility".into(), why);
     } else if !report.optimal {
         diag.insert(
             "infeasibility".into(),
