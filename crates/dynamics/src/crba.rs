@@ -38,17 +38,14 @@ pub fn crba<'a>(
         data.composite[i] = SpatialInertia::from_inertia_placed(&model.bodies[i], x);
     }
     let m = data.mass_matrix.as_mut_slice();
-    // In a serial chain (joint i's parent is i − 1) every entry is written below; otherwise
-    // the entries of joint pairs where neither supports the other stay zero.
-    let chain = model
-        .joints
-        .iter()
-        .enumerate()
-        .all(|(i, j)| j.parent == i.checked_sub(1));
-    if !chain {
-        m.fill(0.0);
-    }
     for i in (0..n).rev() {
+        // Joints after i's subtree (i..subtree_end[i] in depth-first order) neither support
+        // nor are supported by i: those entries are zero (none in a serial chain). Every other
+        // entry is written below.
+        for jdx in model.subtree_end[i].clamp(i + 1, n)..n {
+            m[i * n + jdx] = 0.0;
+            m[jdx * n + i] = 0.0;
+        }
         let yc = data.composite[i];
         let f = yc.apply(&data.world_subspace[i]);
         let mut k = Some(i);
