@@ -17,6 +17,7 @@ use nalgebra::DMatrix;
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
 /// every joint moves some mass) into `data.mass_matrix`. Also fills `data.joint_placements`.
+/// The zero entries (joint pairs in different branches) come from `model.subtree_end`.
 pub fn crba<'a>(
     model: &Model,
     data: &'a mut Data,
