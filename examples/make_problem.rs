@@ -16,6 +16,9 @@
 //! cargo run --release --example make_problem -- --mass 60 --out assets/scenarios/two_ur5_box_heavy.json
 //! cargo run --release --example make_problem -- --panda --out assets/scenarios/two_ur5_panda_box.json
 //! ```
+//! Each file also carries a `contact_stiffness` (2·10⁵ N/m, 5·10³ N·m/rad per grip, a typical
+//! wrist force/torque sensor and flange) so that `solve` reports the stiffness-weighted internal
+//! force beside the Euclidean one.
 //! Prints the path written and the resultant wrench F (Choi–Lee eq. 2). The file follows the
 //! schema of `loadshare solve` (world frame, SI units, `null` for an infinite torque bound).
 
@@ -27,6 +30,11 @@ use loadshare::scenario::{cuboid_inertia, two_ur5_box, two_ur5_panda_box};
 use loadshare::solver::{LoadProblem, ObjectState};
 use nalgebra::{Vector3, Vector6};
 use serde_json::{Value, json};
+
+/// Translational grip stiffness written to the problem file (N/m).
+const GRIP_K_T: f64 = 2.0e5;
+/// Rotational grip stiffness written to the problem file (N·m/rad).
+const GRIP_K_R: f64 = 5.0e3;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut mass = 3.0;
@@ -119,6 +127,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "angular_acceleration": [0.0, 0.0, 0.0],
         },
         "robots": robots,
+        // Grip stiffness K_i per robot (diagonal: 3 translational N/m, 3 rotational N·m/rad),
+        // for the stiffness-weighted internal force (Mercorelli): a stiff wrist force/torque
+        // sensor and flange, of the order of an industrial arm's at its tool.
+        "contact_stiffness": vec![[GRIP_K_T, GRIP_K_T, GRIP_K_T, GRIP_K_R, GRIP_K_R, GRIP_K_R]; problem.num_robots()],
     });
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir)?;

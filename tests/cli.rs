@@ -493,3 +493,215 @@ fn bad_inputs_fail_cleanly() {
         &["--gravity", "not finite"],
     );
 }
+
+fn rel_close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
+}
+
+/// Every method's output carries the documented keys with the right shapes, the internal force
+/// under both definitions (the scenario files carry `contact_stiffness`), and `clarabel-full`
+/// reports both optima with their ratio.
+#[test]
+fn solve_output_schema_for_every_method() {
+    let path = scenario("two_ur5_panda_box.json");
+    let input: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let dofs: Vec<usize> = input["robots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["u"].as_array().unwrap().len())
+        .collect();
+    assert_eq!(dofs, vec![6, 6, 7]);
+    let exact = solve(&path, "exact");
+    for method in [
+        "exact",
+        "clarabel-reduced",
+        "clarabel-full",
+        "pseudo-inverse",
+    ] {
+        let d = solve(&path, method);
+        assert_eq!(d["status"], "optimal", "{method}");
+        assert_eq!(d["method"], method);
+        let tau = d["tau"].as_array().unwrap();
+        assert_eq!(
+            tau.iter()
+                .map(|t| t.as_array().unwrap().len())
+                .collect::<Vec<_>>(),
+            dofs,
+            "{method}: one torque per joint per robot"
+        );
+        assert_eq!(d["wrench"].as_array().unwrap().len(), 6);
+        for key in ["grip_wrenches", "reference_wrenches"] {
+            let w = d[key].as_array().unwrap();
+            assert_eq!(w.len(), 3, "{method} {key}");
+            assert!(w.iter().all(|x| x.as_array().unwrap().len() == 6));
+        }
+        // Σ h_i = F whatever the method (force balance, Choi–Lee eq. 6).
+        for k in 0..6 {
+            let sum: f64 = d["reference_wrenches"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|h| h[k].as_f64().unwrap())
+                .sum();
+            let f = d["wrench"][k].as_f64().unwrap();
+            assert!(
+                rel_close(sum, f, 1e-6),
+                "{method}: Σh[{k}] = {sum} ≠ F = {f}"
+            );
+        }
+        let internal = &d["internal"];
+        for def in ["euclidean", "stiffness_weighted"] {
+            let c = &internal[def];
+            assert!(c["norm"].as_f64().unwrap() >= 0.0, "{method} {def}");
+            assert_eq!(c["per_robot"].as_array().unwrap().len(), 3);
+        }
+        assert!(internal["choi_lee_residual"].as_f64().unwrap() >= 0.0);
+        assert!(d["diagnostics"].is_object());
+    }
+    // Zero-internal-force solutions are α-splits: Choi–Lee's residual vanishes.
+    assert!(exact["internal"]["choi_lee_residual"].as_f64().unwrap() < 1e-9);
+    let full = solve(&path, "clarabel-full");
+    let diag = &full["diagnostics"];
+    let z = diag["zero_internal_cost"].as_f64().unwrap();
+    let f = diag["full_cost"].as_f64().unwrap();
+    let ratio = diag["cost_ratio_zero_internal_over_full"].as_f64().unwrap();
+    assert!(rel_close(z, exact["cost"].as_f64().unwrap(), 1e-9));
+    assert!(rel_close(f, full["cost"].as_f64().unwrap(), 1e-9));
+    assert!(rel_close(ratio, z / f, 1e-12));
+    assert!(
+        ratio >= 1.0 - 1e-6,
+        "internal forces can only lower the optimum"
+    );
+    assert_eq!(diag["internal_wrench"].as_array().unwrap().len(), 3);
+}
+
+/// `null` torque bounds mean ±∞: with every bound null, the full formulation is the unbounded
+/// weighted pseudo-inverse (same optimum), and the exact zero-internal-force split is optimal.
+#[test]
+fn solve_null_bounds_are_infinite() {
+    let mut input: Value =
+        serde_json::from_str(&std::fs::read_to_string(scenario("two_ur5_box.json")).unwrap())
+            .unwrap();
+    for r in input["robots"].as_array_mut().unwrap() {
+        let n = r["u"].as_array().unwrap().len();
+        r["tau_min"] = json!(vec![Value::Null; n]);
+        r["tau_max"] = json!(vec![Value::Null; n]);
+    }
+    let path = temp_file("null-bounds.json", &input.to_string());
+    let exact = solve(&path, "exact");
+    assert_eq!(exact["status"], "optimal");
+    let full = solve(&path, "clarabel-full");
+    let pinv = solve(&path, "pseudo-inverse");
+    assert!(rel_close(
+        full["cost"].as_f64().unwrap(),
+        pinv["cost"].as_f64().unwrap(),
+        1e-6
+    ));
+    assert!(
+        pinv["diagnostics"]["bound_violations"]
+            .as_array()
+            .unwrap()
+            .is_empty()
+    );
+    // No bound can be active.
+    for a in exact["diagnostics"]["active_bounds"].as_array().unwrap() {
+        for end in ["at_min", "at_max"] {
+            assert!(a[end].is_null() || a[end]["kind"] == "share", "{a}");
+        }
+    }
+}
+
+/// `--lock` clamps 0 into the joint's limits (panda_joint4 ∈ [−3.0718, −0.0698]) and the locked
+/// model's torques equal the full model's at the locked value with zero joint rate: an
+/// independent path through the unlocked model.
+#[test]
+fn dynamics_lock_clamps_into_limits() {
+    let urdf = "assets/urdf/panda.urdf";
+    let fingers = "panda_finger_joint1,panda_finger_joint2";
+    let full_inspect = stdout_json(&run(&["inspect", "--urdf", urdf, "--json"]));
+    let j4 = full_inspect["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|j| j["name"] == "panda_joint4")
+        .unwrap()
+        .clone();
+    let upper = j4["upper"].as_f64().unwrap();
+    assert!(upper < 0.0, "panda_joint4 excludes 0: the lock must clamp");
+    let q6 = [0.1, -0.4, 0.2, 0.3, 1.2, -0.5];
+    let qd6 = [0.3, -0.2, 0.1, 0.4, -0.3, 0.2];
+    let qdd6 = [0.5, 0.1, -0.3, 0.2, 0.4, -0.1];
+    let states = json!({"states": [{"q": q6, "qd": qd6, "qdd": qdd6}]});
+    let sp = temp_file("lock6.json", &states.to_string());
+    let locked = stdout_json(&run(&[
+        "dynamics",
+        "--urdf",
+        urdf,
+        "--frame",
+        "panda_hand_tcp",
+        "--states",
+        sp.to_str().unwrap(),
+        "--lock",
+        &format!("{fingers},panda_joint4"),
+    ]));
+    let names: Vec<&str> = locked["joint_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(names.len(), 6);
+    assert!(!names.contains(&"panda_joint4"));
+    // The same instant on the 7-joint model, joint 4 held at its upper limit.
+    let ins = |v: &[f64; 6], x: f64| {
+        let mut w = v.to_vec();
+        w.insert(3, x);
+        w
+    };
+    let states7 =
+        json!({"states": [{"q": ins(&q6, upper), "qd": ins(&qd6, 0.0), "qdd": ins(&qdd6, 0.0)}]});
+    let sp7 = temp_file("lock7.json", &states7.to_string());
+    let full = stdout_json(&run(&[
+        "dynamics",
+        "--urdf",
+        urdf,
+        "--frame",
+        "panda_hand_tcp",
+        "--states",
+        sp7.to_str().unwrap(),
+        "--lock",
+        fingers,
+    ]));
+    let (a, b) = (&locked["results"][0], &full["results"][0]);
+    let mut tau7 = flat(&b["tau"]);
+    tau7.remove(3);
+    let tau6 = flat(&a["tau"]);
+    for (x, y) in tau6.iter().zip(&tau7) {
+        assert!(
+            rel_close(*x, *y, 1e-9),
+            "locked τ {tau6:?} vs full τ {tau7:?}"
+        );
+    }
+    assert_close(
+        "frame_position",
+        &a["frame_position"],
+        &b["frame_position"],
+        1e-12,
+    );
+}
+
+/// A model with no moving joint left has nothing to time: a clear error, not a panic.
+#[test]
+fn bench_without_moving_joints_fails_cleanly() {
+    let out = run(&[
+        "bench",
+        "--lock",
+        "shoulder_pan_joint,shoulder_lift_joint,elbow_joint,wrist_1_joint,wrist_2_joint,wrist_3_joint",
+        "--n",
+        "5",
+        "--reps",
+        "1",
+    ]);
+    assert_fails_naming(&out, &["no moving joint"]);
+}

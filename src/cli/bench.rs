@@ -118,6 +118,12 @@ pub fn measure(
     if opts.n == 0 || opts.reps == 0 {
         return Err(CliError::Input("--n and --reps must be at least 1".into()));
     }
+    if model.nv() == 0 {
+        return Err(CliError::Input(format!(
+            "robot {:?} has no moving joint: nothing to time",
+            model.name
+        )));
+    }
     let g = Vector3::new(0.0, 0.0, -9.81);
     let s = sample(model, opts.n, opts.seed, &g)?;
     let mut data = Data::new(model);

@@ -159,8 +159,12 @@ pub enum CliError {
 impl CliError {
     /// 2 for bad input, 1 otherwise.
     pub fn exit_code(&self) -> u8 {
+        use loadshare_solver::SolverError;
         match self {
             CliError::Read { .. } | CliError::Write { .. } => 1,
+            // A back-end failing on a valid problem is not the user's input at fault.
+            CliError::Solver(SolverError::ClarabelFailed { .. })
+            | CliError::Solver(SolverError::BackendDisagrees { .. }) => 1,
             _ => 2,
         }
     }

@@ -22,13 +22,8 @@ pub fn load(urdf: Option<&Path>, lock: &[String]) -> Result<Model, CliError> {
     if lock.is_empty() {
         return Ok(model);
     }
-    let mut values = Vec::with_capacity(lock.len());
-    for name in lock {
-        let j = model.find_joint(name)?;
-        let lim = &model.joints[j].limits;
-        values.push((name.as_str(), 0.0_f64.clamp(lim.lower, lim.upper)));
-    }
-    Ok(model.reduced(&values)?)
+    let names: Vec<&str> = lock.iter().map(String::as_str).collect();
+    Ok(model.reduced_at_zero(&names)?)
 }
 
 /// The frame index for `--frame` (required for a URDF file, `tool0` for the default robot).
