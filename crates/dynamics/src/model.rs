@@ -256,7 +256,8 @@ impl Model {
 
     /// Total mass of the moving bodies (kg), excluding what is welded to the world.
     pub fn moving_mass(&self) -> f64 {
-        self.bodies.iter().map(|b| b.mass).sum()
+        // fold from +0.0: `Sum` of an empty f64 iterator is −0.0.
+        self.bodies.iter().fold(0.0, |m, b| m + b.mass)
     }
 
     /// Total mass of every link (kg), including what is welded to the world.
