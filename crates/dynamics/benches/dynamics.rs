@@ -83,14 +83,11 @@ fn bench_robot(c: &mut Criterion, robot: &str, path: &str, frame_name: &str, loc
         }
     }) {
         Ok(m) => m,
-        Err(e) => {
-            eprintln!("skipping {robot}: {e}");
-            return;
-        }
+        // A bench that silently loses its robot would hide a regression: fail loudly.
+        Err(e) => panic!("bench {robot}: cannot load the model: {e}"),
     };
     let Some(frame) = model.frame_index(frame_name) else {
-        eprintln!("skipping {robot}: no frame {frame_name}");
-        return;
+        panic!("bench {robot}: no frame {frame_name}");
     };
     let g = Vector3::new(0.0, 0.0, -9.81);
     let mut data = Data::new(&model);

@@ -52,18 +52,20 @@ pub enum DiffKinError {
     Dimension(#[from] DimensionError),
 }
 
-/// Smallest singular value of a 6 × n Jacobian (0 if n < 6: it cannot have full row rank).
+/// Smallest singular value of a 6 × n Jacobian (0 if n < 6: it cannot have full row rank),
+/// as `sqrt(λ_min(J Jᵀ))` from the symmetric eigen-decomposition of the 6 × 6 Gram matrix.
+/// (nalgebra 0.35's SVD can be inaccurate on nearly rank-deficient input — dimforge/nalgebra
+/// #1172 — which is exactly where a singularity check matters; the symmetric eigen-solver is
+/// backward stable, so σ_min carries an absolute error of about `ε σ_max² / σ_min`, far below
+/// any useful singularity threshold.)
 pub fn smallest_singular_value(jacobian: &DMatrix<f64>) -> f64 {
-    if jacobian.ncols() < jacobian.nrows() {
+    if jacobian.ncols() < jacobian.nrows() || jacobian.nrows() != 6 {
         return 0.0;
     }
-    jacobian
-        .clone()
-        .svd(false, false)
-        .singular_values
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min)
+    let j = jacobian;
+    let gram = Matrix6::from_fn(|r, c| j.row(r).dot(&j.row(c)));
+    let lambda = gram.symmetric_eigenvalues().min();
+    lambda.max(0.0).sqrt()
 }
 
 /// Joint velocities `q̇` (rad/s, m/s) that give frame `frame` the twist `twist = [v; ω]`

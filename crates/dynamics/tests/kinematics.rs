@@ -452,3 +452,38 @@ fn hot_paths_allocate_nothing() {
         );
     }
 }
+
+/// `smallest_singular_value` on Jacobians built with known singular values
+/// (`J = U [diag(s) 0] Vᵀ`, U and V random orthogonal), including nearly singular ones, where
+/// the singularity check matters most.
+#[test]
+fn smallest_singular_value_matches_constructed_spectrum() {
+    let mut seed = 7u64;
+    let mut rnd = move || {
+        // xorshift64*: deterministic, no dependency.
+        seed ^= seed >> 12;
+        seed ^= seed << 25;
+        seed ^= seed >> 27;
+        (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for (n, s_min) in [(6, 1e-1), (6, 1e-4), (7, 1e-6), (9, 3e-3)] {
+        let u = DMatrix::from_fn(6, 6, |_, _| rnd()).qr().q();
+        let v = DMatrix::from_fn(n, n, |_, _| rnd()).qr().q();
+        let mut s = DMatrix::zeros(6, n);
+        let values = [2.0, 1.5, 1.0, 0.7, 0.3, s_min];
+        for (k, &x) in values.iter().enumerate() {
+            s[(k, k)] = x;
+        }
+        let j = &u * s * v.transpose();
+        let got = smallest_singular_value(&j);
+        assert!(
+            (got - s_min).abs() <= 1e-9,
+            "n = {n}: σ_min = {got:e}, constructed {s_min:e}"
+        );
+    }
+    // Fewer than 6 joints: never full row rank.
+    assert_eq!(
+        smallest_singular_value(&DMatrix::from_element(6, 5, 1.0)),
+        0.0
+    );
+}
