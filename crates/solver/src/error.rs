@@ -115,9 +115,11 @@ pub enum SolverError {
     },
     /// NaN or ±∞ in a robot field where only finite numbers are allowed. For the torque bounds,
     /// NaN is never allowed, −∞ is allowed only in τ_min and +∞ only in τ_max.
-    #[error(
-        "robot {robot}, {field}, index {index}: value {value} is not allowed (NaN, or an infinity where none may be)"
-    )]
+    ///
+    /// Display: `robot 1: jacobian[row 2, joint 3] is NaN (must be finite)`,
+    /// `robot 0: offset z (component 2) is inf (must be finite)`,
+    /// `robot 0, joint 3: tau_min is NaN (tau_min may be -inf, but not NaN or +inf)`.
+    #[error(fmt = fmt_non_finite)]
     NonFinite {
         /// Robot index.
         robot: usize,
@@ -156,7 +158,10 @@ pub enum SolverError {
         tau_max: f64,
     },
     /// NaN or ±∞ in the object data or the gravity vector.
-    #[error("object: {field}, index {index}: value {value} is not finite")]
+    ///
+    /// Display: `object: inertia[row 1, col 2] is NaN (must be finite)`,
+    /// `object: gravity z (component 2) is inf (must be finite)`, `object: mass is NaN …`.
+    #[error(fmt = fmt_non_finite_object)]
     NonFiniteObject {
         /// Offending field.
         field: ObjectField,
@@ -194,7 +199,10 @@ pub enum SolverError {
     },
     /// A computed quantity (the wrench F, V_i F, a_i, b_i, c_i) overflowed to ±∞ or NaN although
     /// the inputs were finite.
-    #[error("robot {robot:?}: {quantity} is not finite ({value}); inputs are too large")]
+    ///
+    /// Display: `robot 1: a_i (eq. 12) is not finite (inf); the inputs are too large`, or without
+    /// the robot prefix for a quantity of the whole problem.
+    #[error(fmt = fmt_non_finite_result)]
     NonFiniteResult {
         /// Robot index, if the quantity belongs to one robot.
         robot: Option<usize>,
@@ -238,4 +246,99 @@ pub enum SolverError {
         /// Back-end name.
         backend: &'static str,
     },
+}
+
+/// Name of component `index` of a 3-vector (`x`, `y`, `z`) or of a wrench (force first).
+fn component_name(index: usize, wrench: bool) -> &'static str {
+    const XYZ: [&str; 3] = ["x", "y", "z"];
+    const WRENCH: [&str; 6] = [
+        "force x", "force y", "force z", "moment x", "moment y", "moment z",
+    ];
+    if wrench {
+        WRENCH.get(index).copied().unwrap_or("?")
+    } else {
+        XYZ.get(index).copied().unwrap_or("?")
+    }
+}
+
+/// Display of [`SolverError::NonFinite`]: names robot, joint (and Jacobian row) in words.
+fn fmt_non_finite(
+    robot: &usize,
+    field: &RobotField,
+    index: &usize,
+    row: &Option<usize>,
+    value: &f64,
+    f: &mut std::fmt::Formatter<'_>,
+) -> std::fmt::Result {
+    match (field, row) {
+        (RobotField::Jacobian, Some(row)) => write!(
+            f,
+            "robot {robot}: jacobian[row {row}, joint {index}] is {value} (must be finite)"
+        ),
+        (RobotField::Jacobian, None) => write!(
+            f,
+            "robot {robot}: jacobian column of joint {index} holds {value} (must be finite)"
+        ),
+        (RobotField::Offset, _) => write!(
+            f,
+            "robot {robot}: offset {} (component {index}) is {value} (must be finite)",
+            component_name(*index, false)
+        ),
+        (RobotField::TauMin, _) => write!(
+            f,
+            "robot {robot}, joint {index}: tau_min is {value} (tau_min may be -inf, but not NaN or +inf)"
+        ),
+        (RobotField::TauMax, _) => write!(
+            f,
+            "robot {robot}, joint {index}: tau_max is {value} (tau_max may be +inf, but not NaN or -inf)"
+        ),
+        (RobotField::Bias | RobotField::Weights, _) => write!(
+            f,
+            "robot {robot}, joint {index}: {field} is {value} (must be finite)"
+        ),
+    }
+}
+
+/// Display of [`SolverError::NonFiniteObject`].
+fn fmt_non_finite_object(
+    field: &ObjectField,
+    index: &usize,
+    value: &f64,
+    f: &mut std::fmt::Formatter<'_>,
+) -> std::fmt::Result {
+    match field {
+        ObjectField::Mass => write!(f, "object: mass is {value} (must be finite)"),
+        ObjectField::Inertia => write!(
+            f,
+            "object: inertia[row {}, col {}] is {value} (must be finite)",
+            index / 3,
+            index % 3
+        ),
+        ObjectField::Wrench => write!(
+            f,
+            "object: wrench {} (component {index}) is {value} (must be finite)",
+            component_name(*index, true)
+        ),
+        _ => write!(
+            f,
+            "object: {field} {} (component {index}) is {value} (must be finite)",
+            component_name(*index, false)
+        ),
+    }
+}
+
+/// Display of [`SolverError::NonFiniteResult`]: the robot prefix only when there is a robot.
+fn fmt_non_finite_result(
+    robot: &Option<usize>,
+    quantity: &&'static str,
+    value: &f64,
+    f: &mut std::fmt::Formatter<'_>,
+) -> std::fmt::Result {
+    if let Some(robot) = robot {
+        write!(f, "robot {robot}: ")?;
+    }
+    write!(
+        f,
+        "{quantity} is not finite ({value}); the inputs are too large"
+    )
 }

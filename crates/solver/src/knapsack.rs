@@ -72,6 +72,11 @@ pub struct KnapsackWorkspace {
 /// `2 a_i α_i + b_i − λ` is 0 if `lo_i < α_i < hi_i`, ≥ 0 at `lo_i`, ≤ 0 at `hi_i`), or `None` if
 /// the problem is infeasible (`lo_i > hi_i`, `Σ lo > 1 + tol` or `Σ hi < 1 − tol`,
 /// tol = [`alpha_sum_tolerance`]).
+///
+/// Also returns `None`, leaving `alpha` untouched, if the slices do not all have the same length
+/// l (`a`, `b`, `lo`, `hi`, `alpha`) or l = 0: there is no well-posed problem to solve, and this
+/// low-level entry point does not panic on it. Callers that must tell that apart from
+/// infeasibility check the lengths themselves ([`LoadSolver`] always passes matching lengths).
 pub fn solve_quadratic_knapsack(
     a: &[f64],
     b: &[f64],
@@ -81,7 +86,9 @@ pub fn solve_quadratic_knapsack(
     alpha: &mut [f64],
 ) -> Option<f64> {
     let l = a.len();
-    debug_assert!(b.len() == l && lo.len() == l && hi.len() == l && alpha.len() == l);
+    if b.len() != l || lo.len() != l || hi.len() != l || alpha.len() != l {
+        return None;
+    }
     let (mut slo, mut shi) = (0.0, 0.0);
     for i in 0..l {
         if lo[i] > hi[i] || lo[i].is_nan() || hi[i].is_nan() {

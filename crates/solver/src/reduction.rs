@@ -173,7 +173,34 @@ pub enum Infeasibility {
     },
 }
 
+impl std::fmt::Display for TorqueBound {
+    /// `tau_min` or `tau_max`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            TorqueBound::Min => "tau_min",
+            TorqueBound::Max => "tau_max",
+        })
+    }
+}
+
+/// Words for what sets one end of `[α_i,min, α_i,max]`: `joint 2's tau_max`, or the share limit
+/// of eq. 11 (`alpha >= 0` at the lower end, `alpha <= 1` at the upper end).
+fn fmt_bound_source(
+    f: &mut std::fmt::Formatter<'_>,
+    source: AlphaBoundSource,
+    lower_end: bool,
+) -> std::fmt::Result {
+    match source {
+        AlphaBoundSource::Share if lower_end => f.write_str("the share limit alpha >= 0 (eq. 11)"),
+        AlphaBoundSource::Share => f.write_str("the share limit alpha <= 1 (eq. 11)"),
+        AlphaBoundSource::Joint { joint, bound } => write!(f, "joint {joint}'s {bound}"),
+    }
+}
+
 impl std::fmt::Display for Infeasibility {
+    /// Human-readable reason, naming robot and joint (0-based), e.g.
+    /// `robot 1: its share interval [alpha_min, alpha_max] = [0.7, 0.4] is empty (eq. 17): lower
+    /// end set by joint 2's tau_max, upper end by joint 4's tau_min`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
             Infeasibility::BiasOutsideBounds {
@@ -182,27 +209,45 @@ impl std::fmt::Display for Infeasibility {
                 bias,
                 tau_min,
                 tau_max,
-                ..
-            } => write!(
-                f,
-                "robot {robot}, joint {joint}: (V F)_j = 0 and u = {bias} is outside [{tau_min}, {tau_max}] (eq. 16)"
-            ),
+                violated,
+            } => {
+                let (side, limit) = match violated {
+                    TorqueBound::Min => ("below", tau_min),
+                    TorqueBound::Max => ("above", tau_max),
+                };
+                write!(
+                    f,
+                    "robot {robot}, joint {joint}: the load does not reach this joint ((V_i F)_j = 0, eq. 16), \
+                     and its bias torque u = {bias} is {side} {violated} = {limit} \
+                     (allowed [{tau_min}, {tau_max}])"
+                )
+            }
             Infeasibility::EmptyInterval {
                 robot,
                 alpha_min,
                 alpha_max,
                 lower,
                 upper,
-            } => write!(
+            } => {
+                write!(
+                    f,
+                    "robot {robot}: its share interval [alpha_min, alpha_max] = [{alpha_min}, {alpha_max}] \
+                     is empty (eq. 17): lower end set by "
+                )?;
+                fmt_bound_source(f, lower, true)?;
+                f.write_str(", upper end by ")?;
+                fmt_bound_source(f, upper, false)
+            }
+            Infeasibility::SumMaxBelowOne { sum, margin } => write!(
                 f,
-                "robot {robot}: alpha_min = {alpha_min} ({lower:?}) > alpha_max = {alpha_max} ({upper:?}) (eq. 17)"
+                "the robots cannot carry the load: their largest shares sum to only {sum} \
+                 (sum of alpha_max < 1 by {margin}, eq. 18)"
             ),
-            Infeasibility::SumMaxBelowOne { sum, margin } => {
-                write!(f, "sum of alpha_max = {sum} < 1 by {margin}")
-            }
-            Infeasibility::SumMinAboveOne { sum, margin } => {
-                write!(f, "sum of alpha_min = {sum} > 1 by {margin}")
-            }
+            Infeasibility::SumMinAboveOne { sum, margin } => write!(
+                f,
+                "the robots' smallest admissible shares sum to {sum}, more than the whole load \
+                 (sum of alpha_min > 1 by {margin}, eq. 18)"
+            ),
         }
     }
 }

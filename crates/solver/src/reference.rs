@@ -19,7 +19,9 @@
 //! # Internal wrench of a distribution
 //! For reference-point wrenches `h_i` with `Σ h_i = F`, [`split_along_resultant`] writes
 //! `h_i = β_i F + e_i` with `β_i = h_iᵀF / FᵀF` (Euclidean projection on F in wrench coordinates,
-//! N and N·m mixed as-is), so `Σ β_i = 1` and `Σ e_i = 0`. `e_i` is the part of the distribution
+//! N and N·m mixed as-is), so `Σ β_i = 1` and `Σ e_i = 0`. For `F = 0` the shares along F are
+//! undefined: [`ResultantSplit::shares`] holds 0 (so `e_i = h_i`, all of it internal) and
+//! [`LoadReport::alpha`] of `clarabel-full`/`pseudo-inverse` is left empty. `e_i` is the part of the distribution
 //! that is not an α-split (Choi–Lee eq. 10, their definition of zero internal force: every `h_i`
 //! parallel to F). It is zero for every Choi–Lee solution; for the full optimum it is the internal
 //! wrench the zero-internal-force restriction forbids. (Other definitions — the Euclidean or
@@ -134,7 +136,7 @@ fn run_clarabel(
         }),
         status => Err(SolverError::ClarabelFailed {
             problem,
-            status: format!("{status:?}"),
+            status: status.to_string(),
             iterations: sol.iterations,
         }),
     }
@@ -277,7 +279,9 @@ pub fn solve_share_qp_clarabel(
 /// `h_i = β_i F + e_i` (module docs): the shares along F and the non-α-split remainder.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResultantSplit {
-    /// β_i = h_iᵀF / FᵀF (0 if F = 0).
+    /// β_i = h_iᵀF / FᵀF. If F = 0 (every component exactly 0) the shares along F are
+    /// undefined; they are then set to 0, so `Σ β_i = 0` (not 1) and `e_i = h_i`. Check F before
+    /// reading them as a split of the load ([`LoadReport::alpha`] is left empty in that case).
     pub shares: Vec<f64>,
     /// e_i = h_i − β_i F (world frame, at the reference point, force first).
     pub internal: Vec<Vector6<f64>>,
@@ -285,12 +289,22 @@ pub struct ResultantSplit {
     pub internal_norm: f64,
 }
 
-/// Split reference-point wrenches `h_i` along the resultant F (module docs).
+/// Split reference-point wrenches `h_i` along the resultant F (module docs). F is scaled by its
+/// largest component first, so a tiny but nonzero F (whose FᵀF underflows) still splits.
 pub fn split_along_resultant(h: &[Vector6<f64>], f: &Vector6<f64>) -> ResultantSplit {
-    let ff = f.norm_squared();
+    let scale = f.amax();
+    let defined = scale > 0.0;
+    let unit = if defined { f / scale } else { *f };
+    let uu = unit.norm_squared();
     let shares: Vec<f64> = h
         .iter()
-        .map(|hi| if ff > 0.0 { hi.dot(f) / ff } else { 0.0 })
+        .map(|hi| {
+            if defined {
+                hi.dot(&unit) / uu / scale
+            } else {
+                0.0
+            }
+        })
         .collect();
     let internal: Vec<Vector6<f64>> = h.iter().zip(&shares).map(|(hi, &s)| hi - f * s).collect();
     let internal_norm = internal
@@ -523,7 +537,11 @@ pub struct LoadReport {
     /// True if a distribution was found (optimal), false if the method found none (infeasible).
     pub optimal: bool,
     /// For `exact`/`clarabel-reduced`: the shares α_i (eq. 10). For `clarabel-full` and
-    /// `pseudo-inverse`: the shares β_i = h_iᵀF/FᵀF along F (module docs). Empty if infeasible.
+    /// `pseudo-inverse`: the shares β_i = h_iᵀF/FᵀF along F (module docs). Empty if infeasible
+    /// (`optimal = false`), and also empty for `clarabel-full`/`pseudo-inverse` when F = 0
+    /// (every component exactly 0): there is no load to share, the shares along F are undefined,
+    /// and the whole `h_i` is reported in `internal`. (The zero-internal-force methods still
+    /// report their α, which for F = 0 only weights the bias terms, eq. 12.)
     pub alpha: Vec<f64>,
     /// τ_i per robot (eq. 5). Empty if infeasible.
     pub torques: Vec<Vec<f64>>,
@@ -595,7 +613,10 @@ impl LoadReport {
 
     fn with_wrenches(mut self, d: &WrenchDistribution) -> Self {
         self.optimal = true;
-        self.alpha = d.split.shares.clone();
+        // F = 0: shares along F are undefined (see the field doc); leave `alpha` empty.
+        if self.wrench.iter().any(|&x| x != 0.0) {
+            self.alpha = d.split.shares.clone();
+        }
         self.torques = d.torques.iter().map(|t| t.as_slice().to_vec()).collect();
         self.cost = Some(d.cost);
         self.reference_wrenches = d.reference_wrenches.iter().map(arr6).collect();

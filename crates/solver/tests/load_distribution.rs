@@ -670,3 +670,95 @@ fn reused_solver_handles_shape_changes() {
         }
     }
 }
+
+#[test]
+fn knapsack_mismatched_lengths_return_none_without_panic() {
+    // Release builds used to index out of bounds (the lengths were only debug-asserted).
+    let mut ws = KnapsackWorkspace::default();
+    let two = [1.0, 1.0];
+    let zero2 = [0.0, 0.0];
+    let one = [1.0];
+    let three = [1.0, 1.0, 1.0];
+    for (a, b, lo, hi, n_alpha) in [
+        (&two[..], &one[..], &zero2[..], &two[..], 2), // b short
+        (&two[..], &zero2[..], &one[..], &two[..], 2), // lo short
+        (&two[..], &zero2[..], &zero2[..], &three[..], 2), // hi long
+        (&two[..], &zero2[..], &zero2[..], &two[..], 1), // alpha short
+        (&two[..], &zero2[..], &zero2[..], &two[..], 3), // alpha long
+        (&one[..], &zero2[..], &zero2[..], &two[..], 2), // a short
+    ] {
+        let mut alpha = vec![7.0; n_alpha];
+        let r = solve_quadratic_knapsack(a, b, lo, hi, &mut ws, &mut alpha);
+        assert_eq!(
+            r,
+            None,
+            "lengths {} {} {} {} {n_alpha}",
+            a.len(),
+            b.len(),
+            lo.len(),
+            hi.len()
+        );
+        assert!(alpha.iter().all(|&x| x == 7.0), "alpha written: {alpha:?}");
+    }
+    // The same workspace still solves a well-formed problem afterwards (α = ½, ½, λ = 1).
+    let mut alpha = [0.0; 2];
+    let lam = solve_quadratic_knapsack(&two, &zero2, &zero2, &two, &mut ws, &mut alpha);
+    assert_eq!(lam, Some(1.0));
+    assert_eq!(alpha, [0.5, 0.5]);
+}
+
+#[test]
+fn zero_wrench_full_and_pinv_report_no_shares() {
+    // F = 0 with a bias on robot 0: there is no load to share, so β_i = h_iᵀF/FᵀF is undefined.
+    let (_, mut robots) = symmetric_pair();
+    robots[0].bias = DVector::from_vec(vec![1.0, 0.0, 0.0, 0.0, 2.0, 0.0]);
+    let p = LoadProblem::from_wrench(Vector6::zeros(), robots.clone()).unwrap();
+    let settings = ReferenceQpSettings::default();
+    for method in [LoadMethod::ClarabelFull, LoadMethod::PseudoInverse] {
+        let r = solve_with_method(&p, method, &settings).unwrap();
+        assert!(r.optimal, "{}", method.name());
+        assert!(r.alpha.is_empty(), "{}: {:?}", method.name(), r.alpha);
+        assert_eq!(r.torques.len(), 2);
+        // With no share along F, all of h_i is internal: e_i = h_i, and Σ h_i = F = 0.
+        assert_eq!(r.internal, r.reference_wrenches, "{}", method.name());
+        let sum: f64 = (0..6)
+            .map(|k| (r.reference_wrenches[0][k] + r.reference_wrenches[1][k]).abs())
+            .sum();
+        assert!(sum < 1e-6, "{}: Σ h_i = {sum}", method.name());
+    }
+    // The zero-internal-force methods keep their α (it weights only the bias terms, eq. 12).
+    let r = solve_with_method(&p, LoadMethod::Exact, &settings).unwrap();
+    assert!(r.optimal && r.alpha.len() == 2);
+    assert!(close(r.alpha.iter().sum::<f64>(), 1.0, 1e-14));
+    // Control: with F ≠ 0 the full/pinv methods do report shares along F, summing to 1.
+    let (f, _) = symmetric_pair();
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    for method in [LoadMethod::ClarabelFull, LoadMethod::PseudoInverse] {
+        let r = solve_with_method(&p, method, &settings).unwrap();
+        assert_eq!(r.alpha.len(), 2, "{}", method.name());
+        assert!(
+            close(r.alpha.iter().sum::<f64>(), 1.0, 1e-6),
+            "{:?}",
+            r.alpha
+        );
+    }
+}
+
+#[test]
+fn split_along_tiny_resultant_does_not_underflow() {
+    // FᵀF = 1e-340 underflows to 0, but F ≠ 0: the split must still be 0.3 / 0.7.
+    let f = Vector6::new(0.0, 0.0, 1e-170, 0.0, 0.0, 0.0);
+    let h = [f * 0.3, f * 0.7];
+    let s = split_along_resultant(&h, &f);
+    assert!(
+        close(s.shares[0], 0.3, 1e-15) && close(s.shares[1], 0.7, 1e-15),
+        "{:?}",
+        s.shares
+    );
+    assert!(s.internal_norm <= 1e-185, "{}", s.internal_norm);
+    // F = 0 exactly: shares stay 0 (documented), e_i = h_i.
+    let h = [Vector6::repeat(1.0), Vector6::repeat(-1.0)];
+    let s = split_along_resultant(&h, &Vector6::zeros());
+    assert_eq!(s.shares, vec![0.0, 0.0]);
+    assert_eq!(s.internal, h.to_vec());
+}
