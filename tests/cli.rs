@@ -705,3 +705,35 @@ fn bench_without_moving_joints_fails_cleanly() {
     ]);
     assert_fails_naming(&out, &["no moving joint"]);
 }
+
+/// A massless object at rest needs F = 0: the zero-internal-force methods still answer (any
+/// split carries nothing; τ_i = u_i), the internal-force methods report no shares (`null`, since
+/// shares along F = 0 are undefined) and may still beat it by pushing the arms against each
+/// other.
+#[test]
+fn solve_zero_wrench() {
+    let mut input: Value =
+        serde_json::from_str(&std::fs::read_to_string(scenario("two_ur5_box.json")).unwrap())
+            .unwrap();
+    input["object"]["mass"] = json!(0.0);
+    input["object"]["acceleration"] = json!([0.0, 0.0, 0.0]);
+    let path = temp_file("zero-wrench.json", &input.to_string());
+    let exact = solve(&path, "exact");
+    assert_eq!(exact["status"], "optimal");
+    assert!(flat(&exact["wrench"]).iter().all(|&x| x == 0.0));
+    // τ_i = u_i exactly.
+    for (t, r) in exact["tau"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(input["robots"].as_array().unwrap())
+    {
+        assert_eq!(flat(t), flat(&r["u"]));
+    }
+    for method in ["clarabel-full", "pseudo-inverse"] {
+        let d = solve(&path, method);
+        assert_eq!(d["status"], "optimal", "{method}");
+        assert!(d["alpha"].is_null(), "{method}: {}", d["alpha"]);
+        assert!(d["cost"].as_f64().unwrap() <= exact["cost"].as_f64().unwrap() * (1.0 + 1e-9));
+    }
+}

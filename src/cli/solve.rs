@@ -343,11 +343,18 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
     if matches!(method, LoadMethod::ClarabelFull | LoadMethod::PseudoInverse) {
         diag.insert(
             "alpha_meaning".into(),
-            json!(
+            json!(if report.alpha.is_empty() {
+                "F = 0: there is no load to share, so shares along F are undefined (alpha is null)"
+            } else {
                 "shares of F along the resultant: h_i = alpha_i F + e_i, e_i the internal wrench"
-            ),
+            }),
         );
     }
+    let alpha = if report.alpha.is_empty() {
+        Value::Null
+    } else {
+        json!(report.alpha)
+    };
     diag.insert("internal_wrench".into(), json!(report.internal));
     diag.insert("internal_wrench_norm".into(), json!(report.internal_norm));
     let grips: Vec<Vector6<f64>> = report
@@ -358,7 +365,7 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
     let internal = internal_json(&problem, &grips, stiffness.as_ref())?;
     Ok(json!({
         "status": "optimal", "method": method.name(),
-        "alpha": report.alpha, "tau": report.torques, "cost": report.cost,
+        "alpha": alpha, "tau": report.torques, "cost": report.cost,
         "wrench": report.wrench,
         "reference_wrenches": report.reference_wrenches,
         "grip_wrenches": report.grip_wrenches,
