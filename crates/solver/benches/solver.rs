@@ -11,7 +11,7 @@
 //!   including problem setup (Clarabel has no warm start here); `clarabel_full/l=2` solves the
 //!   same instance as `build+exact/l=2`.
 //!
-//! Run: `CARGO_TARGET_DIR=/tmp/tgt-s1 cargo bench -p loadshare-solver --bench solver --
+//! Run: `cargo bench -p loadshare-solver --bench solver --
 //! --warm-up-time 1 --measurement-time 3`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
