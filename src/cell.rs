@@ -184,6 +184,14 @@ pub struct CellRobot {
     pub weights: DVector<f64>,
 }
 
+/// Wraps a dynamics error with the name of the robot it came from.
+fn dynamics_error(robot: &str) -> impl FnOnce(DimensionError) -> CellError + '_ {
+    move |source| CellError::Dynamics {
+        robot: robot.to_string(),
+        source,
+    }
+}
+
 impl CellRobot {
     /// A robot gripping at frame `grip_frame`, with bounds ±effort and unit weights.
     pub fn new(
@@ -232,18 +240,9 @@ impl CellRobot {
     /// World placement of the grip frame at `q` (forward kinematics, then `base · oMf`).
     pub fn grip_placement(&mut self, q: &[f64]) -> Result<Placement, CellError> {
         self.check_len("q", q)?;
-        forward_kinematics(&self.model, &mut self.data, q).map_err(|source| {
-            CellError::Dynamics {
-                robot: self.name.clone(),
-                source,
-            }
-        })?;
-        let x = frame_placement(&self.model, &self.data, self.grip_frame).map_err(|source| {
-            CellError::Dynamics {
-                robot: self.name.clone(),
-                source,
-            }
-        })?;
+        forward_kinematics(&self.model, &mut self.data, q).map_err(dynamics_error(&self.name))?;
+        let x = frame_placement(&self.model, &self.data, self.grip_frame)
+            .map_err(dynamics_error(&self.name))?;
         Ok(self.base.compose(&x))
     }
 
@@ -280,16 +279,9 @@ impl CellRobot {
             None,
             ReferenceFrame::LocalWorldAligned,
         )
-        .map_err(|source| CellError::Dynamics {
-            robot: self.name.clone(),
-            source,
-        })?;
-        let x = frame_placement(&self.model, &self.data, self.grip_frame).map_err(|source| {
-            CellError::Dynamics {
-                robot: self.name.clone(),
-                source,
-            }
-        })?;
+        .map_err(dynamics_error(&self.name))?;
+        let x = frame_placement(&self.model, &self.data, self.grip_frame)
+            .map_err(dynamics_error(&self.name))?;
         if out.jacobian.shape() != (6, n) {
             out.jacobian = DMatrix::zeros(6, n);
         }
@@ -316,10 +308,7 @@ impl CellRobot {
             &g_base,
             &[],
         )
-        .map_err(|source| CellError::Dynamics {
-            robot: self.name.clone(),
-            source,
-        })?;
+        .map_err(dynamics_error(&self.name))?;
         copy_into(&mut out.bias, tau);
         copy_into(&mut out.tau_min, &self.tau_min);
         copy_into(&mut out.tau_max, &self.tau_max);
@@ -377,10 +366,7 @@ impl CellRobot {
             &g_base,
             &[w],
         )
-        .map_err(|source| CellError::Dynamics {
-            robot: name.clone(),
-            source,
-        })
+        .map_err(dynamics_error(name))
     }
 
     fn check_len(&self, argument: &'static str, v: &[f64]) -> Result<(), CellError> {
