@@ -364,21 +364,32 @@ impl GraspMatrix {
     /// wrenches `stacked` (length n).
     pub fn resultant(&self, stacked: &[f64]) -> Result<Vector6<f64>, GraspError> {
         check_stacked("stacked grip wrenches", stacked, self.num_columns())?;
-        Ok(self.resultant_unchecked(stacked))
+        Ok(grasp_apply(&self.g, stacked.iter().copied()))
     }
+}
 
-    /// G x without checks (x.len() == n).
-    pub(crate) fn resultant_unchecked(&self, x: &[f64]) -> Vector6<f64> {
-        let mut y = Vector6::zeros();
-        for (c, &xc) in x.iter().enumerate() {
-            if xc != 0.0 {
-                for r in 0..6 {
-                    y[r] += self.g[(r, c)] * xc;
-                }
+/// y = G x for a 6 × n grasp matrix `g` and the n entries of x, without checks (the caller
+/// has checked the length) and without allocating; zero entries of x are skipped.
+pub(crate) fn grasp_apply(g: &DMatrix<f64>, x: impl IntoIterator<Item = f64>) -> Vector6<f64> {
+    let mut y = Vector6::zeros();
+    for (c, xc) in x.into_iter().enumerate() {
+        if xc != 0.0 {
+            for r in 0..6 {
+                y[r] += g[(r, c)] * xc;
             }
         }
-        y
     }
+    y
+}
+
+/// Z = W Gᵀ (G W Gᵀ)⁻¹ (n × d) for a d × n matrix G and an SPD weight W (n × n); `None` when
+/// the Cholesky factorisation of G W Gᵀ fails (G without full row rank). I − Z G is the
+/// projector onto ker G along im(W Gᵀ), orthogonal in the W⁻¹ metric (Mercorelli eq. 15–17
+/// with W = K or W = B). Computed as ((G W Gᵀ)⁻¹ (W Gᵀ)ᵀ)ᵀ, using the symmetry of G W Gᵀ.
+pub(crate) fn weighted_right_inverse(g: &DMatrix<f64>, w: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let wgt = w * g.transpose(); // n × d
+    let chol = (g * &wgt).cholesky()?; // d × d, SPD when G has full row rank
+    Some(chol.solve(&wgt.transpose()).transpose())
 }
 
 pub(crate) fn check_stacked(input: &'static str, x: &[f64], n: usize) -> Result<(), GraspError> {

@@ -29,11 +29,15 @@
 //!
 //! The per-step path is [`InternalForceProjector::project_into`]: the projector is built once
 //! from G (and K) and stores G (6 × n) and Z (n × 6, Z = G⁺ or K Gᵀ (G K Gᵀ)⁻¹), so that
-//! P F = F − Z (G F) costs 12 n flops and allocates nothing.
+//! P F = F − Z (G F) costs about 24 n flops (12 n for y = G F, 12 n for Z y) and allocates
+//! nothing.
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn, Vector3, Vector6};
 
-use crate::grasp::{GraspContactModel, GraspError, GraspMatrix, check_spd, check_stacked};
+use crate::grasp::{
+    GraspContactModel, GraspError, GraspMatrix, check_spd, check_stacked, grasp_apply,
+    weighted_right_inverse,
+};
 
 /// Which definition of "internal" a projector implements (module documentation).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,14 +87,10 @@ impl InternalForceProjector {
             });
         }
         let g = grasp.matrix();
-        let kgt = k * g.transpose(); // n × 6
-        let gkgt = g * &kgt; // 6 × 6, SPD when G has full row rank
-        let chol = gkgt.cholesky().ok_or(GraspError::IndeterminateGrasp {
+        let z = weighted_right_inverse(g, k).ok_or(GraspError::IndeterminateGrasp {
             rank: grasp.rank(),
             rows: 6,
         })?;
-        // Z = K Gᵀ (G K Gᵀ)⁻¹ = ((G K Gᵀ)⁻¹ G K)ᵀ, using symmetry of G K Gᵀ and K.
-        let z = chol.solve(&kgt.transpose()).transpose();
         Ok(Self {
             metric: InternalMetric::StiffnessWeighted,
             wrench_dim: grasp.wrench_dim(),
@@ -137,7 +137,7 @@ impl InternalForceProjector {
                 cols: 1,
             });
         }
-        let y = self.apply_g(x.iter().cloned());
+        let y = grasp_apply(&self.g, x.iter().copied());
         for (i, o) in out.iter_mut().enumerate() {
             let mut s = x[i];
             for (r, &yr) in y.iter().enumerate() {
@@ -191,7 +191,7 @@ impl InternalForceProjector {
                 }
             }
         }
-        let y = self.apply_g(wrenches.iter().flat_map(|w| w.iter().cloned()));
+        let y = grasp_apply(&self.g, wrenches.iter().flat_map(|w| w.iter().copied()));
         for (i, (o, w)) in out.iter_mut().zip(wrenches).enumerate() {
             for j in 0..6 {
                 let row = 6 * i + j;
@@ -221,18 +221,6 @@ impl InternalForceProjector {
             None => v.norm(),
             Some(c) => v.dot(&c.solve(&v)).max(0.0).sqrt(),
         })
-    }
-
-    fn apply_g(&self, x: impl Iterator<Item = f64>) -> Vector6<f64> {
-        let mut y = Vector6::zeros();
-        for (c, xc) in x.enumerate() {
-            if xc != 0.0 {
-                for r in 0..6 {
-                    y[r] += self.g[(r, c)] * xc;
-                }
-            }
-        }
-        y
     }
 }
 

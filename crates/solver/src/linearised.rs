@@ -53,7 +53,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::grasp::{GraspError, GraspMatrix, check_matrix, check_spd};
+use crate::grasp::{GraspError, GraspMatrix, check_matrix, check_spd, weighted_right_inverse};
 use crate::subspace::{
     KRYLOV_RANK_TOLERANCE, SUBSPACE_ANGLE_TOLERANCE, SUBSPACE_RANK_TOLERANCE, Subspace,
     subspace_numerical_rank,
@@ -87,7 +87,7 @@ pub struct LinearisedModel {
     g: DMatrix<f64>,
     k: DMatrix<f64>,
     b: DMatrix<f64>,
-    m_o: DMatrix<f64>,
+    m_o_inv: DMatrix<f64>,
     a: DMatrix<f64>,
     b_tau: DMatrix<f64>,
     b_w: DMatrix<f64>,
@@ -175,7 +175,7 @@ impl LinearisedModel {
             g: g.clone(),
             k: k.clone(),
             b: b.clone(),
-            m_o: m_o.clone(),
+            m_o_inv,
             a,
             b_tau,
             b_w,
@@ -292,16 +292,7 @@ impl LinearisedModel {
 
     /// Proposition 2's closed form min 𝓘(K Gᵀ M_o⁻¹ G, im K J) (valid for B ∝ K).
     pub fn proposition2_contact_forces(&self) -> Result<Subspace, GraspError> {
-        let m_o_inv = self
-            .m_o
-            .clone()
-            .cholesky()
-            .ok_or(GraspError::NotPositiveDefinite {
-                input: "object inertia M_o",
-                contact: None,
-            })?
-            .inverse();
-        let op = &self.k * self.g.transpose() * m_o_inv * &self.g;
+        let op = &self.k * self.g.transpose() * &self.m_o_inv * &self.g;
         Subspace::min_invariant(&op, &(&self.k * &self.j), self.tol.krylov)
     }
 
@@ -355,10 +346,7 @@ fn weighted_projector(
     if rank < d {
         return Err(GraspError::IndeterminateGrasp { rank, rows: d });
     }
-    let wgt = w * g.transpose();
-    let chol = (g * &wgt)
-        .cholesky()
-        .ok_or(GraspError::IndeterminateGrasp { rank, rows: d })?;
+    let z = weighted_right_inverse(g, w).ok_or(GraspError::IndeterminateGrasp { rank, rows: d })?;
     let n = g.ncols();
-    Ok(DMatrix::identity(n, n) - &wgt * chol.solve(g))
+    Ok(DMatrix::identity(n, n) - z * g)
 }
