@@ -172,17 +172,10 @@ impl Subspace {
 
     /// The column span of `m`, assumed to have full column rank: an orthonormal basis with
     /// `m.ncols()` columns (the leading left singular vectors) whatever the conditioning of
-    /// `m`; only exactly zero singular values are dropped.
+    /// `m`; only exactly zero singular values are dropped (= [`Subspace::span`] with
+    /// `rel_tol` = 0).
     pub fn span_full_rank(m: &DMatrix<f64>) -> Self {
-        let k = m.ncols().min(m.nrows());
-        if k == 0 {
-            return Self::zero(m.nrows());
-        }
-        let (l, sigma, _) = subspace_thin_svd(m);
-        let r = sigma.iter().take(k).filter(|&&s| s > 0.0).count();
-        Self {
-            basis: l.columns(0, r).into_owned(),
-        }
+        Self::span(m, 0.0)
     }
 
     /// The kernel ker(`m`) ⊂ ℝ^{ncols}: the orthogonal complement of im(`mᵀ`) (rank decided
