@@ -104,8 +104,12 @@ proptest! {
         prop_assert_eq!(rii.dim(), t1.dim(), "dim R_ii {} vs Theorem 1 {}", rii.dim(), t1.dim());
         let angle = rii.largest_principal_angle(&t1).unwrap();
         prop_assert!(angle < ANGLE_TOL, "largest principal angle {}", angle);
-        // Non-trivial: with nq < 6(l−1) joints ker G cannot be fully reachable via im KJ.
-        prop_assert!(t1.dim() <= s.j.ncols());
+        // Exact dimension: Q_k x = 0 iff K J x ∈ im K Gᵀ iff J x ∈ im Gᵀ, so (J has full
+        // column rank) dim im Q_k = nq − dim{y : R_iᵀ y ∈ im J_i ∀i}; for random J_i that
+        // intersection of subspaces of dimension n_i in ℝ⁶ is generically
+        // max(0, 6 − Σ(6 − n_i)) = 0 here (n_i ≤ 3, l ≥ 2). So dim R_ii = nq ≤ 6(l − 1): a
+        // proper part of ker G whenever nq < 6(l − 1).
+        prop_assert_eq!(t1.dim(), s.j.ncols());
         let rt = m.reachable_contact_forces().unwrap();
         let p2 = m.proposition2_contact_forces().unwrap();
         prop_assert!(rt.approx_eq(&p2, ANGLE_TOL).unwrap(), "Prop. 2: dims {} {}, angle {}",
