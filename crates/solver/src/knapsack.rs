@@ -116,25 +116,79 @@ pub fn solve_quadratic_knapsack(
             .fold(f64::NEG_INFINITY, f64::max);
         return Some(lambda);
     }
+    if l == 2 {
+        // Two robots (the common case): the same algorithm on stack arrays, inlined with l = 2
+        // known at compile time (loops unrolled, no workspace, a 4-element sorting network).
+        let (mut breakpoints, mut inv) = ([0.0; 4], [0.0; 2]);
+        return Some(solve_on_breakpoints(
+            &a[..2],
+            &b[..2],
+            &lo[..2],
+            &hi[..2],
+            &mut inv,
+            &mut breakpoints,
+            &mut alpha[..2],
+        ));
+    }
     let KnapsackWorkspace { breakpoints, inv } = workspace;
-    breakpoints.clear();
-    inv.clear();
+    breakpoints.resize(2 * l, 0.0);
+    inv.resize(l, 0.0);
+    Some(solve_on_breakpoints(
+        a,
+        b,
+        lo,
+        hi,
+        &mut inv[..l],
+        &mut breakpoints[..2 * l],
+        alpha,
+    ))
+}
+
+/// Sort 4 numbers by [`f64::total_cmp`] with a 5-comparator network (the sorted sequence under a
+/// total order is unique, so this equals `sort_unstable_by(f64::total_cmp)`).
+#[inline(always)]
+fn sort4(v: &mut [f64; 4]) {
+    for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+        if v[j].total_cmp(&v[i]).is_lt() {
+            v.swap(i, j);
+        }
+    }
+}
+
+/// The breakpoint search of [`solve_quadratic_knapsack`] (module docs) once the trivial cases
+/// are out: requires equal lengths l ≥ 1 (`inv`: l, `breakpoints`: 2l scratch), `lo ≤ hi`,
+/// `Σ lo < 1 < Σ hi`. Writes α and returns λ.
+#[inline(always)]
+fn solve_on_breakpoints(
+    a: &[f64],
+    b: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    inv: &mut [f64],
+    breakpoints: &mut [f64],
+    alpha: &mut [f64],
+) -> f64 {
+    let l = a.len();
     for i in 0..l {
         // 1/(2a_i), or 0 marking a linear robot (a_i = 0, or so small that 1/(2a_i) overflows),
         // whose two breakpoints are exactly b_i.
         let w = 0.5 / a[i];
         if a[i] > 0.0 && w.is_finite() {
-            inv.push(w);
-            breakpoints.push(b[i] + 2.0 * a[i] * lo[i]);
-            breakpoints.push(b[i] + 2.0 * a[i] * hi[i]);
+            inv[i] = w;
+            breakpoints[2 * i] = b[i] + 2.0 * a[i] * lo[i];
+            breakpoints[2 * i + 1] = b[i] + 2.0 * a[i] * hi[i];
         } else {
-            inv.push(0.0);
-            breakpoints.push(b[i]);
-            breakpoints.push(b[i]);
+            inv[i] = 0.0;
+            breakpoints[2 * i] = b[i];
+            breakpoints[2 * i + 1] = b[i];
         }
     }
     let inv = &inv[..];
-    breakpoints.sort_unstable_by(f64::total_cmp);
+    match <&mut [f64; 4]>::try_from(&mut *breakpoints) {
+        Ok(four) => sort4(four),
+        Err(_) => breakpoints.sort_unstable_by(f64::total_cmp),
+    }
+    let breakpoints = &breakpoints[..];
     let m = breakpoints.len();
     // Smallest k with s⁺(λ_k) ≥ 1.
     // (Hand-written binary search, so that `share_sum` inlines.)
@@ -230,7 +284,7 @@ pub fn solve_quadratic_knapsack(
             }
         }
     }
-    Some(lambda)
+    lambda
 }
 
 /// The exact back-end (module docs): implements [`ReducedQpSolver`] with a reusable breakpoint

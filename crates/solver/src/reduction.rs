@@ -77,6 +77,7 @@ pub fn torque_map(jacobian: &DMatrix<f64>, r: &Vector3<f64>) -> MatrixXx6<f64> {
 
 /// Tolerance on Σα (eq. 18) for l robots: `4 · l · ε`. Σα_min is declared above 1 (infeasible)
 /// only beyond it, and likewise Σα_max below 1; within it the bound vector itself is the answer.
+#[inline]
 pub fn alpha_sum_tolerance(l: usize) -> f64 {
     4.0 * (l.max(1) as f64) * f64::EPSILON
 }
