@@ -17,9 +17,9 @@
 //!   rebuilt. A [`Diagnostic`] records each locked joint and its value.
 
 use crate::error::ModelError;
-use crate::model::{Axis, Diagnostic, FrameKind, Joint, JointType, Model, Placement};
+use crate::model::{Diagnostic, FrameKind, Joint, Model, Placement};
+use crate::spatial::joint_local_placement;
 use crate::urdf::{add_body, compute_subtree_end, transform_inertia};
-use nalgebra::{Matrix3, Vector3};
 
 impl Model {
     /// A new model with the joints named in `locked` frozen at the given values (rad or m,
@@ -70,19 +70,19 @@ impl Model {
                 Some(p) => attach[p],
                 None => (None, Placement::identity()),
             };
-            let placement = x_parent.compose(&j.placement);
             match lock[i] {
                 None => {
                     let k = joints.len();
                     let mut kept = j.clone();
                     kept.parent = carrier;
-                    kept.placement = placement;
+                    kept.placement = x_parent.compose(&j.placement);
                     joints.push(kept);
                     bodies.push(self.bodies[i]);
                     attach.push((Some(k), Placement::identity()));
                 }
                 Some(q) => {
-                    let x = placement.compose(&locked_motion(j, q));
+                    // `placement · J(q)`, the joint frame at `q` in its old parent's frame.
+                    let x = x_parent.compose(&joint_local_placement(j, q));
                     let body = transform_inertia(&x, &self.bodies[i]);
                     match carrier {
                         Some(k) => add_body(&mut bodies[k], &body),
@@ -140,31 +140,4 @@ impl Model {
 /// Free-function form of [`Model::reduced`], named after Pinocchio's `buildReducedModel`.
 pub fn build_reduced_model(model: &Model, locked: &[(&str, f64)]) -> Result<Model, ModelError> {
     model.reduced(locked)
-}
-
-/// The joint's motion at `q`: the placement of the moved joint frame in the joint frame at
-/// `q = 0`.
-fn locked_motion(j: &Joint, q: f64) -> Placement {
-    match j.joint_type {
-        JointType::Prismatic => Placement {
-            rotation: Matrix3::identity(),
-            translation: j.axis.vector() * q,
-        },
-        JointType::Revolute | JointType::Continuous => {
-            let (s, c) = q.sin_cos();
-            let rotation = match j.axis {
-                Axis::X => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
-                Axis::Y => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
-                Axis::Z => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
-                // Rodrigues: c E + s [a]× + (1 − c) a aᵀ
-                Axis::Other(a) => {
-                    Matrix3::identity() * c + a.cross_matrix() * s + a * a.transpose() * (1.0 - c)
-                }
-            };
-            Placement {
-                rotation,
-                translation: Vector3::zeros(),
-            }
-        }
-    }
 }
