@@ -11,7 +11,7 @@
 //! with `ReferenceFrame::Local` both blocks are rotated into the frame's own axes, `Rᵀ`.
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
-use crate::kinematics::support_kinematics;
+use crate::kinematics::{frame_world_placement, support_chain, support_kinematics};
 use crate::model::{Axis, JointType, Model};
 use nalgebra::{DMatrix, Vector3};
 
@@ -55,12 +55,7 @@ pub fn frame_jacobian_from_fk<'a>(
 ) -> Result<&'a DMatrix<f64>, DimensionError> {
     check_dims(model, data, &[])?;
     check_frame(model, frame)?;
-    data.support.clear();
-    let mut k = model.frames[frame].parent_joint;
-    while let Some(i) = k {
-        data.support.push(i);
-        k = model.joints[i].parent;
-    }
+    support_chain(model, data, frame);
     fill_jacobian(model, data, frame, point_offset, reference);
     Ok(&data.jacobian)
 }
@@ -73,11 +68,7 @@ fn fill_jacobian(
     point_offset: Option<Vector3<f64>>,
     reference: ReferenceFrame,
 ) {
-    let f = &model.frames[frame];
-    let of = match f.parent_joint {
-        Some(i) => data.joint_placements[i].compose(&f.placement),
-        None => f.placement,
-    };
+    let of = frame_world_placement(model, data, frame);
     let p = match point_offset {
         Some(o) => of.act_point(&o),
         None => of.translation,

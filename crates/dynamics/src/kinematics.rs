@@ -30,23 +30,24 @@ pub fn frame_placement(
 ) -> Result<Placement, DimensionError> {
     check_dims(model, data, &[])?;
     check_frame(model, frame)?;
+    Ok(frame_world_placement(model, data, frame))
+}
+
+/// `oMf` from `data.joint_placements` (frame index already checked).
+#[inline]
+pub(crate) fn frame_world_placement(model: &Model, data: &Data, frame: usize) -> Placement {
     let f = &model.frames[frame];
-    Ok(match f.parent_joint {
+    match f.parent_joint {
         Some(i) => data.joint_placements[i].compose(&f.placement),
         None => f.placement,
-    })
+    }
 }
 
 /// Fill `data.support` with the joints supporting `frame` (leaf first) and compute their world
 /// placements only (the other joints' placements are left untouched).
 /// Preconditions (checked by callers): dimensions and frame index valid.
 pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], frame: usize) {
-    data.support.clear();
-    let mut k = model.frames[frame].parent_joint;
-    while let Some(i) = k {
-        data.support.push(i);
-        k = model.joints[i].parent;
-    }
+    support_chain(model, data, frame);
     for s in (0..data.support.len()).rev() {
         let i = data.support[s];
         let j = &model.joints[i];
@@ -54,5 +55,17 @@ pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], fram
             Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
             None => joint_local_placement(j, q[i]),
         };
+    }
+}
+
+/// Fill `data.support` with the joints supporting `frame`, leaf first (no kinematics; frame
+/// index already checked; `data.support` has capacity n, so this never allocates).
+#[inline]
+pub(crate) fn support_chain(model: &Model, data: &mut Data, frame: usize) {
+    data.support.clear();
+    let mut k = model.frames[frame].parent_joint;
+    while let Some(i) = k {
+        data.support.push(i);
+        k = model.joints[i].parent;
     }
 }
