@@ -396,8 +396,15 @@ impl ReducedProblem {
             let (mut lo_src, mut hi_src) = (AlphaBoundSource::Share, AlphaBoundSource::Share);
             let mut degenerate = 0;
             let mut bias_violation = None;
-            // J_i is column-major 6 × n_i: column j is jac[6j..6j+6].
-            for (j, col) in jac.chunks_exact(6).enumerate() {
+            // J_i is column-major 6 × n_i: column j is jac[6j..6j+6]. (Zipped, so the per-joint
+            // data are read without bounds checks; all have length n_i by validation.)
+            let joints = jac
+                .chunks_exact(6)
+                .zip(vf.iter_mut())
+                .zip(bias.iter().zip(weights))
+                .zip(tau_min.iter().zip(tau_max))
+                .enumerate();
+            for (j, (((col, vf_j), (&u, &q)), (&tmin, &tmax))) in joints {
                 let col: &[f64; 6] = col.try_into().expect("chunks of 6");
                 // (V_i F)_j = (J_iᵀ R_i⁻¹ F)_j (eq. 5), and the magnitude of its terms.
                 let mut w = 0.0;
@@ -413,8 +420,6 @@ impl ReducedProblem {
                     }
                     w.abs() <= tol * scale
                 };
-                let u = bias[j];
-                let (tmin, tmax) = (tau_min[j], tau_max[j]);
                 if degenerate_joint {
                     // eq. 16
                     w = 0.0;
@@ -431,36 +436,56 @@ impl ReducedProblem {
                     // α ≤ (τ_max − u)/w and α ≥ (τ_min − u)/w, the roles swapped for w < 0.
                     // eq. 15 and 17: a quotient is formed only if the product test says it
                     // tightens the current interval (infinite or slack bounds cost no division).
-                    let (up, up_bound, down, down_bound) = if w > 0.0 {
-                        (tmax - u, TorqueBound::Max, tmin - u, TorqueBound::Min)
-                    } else {
-                        (tmin - u, TorqueBound::Min, tmax - u, TorqueBound::Max)
-                    };
-                    // w > 0: up/w < hi ⇔ up < hi·w; w < 0: up/w < hi ⇔ up > hi·w.
-                    if (w > 0.0 && up < hi * w) || (w < 0.0 && up > hi * w) {
-                        let ub = up / w;
-                        if ub < hi {
-                            hi = ub;
-                            hi_src = AlphaBoundSource::Joint {
-                                joint: j,
-                                bound: up_bound,
-                            };
+                    let (up, down) = (tmax - u, tmin - u);
+                    if w > 0.0 {
+                        // α ≤ up/w and α ≥ down/w; up/w < hi ⇔ up < hi·w, down/w > lo ⇔ down > lo·w.
+                        if up < hi * w {
+                            let ub = up / w;
+                            if ub < hi {
+                                hi = ub;
+                                hi_src = AlphaBoundSource::Joint {
+                                    joint: j,
+                                    bound: TorqueBound::Max,
+                                };
+                            }
                         }
-                    }
-                    if (w > 0.0 && down > lo * w) || (w < 0.0 && down < lo * w) {
-                        let lb = down / w;
-                        if lb > lo {
-                            lo = lb;
-                            lo_src = AlphaBoundSource::Joint {
-                                joint: j,
-                                bound: down_bound,
-                            };
+                        if down > lo * w {
+                            let lb = down / w;
+                            if lb > lo {
+                                lo = lb;
+                                lo_src = AlphaBoundSource::Joint {
+                                    joint: j,
+                                    bound: TorqueBound::Min,
+                                };
+                            }
+                        }
+                    } else if w < 0.0 {
+                        // Dividing by w < 0 swaps the roles: α ≤ down/w and α ≥ up/w;
+                        // down/w < hi ⇔ down > hi·w, up/w > lo ⇔ up < lo·w.
+                        if down > hi * w {
+                            let ub = down / w;
+                            if ub < hi {
+                                hi = ub;
+                                hi_src = AlphaBoundSource::Joint {
+                                    joint: j,
+                                    bound: TorqueBound::Min,
+                                };
+                            }
+                        }
+                        if up < lo * w {
+                            let lb = up / w;
+                            if lb > lo {
+                                lo = lb;
+                                lo_src = AlphaBoundSource::Joint {
+                                    joint: j,
+                                    bound: TorqueBound::Max,
+                                };
+                            }
                         }
                     }
                 }
-                vf[j] = w;
+                *vf_j = w;
                 // eq. 12
-                let q = weights[j];
                 let qw = q * w;
                 a += qw * w;
                 b += qw * u; // doubled below
