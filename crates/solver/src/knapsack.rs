@@ -30,10 +30,14 @@ use crate::reduction::{
 };
 use nalgebra::{DVector, Vector6};
 
-/// `x` clamped to `[lo, hi]` (`lo ≤ hi` checked by the caller); branch-free, never panics.
+/// `x` clamped to `[lo, hi]` (`lo ≤ hi`, neither NaN, checked by the caller); never panics.
+/// A NaN `x` gives `lo`, as `x.max(lo).min(hi)` would, and `x` equal to a bound is returned
+/// as is (so the sign of a zero is kept, where `f64::max`/`min` leave it unspecified). Plain
+/// comparisons compile to fewer instructions than `f64::max`/`min` with their NaN handling.
 #[inline(always)]
 fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
-    x.max(lo).min(hi)
+    let y = if x >= lo { x } else { lo };
+    if y <= hi { y } else { hi }
 }
 
 #[inline(always)]
