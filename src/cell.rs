@@ -60,7 +60,7 @@ use loadshare_dynamics::{
 };
 use loadshare_solver::{
     AlphaBoundSource, Infeasibility, LoadProblem, ObjectState, ReducedProblem, RobotTerms,
-    SolverError, TorqueBound,
+    SolverError,
 };
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use thiserror::Error;
@@ -588,7 +588,7 @@ impl CooperativeCell {
         let source = |i: usize, s: &AlphaBoundSource| match s {
             AlphaBoundSource::Share => "the share limit (eq. 11)".to_string(),
             AlphaBoundSource::Joint { joint: j, bound } => {
-                format!("joint `{}` at {}", joint(i, *j), bound_name(*bound))
+                format!("joint `{}` at {}", joint(i, *j), bound)
             }
         };
         match *reason {
@@ -604,7 +604,7 @@ impl CooperativeCell {
                  whatever its share ({} violated, eq. 16)",
                 robot(i),
                 joint(i, j),
-                bound_name(violated)
+                violated
             ),
             Infeasibility::EmptyInterval {
                 robot: i,
@@ -651,12 +651,5 @@ impl CooperativeCell {
                 )
             }
         }
-    }
-}
-
-fn bound_name(b: TorqueBound) -> &'static str {
-    match b {
-        TorqueBound::Min => "tau_min",
-        TorqueBound::Max => "tau_max",
     }
 }

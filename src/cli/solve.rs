@@ -23,7 +23,7 @@ use std::path::Path;
 
 use loadshare_solver::{
     ActiveBounds, AlphaBoundSource, Infeasibility, InternalComponent, LoadMethod, LoadProblem,
-    ObjectState, ReducedProblem, ReductionOptions, ReferenceQpSettings, RobotTerms, TorqueBound,
+    ObjectState, ReducedProblem, ReductionOptions, ReferenceQpSettings, RobotTerms,
     internal_force_report, restriction_cost, solve_with_method,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
@@ -102,18 +102,11 @@ fn vec6(v: &Vector6<f64>) -> [f64; 6] {
     [v[0], v[1], v[2], v[3], v[4], v[5]]
 }
 
-fn bound_name(b: TorqueBound) -> &'static str {
-    match b {
-        TorqueBound::Min => "tau_min",
-        TorqueBound::Max => "tau_max",
-    }
-}
-
 fn source_json(s: &AlphaBoundSource) -> Value {
     match s {
         AlphaBoundSource::Share => json!({"kind": "share"}),
         AlphaBoundSource::Joint { joint, bound } => {
-            json!({"kind": "joint", "joint": joint, "bound": bound_name(*bound)})
+            json!({"kind": "joint", "joint": joint, "bound": bound.to_string()})
         }
     }
 }
@@ -135,7 +128,7 @@ fn infeasibility_json(r: &Infeasibility) -> Value {
             tau_max,
             violated,
         } => json!({"kind": "bias_outside_bounds", "robot": robot, "joint": joint, "u": bias,
-                    "tau_min": tau_min, "tau_max": tau_max, "violated": bound_name(*violated)}),
+                    "tau_min": tau_min, "tau_max": tau_max, "violated": violated.to_string()}),
         Infeasibility::EmptyInterval {
             robot,
             alpha_min,
@@ -326,7 +319,7 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
                     .violations
                     .iter()
                     .map(|v| {
-                        json!({"robot": v.robot, "joint": v.joint, "bound": bound_name(v.bound),
+                        json!({"robot": v.robot, "joint": v.joint, "bound": v.bound.to_string(),
                                "tau": v.torque, "limit": v.limit, "excess": v.excess})
                     })
                     .collect(),
