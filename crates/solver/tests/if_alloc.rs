@@ -2,31 +2,10 @@
 //! allocator observes zero allocations during `project_into` / `project_grip_wrenches_into`
 //! (this binary has a single test, so no other thread allocates meanwhile).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod alloc_counter;
 
 use loadshare_solver::{GraspMatrix, InternalForceProjector};
 use nalgebra::{DMatrix, Vector3, Vector6};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn projection_does_not_allocate() {
@@ -49,12 +28,12 @@ fn projection_does_not_allocate() {
     let mut out = vec![0.0; 18];
     let mut outw = vec![Vector6::zeros(); 3];
     for p in &projectors {
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = alloc_counter::allocations();
         for _ in 0..100 {
             p.project_into(&stacked, &mut out).unwrap();
             p.project_grip_wrenches_into(&wrenches, &mut outw).unwrap();
         }
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = alloc_counter::allocations();
         assert_eq!(after - before, 0, "{:?} projector allocated", p.metric());
         // And the result is the projection (not a no-op): G·(P F) = 0, P F ≠ F here.
         let res = grasp.resultant(&out).unwrap();

@@ -2,35 +2,14 @@
 //! solve, recovery) performs zero heap allocations, also across changing data of the same shape.
 //! Uses a counting global allocator (this test binary only).
 
+mod alloc_counter;
+
 mod ld_common;
 
 use ld_common::random_problem;
 use loadshare_solver::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn solve_allocates_nothing_after_warm_up() {
@@ -62,13 +41,13 @@ fn solve_allocates_nothing_after_warm_up() {
     for p in &same_shape {
         solver.solve(p).unwrap(); // warm-up (grows buffers to the largest need)
     }
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = alloc_counter::allocations();
     for p in &same_shape {
         if solver.solve(p).unwrap().optimal().is_some() {
             feasible += 1;
         }
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = alloc_counter::allocations();
     assert!(
         feasible > 0,
         "no feasible instance exercised the recovery path"
