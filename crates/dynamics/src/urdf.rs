@@ -343,10 +343,7 @@ fn check_names(elem: &Element, path: &str) -> Result<(), ModelError> {
         }
     }
     for c in child_elements(elem) {
-        let p = match (c.name.as_str(), attr(c, "name")) {
-            (tag @ ("link" | "joint"), Some(n)) => format!("{tag} \"{n}\""),
-            (tag, _) => format!("{path} <{tag}>"),
-        };
+        let p = child_path(c, path);
         check_names(c, &p)?;
     }
     Ok(())
@@ -365,13 +362,19 @@ fn check_quat_rpy(elem: &Element, path: &str) -> Result<(), ModelError> {
         });
     }
     for c in child_elements(elem) {
-        let p = match (c.name.as_str(), attr(c, "name")) {
-            (tag @ ("link" | "joint"), Some(n)) => format!("{tag} \"{n}\""),
-            (tag, _) => format!("{path} <{tag}>"),
-        };
+        let p = child_path(c, path);
         check_quat_rpy(c, &p)?;
     }
     Ok(())
+}
+
+/// How error messages name child element `c` of the element at `path`: a link or joint by its
+/// name, anything else by its tag under the parent's path.
+fn child_path(c: &Element, path: &str) -> String {
+    match (c.name.as_str(), attr(c, "name")) {
+        (tag @ ("link" | "joint"), Some(n)) => format!("{tag} \"{n}\""),
+        (tag, _) => format!("{path} <{tag}>"),
+    }
 }
 
 fn child_elements(elem: &Element) -> impl Iterator<Item = &Element> {
