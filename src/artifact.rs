@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
-use crate::run::Records;
+use crate::records::Records;
 
 /// A plot could not be drawn.
 #[derive(Debug, Error)]

@@ -26,21 +26,12 @@
 //!
 //! # Example
 //! ```
-//! use loadshare::cell::{CellRobot, CooperativeCell, JointState};
-//! use loadshare::dynamics::{Model, Placement};
+//! use loadshare::cell::{CooperativeCell, JointState};
 //! use loadshare::solver::{LoadSolver, ObjectState};
 //! use nalgebra::{Matrix3, Vector3};
 //!
-//! let ur5 = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/urdf/ur5.urdf"))?;
-//! let left = Placement { rotation: Matrix3::identity(), translation: Vector3::new(-0.6, 0.0, 0.0) };
-//! let right = Placement {
-//!     rotation: Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0), // Rz(π)
-//!     translation: Vector3::new(0.6, 0.0, 0.0),
-//! };
-//! let mut cell = CooperativeCell::new(vec![
-//!     CellRobot::new("left", ur5.clone(), left, "tool0")?,
-//!     CellRobot::new("right", ur5, right, "tool0")?,
-//! ]);
+//! let spec = loadshare::scenario::load_default()?; // two UR5-class arms and a box
+//! let mut cell = CooperativeCell::new(&spec);
 //! let q = [0.0, -1.2, 1.5, -0.3, 1.57, 0.0];
 //! let zero = [0.0; 6];
 //! let state = JointState { q: &q, qd: &zero, qdd: &zero };
@@ -54,9 +45,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use std::sync::Arc;
+
 use loadshare_dynamics::{
-    Data, DimensionError, ExternalWrench, Model, Placement, RIGID_TOLERANCE, ReferenceFrame,
-    forward_kinematics, frame_jacobian, frame_placement, rnea,
+    Data, DimensionError, ExternalWrench, Model, Placement, ReferenceFrame, forward_kinematics,
+    frame_jacobian, frame_placement, rnea,
 };
 use loadshare_solver::{
     AlphaBoundSource, Infeasibility, LoadProblem, ObjectState, ReducedProblem, RobotTerms,
@@ -65,20 +58,12 @@ use loadshare_solver::{
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use thiserror::Error;
 
+use crate::scenario::{ArmSpec, CellSpec};
+
 /// What can go wrong in the bridge. Every variant names the robot (by its cell name).
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum CellError {
-    /// The grip frame name is not a frame of the robot's model.
-    #[error("robot `{robot}`: unknown grip frame `{frame}` (model `{model}`)")]
-    UnknownFrame {
-        /// Robot name in the cell.
-        robot: String,
-        /// Frame name asked for.
-        frame: String,
-        /// Model (URDF robot) name.
-        model: String,
-    },
-    /// A per-joint vector (q, q̇, q̈, τ bounds, weights) has the wrong length.
+    /// A joint state vector (q, q̇, q̈) has the wrong length.
     #[error("robot `{robot}`: `{argument}` has length {got}, expected {expected}")]
     Length {
         /// Robot name.
@@ -90,7 +75,7 @@ pub enum CellError {
         /// Given length.
         got: usize,
     },
-    /// A value is NaN/infinite where a finite one is needed (joint state, base placement).
+    /// A joint state entry is NaN or infinite.
     #[error("robot `{robot}`: `{argument}`[{index}] = {value} is not finite")]
     NonFinite {
         /// Robot name.
@@ -101,16 +86,6 @@ pub enum CellError {
         index: usize,
         /// The value.
         value: f64,
-    },
-    /// The base rotation is not a rotation matrix (‖RᵀR − 1‖ or |det R − 1| above 1e-9).
-    #[error(
-        "robot `{robot}`: base rotation is not orthonormal with det +1 (deviation {deviation:e})"
-    )]
-    InvalidBase {
-        /// Robot name.
-        robot: String,
-        /// max(‖RᵀR − 1‖_max, |det R − 1|).
-        deviation: f64,
     },
     /// The dynamics crate rejected an input.
     #[error("robot `{robot}`: dynamics")]
@@ -137,14 +112,6 @@ pub enum CellError {
         /// Robots in the problem.
         got: usize,
     },
-    /// A robot index out of range.
-    #[error("robot index {index} out of range: the cell has {count} robots")]
-    RobotIndex {
-        /// Given index.
-        index: usize,
-        /// Robots in the cell.
-        count: usize,
-    },
     /// The solver rejected the assembled problem.
     #[error("load-distribution problem")]
     Solver(#[from] SolverError),
@@ -162,26 +129,19 @@ pub struct JointState<'a> {
     pub qdd: &'a [f64],
 }
 
-/// One fixed-base arm of the cell: its model and workspace, its base placement, its grip frame,
-/// torque bounds (Choi–Lee eq. 7) and weights (eq. 8).
+/// One fixed-base arm of the cell: its spec's model (shared), base placement and grip frame,
+/// its own dynamics workspace, and the torque bounds (Choi–Lee eq. 7) and weights (eq. 8) the
+/// solver sees.
 #[derive(Debug, Clone)]
 pub struct CellRobot {
-    /// Name used in every error and report.
-    pub name: String,
-    /// The robot's model (its own base frame).
-    pub model: Model,
-    /// The reusable workspace of `model`.
-    pub data: Data,
-    /// World ← base placement (`x_world = rotation · x_base + translation`, m).
-    pub base: Placement,
-    /// Index of the grip frame in `model.frames`.
-    pub grip_frame: usize,
-    /// Lower torque bounds (N·m or N), default `−effort` (−∞ where the URDF gives none).
-    pub tau_min: DVector<f64>,
-    /// Upper torque bounds (N·m or N), default `+effort` (+∞ where the URDF gives none).
-    pub tau_max: DVector<f64>,
-    /// Diagonal of Q_i (eq. 8), default all ones.
-    pub weights: DVector<f64>,
+    name: String,
+    model: Arc<Model>,
+    data: Data,
+    base: Placement,
+    grip_frame: usize,
+    tau_min: DVector<f64>,
+    tau_max: DVector<f64>,
+    weights: DVector<f64>,
 }
 
 /// Wraps a dynamics error with the name of the robot it came from.
@@ -193,48 +153,61 @@ fn dynamics_error(robot: &str) -> impl FnOnce(DimensionError) -> CellError + '_ 
 }
 
 impl CellRobot {
-    /// A robot gripping at frame `grip_frame`, with bounds ±effort and unit weights.
-    pub fn new(
-        name: impl Into<String>,
-        model: Model,
-        base: Placement,
-        grip_frame: &str,
-    ) -> Result<Self, CellError> {
-        let name = name.into();
-        let Some(frame) = model.frame_index(grip_frame) else {
-            return Err(CellError::UnknownFrame {
-                robot: name,
-                frame: grip_frame.to_string(),
-                model: model.name.clone(),
-            });
-        };
-        check_base(&name, &base)?;
-        let n = model.nv();
-        let effort = |k: usize| model.joints[k].limits.effort;
-        let tau_max = DVector::from_fn(n, |k, _| effort(k));
-        let tau_min = -&tau_max;
-        Ok(Self {
-            name,
-            data: Data::new(&model),
-            model,
-            base,
-            grip_frame: frame,
-            tau_min,
-            tau_max,
-            weights: DVector::from_element(n, 1.0),
-        })
+    /// The bridge for `arm`: the solver sees its torque bounds scaled by
+    /// `1 − torque_margin` (the rest is left to the feedback; `torque_margin` in [0, 0.5)).
+    pub fn new(arm: &ArmSpec, torque_margin: f64) -> Self {
+        let keep = 1.0 - torque_margin;
+        let scaled = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|t| t * keep));
+        Self {
+            name: arm.name().to_string(),
+            model: Arc::clone(arm.model()),
+            data: Data::new(arm.model()),
+            base: *arm.base(),
+            grip_frame: arm.grip_frame(),
+            tau_min: scaled(arm.tau_min()),
+            tau_max: scaled(arm.tau_max()),
+            weights: DVector::from_column_slice(arm.weights()),
+        }
+    }
+
+    /// Name used in every error and report.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The robot's model (its own base frame).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// *World ← base* placement (`x_world = rotation · x_base + translation`, m).
+    pub fn base(&self) -> &Placement {
+        &self.base
+    }
+
+    /// Index of the grip frame in `model().frames`.
+    pub fn grip_frame(&self) -> usize {
+        self.grip_frame
+    }
+
+    /// Lower torque bounds the solver sees (N·m or N).
+    pub fn tau_min(&self) -> &DVector<f64> {
+        &self.tau_min
+    }
+
+    /// Upper torque bounds the solver sees (N·m or N).
+    pub fn tau_max(&self) -> &DVector<f64> {
+        &self.tau_max
+    }
+
+    /// Diagonal of Q_i (eq. 8).
+    pub fn weights(&self) -> &DVector<f64> {
+        &self.weights
     }
 
     /// Number of joints n_i.
     pub fn dof(&self) -> usize {
         self.model.nv()
-    }
-
-    /// Replace the base placement (world ← base), validated.
-    pub fn set_base(&mut self, base: Placement) -> Result<(), CellError> {
-        check_base(&self.name, &base)?;
-        self.base = base;
-        Ok(())
     }
 
     /// World placement of the grip frame at `q` (forward kinematics, then `base · oMf`).
@@ -264,9 +237,6 @@ impl CellRobot {
         self.check_len("q", state.q)?;
         self.check_len("qd", state.qd)?;
         self.check_len("qdd", state.qdd)?;
-        self.check_len_v("tau_min", &self.tau_min)?;
-        self.check_len_v("tau_max", &self.tau_max)?;
-        self.check_len_v("weights", &self.weights)?;
         let n = self.dof();
         let g_base = self.gravity_in_base(gravity_world);
         let r = self.base.rotation;
@@ -390,17 +360,6 @@ impl CellRobot {
         Ok(())
     }
 
-    fn check_len_v(&self, argument: &'static str, v: &DVector<f64>) -> Result<(), CellError> {
-        if v.len() != self.dof() {
-            return Err(CellError::Length {
-                robot: self.name.clone(),
-                argument,
-                expected: self.dof(),
-                got: v.len(),
-            });
-        }
-        Ok(())
-    }
 }
 
 fn copy_into(dst: &mut DVector<f64>, src: &DVector<f64>) {
@@ -411,59 +370,32 @@ fn copy_into(dst: &mut DVector<f64>, src: &DVector<f64>) {
     }
 }
 
-fn check_base(name: &str, base: &Placement) -> Result<(), CellError> {
-    for (index, &value) in base
-        .rotation
-        .iter()
-        .chain(base.translation.iter())
-        .enumerate()
-    {
-        if !value.is_finite() {
-            return Err(CellError::NonFinite {
-                robot: name.to_string(),
-                argument: "base (rotation column-major, then translation)",
-                index,
-                value,
-            });
-        }
-    }
-    let dev = base.rigid_deviation();
-    if dev > RIGID_TOLERANCE {
-        return Err(CellError::InvalidBase {
-            robot: name.to_string(),
-            deviation: dev,
-        });
-    }
-    Ok(())
-}
-
 /// Several fixed-base arms rigidly grasping one object, in one world frame.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct CooperativeCell {
-    /// The robots, in the solver's robot order.
-    pub robots: Vec<CellRobot>,
+    robots: Vec<CellRobot>,
 }
 
 impl CooperativeCell {
-    /// A cell of these robots.
-    pub fn new(robots: Vec<CellRobot>) -> Self {
+    /// The cell of `spec`'s arms (spec order = the solver's robot order), the solver's bounds
+    /// scaled by `1 − spec.torque_margin()`.
+    pub fn new(spec: &CellSpec) -> Self {
+        Self::from_robots(
+            spec.arms()
+                .iter()
+                .map(|a| CellRobot::new(a, spec.torque_margin()))
+                .collect(),
+        )
+    }
+
+    /// A cell of these robots (solver order).
+    pub fn from_robots(robots: Vec<CellRobot>) -> Self {
         Self { robots }
     }
 
-    /// Robot `i`.
-    pub fn robot(&self, i: usize) -> Result<&CellRobot, CellError> {
-        self.robots.get(i).ok_or(CellError::RobotIndex {
-            index: i,
-            count: self.robots.len(),
-        })
-    }
-
-    /// Robot `i`, mutably.
-    pub fn robot_mut(&mut self, i: usize) -> Result<&mut CellRobot, CellError> {
-        let count = self.robots.len();
-        self.robots
-            .get_mut(i)
-            .ok_or(CellError::RobotIndex { index: i, count })
+    /// The robots, in the solver's robot order.
+    pub fn robots(&self) -> &[CellRobot] {
+        &self.robots
     }
 
     /// Every robot's solver terms (module docs) for the joint states `states` (one per robot),
@@ -555,15 +487,6 @@ impl CooperativeCell {
         }
         problem.set_object(object, *gravity_world)?;
         Ok(())
-    }
-
-    /// The inverse bridge for robot `i` (see [`CellRobot::grip_wrench_in_base`]).
-    pub fn grip_wrench_in_base(
-        &self,
-        i: usize,
-        grip_wrench_world: &Vector6<f64>,
-    ) -> Result<ExternalWrench, CellError> {
-        Ok(self.robot(i)?.grip_wrench_in_base(grip_wrench_world))
     }
 
     /// A human-readable explanation of an infeasible instant that names robots and joints by

@@ -7,8 +7,8 @@
 //! → [`summary`] (the figures a person reads).
 //!
 //! After the run, the artifacts: [`plots`] (SVG), [`report`] (one self-contained HTML page with a
-//! 3D replay) and [`output`] (the files of `--out`), sharing [`artifact`]. [`fixtures`] holds
-//! ready-made cells for tests and examples.
+//! 3D replay) and [`output`] (the files of `--out`), sharing [`artifact`]; all of them read the
+//! [`records`] of the run.
 pub use loadshare_dynamics as dynamics;
 pub use loadshare_solver as solver;
 pub use loadshare_world as world;
@@ -19,11 +19,10 @@ pub mod cell;
 pub mod output;
 pub mod plan;
 pub mod plots;
+pub mod records;
 pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod summary;
-
-pub mod fixtures;
 
 pub use cell::{CellError, CellRobot, CooperativeCell, JointState};

@@ -41,10 +41,9 @@ use serde_json::{Map, Value, json};
 
 pub use crate::artifact::OutputError;
 use crate::artifact::check_records;
-use crate::plan::ArmPlanner;
 use crate::plots;
-use crate::run::{InternalNorms, Records, RunOutput, RunStatus};
-use crate::scenario::RunConfig;
+use crate::records::{InternalNorms, Records, RunOutput, RunStatus};
+use crate::scenario::CellSpec;
 use crate::summary::Summary;
 
 /// Top-level keys of `summary.json` that are always present (`stop` is added when the run
@@ -292,12 +291,11 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
 /// (object centre of mass, world).
 ///
 /// Errors with [`OutputError::NonFinite`] for a NaN or infinite setting (an infinite torque
-/// bound is `null`, not an error), [`OutputError::Robot`] when a robot's grip frame is not in
-/// its model (the default IK seed cannot be resolved).
-pub fn scenario_json(config: &RunConfig) -> Result<Value, OutputError> {
+/// bound is `null`, not an error).
+pub fn scenario_json(config: &CellSpec) -> Result<Value, OutputError> {
     let c = config;
     let object = {
-        let o = &c.object;
+        let o = c.object();
         let mut m = Map::new();
         match o.shape() {
             ObjectShape::Box { size } => {
@@ -318,26 +316,10 @@ pub fn scenario_json(config: &RunConfig) -> Result<Value, OutputError> {
         m.insert("inertia".into(), matrix3("object.inertia", o.inertia())?);
         Value::Object(m)
     };
-    let mut robots = Vec::with_capacity(c.robots.len());
-    for r in &c.robots {
-        let f = |what: &str| format!("robots[{}].{what}", r.name);
-        let seed = match &r.q_seed {
-            Some(s) => s.clone(),
-            None => ArmPlanner::new(
-                r.name.clone(),
-                r.model.clone(),
-                r.base,
-                &r.grip_frame,
-                r.grip_in_object,
-                None,
-            )
-            .map_err(|e| OutputError::Robot {
-                robot: r.name.clone(),
-                message: e.to_string(),
-            })?
-            .seed()
-            .to_vec(),
-        };
+    let mut robots = Vec::with_capacity(c.arms().len());
+    for r in c.arms() {
+        let f = |what: &str| format!("robots[{}].{what}", r.name());
+        let seed = r.seed();
         let bounds = |what: &str, v: &[f64]| -> Result<Value, OutputError> {
             v.iter()
                 .enumerate()
@@ -346,35 +328,36 @@ pub fn scenario_json(config: &RunConfig) -> Result<Value, OutputError> {
                 .map(Value::Array)
         };
         let mut locked = Map::new();
-        for (name, value) in &r.locked {
+        for (name, value) in r.locked() {
             locked.insert(name.clone(), num(&f(&format!("locked.{name}")), *value)?);
         }
-        let urdf = match &r.urdf {
+        let urdf = match r.urdf() {
             Some(p) => {
-                let abs = std::path::absolute(p).unwrap_or_else(|_| p.clone());
+                let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
                 json!(abs.to_string_lossy())
             }
             None => Value::Null,
         };
         robots.push(json!({
-            "name": r.name,
+            "name": r.name(),
             "urdf": urdf,
-            "model": r.model.name,
-            "base": placement(&f("base"), &r.base)?,
-            "grip_frame": r.grip_frame,
-            "grip": placement(&f("grip"), &r.grip_in_object)?,
-            "q_seed": nums(&f("q_seed"), &seed)?,
-            "weights": nums(&f("weights"), &r.weights)?,
-            "tau_min": bounds("tau_min", &r.tau_min)?,
-            "tau_max": bounds("tau_max", &r.tau_max)?,
-            "kp": nums(&f("kp"), &r.kp)?,
-            "kd": nums(&f("kd"), &r.kd)?,
+            "model": r.model().name,
+            "base": placement(&f("base"), r.base())?,
+            "grip_frame": r.grip_frame_name(),
+            "grip": placement(&f("grip"), r.grip_in_object())?,
+            "q_seed": nums(&f("q_seed"), seed)?,
+            "weights": nums(&f("weights"), r.weights())?,
+            "tau_min": bounds("tau_min", r.tau_min())?,
+            "tau_max": bounds("tau_max", r.tau_max())?,
+            "kp": nums(&f("kp"), r.kp())?,
+            "kd": nums(&f("kd"), r.kd())?,
             "locked": Value::Object(locked),
-            "joint_names": r.model.joint_names().collect::<Vec<_>>(),
+            "joint_names": r.model().joint_names().collect::<Vec<_>>(),
         }));
     }
     let waypoints = c
-        .waypoints
+        .waypoints()
+        .as_slice()
         .iter()
         .enumerate()
         .map(|(i, w)| {
@@ -385,11 +368,11 @@ pub fn scenario_json(config: &RunConfig) -> Result<Value, OutputError> {
             }))
         })
         .collect::<Result<Vec<_>, OutputError>>()?;
-    let ground = match c.ground {
+    let ground = match c.ground() {
         Some(z) => num("ground", z)?,
         None => Value::Null,
     };
-    let stiffness = match c.contact_stiffness {
+    let stiffness = match c.contact_stiffness() {
         Some(k) => json!({
             "force_n_per_m": num("contact_stiffness.force", k.force)?,
             "moment_nm_per_rad": num("contact_stiffness.moment", k.moment)?,
@@ -397,17 +380,17 @@ pub fn scenario_json(config: &RunConfig) -> Result<Value, OutputError> {
         None => Value::Null,
     };
     Ok(json!({
-        "name": c.name,
-        "dt": num("dt", c.dt)?,
-        "substeps": c.substeps,
-        "duration": num("duration", c.duration)?,
-        "gravity": vector3("gravity", &c.gravity)?,
+        "name": c.name(),
+        "dt": num("dt", c.dt())?,
+        "substeps": c.substeps(),
+        "duration": num("duration", c.duration())?,
+        "gravity": vector3("gravity", c.gravity())?,
         "ground": ground,
-        "settle": num("settle", c.settle)?,
-        "method": c.method.name(),
-        "on_infeasible": c.on_infeasible.name(),
+        "settle": num("settle", c.settle())?,
+        "method": c.method().name(),
+        "on_infeasible": c.on_infeasible().name(),
         "contact_stiffness": stiffness,
-        "torque_margin": num("torque_margin", c.torque_margin)?,
+        "torque_margin": num("torque_margin", c.torque_margin())?,
         "object": object,
         "robots": robots,
         "waypoints": waypoints,
@@ -578,20 +561,20 @@ fn write_json(path: PathBuf, v: &Value) -> Result<(), OutputError> {
 }
 
 /// Writes every output file of the run `out` of `config` (module docs) into `dir`, creating
-/// it. `summary` is `summarize(&out.records, &out.status, config.settle)`.
+/// it. `summary` is `summarize(&out.records, &out.status, config.settle())`.
 ///
 /// Errors: [`OutputError::NonFinite`] for a non-finite summary figure or setting (checked
 /// before any file is written), [`OutputError::Records`] for records not shaped as a run makes
 /// them, [`OutputError::Io`] naming the file that could not be written, [`OutputError::Plot`].
 pub fn write_outputs(
     dir: &Path,
-    config: &RunConfig,
+    config: &CellSpec,
     out: &RunOutput,
     summary: &Summary,
 ) -> Result<(), OutputError> {
     let records = &out.records;
     check_records(records)?;
-    let summary_value = summary_json(&config.name, summary)?;
+    let summary_value = summary_json(config.name(), summary)?;
     let scenario_value = scenario_json(config)?;
     let plots = plots::all_plots(config, records)?;
     let html = crate::report::report_html(config, out, summary, &plots)?;

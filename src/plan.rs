@@ -75,11 +75,13 @@
 //! iteration reaches the 1e-10 tolerance. `step` allocates nothing unless the Newton
 //! correction fails and it falls back to the damped IK.
 
-pub use crate::scenario::Waypoint;
+use std::sync::Arc;
+
+use crate::scenario::{ArmSpec, CellSpec, Waypoint, Waypoints};
 use loadshare_dynamics::{
     Data, DiffKinError, DimensionError, IkError, IkSettings, JointType, Model, Placement,
-    RIGID_TOLERANCE, ReferenceFrame, clamp_to_limits, exp3, frame_jacobian, frame_jdot_qd,
-    frame_placement, inverse_kinematics, log3, pose_error, smallest_singular_value,
+    ReferenceFrame, clamp_to_limits, exp3, frame_jacobian, frame_jdot_qd, frame_placement,
+    inverse_kinematics, log3, pose_error, smallest_singular_value,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 use thiserror::Error;
@@ -88,55 +90,6 @@ use thiserror::Error;
 /// configuration name the time (s) of the object sample.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum PlanError {
-    /// The waypoints cannot make a trajectory (none, non-finite, times not strictly
-    /// increasing, a rotation that is not one).
-    #[error("waypoint {index}: {reason}")]
-    InvalidWaypoints {
-        /// Index of the offending waypoint (0 when there is none).
-        index: usize,
-        /// What is wrong.
-        reason: String,
-    },
-    /// The grip frame name is not a frame of the robot's model.
-    #[error("robot `{robot}`: unknown grip frame `{frame}` (model `{model}`)")]
-    UnknownFrame {
-        /// Robot name.
-        robot: String,
-        /// Frame name asked for.
-        frame: String,
-        /// Model (URDF robot) name.
-        model: String,
-    },
-    /// A placement given to the planner (base or grip) is not finite or not a rigid transform.
-    #[error("robot `{robot}`: `{argument}` {reason}")]
-    InvalidPlacement {
-        /// Robot name.
-        robot: String,
-        /// `base` or `grip_in_object`.
-        argument: &'static str,
-        /// What is wrong.
-        reason: String,
-    },
-    /// The IK seed has the wrong number of joints.
-    #[error("robot `{robot}`: IK seed has {got} entries, the model has {expected} joints")]
-    SeedLength {
-        /// Robot name.
-        robot: String,
-        /// The model's number of joints.
-        expected: usize,
-        /// Entries given.
-        got: usize,
-    },
-    /// An IK seed entry is NaN or infinite.
-    #[error("robot `{robot}`: IK seed entry {index} is {value}")]
-    NonFiniteSeed {
-        /// Robot name.
-        robot: String,
-        /// Joint index.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
     /// A planner setting is unusable.
     #[error("robot `{robot}`: invalid setting: {reason}")]
     InvalidSettings {
@@ -220,20 +173,6 @@ pub fn quintic_scaling(tau: f64) -> (f64, f64, f64) {
     )
 }
 
-/// Why a placement is not a rigid transform, if it is not.
-fn placement_problem(x: &Placement) -> Option<String> {
-    let dev = x.rigid_deviation();
-    if dev.is_infinite() {
-        return Some("is not finite".into());
-    }
-    if dev > RIGID_TOLERANCE {
-        return Some(format!(
-            "rotation is not orthonormal with det +1 (deviation {dev:e} > {RIGID_TOLERANCE:e})"
-        ));
-    }
-    None
-}
-
 /// The object's state at one time: centre of mass, world axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ObjectSample {
@@ -312,39 +251,10 @@ pub struct ObjectTrajectory {
 }
 
 impl ObjectTrajectory {
-    /// A trajectory through `waypoints`: at least one, every value finite, times strictly
-    /// increasing, rotations orthonormal with det +1 (to 1e-9). Waypoint rotations are used as
-    /// given (not re-orthonormalised), so each waypoint is reproduced exactly at its time.
-    ///
-    /// Consecutive orientations a rotation by π apart have two shortest slerps; `log3` picks
-    /// one.
-    pub fn new(waypoints: Vec<Waypoint>) -> Result<Self, PlanError> {
-        let invalid = |index: usize, reason: String| PlanError::InvalidWaypoints { index, reason };
-        if waypoints.is_empty() {
-            return Err(invalid(0, "no waypoints given".into()));
-        }
-        for (index, w) in waypoints.iter().enumerate() {
-            if !w.t.is_finite() {
-                return Err(invalid(index, format!("time {} is not finite", w.t)));
-            }
-            let placement = Placement {
-                rotation: w.rotation,
-                translation: w.position,
-            };
-            if let Some(reason) = placement_problem(&placement) {
-                return Err(invalid(index, format!("pose {reason}")));
-            }
-            if index > 0 && w.t <= waypoints[index - 1].t {
-                return Err(invalid(
-                    index,
-                    format!(
-                        "time {} s is not after the previous waypoint's {} s",
-                        w.t,
-                        waypoints[index - 1].t
-                    ),
-                ));
-            }
-        }
+    /// The trajectory through `waypoints` (validated by [`Waypoints::new`]). Consecutive
+    /// orientations a rotation by π apart have two shortest slerps; `log3` picks one.
+    pub fn new(waypoints: &Waypoints) -> Self {
+        let waypoints = waypoints.as_slice().to_vec();
         let segments = waypoints
             .windows(2)
             .map(|w| {
@@ -357,10 +267,10 @@ impl ObjectTrajectory {
                 }
             })
             .collect();
-        Ok(Self {
+        Self {
             waypoints,
             segments,
-        })
+        }
     }
 
     /// The waypoints.
@@ -519,12 +429,12 @@ impl Default for ArmSettings {
     }
 }
 
-/// Plans one arm's joint trajectory from the object's (module docs). Owns the robot's model
-/// and dynamics workspace; every buffer of [`ArmPlanner::step`] is allocated at construction.
+/// Plans one arm's joint trajectory from the object's (module docs). Shares the robot's model
+/// with the spec and owns its dynamics workspace; every buffer of [`ArmPlanner::step`] is allocated at construction.
 #[derive(Clone, Debug)]
 pub struct ArmPlanner {
     name: String,
-    model: Model,
+    model: Arc<Model>,
     data: Data,
     base: Placement,
     grip_frame: usize,
@@ -547,83 +457,20 @@ pub struct ArmPlanner {
 }
 
 impl ArmPlanner {
-    /// A planner for robot `name` (used in every error) with model `model`, base placement
-    /// `base` (*world ← base*), grip frame `grip_frame` (a frame of `model`) held at
-    /// `grip_in_object` (*object ← grip*) on the object. `seed` (model joint order) starts the
-    /// first IK and so picks the solution branch; `None` takes each joint's range midpoint
-    /// (0 where a bound is infinite). Default [`ArmSettings`].
-    pub fn new(
-        name: impl Into<String>,
-        model: Model,
-        base: Placement,
-        grip_frame: &str,
-        grip_in_object: Placement,
-        seed: Option<Vec<f64>>,
-    ) -> Result<Self, PlanError> {
-        let name = name.into();
-        let Some(frame) = model.frame_index(grip_frame) else {
-            return Err(PlanError::UnknownFrame {
-                robot: name,
-                frame: grip_frame.to_string(),
-                model: model.name.clone(),
-            });
-        };
-        for (argument, x) in [("base", &base), ("grip_in_object", &grip_in_object)] {
-            if let Some(reason) = placement_problem(x) {
-                return Err(PlanError::InvalidPlacement {
-                    robot: name,
-                    argument,
-                    reason,
-                });
-            }
-        }
+    /// A planner for `arm` (its model, base, grip frame and pose, IK seed: validated by the
+    /// spec), with default [`ArmSettings`].
+    pub fn new(arm: &ArmSpec) -> Self {
+        let model = Arc::clone(arm.model());
         let n = model.nv();
-        let seed = match seed {
-            Some(s) => {
-                if s.len() != n {
-                    return Err(PlanError::SeedLength {
-                        robot: name,
-                        expected: n,
-                        got: s.len(),
-                    });
-                }
-                if let Some((index, &value)) = s.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                    return Err(PlanError::NonFiniteSeed {
-                        robot: name,
-                        index,
-                        value,
-                    });
-                }
-                s
-            }
-            None => model
-                .joints
-                .iter()
-                .map(|j| {
-                    let (lo, hi) = (j.limits.lower, j.limits.upper);
-                    if lo.is_finite() && hi.is_finite() {
-                        0.5 * (lo + hi)
-                    } else {
-                        0.0f64.max(lo).min(hi)
-                    }
-                })
-                .collect(),
-        };
-        let mut chain = Vec::with_capacity(n);
-        let mut k = model.frames[frame].parent_joint;
-        while let Some(i) = k {
-            chain.push(i);
-            k = model.joints[i].parent;
-        }
-        chain.reverse();
-        Ok(Self {
-            name,
+        let chain = support_chain(&model, arm.grip_frame());
+        Self {
+            name: arm.name().to_string(),
             data: Data::new(&model),
             model,
-            base,
-            grip_frame: frame,
-            grip_in_object,
-            seed,
+            base: *arm.base(),
+            grip_frame: arm.grip_frame(),
+            grip_in_object: *arm.grip_in_object(),
+            seed: arm.seed().to_vec(),
             settings: ArmSettings::default(),
             state: ArmState::zeros(n),
             work: ArmState::zeros(n),
@@ -633,7 +480,7 @@ impl ArmPlanner {
             started: false,
             last_iterations: 0,
             fallbacks: 0,
-        })
+        }
     }
 
     /// Replace the settings (validated: finite non-negative tolerances and damping, positive
@@ -962,6 +809,18 @@ impl ArmPlanner {
     }
 }
 
+/// The joints supporting frame `frame`, root first.
+fn support_chain(model: &Model, frame: usize) -> Vec<usize> {
+    let mut chain = Vec::with_capacity(model.nv());
+    let mut k = model.frames[frame].parent_joint;
+    while let Some(i) = k {
+        chain.push(i);
+        k = model.joints[i].parent;
+    }
+    chain.reverse();
+    chain
+}
+
 /// `J̇` (6 × n, world-aligned at the frame origin, linear rows first) of frame `frame` at
 /// velocity `qd`, from the supporting joints' placements of the last `frame_jacobian` (or
 /// `frame_jdot_qd`) at the same `q`; `chain` lists those joints root first. Columns of joints
@@ -1062,24 +921,92 @@ fn gram(j: &DMatrix<f64>) -> Matrix6<f64> {
     a
 }
 
-/// The object's trajectory and the planners of the arms holding it: one call per tick samples
-/// the object and steps every arm.
-#[derive(Clone, Debug)]
-pub struct CellPlan {
-    trajectory: ObjectTrajectory,
-    arms: Vec<ArmPlanner>,
-    sample: ObjectSample,
+/// One arm's planned joint trajectory at every tick `k = 0..=ticks`: `q`, `q̇`, `q̈` (model
+/// joint order; rad, m, s) flattened tick-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmPlan {
+    n: usize,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
 }
 
-impl CellPlan {
-    /// A plan for `arms` holding the object moving along `trajectory`.
-    pub fn new(trajectory: ObjectTrajectory, arms: Vec<ArmPlanner>) -> Self {
-        let sample = ObjectSample::at_rest(trajectory.start(), &trajectory.waypoints()[0]);
-        Self {
-            trajectory,
-            arms,
-            sample,
+impl ArmPlan {
+    /// Joints.
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// Planned `q` at tick `k` (time `t_0 + k dt`).
+    pub fn q(&self, k: usize) -> &[f64] {
+        &self.q[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Planned `q̇` at tick `k`.
+    pub fn qd(&self, k: usize) -> &[f64] {
+        &self.qd[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Planned `q̈` at tick `k`.
+    pub fn qdd(&self, k: usize) -> &[f64] {
+        &self.qdd[k * self.n..(k + 1) * self.n]
+    }
+}
+
+/// The whole run planned before it starts (planning does not depend on the simulation, and an
+/// unreachable pose is then an input error, not a half-run): the object's trajectory sampled
+/// at every tick `t_k = t_0 + k dt`, `k = 0..=ticks`, and every arm's joint trajectory there
+/// ([`ArmPlanner::start`] at `t_0`, then [`ArmPlanner::step`]).
+#[derive(Clone, Debug)]
+pub struct Plan {
+    trajectory: ObjectTrajectory,
+    dt: f64,
+    samples: Vec<ObjectSample>,
+    arms: Vec<ArmPlan>,
+}
+
+impl Plan {
+    /// Plans `spec`'s trajectory for its [`CellSpec::ticks`] ticks.
+    pub fn new(spec: &CellSpec) -> Result<Self, PlanError> {
+        let trajectory = ObjectTrajectory::new(spec.waypoints());
+        let (ticks, dt, t0) = (spec.ticks(), spec.dt(), trajectory.start());
+        let mut planners: Vec<ArmPlanner> = spec.arms().iter().map(ArmPlanner::new).collect();
+        let mut arms: Vec<ArmPlan> = spec
+            .arms()
+            .iter()
+            .map(|a| {
+                let v = || Vec::with_capacity((ticks + 1) * a.dof());
+                ArmPlan {
+                    n: a.dof(),
+                    q: v(),
+                    qd: v(),
+                    qdd: v(),
+                }
+            })
+            .collect();
+        let mut samples = Vec::with_capacity(ticks + 1);
+        for k in 0..=ticks {
+            let s = trajectory.sample(t0 + k as f64 * dt);
+            for (planner, arm) in planners.iter_mut().zip(&mut arms) {
+                let first;
+                let st = if k == 0 {
+                    first = planner.start(&s)?;
+                    &first
+                } else {
+                    planner.step(&s, dt)?
+                };
+                arm.q.extend_from_slice(st.q.as_slice());
+                arm.qd.extend_from_slice(st.qd.as_slice());
+                arm.qdd.extend_from_slice(st.qdd.as_slice());
+            }
+            samples.push(s);
         }
+        Ok(Self {
+            trajectory,
+            dt,
+            samples,
+            arms,
+        })
     }
 
     /// The object's trajectory.
@@ -1087,39 +1014,28 @@ impl CellPlan {
         &self.trajectory
     }
 
-    /// The arm planners (their [`ArmPlanner::state`] is each arm's last planned state).
-    pub fn arms(&self) -> &[ArmPlanner] {
+    /// Ticks planned (samples − 1).
+    pub fn ticks(&self) -> usize {
+        self.samples.len() - 1
+    }
+
+    /// Control period (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The object at tick `k` (time `t_0 + k dt`).
+    pub fn sample(&self, k: usize) -> &ObjectSample {
+        &self.samples[k]
+    }
+
+    /// Arm `i`'s joint trajectory (spec order).
+    pub fn arm(&self, i: usize) -> &ArmPlan {
+        &self.arms[i]
+    }
+
+    /// Every arm's joint trajectory (spec order).
+    pub fn arms(&self) -> &[ArmPlan] {
         &self.arms
-    }
-
-    /// The object's last sample (at the trajectory's start before [`CellPlan::start`]).
-    pub fn sample(&self) -> &ObjectSample {
-        &self.sample
-    }
-
-    /// Arm `index`'s last planned state (`None` before a successful start or out of range).
-    pub fn state(&self, index: usize) -> Option<&ArmState> {
-        self.arms.get(index).and_then(ArmPlanner::state)
-    }
-
-    /// Sample the object at `t0` (s) and start every arm there ([`ArmPlanner::start`]). On
-    /// error the arms before the failing one have been (re)started.
-    pub fn start(&mut self, t0: f64) -> Result<&ObjectSample, PlanError> {
-        self.sample = self.trajectory.sample(t0);
-        for arm in &mut self.arms {
-            arm.start(&self.sample)?;
-        }
-        Ok(&self.sample)
-    }
-
-    /// Sample the object at `t` (s), `dt` (s) after the previous call, and step every arm
-    /// ([`ArmPlanner::step`]). Allocates nothing unless an arm falls back to the damped IK. On
-    /// error the arms before the failing one have stepped, the others keep their state.
-    pub fn step(&mut self, t: f64, dt: f64) -> Result<&ObjectSample, PlanError> {
-        self.sample = self.trajectory.sample(t);
-        for arm in &mut self.arms {
-            arm.step(&self.sample, dt)?;
-        }
-        Ok(&self.sample)
     }
 }

@@ -15,8 +15,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use loadshare_dynamics::JointType;
 
 use crate::artifact::{PlotError, check_records, sig, torque_plot_files};
-use crate::run::Records;
-use crate::scenario::RunConfig;
+use crate::records::Records;
+use crate::scenario::CellSpec;
 
 /// Most points drawn per line (min–max thinning beyond).
 pub const MAX_POINTS: usize = 1000;
@@ -499,7 +499,7 @@ pub fn alpha_svg(records: &Records) -> Result<String, PlotError> {
 /// below, the panel zooms on the torque and its title gives the bounds. N·m (N for a
 /// prismatic joint).
 pub fn torques_svg(
-    config: &RunConfig,
+    config: &CellSpec,
     records: &Records,
     robot: usize,
 ) -> Result<String, PlotError> {
@@ -519,7 +519,7 @@ pub fn torques_svg(
             r.robots.len()
         )));
     };
-    let model = config.robots.get(robot).map(|c| &c.model);
+    let model = config.arms().get(robot).map(|c| &**c.model());
     let (t0, t1) = time_range(r);
     let (lo, hi) = &r.bounds[robot];
     let mut panels = Vec::with_capacity(arm.n);
@@ -757,7 +757,7 @@ pub fn tracking_svg(records: &Records) -> Result<String, PlotError> {
 
 /// Every plot of a run, in report order: tracking, α, grip wrenches, internal wrench, one
 /// torque plot per robot.
-pub fn all_plots(config: &RunConfig, records: &Records) -> Result<Vec<Plot>, PlotError> {
+pub fn all_plots(config: &CellSpec, records: &Records) -> Result<Vec<Plot>, PlotError> {
     let mut plots = vec![
         Plot {
             file: "tracking.svg".into(),
@@ -782,7 +782,7 @@ pub fn all_plots(config: &RunConfig, records: &Records) -> Result<Vec<Plot>, Plo
                       world axes: planned (wide, translucent) and measured from the grasp \
                       joint's impulse (thin). The dashed line ends the settling window."
                 .into(),
-            svg: grip_wrenches_svg(records, config.settle)?,
+            svg: grip_wrenches_svg(records, config.settle())?,
         },
         Plot {
             file: "internal.svg".into(),
@@ -791,7 +791,7 @@ pub fn all_plots(config: &RunConfig, records: &Records) -> Result<Vec<Plot>, Plo
                       wrenches, force (N) and moment (N·m), planned and measured, per \
                       definition."
                 .into(),
-            svg: internal_svg(records, config.settle)?,
+            svg: internal_svg(records, config.settle())?,
         },
     ];
     for (i, file) in torque_plot_files(&records.robots).into_iter().enumerate() {

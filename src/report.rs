@@ -31,8 +31,8 @@ use nalgebra::Vector3;
 
 use crate::artifact::{OutputError, check_records, sig};
 use crate::plots::{Plot, robot_color};
-use crate::run::{RunOutput, RunStatus};
-use crate::scenario::RunConfig;
+use crate::records::{RunOutput, RunStatus};
+use crate::scenario::CellSpec;
 use crate::summary::Summary;
 
 /// Time between two replay frames (s).
@@ -120,24 +120,24 @@ struct ReplayNotes {
 }
 
 /// The replay's data as a JSON text (see the page script for the layout).
-fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNotes), OutputError> {
+fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNotes), OutputError> {
     let r = &out.records;
     let n = r.len();
-    let l = config.robots.len();
+    let l = config.arms().len();
     if r.robots.len() != l {
         return Err(OutputError::Records(format!(
             "{} recorded robots for {l} configured",
             r.robots.len()
         )));
     }
-    for (i, rc) in config.robots.iter().enumerate() {
-        if r.arms[i].n != rc.model.nv() {
+    for (i, rc) in config.arms().iter().enumerate() {
+        if r.arms[i].n != rc.model().nv() {
             return Err(OutputError::Robot {
-                robot: rc.name.clone(),
+                robot: rc.name().to_string(),
                 message: format!(
                     "{} recorded joints, the model has {}",
                     r.arms[i].n,
-                    rc.model.nv()
+                    rc.model().nv()
                 ),
             });
         }
@@ -153,20 +153,20 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
 
     let mut js = String::new();
     js.push_str("{\"robots\":[");
-    for (i, rc) in config.robots.iter().enumerate() {
+    for (i, rc) in config.arms().iter().enumerate() {
         if i > 0 {
             js.push(',');
         }
         let (cr, cg, cb) = robot_color(i);
         js.push_str("{\"name\":");
-        push_str(&mut js, &rc.name);
+        push_str(&mut js, &rc.name());
         let _ = write!(js, ",\"color\":[{cr},{cg},{cb}]}}");
     }
     js.push_str("],\"shapes\":[");
     // The drawable shapes, robot by robot: (robot, collision index).
     let mut shapes: Vec<(usize, usize)> = Vec::new();
-    for (i, rc) in config.robots.iter().enumerate() {
-        for (c, col) in rc.model.collisions.iter().enumerate() {
+    for (i, rc) in config.arms().iter().enumerate() {
+        for (c, col) in rc.model().collisions.iter().enumerate() {
             let mut s = String::new();
             if push_shape(&mut s, &col.geometry) {
                 if !shapes.is_empty() {
@@ -180,7 +180,7 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
         }
     }
     js.push_str("],\"object\":{");
-    match *config.object.shape() {
+    match *config.object().shape() {
         ObjectShape::Box { size } => {
             js.push_str("\"kind\":\"box\",\"size\":");
             push_array(&mut js, size.as_slice());
@@ -197,16 +197,16 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
         }
     }
     js.push_str("},\"ground\":");
-    match config.ground {
+    match config.ground() {
         Some(z) if z.is_finite() => push_q(&mut js, z),
         _ => js.push_str("null"),
     }
 
     // Frames: poses of every shape, of the object, grip points and forces.
     let mut data: Vec<Data> = config
-        .robots
+        .arms()
         .iter()
-        .map(|rc| Data::new(&rc.model))
+        .map(|rc| Data::new(&rc.model()))
         .collect();
     let mut times = Vec::with_capacity(ticks.len());
     let mut poses = String::new();
@@ -217,24 +217,24 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
     let mut max_force: f64 = 0.0;
     for &k in &ticks {
         frame.clear();
-        for (i, rc) in config.robots.iter().enumerate() {
+        for (i, rc) in config.arms().iter().enumerate() {
             let a = &r.arms[i];
-            forward_kinematics(&rc.model, &mut data[i], a.row(&a.q, k)).map_err(|e| {
+            forward_kinematics(&rc.model(), &mut data[i], a.row(&a.q, k)).map_err(|e| {
                 OutputError::Robot {
-                    robot: rc.name.clone(),
+                    robot: rc.name().to_string(),
                     message: format!("forward kinematics at tick {k}: {e}"),
                 }
             })?;
         }
         for &(i, c) in &shapes {
-            let rc = &config.robots[i];
-            let col = &rc.model.collisions[c];
+            let rc = &config.arms()[i];
+            let col = &rc.model().collisions[c];
             let m = match col.parent_joint {
                 Some(j) => rc
-                    .base
+                    .base()
                     .compose(&data[i].joint_placements[j])
                     .compose(&col.placement),
-                None => rc.base.compose(&col.placement),
+                None => rc.base().compose(&col.placement),
             };
             frame.extend_from_slice(m.translation.as_slice());
             frame.extend_from_slice(&World::quaternion_of(&m.rotation));
@@ -245,8 +245,8 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
             q[0], q[1], q[2], q[3],
         ));
         grip_frame.clear();
-        for (i, rc) in config.robots.iter().enumerate() {
-            let p: Vector3<f64> = o.sim_position + rot * rc.grip_in_object.translation;
+        for (i, rc) in config.arms().iter().enumerate() {
+            let p: Vector3<f64> = o.sim_position + rot * rc.grip_in_object().translation;
             let f = r.grasp(k, i).measured.fixed_rows::<3>(0).into_owned();
             grip_frame.extend_from_slice(p.as_slice());
             grip_frame.extend_from_slice(f.as_slice());
@@ -316,7 +316,7 @@ fn row(html: &mut String, figure: &str, value: &str, meaning: &str) {
     );
 }
 
-fn summary_table(html: &mut String, config: &RunConfig, s: &Summary) {
+fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
     let pct = |x: f64| format!("{} %", sig(100.0 * x, 3));
     html.push_str("<table class=\"summary\"><thead><tr><th>figure and meaning</th><th>value</th></tr></thead><tbody>\n");
     let status = match &s.status {
@@ -379,7 +379,7 @@ fn summary_table(html: &mut String, config: &RunConfig, s: &Summary) {
         ),
         &format!(
             "After the first {} s: |f_meas − f_plan| relative to the largest planned grip force ({} N), |m_meas − m_plan| relative to the largest planned grip moment ({} N·m); maxima over grasps and ticks; measured from the grasp joints' constraint impulses.",
-            sig(config.settle, 3),
+            sig(config.settle(), 3),
             sig(s.grip_force_scale, 4),
             sig(s.grip_moment_scale, 4)
         ),
@@ -391,7 +391,7 @@ fn summary_table(html: &mut String, config: &RunConfig, s: &Summary) {
         "The same, with the grip wrench estimated from each arm's own dynamics instead of the grasp joint.",
     );
     let internal =
-        |n: &crate::run::InternalNorms| format!("{} N / {} N·m", sig(n.force, 3), sig(n.moment, 3));
+        |n: &crate::records::InternalNorms| format!("{} N / {} N·m", sig(n.force, 3), sig(n.moment, 3));
     row(
         html,
         "internal wrench, Euclidean (planned / measured)",
@@ -480,10 +480,10 @@ fn summary_table(html: &mut String, config: &RunConfig, s: &Summary) {
     html.push_str("</tbody></table>\n");
 }
 
-fn scenario_section(html: &mut String, config: &RunConfig) {
+fn scenario_section(html: &mut String, config: &CellSpec) {
     let c = config;
     let v3 = |v: &Vector3<f64>| format!("({}, {}, {})", sig(v.x, 4), sig(v.y, 4), sig(v.z, 4));
-    let shape = match *c.object.shape() {
+    let shape = match *c.object().shape() {
         ObjectShape::Box { size } => format!("box {} m", v3(&size)),
         ObjectShape::Cylinder { radius, length } => {
             format!(
@@ -501,17 +501,17 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
     kv(
         html,
         "object",
-        format!("{shape}, {} kg", sig(c.object.mass(), 4)),
+        format!("{shape}, {} kg", sig(c.object().mass(), 4)),
     );
     kv(
         html,
         "time",
         format!(
             "dt {} ms, {} substep(s), duration {} s, settle {} s",
-            sig(1e3 * c.dt, 4),
-            c.substeps,
-            sig(c.duration, 4),
-            sig(c.settle, 3)
+            sig(1e3 * c.dt(), 4),
+            c.substeps(),
+            sig(c.duration(), 4),
+            sig(c.settle(), 3)
         ),
     );
     kv(
@@ -519,8 +519,8 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
         "world",
         format!(
             "gravity {} m/s², ground {}",
-            v3(&c.gravity),
-            c.ground
+            v3(c.gravity()),
+            c.ground()
                 .map_or("none".to_string(), |z| format!("at z = {} m", sig(z, 4)))
         ),
     );
@@ -529,10 +529,10 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
         "distribution",
         format!(
             "method {}, on infeasible: {}, torque margin {} %{}",
-            c.method.name(),
-            c.on_infeasible.name(),
-            sig(100.0 * c.torque_margin, 3),
-            c.contact_stiffness.map_or(String::new(), |k| format!(
+            c.method().name(),
+            c.on_infeasible().name(),
+            sig(100.0 * c.torque_margin(), 3),
+            c.contact_stiffness().map_or(String::new(), |k| format!(
                 ", contact stiffness {} N/m, {} N·m/rad",
                 sig(k.force, 3),
                 sig(k.moment, 3)
@@ -542,28 +542,27 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
     kv(
         html,
         "waypoints",
-        c.waypoints
+        c.waypoints()
             .iter()
             .map(|w| format!("t = {} s at {}", sig(w.t, 4), v3(&w.position)))
             .collect::<Vec<_>>()
             .join("; "),
     );
     html.push_str("</tbody></table>\n<table class=\"robots\"><thead><tr><th>robot</th><th>model</th><th>joints</th><th>grip frame</th><th>base (m)</th><th>grip on object (m)</th></tr></thead><tbody>\n");
-    for (i, r) in c.robots.iter().enumerate() {
+    for (i, r) in c.arms().iter().enumerate() {
         let (cr, cg, cb) = robot_color(i);
         let urdf = r
-            .urdf
-            .as_ref()
+            .urdf()
             .map_or(String::new(), |p| format!(" ({})", p.display()));
         let _ = writeln!(
             html,
             "<tr><th><span class=\"swatch\" style=\"background:rgb({cr},{cg},{cb})\"></span>{}</th><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            esc(&r.name),
-            esc(&format!("{}{urdf}", r.model.name)),
-            r.model.nv(),
-            esc(&r.grip_frame),
-            esc(&v3(&r.base.translation)),
-            esc(&v3(&r.grip_in_object.translation))
+            esc(r.name()),
+            esc(&format!("{}{urdf}", r.model().name)),
+            r.model().nv(),
+            esc(r.grip_frame_name()),
+            esc(&v3(&r.base().translation)),
+            esc(&v3(&r.grip_in_object().translation))
         );
     }
     html.push_str("</tbody></table></section>\n");
@@ -928,7 +927,7 @@ const SCRIPT: &str = r#"
 /// Errors: [`OutputError::Records`] / [`OutputError::Robot`] when the records do not match
 /// the configuration (joint counts, robots).
 pub fn report_html(
-    config: &RunConfig,
+    config: &CellSpec,
     out: &RunOutput,
     summary: &Summary,
     plots: &[Plot],
@@ -936,16 +935,16 @@ pub fn report_html(
     check_records(&out.records)?;
     let (data, notes) = replay_json(config, out)?;
     let mut html = String::with_capacity(64 * 1024 + data.len());
-    let title = format!("loadshare: {}", config.name);
+    let title = format!("loadshare: {}", config.name());
     let _ = write!(
         html,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body data-replay=\"pending\">\n",
         esc(&title)
     );
     let robots = config
-        .robots
+        .arms()
         .iter()
-        .map(|r| r.name.as_str())
+        .map(|r| r.name())
         .collect::<Vec<_>>()
         .join(", ");
     let _ = write!(
@@ -956,9 +955,9 @@ pub fn report_html(
             RunStatus::Completed => "<span class=\"ok\">completed</span>".to_string(),
             s => format!("<span class=\"bad\">{}</span>", s.name()),
         },
-        config.robots.len(),
+        config.arms().len(),
         esc(&robots),
-        esc(config.method.name()),
+        esc(config.method().name()),
         sig(summary.simulated_time, 4),
         sig(summary.wall_time, 3)
     );
@@ -966,14 +965,14 @@ pub fn report_html(
     html.push_str("<div class=\"top\">\n<section><h2>Replay</h2>\n<canvas id=\"replay\" width=\"780\" height=\"540\"></canvas>\n");
     html.push_str("<div class=\"controls\"><button id=\"replay-play\" type=\"button\">&#9654; Play</button><input id=\"replay-slider\" type=\"range\" min=\"0\" max=\"0\" value=\"0\" step=\"1\"><span id=\"replay-time\"></span><label>speed <select id=\"replay-speed\"><option value=\"0.1\">0.1×</option><option value=\"0.25\">0.25×</option><option value=\"0.5\">0.5×</option><option value=\"1\" selected>1×</option><option value=\"2\">2×</option></select></label></div>\n");
     let legend: Vec<String> = config
-        .robots
+        .arms()
         .iter()
         .enumerate()
         .map(|(i, r)| {
             let (cr, cg, cb) = robot_color(i);
             format!(
                 "<span class=\"swatch\" style=\"background:rgb({cr},{cg},{cb})\"></span>{}",
-                esc(&r.name)
+                esc(r.name())
             )
         })
         .collect();
@@ -1004,11 +1003,11 @@ pub fn report_html(
     html.push_str("</section>\n");
     scenario_section(&mut html, config);
     let mut diagnostics: Vec<String> = out.records.diagnostics.clone();
-    for rc in &config.robots {
-        for d in &rc.model.diagnostics {
+    for rc in config.arms() {
+        for d in &rc.model().diagnostics {
             diagnostics.push(format!(
                 "robot `{}`, `{}`: {}",
-                rc.name, d.element, d.message
+                rc.name(), d.element, d.message
             ));
         }
     }

@@ -21,7 +21,7 @@
 //! * **Real-time factor** = simulated time / wall time of the loop (planning excluded, given
 //!   apart). **Solver time**: median wall time of a tick's cell update + solve (ns).
 
-use crate::run::{InternalNorms, Records, RunStatus};
+use crate::records::{InternalNorms, Records, RunStatus};
 
 /// The summary of a run (module docs).
 #[derive(Clone, Debug, PartialEq)]

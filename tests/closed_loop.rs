@@ -1,20 +1,21 @@
 //! The closed loop: the planned torques carry the object in the Rapier world.
 
-use loadshare::run::{RunStatus, run};
-use loadshare::scenario::RunConfig;
+use loadshare::records::RunStatus;
+use loadshare::run::run;
+use loadshare::scenario::{ArmBuilder, CellSpec, UrdfSource, load_str};
 use loadshare::summary::summarize;
-use loadshare::world::{Object, ObjectMass, ObjectShape};
+use loadshare::world::{ObjectMass, ObjectShape};
 use nalgebra::Vector3;
 
 #[path = "support/two_ur5.rs"]
 mod two_ur5;
-use two_ur5::{two_ur5, waypoint};
+use two_ur5::{box_cell, left_arm, lift_and_turn, right_arm, two_ur5};
 
 #[test]
 fn two_ur5_lift_and_turn() {
     let config = two_ur5(2.0);
     let out = run(&config, |_, _| {}).unwrap();
-    let s = summarize(&out.records, &out.status, config.settle);
+    let s = summarize(&out.records, &out.status, config.settle());
     eprintln!("{s:#?}");
     assert_eq!(out.status, RunStatus::Completed);
     assert_eq!(s.ticks, 2000);
@@ -34,48 +35,65 @@ fn two_ur5_lift_and_turn() {
     assert_eq!(s.contact_ticks, 0, "{:?}", s.contact_pairs);
 }
 
-fn scenario(name: &str) -> RunConfig {
-    let path = format!(
+fn scenario_path(name: &str) -> std::path::PathBuf {
+    format!(
         "{}/assets/scenarios/{name}.toml",
         env!("CARGO_MANIFEST_DIR")
-    );
-    loadshare::scenario::load_file(std::path::Path::new(&path)).unwrap()
+    )
+    .into()
+}
+
+fn scenario(name: &str) -> CellSpec {
+    loadshare::scenario::load_file(&scenario_path(name)).unwrap()
+}
+
+/// Shipped scenario `name` with its text edited by `edit` (each `(from, to)` replaced once,
+/// and required to be there).
+fn scenario_edited(name: &str, edits: &[(&str, &str)]) -> CellSpec {
+    let path = scenario_path(name);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "`{from}` is not in {name}.toml");
+        text = text.replacen(from, to, 1);
+    }
+    let dir = path.parent().unwrap().to_path_buf();
+    load_str(&text, &path.display().to_string(), &UrdfSource::Directory(dir)).unwrap()
 }
 
 /// The acceptance figures for a validated plan (each bound with its reason):
 /// tracking ≤ 1 mm and ≤ 1 mrad, grip wrench error ≤ 5 % after settling, feedback share ≤ 0.1,
 /// no clamp, no contact.
-fn assert_validated(config: &RunConfig) -> loadshare::summary::Summary {
+fn assert_validated(config: &CellSpec) -> loadshare::summary::Summary {
     let out = run(config, |_, _| {}).unwrap();
-    let s = summarize(&out.records, &out.status, config.settle);
-    assert_eq!(out.status, RunStatus::Completed, "{}", config.name);
-    assert_eq!(s.ticks, (config.duration / config.dt).round() as usize);
+    let s = summarize(&out.records, &out.status, config.settle());
+    assert_eq!(out.status, RunStatus::Completed, "{}", config.name());
+    assert_eq!(s.ticks, config.ticks());
     assert!(
         s.max_position_error <= 1e-3,
         "{}: {}",
-        config.name,
+        config.name(),
         s.max_position_error
     );
     assert!(
         s.max_orientation_error <= 1e-3,
         "{}: {}",
-        config.name,
+        config.name(),
         s.max_orientation_error
     );
     assert!(
         s.max_grip_wrench_error_rel <= 0.05,
         "{}: {}",
-        config.name,
+        config.name(),
         s.max_grip_wrench_error_rel
     );
     assert!(
         s.feedback_share <= 0.1,
         "{}: {}",
-        config.name,
+        config.name(),
         s.feedback_share
     );
-    assert_eq!(s.torque_clamps, 0, "{}", config.name);
-    assert_eq!(s.contact_ticks, 0, "{}: {:?}", config.name, s.contact_pairs);
+    assert_eq!(s.torque_clamps, 0, "{}", config.name());
+    assert_eq!(s.contact_ticks, 0, "{}: {:?}", config.name(), s.contact_pairs);
     s
 }
 
@@ -88,7 +106,7 @@ fn default_scenario_validates() {
 #[test]
 fn two_pandas_carry_a_box() {
     let config = scenario("two_panda_carry");
-    assert_eq!(config.robots[0].model.nv(), 7, "fingers locked out");
+    assert_eq!(config.arms()[0].dof(), 7, "fingers locked out");
     assert_validated(&config);
 }
 
@@ -114,7 +132,7 @@ fn saturating_wrist_moves_alpha_off_the_optimum() {
         .map(|k| r.grasp(k, 1).alpha)
         .fold(1.0, f64::min);
     assert!(min_right < 0.47, "α_right only fell to {min_right}");
-    let s = summarize(r, &out.status, config.settle);
+    let s = summarize(r, &out.status, config.settle());
     assert_eq!(
         s.torque_clamps, 0,
         "the 5 % margin leaves room for the feedback"
@@ -143,29 +161,41 @@ fn too_heavy_stops_with_robot_joint_and_time() {
 fn bad_input_is_a_typed_error() {
     use loadshare::run::RunError;
     // Unreachable start: the object 5 m away.
-    let mut config = two_ur5(0.1);
-    for w in &mut config.waypoints {
-        w.position.x += 5.0;
-    }
-    match run(&config, |_, _| {}) {
+    let far = lift_and_turn(box_cell(0.1, 3.0), [5.0, 0.0, 0.0])
+        .arm(left_arm())
+        .arm(right_arm())
+        .build()
+        .unwrap();
+    match run(&far, |_, _| {}) {
         Err(RunError::Plan(e)) => {
             let text = e.to_string();
             assert!(text.contains("left") && text.contains("t = 0"), "{text}");
         }
         other => panic!("expected a planning error, got {other:?}"),
     }
-    // Unknown grip frame.
-    let mut config = two_ur5(0.1);
-    config.robots[1].grip_frame = "no_such_frame".into();
-    let e = run(&config, |_, _| {}).unwrap_err();
+    // Unknown grip frame: refused when the cell is described, naming the key and the frame.
+    let right = right_arm();
+    let e = two_ur5::lift_and_turn(box_cell(0.1, 3.0), [0.0; 3])
+        .arm(left_arm())
+        .arm(ArmBuilder::new(
+            "right",
+            std::sync::Arc::new(
+                loadshare::dynamics::Model::from_urdf_file(two_ur5::asset("ur5.urdf")).unwrap(),
+            ),
+            "no_such_frame",
+            *right.clone().build().unwrap().grip_in_object(),
+        ))
+        .build()
+        .unwrap_err();
+    assert_eq!(e.key, "robot[1].grip_frame");
     assert!(e.to_string().contains("no_such_frame"), "{e}");
-    // A base inside the other robot: both bases at the same spot.
-    let mut config = two_ur5(0.1);
-    config.robots[1].base.translation = config.robots[0].base.translation;
-    config.robots[1].base.rotation = config.robots[0].base.rotation;
-    config.robots[1].grip_in_object = config.robots[0].grip_in_object;
-    config.robots[1].q_seed = config.robots[0].q_seed.clone();
-    match run(&config, |_, _| {}) {
+    // A base inside the other robot: both arms at the left one's base, grip and seed.
+    let twin = lift_and_turn(box_cell(0.1, 3.0), [0.0; 3])
+        .arm(left_arm())
+        .arm(two_ur5::left_arm_named("right"))
+        .build()
+        .unwrap();
+    match run(&twin, |_, _| {}) {
         Err(RunError::World(e)) => assert!(e.to_string().contains("overlaps"), "{e}"),
         other => panic!("expected an overlap, got {other:?}"),
     }
@@ -187,22 +217,20 @@ mod properties {
             lift in -0.05f64..0.1,
             yaw in -0.3f64..0.3,
         ) {
-            let mut config = two_ur5(0.6);
-            config.object = Object::new(
-                ObjectShape::Box { size: Vector3::new(0.3, 0.2, 0.2) },
-                ObjectMass::Mass(mass),
-            ).unwrap();
-            config.waypoints = vec![
-                waypoint(0.0, [0.0, 0.0, 0.5], 0.0),
-                waypoint(0.5, [0.0, 0.0, 0.5 + lift], yaw),
-                waypoint(0.6, [0.0, 0.0, 0.5 + lift], yaw),
-            ];
+            let config = box_cell(0.6, mass)
+                .arm(left_arm())
+                .arm(right_arm())
+                .waypoint(two_ur5::waypoint(0.0, [0.0, 0.0, 0.5], 0.0))
+                .waypoint(two_ur5::waypoint(0.5, [0.0, 0.0, 0.5 + lift], yaw))
+                .waypoint(two_ur5::waypoint(0.6, [0.0, 0.0, 0.5 + lift], yaw))
+                .build()
+                .unwrap();
             let out = run(&config, |_, _| {}).unwrap();
             prop_assert_eq!(&out.status, &RunStatus::Completed);
             let r = &out.records;
-            let g = config.gravity;
+            let g = *config.gravity();
             let mut worst: f64 = 0.0;
-            for k in (0..r.len()).filter(|&k| r.ticks[k].t > config.settle) {
+            for k in (0..r.len()).filter(|&k| r.ticks[k].t > config.settle()) {
                 let sum: Vector3<f64> = (0..r.num_grasps())
                     .map(|i| r.grasp(k, i).measured.fixed_rows::<3>(0).into_owned())
                     .sum();
@@ -223,11 +251,11 @@ fn without_feedback_the_chain_drifts_and_the_run_stops_naming_the_tick() {
     // Feed-forward alone (k_p = k_d = 0): the closed chain drifts off the plan until a joint
     // overspeeds (measured at t ≈ 1.5 s). The run stops there with the tick named and keeps
     // everything recorded up to it.
-    let mut config = loadshare::scenario::load_default().unwrap();
-    for r in &mut config.robots {
-        r.kp.iter_mut().for_each(|k| *k = 0.0);
-        r.kd.iter_mut().for_each(|k| *k = 0.0);
-    }
+    let config = scenario_edited(
+        "two_ur5_lift_turn",
+        &[("kp = 200.0", "kp = 0.0"), ("kd = 5.0", "kd = 0.0")],
+    );
+    assert!(config.arms().iter().all(|a| a.kp().iter().chain(a.kd()).all(|&g| g == 0.0)));
     let out = run(&config, |_, _| {}).unwrap();
     match &out.status {
         RunStatus::Diverged { tick, time, reason } => {
@@ -237,7 +265,7 @@ fn without_feedback_the_chain_drifts_and_the_run_stops_naming_the_tick() {
                 *tick,
                 "every tick before the stop is recorded"
             );
-            assert!((time - (*tick + 1) as f64 * config.dt).abs() < 1e-9);
+            assert!((time - (*tick + 1) as f64 * config.dt()).abs() < 1e-9);
             assert!(reason.contains(&format!("tick {tick}")), "{reason}");
         }
         other => panic!("expected a divergence, got {other:?}"),
@@ -249,23 +277,20 @@ fn an_infeasible_tick_can_be_bridged_by_the_clamped_pseudo_inverse() {
     // The saturating-wrist cell with a heavier box: the lift is infeasible within the bounds
     // for a while. With on_infeasible = pseudo-inverse the run goes on, counting those ticks,
     // and the actuators saturate (clamps counted) instead of the run stopping.
-    let mut config = scenario("saturating_wrist");
-    config.object = Object::new(
-        ObjectShape::Box {
-            size: Vector3::new(0.3, 0.2, 0.2),
-        },
-        ObjectMass::Mass(14.0),
-    )
-    .unwrap();
+    let heavy = [("mass = 8.0", "mass = 14.0")];
+    let config = scenario_edited("saturating_wrist", &heavy);
     let stopped = run(&config, |_, _| {}).unwrap();
     assert!(
         matches!(stopped.status, RunStatus::Infeasible { .. }),
         "{:?}",
         stopped.status
     );
-    config.on_infeasible = loadshare::scenario::OnInfeasible::PseudoInverse;
+    let config = scenario_edited(
+        "saturating_wrist",
+        &[heavy[0], ("on_infeasible = \"stop\"", "on_infeasible = \"pseudo-inverse\"")],
+    );
     let out = run(&config, |_, _| {}).unwrap();
-    let s = summarize(&out.records, &out.status, config.settle);
+    let s = summarize(&out.records, &out.status, config.settle());
     assert!(s.infeasible_ticks > 0, "{s:?}");
     assert!(!matches!(out.status, RunStatus::Infeasible { .. }));
     assert!(s.ticks > stopped.records.len());

@@ -9,8 +9,9 @@
 use std::io::IsTerminal;
 use std::path::Path;
 
-use loadshare::run::{RunStatus, run as run_config};
-use loadshare::scenario::RunConfig;
+use loadshare::records::RunStatus;
+use loadshare::run::run as run_config;
+use loadshare::scenario::CellSpec;
 use loadshare::scenario::{load_default, load_file};
 use loadshare::solver::LoadMethod;
 use loadshare::summary::{Summary, summarize};
@@ -34,18 +35,18 @@ pub fn run(
     method_override: Option<Method>,
     max_ticks: Option<usize>,
 ) -> Result<(), CliError> {
-    let mut config: RunConfig = match scenario {
+    let mut config: CellSpec = match scenario {
         Some(p) => load_file(p)?,
         None => load_default()?,
     };
     if let Some(m) = method_override {
-        config.method = method(m);
+        config = config.with_method(method(m));
     }
     if let Some(n) = max_ticks {
         if n == 0 {
             return Err(CliError::Input("--max-ticks must be at least 1".into()));
         }
-        config.duration = config.duration.min(n as f64 * config.dt);
+        config = config.with_max_ticks(n);
     }
     let bar = (!json && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1);
@@ -56,7 +57,7 @@ pub fn run(
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
             .progress_chars("=> "),
         );
-        b.set_prefix(config.name.clone());
+        b.set_prefix(config.name().to_string());
         b
     });
     let output = run_config(&config, |k, n| {
@@ -70,12 +71,12 @@ pub fn run(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let summary = summarize(&output.records, &output.status, config.settle);
+    let summary = summarize(&output.records, &output.status, config.settle());
     if let Some(dir) = out {
         loadshare::output::write_outputs(dir, &config, &output, &summary)?;
     }
     if json {
-        let v = loadshare::output::summary_json(&config.name, &summary)?;
+        let v = loadshare::output::summary_json(config.name(), &summary)?;
         emit(&serde_json::to_string_pretty(&v).map_err(|e| CliError::Input(e.to_string()))?)?;
     } else {
         emit(&table(&config, &summary, out))?;
@@ -114,9 +115,9 @@ fn si(x: f64, unit: &str) -> String {
 }
 
 /// The text summary (module docs of `loadshare::summary` say what each figure is).
-fn table(config: &RunConfig, s: &Summary, out: Option<&Path>) -> String {
+fn table(config: &CellSpec, s: &Summary, out: Option<&Path>) -> String {
     let mut rows: Vec<(String, String)> = vec![
-        ("scenario".into(), config.name.clone()),
+        ("scenario".into(), config.name().to_string()),
         (
             "status".into(),
             format!(
@@ -129,13 +130,13 @@ fn table(config: &RunConfig, s: &Summary, out: Option<&Path>) -> String {
         (
             "robots".into(),
             config
-                .robots
+                .arms()
                 .iter()
-                .map(|r| format!("{} ({} joints)", r.name, r.model.nv()))
+                .map(|r| format!("{} ({} joints)", r.name(), r.dof()))
                 .collect::<Vec<_>>()
                 .join(", "),
         ),
-        ("method".into(), config.method.name().into()),
+        ("method".into(), config.method().name().into()),
     ];
     if s.ticks == 0 {
         // Stopped before the first tick: there are no figures, only the reason (on stderr).
@@ -158,7 +159,7 @@ fn table(config: &RunConfig, s: &Summary, out: Option<&Path>) -> String {
 }
 
 /// The figure rows of the table (a run that recorded at least one tick).
-fn figure_rows(config: &RunConfig, s: &Summary) -> Vec<(String, String)> {
+fn figure_rows(config: &CellSpec, s: &Summary) -> Vec<(String, String)> {
     let mut rows: Vec<(String, String)> = vec![
         (
             "object position error".into(),
@@ -182,7 +183,7 @@ fn figure_rows(config: &RunConfig, s: &Summary) -> Vec<(String, String)> {
                 "force {:.2} %, moment {:.2} % of the largest planned (after {} s); arm-dynamics estimate {:.2} %",
                 100.0 * s.max_grip_force_error_rel,
                 100.0 * s.max_grip_moment_error_rel,
-                config.settle,
+                config.settle(),
                 100.0 * s.max_grip_wrench_error_rel_dynamics
             ),
         ),

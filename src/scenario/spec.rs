@@ -1,0 +1,1070 @@
+//! The validated description of a cell and its run: [`CellSpec`] (and one [`ArmSpec`] per
+//! robot), built once by a [`CellBuilder`] (from code, or from a scenario file by
+//! [`super::load_file`]) and borrowed by every later stage (plan, cell, world, output). None of
+//! them re-checks what the spec guarantees:
+//!
+//! * every number is finite and inside the range documented on its key (module docs of
+//!   [`crate::scenario`]); the ranges are written once, in [`Limit`]s;
+//! * every per-joint vector (IK seed, weights, torque bounds, gains) has one entry per joint of
+//!   the arm's model (locked joints removed), and the model has at least one joint;
+//! * the base and grip placements are rigid transforms (to [`RIGID_TOLERANCE`]);
+//! * the grip frame exists in the model ([`ArmSpec::grip_frame`] is its resolved index);
+//! * robot names are unique and not empty;
+//! * the waypoints are strictly increasing in time, with rigid rotations;
+//! * the run has between 1 and [`MAX_TICKS`] ticks.
+//!
+//! Errors are [`SpecError`]s naming the key at fault with the scenario file's dotted path
+//! (`robot[1].weights`, `simulation.dt`), so a scenario file reports them at the key's line.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use loadshare_dynamics::{Model, Num, Placement, RIGID_TOLERANCE};
+use loadshare_solver::LoadMethod;
+use loadshare_world::{Object, ObjectMass, ObjectShape};
+use nalgebra::{Matrix3, Vector3};
+use thiserror::Error;
+
+/// The most ticks a run takes (17 min at 1 kHz): the plan and the records take about 2 kB a
+/// tick, so 2 GB at the limit.
+pub const MAX_TICKS: usize = 1_000_000;
+
+/// Default servo stiffness (N·m/rad or N/m) of every joint: see [`ArmSpec::kp`].
+pub const DEFAULT_KP: f64 = 200.0;
+/// Default servo damping (N·m·s/rad or N·s/m) of every joint: see [`ArmSpec::kd`].
+pub const DEFAULT_KD: f64 = 5.0;
+/// Default [`CellSpec::torque_margin`]: 5 % of each bound.
+pub const DEFAULT_TORQUE_MARGIN: f64 = 0.05;
+/// Default control period = Rapier step (s).
+pub const DEFAULT_DT: f64 = 1e-3;
+/// Default [`CellSpec::settle`] (s).
+pub const DEFAULT_SETTLE: f64 = 0.05;
+
+/// A key that cannot be used, with the scenario-file path of the key (`robot[1].weights`).
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("`{key}`: {message}")]
+pub struct SpecError {
+    /// Dotted path of the key at fault, as in a scenario file.
+    pub key: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+fn err<T>(key: impl Into<String>, message: impl Into<String>) -> Result<T, SpecError> {
+    Err(SpecError {
+        key: key.into(),
+        message: message.into(),
+    })
+}
+
+/// The interval a number must lie in, with its unit, for one key: the one place each range is
+/// written. Non-finite values never pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limit {
+    /// Lower end.
+    pub min: f64,
+    /// Whether `min` itself is excluded.
+    pub min_open: bool,
+    /// Upper end (`f64::INFINITY`: unbounded).
+    pub max: f64,
+    /// Whether `max` itself is excluded.
+    pub max_open: bool,
+    /// Unit printed after the value (`"s"`, `"kg"`; empty for none).
+    pub unit: &'static str,
+}
+
+impl Limit {
+    const fn new(min: f64, min_open: bool, max: f64, max_open: bool, unit: &'static str) -> Self {
+        Self {
+            min,
+            min_open,
+            max,
+            max_open,
+            unit,
+        }
+    }
+
+    /// Whether `v` is finite and inside.
+    pub fn contains(&self, v: f64) -> bool {
+        v.is_finite()
+            && if self.min_open {
+                v > self.min
+            } else {
+                v >= self.min
+            }
+            && if self.max_open {
+                v < self.max
+            } else {
+                v <= self.max
+            }
+    }
+
+    /// `v`, or the message `"{v} {unit} must be in (min, max]"` (`"must be ≥ min"` when
+    /// unbounded above), with `what` (e.g. `"weight "`) before the value.
+    fn check(&self, what: &str, v: f64) -> Result<f64, String> {
+        if self.contains(v) {
+            return Ok(v);
+        }
+        let unit = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        let range = if self.max.is_infinite() {
+            format!("{} {}", if self.min_open { ">" } else { "≥" }, Num(self.min))
+        } else {
+            format!(
+                "in {}{}, {}{}",
+                if self.min_open { "(" } else { "[" },
+                Num(self.min),
+                Num(self.max),
+                if self.max_open { ")" } else { "]" }
+            )
+        };
+        Err(format!("{what}{}{unit} must be {range}", Num(v)))
+    }
+}
+
+/// Control period (s).
+pub const DT: Limit = Limit::new(0.0, true, 0.1, false, "s");
+/// Simulated time (s).
+pub const DURATION: Limit = Limit::new(0.0, true, 1e4, false, "s");
+/// Seconds excluded from the grip-wrench figures.
+pub const SETTLE: Limit = Limit::new(0.0, false, f64::INFINITY, false, "s");
+/// Object dimensions (m).
+pub const SIZE: Limit = Limit::new(0.0, true, 100.0, false, "m");
+/// Object mass (kg): 1e6 kg (a thousand tonnes) bounds any payload of arms.
+pub const MASS: Limit = Limit::new(0.0, true, 1e6, false, "kg");
+/// Object density (kg/m³).
+pub const DENSITY: Limit = Limit::new(0.0, true, 1e5, false, "kg/m³");
+/// Weights of Q_i (Choi–Lee eq. 8).
+pub const WEIGHT: Limit = Limit::new(0.0, true, 1e12, false, "");
+/// Scale of the URDF effort limits.
+pub const EFFORT_SCALE: Limit = Limit::new(0.0, true, 1e3, false, "");
+/// Servo gains.
+pub const GAIN: Limit = Limit::new(0.0, false, f64::INFINITY, false, "");
+/// Fraction of each torque bound left to the feedback.
+pub const TORQUE_MARGIN: Limit = Limit::new(0.0, false, 0.5, true, "");
+/// Contact stiffness (N/m, N·m/rad).
+pub const STIFFNESS: Limit = Limit::new(0.0, true, f64::INFINITY, false, "");
+/// |g| (m/s²): ten Earth gravities; beyond it nothing here is physical.
+pub const GRAVITY_NORM: f64 = 100.0;
+/// Rapier substeps per tick.
+pub const SUBSTEPS: std::ops::RangeInclusive<i64> = 1..=100;
+
+fn limited(key: &str, limit: &Limit, what: &str, v: f64) -> Result<f64, SpecError> {
+    limit.check(what, v).or_else(|m| err(key, m))
+}
+
+fn all_finite(key: &str, v: &[f64]) -> Result<(), SpecError> {
+    match v.iter().find(|x| !x.is_finite()) {
+        Some(x) => err(key, format!("{} is not a finite number", Num(*x))),
+        None => Ok(()),
+    }
+}
+
+fn rigid(key: &str, p: &Placement) -> Result<(), SpecError> {
+    all_finite(
+        key,
+        &[
+            p.translation.as_slice(),
+            p.rotation.as_slice(), // column-major
+        ]
+        .concat(),
+    )?;
+    let dev = p.rigid_deviation();
+    if dev > RIGID_TOLERANCE {
+        return err(
+            key,
+            format!(
+                "rotation is not orthonormal with det +1 (deviation {dev:e} > {RIGID_TOLERANCE:e})"
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// One waypoint of the object: at time `t` (s) its centre of mass is at `position` (world, m)
+/// with orientation `rotation` (object → world, orthonormal, det +1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Waypoint {
+    /// Time (s).
+    pub t: f64,
+    /// Centre of mass (world, m).
+    pub position: Vector3<f64>,
+    /// Orientation, object → world.
+    pub rotation: Matrix3<f64>,
+}
+
+/// The object's waypoints, validated: at least one, finite, times strictly increasing,
+/// rotations orthonormal with det +1 (to [`RIGID_TOLERANCE`]). Used as given (not
+/// re-orthonormalised), so the trajectory reproduces each one exactly at its time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Waypoints(Vec<Waypoint>);
+
+impl Waypoints {
+    /// Validates `waypoints`; errors name `waypoint[i].t` / `.xyz` / `.rpy`.
+    pub fn new(waypoints: Vec<Waypoint>) -> Result<Self, SpecError> {
+        if waypoints.is_empty() {
+            return err("waypoint", "at least one [[waypoint]] is needed");
+        }
+        for (i, w) in waypoints.iter().enumerate() {
+            if !w.t.is_finite() {
+                return err(
+                    format!("waypoint[{i}].t"),
+                    format!("{} is not finite", Num(w.t)),
+                );
+            }
+            if i > 0 && w.t <= waypoints[i - 1].t {
+                return err(
+                    format!("waypoint[{i}].t"),
+                    format!(
+                        "t = {} s is not after the previous waypoint's {} s",
+                        w.t,
+                        waypoints[i - 1].t
+                    ),
+                );
+            }
+            all_finite(&format!("waypoint[{i}].xyz"), w.position.as_slice())?;
+            rigid(
+                &format!("waypoint[{i}].rpy"),
+                &Placement {
+                    rotation: w.rotation,
+                    translation: Vector3::zeros(),
+                },
+            )?;
+        }
+        Ok(Self(waypoints))
+    }
+
+    /// The waypoints, in time order.
+    pub fn as_slice(&self) -> &[Waypoint] {
+        &self.0
+    }
+
+    /// Time of the first waypoint (s).
+    pub fn start(&self) -> f64 {
+        self.0[0].t
+    }
+
+    /// `t_last − t_first` (s; 0 for a single waypoint).
+    pub fn span(&self) -> f64 {
+        self.0[self.0.len() - 1].t - self.0[0].t
+    }
+}
+
+impl std::ops::Deref for Waypoints {
+    type Target = [Waypoint];
+
+    fn deref(&self) -> &[Waypoint] {
+        &self.0
+    }
+}
+
+/// What to do at a tick the solver calls infeasible.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OnInfeasible {
+    /// Stop the run there with the solver's diagnostic (default).
+    Stop,
+    /// Continue with the weighted pseudo-inverse distribution, clamped to the bounds.
+    PseudoInverse,
+}
+
+impl OnInfeasible {
+    /// `stop` or `pseudo-inverse`.
+    pub fn name(self) -> &'static str {
+        match self {
+            OnInfeasible::Stop => "stop",
+            OnInfeasible::PseudoInverse => "pseudo-inverse",
+        }
+    }
+
+    /// The value named `name` (`stop`, `pseudo-inverse`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "stop" => Some(OnInfeasible::Stop),
+            "pseudo-inverse" => Some(OnInfeasible::PseudoInverse),
+            _ => None,
+        }
+    }
+}
+
+/// Contact stiffness of every grasp (Mercorelli's K, block-diagonal and isotropic per grasp):
+/// with it the stiffness-weighted internal-force definition is reported too.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactStiffness {
+    /// Translational stiffness (N/m).
+    pub force: f64,
+    /// Rotational stiffness (N·m/rad).
+    pub moment: f64,
+}
+
+/// A servo gain: one value for every joint, or one per joint (model joint order).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Gain {
+    /// The same gain on every joint.
+    Scalar(f64),
+    /// One gain per joint.
+    PerJoint(Vec<f64>),
+}
+
+/// One arm, validated ([`ArmBuilder::build`] through [`CellBuilder::build`]): every field
+/// sized to the model and in range (module docs).
+#[derive(Clone, Debug)]
+pub struct ArmSpec {
+    name: String,
+    model: Arc<Model>,
+    urdf: Option<PathBuf>,
+    locked: Vec<(String, f64)>,
+    base: Placement,
+    grip_frame: usize,
+    grip_in_object: Placement,
+    seed: Vec<f64>,
+    weights: Vec<f64>,
+    tau_min: Vec<f64>,
+    tau_max: Vec<f64>,
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+}
+
+impl ArmSpec {
+    /// Name used in every error and report.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The robot's model (locked joints removed), shared by every stage.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+
+    /// Number of joints n_i.
+    pub fn dof(&self) -> usize {
+        self.model.nv()
+    }
+
+    /// The URDF file the model came from, if any (for reports).
+    pub fn urdf(&self) -> Option<&Path> {
+        self.urdf.as_deref()
+    }
+
+    /// Joints locked out of the URDF model, with their values (rad, m), for reports.
+    pub fn locked(&self) -> &[(String, f64)] {
+        &self.locked
+    }
+
+    /// *World ← base* placement (`x_world = R_base x_base + t_base`, m).
+    pub fn base(&self) -> &Placement {
+        &self.base
+    }
+
+    /// Index of the grip frame in `model().frames`.
+    pub fn grip_frame(&self) -> usize {
+        self.grip_frame
+    }
+
+    /// Name of the grip frame.
+    pub fn grip_frame_name(&self) -> &str {
+        &self.model.frames[self.grip_frame].name
+    }
+
+    /// The grip frame's pose in the object frame (*object ← grip*).
+    pub fn grip_in_object(&self) -> &Placement {
+        &self.grip_in_object
+    }
+
+    /// The IK seed at t = 0 (picks the elbow branch): given, or each joint's range midpoint
+    /// (0 clamped into the range where a bound is infinite).
+    pub fn seed(&self) -> &[f64] {
+        &self.seed
+    }
+
+    /// Diagonal of Q_i (Choi–Lee eq. 8). Default all ones.
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Lower torque bounds of the actuators (N·m, N), Choi–Lee eq. 7. Default −effort × scale
+    /// (−∞ without a URDF limit).
+    pub fn tau_min(&self) -> &[f64] {
+        &self.tau_min
+    }
+
+    /// Upper torque bounds (N·m, N). Default +effort × scale.
+    pub fn tau_max(&self) -> &[f64] {
+        &self.tau_max
+    }
+
+    /// Servo stiffness per joint (N·m/rad). Default [`DEFAULT_KP`]: stiff enough to hold the
+    /// closed chain against the feed-forward's O(dt²) errors, soft enough not to fight the
+    /// grasp (measured; see the README's gains sweep).
+    pub fn kp(&self) -> &[f64] {
+        &self.kp
+    }
+
+    /// Servo damping per joint (N·m·s/rad). Default [`DEFAULT_KD`].
+    pub fn kd(&self) -> &[f64] {
+        &self.kd
+    }
+}
+
+/// Describes one arm for a [`CellBuilder`]; validated by [`CellBuilder::build`].
+#[derive(Clone, Debug)]
+pub struct ArmBuilder {
+    name: String,
+    model: Arc<Model>,
+    urdf: Option<PathBuf>,
+    lock: Vec<(String, f64)>,
+    base: Placement,
+    grip_frame: String,
+    grip_in_object: Placement,
+    seed: Option<Vec<f64>>,
+    weights: Option<Vec<f64>>,
+    effort_scale: Option<f64>,
+    bounds: Option<(Vec<f64>, Vec<f64>)>,
+    kp: Option<Gain>,
+    kd: Option<Gain>,
+}
+
+impl ArmBuilder {
+    /// Robot `name` with model `model` (the whole URDF; see [`ArmBuilder::lock`]) gripping at
+    /// frame `grip_frame`, which is held at `grip_in_object` (*object ← grip*). Base at the
+    /// world origin, every other setting at its default.
+    pub fn new(
+        name: impl Into<String>,
+        model: impl Into<Arc<Model>>,
+        grip_frame: impl Into<String>,
+        grip_in_object: Placement,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            model: model.into(),
+            urdf: None,
+            lock: Vec::new(),
+            base: Placement::identity(),
+            grip_frame: grip_frame.into(),
+            grip_in_object,
+            seed: None,
+            weights: None,
+            effort_scale: None,
+            bounds: None,
+            kp: None,
+            kd: None,
+        }
+    }
+
+    /// The URDF file the model came from (for reports).
+    pub fn urdf(mut self, path: impl Into<PathBuf>) -> Self {
+        self.urdf = Some(path.into());
+        self
+    }
+
+    /// Freezes joint `joint` at `value` (rad, m): it leaves the model.
+    pub fn lock(mut self, joint: impl Into<String>, value: f64) -> Self {
+        self.lock.push((joint.into(), value));
+        self
+    }
+
+    /// *World ← base* placement.
+    pub fn base(mut self, base: Placement) -> Self {
+        self.base = base;
+        self
+    }
+
+    /// IK seed at t = 0 (model joint order, after locking).
+    pub fn seed(mut self, q: Vec<f64>) -> Self {
+        self.seed = Some(q);
+        self
+    }
+
+    /// Diagonal of Q_i (Choi–Lee eq. 8).
+    pub fn weights(mut self, w: Vec<f64>) -> Self {
+        self.weights = Some(w);
+        self
+    }
+
+    /// Scales the URDF effort limits.
+    pub fn effort_scale(mut self, s: f64) -> Self {
+        self.effort_scale = Some(s);
+        self
+    }
+
+    /// Torque bounds (N·m, N) instead of the URDF's ±effort; `tau_min ≤ tau_max` per joint,
+    /// infinite ends allowed.
+    pub fn torque_bounds(mut self, tau_min: Vec<f64>, tau_max: Vec<f64>) -> Self {
+        self.bounds = Some((tau_min, tau_max));
+        self
+    }
+
+    /// Servo stiffness (overrides the cell's).
+    pub fn kp(mut self, g: Gain) -> Self {
+        self.kp = Some(g);
+        self
+    }
+
+    /// Servo damping (overrides the cell's).
+    pub fn kd(mut self, g: Gain) -> Self {
+        self.kd = Some(g);
+        self
+    }
+
+    /// The validated arm on its own (module docs), errors naming keys `robot.{key}`. In a
+    /// cell, [`CellBuilder::build`] validates it with the cell's default gains.
+    pub fn build(self) -> Result<ArmSpec, SpecError> {
+        self.build_in("robot", None, None)
+    }
+
+    /// The validated arm; keys are named `{prefix}.{key}` (`robot[0].weights`); `kp`, `kd`:
+    /// the cell's gains, used where the arm sets none.
+    fn build_in(
+        self,
+        prefix: &str,
+        kp: Option<&Gain>,
+        kd: Option<&Gain>,
+    ) -> Result<ArmSpec, SpecError> {
+        let key = |k: &str| format!("{prefix}.{k}");
+        let name = self.name.trim().to_string();
+        if name.is_empty() {
+            return err(key("name"), "must not be empty");
+        }
+        let mut locked = Vec::new();
+        let model = if self.lock.is_empty() {
+            self.model
+        } else {
+            for (j, v) in &self.lock {
+                if self.model.joint_index(j).is_none() {
+                    return err(
+                        key("lock"),
+                        format!("no moving joint `{j}` in `{}`", self.model.name),
+                    );
+                }
+                if !v.is_finite() {
+                    return err(key("lock"), format!("`{j}` = {} is not finite", Num(*v)));
+                }
+                locked.push((j.clone(), *v));
+            }
+            let pairs: Vec<(&str, f64)> = locked.iter().map(|(j, v)| (j.as_str(), *v)).collect();
+            Arc::new(
+                self.model
+                    .reduced(&pairs)
+                    .or_else(|e| err(key("lock"), e.to_string()))?,
+            )
+        };
+        let n = model.nv();
+        if n == 0 {
+            return err(key("urdf"), format!("`{}` has no moving joint", model.name));
+        }
+        let Some(grip_frame) = model.frame_index(&self.grip_frame) else {
+            return err(
+                key("grip_frame"),
+                format!("no frame `{}` in `{}`", self.grip_frame, model.name),
+            );
+        };
+        rigid(&key("base"), &self.base)?;
+        rigid(&key("grip"), &self.grip_in_object)?;
+        let sized = |k: &str, v: &[f64]| {
+            if v.len() == n {
+                Ok(())
+            } else {
+                err(
+                    key(k),
+                    format!("{} entries, the model has {n} joints", v.len()),
+                )
+            }
+        };
+        let seed = match self.seed {
+            Some(q) => {
+                sized("q_seed", &q)?;
+                all_finite(&key("q_seed"), &q)?;
+                q
+            }
+            None => model
+                .joints
+                .iter()
+                .map(|j| {
+                    let (lo, hi) = (j.limits.lower, j.limits.upper);
+                    if lo.is_finite() && hi.is_finite() {
+                        0.5 * (lo + hi)
+                    } else {
+                        0.0f64.max(lo).min(hi)
+                    }
+                })
+                .collect(),
+        };
+        let weights = match self.weights {
+            Some(w) => {
+                sized("weights", &w)?;
+                for &x in &w {
+                    limited(&key("weights"), &WEIGHT, "weight ", x)?;
+                }
+                w
+            }
+            None => vec![1.0; n],
+        };
+        let (mut tau_min, mut tau_max) = match self.bounds {
+            Some((lo, hi)) => {
+                sized("torque_bounds", &lo)?;
+                sized("torque_bounds", &hi)?;
+                if let Some(j) = (0..n).find(|&j| lo[j].is_nan() || hi[j].is_nan() || lo[j] > hi[j])
+                {
+                    return err(
+                        key("torque_bounds"),
+                        format!(
+                            "joint `{}`: [{}, {}] is not an interval",
+                            model.joints[j].name,
+                            Num(lo[j]),
+                            Num(hi[j])
+                        ),
+                    );
+                }
+                (lo, hi)
+            }
+            None => {
+                let effort: Vec<f64> = model.joints.iter().map(|j| j.limits.effort).collect();
+                (effort.iter().map(|e| -e).collect(), effort)
+            }
+        };
+        if let Some(s) = self.effort_scale {
+            let s = limited(&key("effort_scale"), &EFFORT_SCALE, "", s)?;
+            for t in tau_min.iter_mut().chain(tau_max.iter_mut()) {
+                *t *= s;
+            }
+        }
+        let gain = |k: &str, g: Option<&Gain>, default: f64| -> Result<Vec<f64>, SpecError> {
+            let v = match g {
+                None => vec![default; n],
+                Some(Gain::Scalar(x)) => vec![*x; n],
+                Some(Gain::PerJoint(v)) => {
+                    if v.len() != n {
+                        return err(
+                            key(k),
+                            format!(
+                                "{} entries, the model `{}` has {n} joints",
+                                v.len(),
+                                model.name
+                            ),
+                        );
+                    }
+                    v.clone()
+                }
+            };
+            for &x in &v {
+                limited(&key(k), &GAIN, "gain ", x)?;
+            }
+            Ok(v)
+        };
+        let kp = gain("kp", self.kp.as_ref().or(kp), DEFAULT_KP)?;
+        let kd = gain("kd", self.kd.as_ref().or(kd), DEFAULT_KD)?;
+        Ok(ArmSpec {
+            name,
+            urdf: self.urdf,
+            locked,
+            base: self.base,
+            grip_frame,
+            grip_in_object: self.grip_in_object,
+            seed,
+            weights,
+            tau_min,
+            tau_max,
+            kp,
+            kd,
+            model,
+        })
+    }
+}
+
+/// Everything a run needs, validated and with every default resolved (module docs).
+#[derive(Clone, Debug)]
+pub struct CellSpec {
+    name: String,
+    dt: f64,
+    substeps: usize,
+    duration: f64,
+    ticks: usize,
+    gravity: Vector3<f64>,
+    ground: Option<f64>,
+    settle: f64,
+    object: Object,
+    arms: Vec<ArmSpec>,
+    waypoints: Waypoints,
+    method: LoadMethod,
+    on_infeasible: OnInfeasible,
+    contact_stiffness: Option<ContactStiffness>,
+    torque_margin: f64,
+}
+
+impl CellSpec {
+    /// Scenario name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Control period = Rapier step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Rapier substeps (solver iterations) per tick.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// Simulated time (s).
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// Ticks of the run, `round(duration / dt)`, in `1..=MAX_TICKS`.
+    pub fn ticks(&self) -> usize {
+        self.ticks
+    }
+
+    /// Gravitational acceleration, world (m/s²).
+    pub fn gravity(&self) -> &Vector3<f64> {
+        &self.gravity
+    }
+
+    /// Height of the ground plane (m), if any.
+    pub fn ground(&self) -> Option<f64> {
+        self.ground
+    }
+
+    /// Seconds at the start excluded from the grip-wrench error figures.
+    pub fn settle(&self) -> f64 {
+        self.settle
+    }
+
+    /// The object (shape, mass, inertia).
+    pub fn object(&self) -> &Object {
+        &self.object
+    }
+
+    /// The arms, in the solver's robot order.
+    pub fn arms(&self) -> &[ArmSpec] {
+        &self.arms
+    }
+
+    /// The object's waypoints (object frame = centre of mass).
+    pub fn waypoints(&self) -> &Waypoints {
+        &self.waypoints
+    }
+
+    /// Load-distribution method.
+    pub fn method(&self) -> LoadMethod {
+        self.method
+    }
+
+    /// What to do at an infeasible tick.
+    pub fn on_infeasible(&self) -> OnInfeasible {
+        self.on_infeasible
+    }
+
+    /// Grasp stiffness for the stiffness-weighted internal-force definition, if given.
+    pub fn contact_stiffness(&self) -> Option<ContactStiffness> {
+        self.contact_stiffness
+    }
+
+    /// Fraction of every torque bound the plan leaves to the feedback (the solver sees
+    /// `(1 − margin)·[τ_min, τ_max]`, the actuators saturate at `[τ_min, τ_max]`), in [0, 0.5).
+    /// Without it a plan on its bound saturates the actuator on every tick the servo pushes
+    /// outwards. Default [`DEFAULT_TORQUE_MARGIN`].
+    pub fn torque_margin(&self) -> f64 {
+        self.torque_margin
+    }
+
+    /// The same cell solved with `method`.
+    pub fn with_method(mut self, method: LoadMethod) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// The same cell cut to at most `ticks` ticks (≥ 1): the duration becomes
+    /// `min(duration, ticks · dt)`.
+    pub fn with_max_ticks(mut self, ticks: usize) -> Self {
+        let ticks = ticks.max(1);
+        if ticks < self.ticks {
+            self.ticks = ticks;
+            self.duration = self.duration.min(ticks as f64 * self.dt);
+        }
+        self
+    }
+}
+
+/// Collects a cell; [`CellBuilder::build`] validates it into a [`CellSpec`]. Every setting not
+/// given takes the default documented in [`crate::scenario`].
+#[derive(Clone, Debug)]
+pub struct CellBuilder {
+    name: String,
+    dt: Option<f64>,
+    substeps: Option<i64>,
+    duration: Option<f64>,
+    gravity: Option<Vector3<f64>>,
+    ground: Option<f64>,
+    settle: Option<f64>,
+    shape: ObjectShape,
+    mass: ObjectMass,
+    arms: Vec<ArmBuilder>,
+    waypoints: Vec<Waypoint>,
+    method: LoadMethod,
+    on_infeasible: OnInfeasible,
+    contact_stiffness: Option<ContactStiffness>,
+    torque_margin: Option<f64>,
+    kp: Option<Gain>,
+    kd: Option<Gain>,
+}
+
+impl CellBuilder {
+    /// A cell called `name` carrying a homogeneous object of `shape` and `mass`, with the
+    /// ground plane at z = 0 and every other setting at its default.
+    pub fn new(name: impl Into<String>, shape: ObjectShape, mass: ObjectMass) -> Self {
+        Self {
+            name: name.into(),
+            dt: None,
+            substeps: None,
+            duration: None,
+            gravity: None,
+            ground: Some(0.0),
+            settle: None,
+            shape,
+            mass,
+            arms: Vec::new(),
+            waypoints: Vec::new(),
+            method: LoadMethod::Exact,
+            on_infeasible: OnInfeasible::Stop,
+            contact_stiffness: None,
+            torque_margin: None,
+            kp: None,
+            kd: None,
+        }
+    }
+
+    /// Control period = Rapier step (s).
+    pub fn dt(mut self, dt: f64) -> Self {
+        self.dt = Some(dt);
+        self
+    }
+
+    /// Rapier substeps per tick.
+    pub fn substeps(mut self, n: i64) -> Self {
+        self.substeps = Some(n);
+        self
+    }
+
+    /// Simulated time (s; default: the waypoints' span).
+    pub fn duration(mut self, d: f64) -> Self {
+        self.duration = Some(d);
+        self
+    }
+
+    /// Gravitational acceleration, world (m/s²).
+    pub fn gravity(mut self, g: Vector3<f64>) -> Self {
+        self.gravity = Some(g);
+        self
+    }
+
+    /// The ground plane's height (m), or none.
+    pub fn ground(mut self, z: Option<f64>) -> Self {
+        self.ground = z;
+        self
+    }
+
+    /// Seconds excluded from the grip-wrench error figures.
+    pub fn settle(mut self, s: f64) -> Self {
+        self.settle = Some(s);
+        self
+    }
+
+    /// Adds an arm (the solver's robot order is the order of the calls).
+    pub fn arm(mut self, arm: ArmBuilder) -> Self {
+        self.arms.push(arm);
+        self
+    }
+
+    /// Adds a waypoint of the object.
+    pub fn waypoint(mut self, w: Waypoint) -> Self {
+        self.waypoints.push(w);
+        self
+    }
+
+    /// Load-distribution method.
+    pub fn method(mut self, m: LoadMethod) -> Self {
+        self.method = m;
+        self
+    }
+
+    /// What to do at an infeasible tick.
+    pub fn on_infeasible(mut self, o: OnInfeasible) -> Self {
+        self.on_infeasible = o;
+        self
+    }
+
+    /// Grasp stiffness for the stiffness-weighted internal force.
+    pub fn contact_stiffness(mut self, k: ContactStiffness) -> Self {
+        self.contact_stiffness = Some(k);
+        self
+    }
+
+    /// Fraction of each torque bound left to the feedback.
+    pub fn torque_margin(mut self, m: f64) -> Self {
+        self.torque_margin = Some(m);
+        self
+    }
+
+    /// Servo stiffness of every arm that does not set its own.
+    pub fn kp(mut self, g: Gain) -> Self {
+        self.kp = Some(g);
+        self
+    }
+
+    /// Servo damping of every arm that does not set its own.
+    pub fn kd(mut self, g: Gain) -> Self {
+        self.kd = Some(g);
+        self
+    }
+
+    /// Validates everything (module docs); the first error found, in the order of the
+    /// scenario schema.
+    pub fn build(self) -> Result<CellSpec, SpecError> {
+        let name = self.name.trim().to_string();
+        if name.is_empty() {
+            return err("name", "must not be empty");
+        }
+        let dt = match self.dt {
+            Some(v) => limited("simulation.dt", &DT, "", v)?,
+            None => DEFAULT_DT,
+        };
+        let substeps = match self.substeps {
+            Some(v) if SUBSTEPS.contains(&v) => v as usize,
+            Some(v) => {
+                return err(
+                    "simulation.substeps",
+                    format!(
+                        "{v} must be in {}..={}",
+                        SUBSTEPS.start(),
+                        SUBSTEPS.end()
+                    ),
+                );
+            }
+            None => 1,
+        };
+        let gravity = match self.gravity {
+            Some(g) => {
+                all_finite("simulation.gravity", g.as_slice())?;
+                if g.norm() > GRAVITY_NORM {
+                    return err(
+                        "simulation.gravity",
+                        format!("|g| = {} m/s² exceeds {GRAVITY_NORM}", g.norm()),
+                    );
+                }
+                g
+            }
+            None => Vector3::new(0.0, 0.0, -9.81),
+        };
+        let settle = match self.settle {
+            Some(v) => limited("simulation.settle", &SETTLE, "", v)?,
+            None => DEFAULT_SETTLE,
+        };
+        if let Some(z) = self.ground {
+            all_finite("simulation.ground", &[z])?;
+        }
+        let object = self.object()?;
+
+        if self.arms.is_empty() {
+            return err("robot", "at least one [[robot]] is needed");
+        }
+        let mut arms: Vec<ArmSpec> = Vec::with_capacity(self.arms.len());
+        for (i, a) in self.arms.into_iter().enumerate() {
+            let prefix = format!("robot[{i}]");
+            let arm = a.build_in(&prefix, self.kp.as_ref(), self.kd.as_ref())?;
+            if arms.iter().any(|x| x.name == arm.name) {
+                return err(
+                    format!("{prefix}.name"),
+                    format!("two robots are called `{}`", arm.name),
+                );
+            }
+            arms.push(arm);
+        }
+
+        let waypoints = Waypoints::new(self.waypoints)?;
+        let span_t = waypoints.span();
+        let duration = match self.duration {
+            Some(v) => limited("simulation.duration", &DURATION, "", v)?,
+            None if span_t > 0.0 => span_t,
+            None => {
+                return err(
+                    "simulation.duration",
+                    "a single waypoint has no duration: give simulation.duration",
+                );
+            }
+        };
+        let ticks = (duration / dt).round();
+        if ticks < 1.0 {
+            return err(
+                "simulation.duration",
+                format!(
+                    "{} s is shorter than one tick (dt = {} s)",
+                    Num(duration),
+                    Num(dt)
+                ),
+            );
+        }
+        if ticks > MAX_TICKS as f64 {
+            return err(
+                "simulation.duration",
+                format!(
+                    "{} ticks exceed the limit of {MAX_TICKS} (the plan and the records take \
+                     about 2 kB a tick)",
+                    Num(ticks)
+                ),
+            );
+        }
+        let contact_stiffness = match self.contact_stiffness {
+            Some(k) if STIFFNESS.contains(k.force) && STIFFNESS.contains(k.moment) => Some(k),
+            Some(_) => {
+                return err(
+                    "solver.contact_stiffness",
+                    "both stiffnesses must be finite and > 0",
+                );
+            }
+            None => None,
+        };
+        let torque_margin = match self.torque_margin {
+            Some(v) => limited("controller.torque_margin", &TORQUE_MARGIN, "", v)?,
+            None => DEFAULT_TORQUE_MARGIN,
+        };
+        Ok(CellSpec {
+            name,
+            dt,
+            substeps,
+            duration,
+            ticks: ticks as usize,
+            gravity,
+            ground: self.ground,
+            settle,
+            object,
+            arms,
+            waypoints,
+            method: self.method,
+            on_infeasible: self.on_infeasible,
+            contact_stiffness,
+            torque_margin,
+        })
+    }
+
+    fn object(&self) -> Result<Object, SpecError> {
+        let sizes: &[f64] = match &self.shape {
+            ObjectShape::Box { size } => size.as_slice(),
+            ObjectShape::Cylinder { radius, length } => &[*radius, *length],
+            ObjectShape::Sphere { radius } => &[*radius],
+        };
+        all_finite("object.size", sizes)?;
+        for &x in sizes {
+            limited("object.size", &SIZE, "", x)?;
+        }
+        match self.mass {
+            ObjectMass::Mass(m) => limited("object.mass", &MASS, "", m)?,
+            ObjectMass::Density(d) => limited("object.density", &DENSITY, "", d)?,
+        };
+        Object::new(self.shape, self.mass).or_else(|e| err("object", e.to_string()))
+    }
+}
