@@ -15,22 +15,8 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let config = load_default().expect("embedded scenario");
-    let trajectory = ObjectTrajectory::new(config.waypoints.clone()).unwrap();
-    let mut arms: Vec<ArmPlanner> = config
-        .robots
-        .iter()
-        .map(|r| {
-            ArmPlanner::new(
-                r.name.clone(),
-                r.model.clone(),
-                r.base,
-                &r.grip_frame,
-                r.grip_in_object,
-                r.q_seed.clone(),
-            )
-            .unwrap()
-        })
-        .collect();
+    let trajectory = ObjectTrajectory::new(config.waypoints());
+    let mut arms: Vec<ArmPlanner> = config.arms().iter().map(ArmPlanner::new).collect();
     let s0 = trajectory.sample(0.0);
     let q0: Vec<Vec<f64>> = arms
         .iter_mut()
@@ -38,13 +24,12 @@ fn bench(c: &mut Criterion) {
         .collect();
 
     // Cell update + exact solve.
-    let mut cell = CooperativeCell::new(
+    // The actuators' full bounds (no margin left to the feedback): the bare solve.
+    let mut cell = CooperativeCell::from_robots(
         config
-            .robots
+            .arms()
             .iter()
-            .map(|r| {
-                CellRobot::new(r.name.clone(), r.model.clone(), r.base, &r.grip_frame).unwrap()
-            })
+            .map(|a| CellRobot::new(a, 0.0))
             .collect(),
     );
     let zero = vec![0.0; 6];
@@ -56,8 +41,8 @@ fn bench(c: &mut Criterion) {
             qdd: &zero,
         })
         .collect();
-    let g = config.gravity;
-    let object = ObjectState::at_rest(config.object.mass(), *config.object.inertia());
+    let g = *config.gravity();
+    let object = ObjectState::at_rest(config.object().mass(), *config.object().inertia());
     let mut problem = cell
         .problem(object.clone(), &s0.position, &g, &states)
         .unwrap();
@@ -65,20 +50,20 @@ fn bench(c: &mut Criterion) {
     let mut solver = LoadSolver::new();
     // The Rapier step of the cell alone.
     let mut b = WorldBuilder::new(WorldSettings::default());
-    for (r, q) in config.robots.iter().zip(&q0) {
+    for (r, q) in config.arms().iter().zip(&q0) {
         b.robot(RobotSpec {
-            name: r.name.clone(),
-            model: r.model.clone(),
-            base: r.base,
+            name: r.name().to_string(),
+            model: (**r.model()).clone(),
+            base: *r.base(),
             q0: q.clone(),
         });
     }
-    b.object(config.object, s0.placement());
-    for (i, r) in config.robots.iter().enumerate() {
+    b.object(*config.object(), s0.placement());
+    for (i, r) in config.arms().iter().enumerate() {
         b.grasp(GraspSpec {
             robot: i,
-            frame: r.grip_frame.clone(),
-            grip_in_object: r.grip_in_object,
+            frame: r.grip_frame_name().to_string(),
+            grip_in_object: *r.grip_in_object(),
         });
     }
     let mut world = b.build().unwrap();
@@ -133,8 +118,7 @@ fn bench(c: &mut Criterion) {
     // is precomputed by Runner::new and not timed).
     c.bench_function("runner_tick_two_ur5", |bch| {
         bch.iter_custom(|iters| {
-            let mut cfg = config.clone();
-            cfg.duration = (iters as f64 * cfg.dt).max(cfg.dt);
+            let cfg = config.clone().with_ticks(iters.max(1) as usize).unwrap();
             let mut runner = Runner::new(&cfg).unwrap();
             let start = std::time::Instant::now();
             for _ in 0..iters {
@@ -155,7 +139,7 @@ fn bench(c: &mut Criterion) {
     });
     group.finish();
     let out = run(&config, |_, _| {}).unwrap();
-    let sim = out.records.len() as f64 * config.dt;
+    let sim = out.records.len() as f64 * config.dt();
     println!(
         "two_ur5_lift_turn: {:.2} s simulated, loop {:.3} s (real-time factor {:.1}x), planning {:.3} s",
         sim,

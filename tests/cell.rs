@@ -6,9 +6,14 @@
 
 use std::path::PathBuf;
 
+#[path = "support/fixtures.rs"]
+mod fixtures;
+
+use fixtures::{BoxCell, cuboid_inertia, rot_z, two_ur5_box, two_ur5_panda_box};
 use loadshare::cell::{CellError, CellRobot, CooperativeCell, JointState};
-use loadshare::dynamics::{ExternalWrench, Model, Placement, rnea};
-use loadshare::fixtures::{BoxCell, cuboid_inertia, rot_z, two_ur5_box, two_ur5_panda_box};
+use loadshare::dynamics::{Data, ExternalWrench, Model, Placement, rnea};
+use loadshare::scenario::{ArmBuilder, CellBuilder, SpecError, Waypoint};
+use loadshare::world::{ObjectMass, ObjectShape};
 use loadshare::solver::{
     AlphaBoundSource, Infeasibility, LoadDistribution, LoadOutcome, LoadProblem, LoadSolver,
     ObjectState, ReferenceQpSettings, TorqueBound, solve_full_clarabel, weighted_pseudo_inverse,
@@ -84,14 +89,16 @@ fn newton_euler(o: &ObjectState, g: &Vector3<f64>) -> Vector6<f64> {
 
 /// Checks every identity on an optimal solution; returns nothing, panics with context.
 fn check_solution(
-    cell: &mut CooperativeCell,
+    cell: &CooperativeCell,
     states: &States,
     object: &ObjectState,
     centre: &Vector3<f64>,
     problem: &LoadProblem,
     d: &LoadDistribution,
 ) {
-    let l = cell.robots.len();
+    // FK and RNEA need a robot's workspace: work on copies of the cell's robots.
+    let mut robots = cell.robots().to_vec();
+    let l = robots.len();
     // Σ α = 1 (eq. 11, 18).
     let sum: f64 = d.alpha.iter().sum();
     assert!((sum - 1.0).abs() < 1e-12, "sum alpha = {sum}");
@@ -99,7 +106,7 @@ fn check_solution(
     let f_obj = newton_euler(object, &G);
     let mut total = Vector6::zeros();
     for i in 0..l {
-        let grip = cell.robots[i].grip_placement(&states.q[i]).unwrap();
+        let grip = robots[i].grip_placement(&states.q[i]).unwrap();
         let r = grip.translation - centre;
         let fi = d.grip_wrenches[i];
         let f = fi.fixed_rows::<3>(0).into_owned();
@@ -112,20 +119,21 @@ fn check_solution(
         "sum R_i F_i = {total:?} but F = {f_obj:?}"
     );
     for i in 0..l {
-        let robot = &mut cell.robots[i];
+        let robot = &robots[i];
         // τ_i = rnea(q, q̇, q̈, g_base, [F_i in base axes at the grip frame]) — the dynamics
         // crate's external-wrench path, wrench rotated by hand.
-        let rt = robot.base.rotation.transpose();
+        let rt = robot.base().rotation.transpose();
         let fi = d.grip_wrenches[i];
         let fb = rt * fi.fixed_rows::<3>(0);
         let mb = rt * fi.fixed_rows::<3>(3);
         let ext = ExternalWrench {
-            frame: robot.grip_frame,
+            frame: robot.grip_frame(),
             wrench: Vector6::new(fb.x, fb.y, fb.z, mb.x, mb.y, mb.z),
         };
+        let mut data = Data::new(robot.model());
         let tau = rnea(
-            &robot.model,
-            &mut robot.data,
+            robot.model(),
+            &mut data,
             &states.q[i],
             &states.qd[i],
             &states.qdd[i],
@@ -139,7 +147,7 @@ fn check_solution(
         assert!(
             (t - &tau).amax() < 1e-9 * tscale,
             "robot {}: solver tau {t:?} vs rnea with grip wrench {tau:?}",
-            robot.name
+            robot.name()
         );
         // Torque bounds (eq. 7).
         let r = &problem.robots()[i];
@@ -148,7 +156,7 @@ fn check_solution(
                 t[j] <= r.tau_max[j] + 1e-9 * (1.0 + r.tau_max[j].abs())
                     && t[j] >= r.tau_min[j] - 1e-9 * (1.0 + r.tau_min[j].abs()),
                 "robot {} joint {j}: tau {} outside [{}, {}]",
-                robot.name,
+                robot.name(),
                 t[j],
                 r.tau_min[j],
                 r.tau_max[j]
@@ -189,7 +197,7 @@ fn check_solution(
 /// RNEA puts joint `joint` exactly on `bound` and keeps every joint within its bounds.
 #[allow(clippy::too_many_arguments)]
 fn check_binding(
-    cell: &mut CooperativeCell,
+    cell: &CooperativeCell,
     states: &States,
     object: &ObjectState,
     centre: &Vector3<f64>,
@@ -199,7 +207,7 @@ fn check_binding(
     bound: TorqueBound,
 ) {
     let f = newton_euler(object, &G);
-    let robot = &mut cell.robots[i];
+    let mut robot = cell.robots()[i].clone();
     let grip = robot.grip_placement(&states.q[i]).unwrap();
     let r = grip.translation - centre;
     let fl = f.fixed_rows::<3>(0) * alpha;
@@ -218,22 +226,22 @@ fn check_binding(
         .unwrap()
         .clone();
     let limit = match bound {
-        TorqueBound::Max => robot.tau_max[joint],
-        TorqueBound::Min => robot.tau_min[joint],
+        TorqueBound::Max => robot.tau_max()[joint],
+        TorqueBound::Min => robot.tau_min()[joint],
     };
-    let name = &robot.model.joints[joint].name;
+    let name = &robot.model().joints[joint].name;
     assert!(
         rel_close(tau[joint], limit, 1e-9),
         "{} {name}: tau {} vs bound {limit}",
-        robot.name,
+        robot.name(),
         tau[joint]
     );
     for j in 0..tau.len() {
-        let slack = 1e-9 * (1.0 + robot.tau_max[j].abs());
+        let slack = 1e-9 * (1.0 + robot.tau_max()[j].abs());
         assert!(
-            tau[j] <= robot.tau_max[j] + slack && tau[j] >= robot.tau_min[j] - slack,
+            tau[j] <= robot.tau_max()[j] + slack && tau[j] >= robot.tau_min()[j] - slack,
             "{} joint {j}: {} outside bounds at alpha_max",
-            robot.name,
+            robot.name(),
             tau[j]
         );
     }
@@ -245,30 +253,52 @@ fn box_object(mass: f64, dims: &Vector3<f64>) -> ObjectState {
 
 #[test]
 fn scenario_tools_are_at_the_grip_points() {
-    let mut s = ur5_pair();
-    // Expected poses, written by hand from the module docs' geometry.
+    let s = ur5_pair();
+    let mut robots = s.cell.robots().to_vec();
+    // Expected poses, written by hand from the module docs' geometry. The fixture's IK stops
+    // at |[Δp; Δθ]| ≤ 1e-10, so every pose below is within 1e-9 (m, and per rotation entry).
     let za = Vector3::new(1.0, 0.0, 0.0);
     let pa = Vector3::new(-0.15, 0.0, 0.5);
     let pb = Vector3::new(0.15, 0.0, 0.5);
-    let xa = s.cell.robots[0].grip_placement(s.q[0].as_slice()).unwrap();
-    let xb = s.cell.robots[1].grip_placement(s.q[1].as_slice()).unwrap();
+    let xa = robots[0].grip_placement(s.q[0].as_slice()).unwrap();
+    let xb = robots[1].grip_placement(s.q[1].as_slice()).unwrap();
     assert!((xa.translation - pa).amax() < 1e-9, "{:?}", xa.translation);
     assert!((xb.translation - pb).amax() < 1e-9, "{:?}", xb.translation);
     assert!((xa.rotation.column(2) - za).amax() < 1e-9);
     assert!((xb.rotation.column(2) + za).amax() < 1e-9);
     // Midway.
     assert!(((xa.translation + xb.translation) / 2.0 - s.centre).amax() < 1e-9);
-    let mut t = three_robots();
-    let xp = t.cell.robots[2].grip_placement(t.q[2].as_slice()).unwrap();
+    let t = three_robots();
+    let mut robots = t.cell.robots().to_vec();
+    let xp = robots[2].grip_placement(t.q[2].as_slice()).unwrap();
     assert!((xp.translation - Vector3::new(0.0, -0.1, 0.5)).amax() < 1e-9);
     assert!((xp.rotation.column(2) - Vector3::y()).amax() < 1e-9);
+    // Each arm's spec says the same: its grip frame at the grasp q is the box frame (at the
+    // centre, world-aligned) composed with the spec's grip pose, and its IK seed is that q.
+    let object = Placement {
+        rotation: Matrix3::identity(),
+        translation: t.centre,
+    };
+    for (i, (arm, robot)) in t.arms.iter().zip(robots.iter_mut()).enumerate() {
+        let x = robot.grip_placement(t.q[i].as_slice()).unwrap();
+        let want = object.compose(arm.grip_in_object());
+        assert!(
+            (x.translation - want.translation).amax() < 1e-9
+                && (x.rotation - want.rotation).amax() < 1e-9,
+            "{}: grip at {x:?}, spec says {want:?}",
+            arm.name()
+        );
+        assert_eq!(arm.seed(), t.q[i].as_slice(), "{}", arm.name());
+        assert_eq!(robot.name(), arm.name());
+    }
 }
 
 #[test]
 fn world_jacobian_matches_finite_differences_of_world_fk() {
-    let mut t = three_robots();
+    let t = three_robots();
     let dirs: [f64; 7] = [0.3, -0.7, 0.5, 1.1, -0.4, 0.9, -0.2];
-    for (i, robot) in t.cell.robots.iter_mut().enumerate() {
+    let mut robots = t.cell.robots().to_vec();
+    for (i, robot) in robots.iter_mut().enumerate() {
         let n = robot.dof();
         let q = t.q[i].as_slice().to_vec();
         let qd: Vec<f64> = dirs[..n].to_vec();
@@ -301,22 +331,63 @@ fn world_jacobian_matches_finite_differences_of_world_fk() {
             assert!(
                 (v[k] - lin[k]).abs() < 1e-7,
                 "{}: lin {v:?} vs {lin:?}",
-                robot.name
+                robot.name()
             );
             assert!(
                 (v[3 + k] - ang[k]).abs() < 1e-7,
                 "{}: ang {v:?} vs {ang:?}",
-                robot.name
+                robot.name()
             );
         }
         // Offset = grip position (world) − reference point.
         let x = robot.grip_placement(&q).unwrap();
         assert!((terms.offset - (x.translation - t.centre)).amax() < 1e-14);
-        // Bounds default to ±effort.
-        for (j, joint) in robot.model.joints.iter().enumerate() {
+        // Bounds default to ±effort (the fixture bridges with torque margin 0).
+        for (j, joint) in robot.model().joints.iter().enumerate() {
             assert_eq!(terms.tau_max[j], joint.limits.effort);
             assert_eq!(terms.tau_min[j], -joint.limits.effort);
         }
+    }
+}
+
+/// The solver sees each arm's bounds scaled by `1 − torque_margin`: given to the robot
+/// (`CellRobot::new`) or taken from the cell's spec (`CooperativeCell::new`).
+#[test]
+fn torque_margin_scales_the_bounds_the_solver_sees() {
+    let t = three_robots();
+    let check = |robot: &CellRobot, margin: f64| {
+        let keep = 1.0 - margin;
+        for (j, joint) in robot.model().joints.iter().enumerate() {
+            // The same product as the bridge's: exact.
+            assert_eq!(robot.tau_max()[j], joint.limits.effort * keep);
+            assert_eq!(robot.tau_min()[j], -joint.limits.effort * keep);
+        }
+    };
+    for arm in &t.arms {
+        check(&CellRobot::new(arm, 0.05), 0.05);
+    }
+    let mut cell = CellBuilder::new(
+        "margin",
+        ObjectShape::Box { size: t.dims },
+        ObjectMass::Mass(3.0),
+    )
+    .torque_margin(0.2)
+    .waypoint(Waypoint {
+        t: 0.0,
+        position: t.centre,
+        rotation: Matrix3::identity(),
+    })
+    .duration(0.01);
+    for b in &t.builders {
+        cell = cell.arm(b.clone());
+    }
+    let spec = cell.build().unwrap();
+    let bridged = CooperativeCell::new(&spec);
+    assert_eq!(bridged.robots().len(), 3);
+    for (robot, arm) in bridged.robots().iter().zip(spec.arms()) {
+        assert_eq!(robot.name(), arm.name());
+        assert_eq!(robot.weights().as_slice(), arm.weights());
+        check(robot, 0.2);
     }
 }
 
@@ -344,7 +415,7 @@ fn two_ur5_symmetric_box_shares_half_and_identical_torques() {
         assert!((&d.torques[0] - &d.torques[1]).amax() < 1e-9 * (1.0 + d.torques[0].amax()));
         // The box's weight is really carried: each arm pushes up with half of m g.
         assert!(rel_close(d.grip_wrenches[0][2], mass * 9.81 / 2.0, 1e-9));
-        check_solution(&mut s.cell, &states, &object, &s.centre, &problem, &d);
+        check_solution(&s.cell, &states, &object, &s.centre, &problem, &d);
     }
 }
 
@@ -366,14 +437,14 @@ fn two_ur5_moving_box_identities() {
         .unwrap();
     let mut solver = LoadSolver::new();
     let d = solver.solve(&problem).unwrap().optimal().unwrap().clone();
-    check_solution(&mut s.cell, &states, &object, &s.centre, &problem, &d);
+    check_solution(&s.cell, &states, &object, &s.centre, &problem, &d);
 }
 
 #[test]
 fn three_robots_with_different_dof() {
     let mut t = three_robots();
     assert_eq!(
-        t.cell.robots.iter().map(CellRobot::dof).collect::<Vec<_>>(),
+        t.cell.robots().iter().map(CellRobot::dof).collect::<Vec<_>>(),
         vec![6, 6, 7]
     );
     let mut states = States::at_rest(&t.q);
@@ -390,7 +461,7 @@ fn three_robots_with_different_dof() {
     let d = solver.solve(&problem).unwrap().optimal().unwrap().clone();
     assert_eq!(d.alpha.len(), 3);
     assert!(d.alpha.iter().all(|&a| (0.0..=1.0).contains(&a)));
-    check_solution(&mut t.cell, &states, &object, &t.centre, &problem, &d);
+    check_solution(&t.cell, &states, &object, &t.centre, &problem, &d);
 }
 
 /// Box too heavy for the arms: infeasible, and the binding joint named by the reduction really
@@ -424,10 +495,10 @@ fn too_heavy_box_is_infeasible_and_names_the_saturating_joint() {
                 reduced.upper_source[i]
             );
         };
-        let robot = &mut s.cell.robots[i];
-        let jname = robot.model.joints[joint].name.clone();
+        let robot = &s.cell.robots()[i];
+        let jname = robot.model().joints[joint].name.clone();
         assert!(
-            text.contains(&robot.name) && text.contains(&jname),
+            text.contains(robot.name()) && text.contains(&jname),
             "{text}"
         );
         assert!(
@@ -435,11 +506,20 @@ fn too_heavy_box_is_infeasible_and_names_the_saturating_joint() {
             "binding joint {jname} is not a wrist joint"
         );
         let a = reduced.alpha_max[i];
-        check_binding(&mut s.cell, &states, &object, &s.centre, i, a, joint, bound);
-        // Relax that bound: the largest share must grow.
-        let mut relaxed_cell = s.cell.clone();
-        relaxed_cell.robots[i].tau_max[joint] = f64::INFINITY;
-        relaxed_cell.robots[i].tau_min[joint] = f64::NEG_INFINITY;
+        check_binding(&s.cell, &states, &object, &s.centre, i, a, joint, bound);
+        // Relax that bound (the same arm described with that joint unbounded): the largest
+        // share must grow.
+        let (mut lo, mut hi) = (s.arms[i].tau_min().to_vec(), s.arms[i].tau_max().to_vec());
+        lo[joint] = f64::NEG_INFINITY;
+        hi[joint] = f64::INFINITY;
+        let relaxed = s.builders[i]
+            .clone()
+            .torque_bounds(lo, hi)
+            .build()
+            .unwrap();
+        let mut robots = s.cell.robots().to_vec();
+        robots[i] = CellRobot::new(&relaxed, 0.0);
+        let mut relaxed_cell = CooperativeCell::from_robots(robots);
         let p2 = relaxed_cell
             .problem(object.clone(), &s.centre, &G, &states.views())
             .unwrap();
@@ -458,29 +538,72 @@ fn too_heavy_box_is_infeasible_and_names_the_saturating_joint() {
     assert!(LoadSolver::new().solve(&light).unwrap().optimal().is_some());
 }
 
+/// `arm` validated as the second robot of a cell whose first one is valid: the error it gives,
+/// whose key must name that robot (`robot[1].…`).
+fn second_robot_error(model: &Model, arm: ArmBuilder) -> SpecError {
+    let ok = ArmBuilder::new("first", model.clone(), "tool0", Placement::identity());
+    let e = CellBuilder::new(
+        "errors",
+        ObjectShape::Box {
+            size: Vector3::new(0.3, 0.2, 0.2),
+        },
+        ObjectMass::Mass(3.0),
+    )
+    .arm(ok)
+    .arm(arm)
+    .waypoint(Waypoint {
+        t: 0.0,
+        position: Vector3::new(0.0, 0.0, 0.5),
+        rotation: Matrix3::identity(),
+    })
+    .duration(0.01)
+    .build()
+    .unwrap_err();
+    assert!(e.key.starts_with("robot[1]."), "{e}");
+    e
+}
+
+/// What the bridge used to check (grip frame, base, weights) is checked once by the arm's spec,
+/// with the key at fault; the bridge's own errors (joint states) name the robot.
 #[test]
 fn bridge_errors_name_the_robot() {
     let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
-    let err = CellRobot::new(
-        "left",
-        model.clone(),
-        Placement::identity(),
-        "no_such_frame",
-    )
-    .unwrap_err();
+    let unknown = || ArmBuilder::new("left", model.clone(), "no_such_frame", Placement::identity());
+    let err = unknown().build().unwrap_err();
+    assert_eq!(err.key, "robot.grip_frame", "{err}");
     assert!(
-        matches!(&err, CellError::UnknownFrame { robot, frame, .. } if robot == "left" && frame == "no_such_frame")
+        err.message.contains("no_such_frame") && err.message.contains(&model.name),
+        "{err}"
     );
-    assert!(err.to_string().contains("left") && err.to_string().contains("no_such_frame"));
+    let err = second_robot_error(&model, unknown());
+    assert_eq!(err.key, "robot[1].grip_frame", "{err}");
+    assert!(err.to_string().contains("no_such_frame"), "{err}");
     let bad_base = Placement {
         rotation: Matrix3::identity() * 2.0,
         translation: Vector3::zeros(),
     };
-    assert!(matches!(
-        CellRobot::new("skew", model.clone(), bad_base, "tool0"),
-        Err(CellError::InvalidBase { robot, .. }) if robot == "skew"
-    ));
-    let mut r = CellRobot::new("right", model, Placement::identity(), "tool0").unwrap();
+    let skew = || ArmBuilder::new("skew", model.clone(), "tool0", Placement::identity()).base(bad_base);
+    let err = skew().build().unwrap_err();
+    assert_eq!(err.key, "robot.base", "{err}");
+    assert!(err.message.contains("orthonormal"), "{err}");
+    assert_eq!(second_robot_error(&model, skew()).key, "robot[1].base");
+    // Weights of the wrong length (the bridge used to find them at the first terms).
+    let short = || {
+        ArmBuilder::new("right", model.clone(), "tool0", Placement::identity())
+            .weights(vec![1.0; 4])
+    };
+    let err = short().build().unwrap_err();
+    assert_eq!(err.key, "robot.weights", "{err}");
+    assert!(
+        err.message.contains("4 entries") && err.message.contains("6 joints"),
+        "{err}"
+    );
+    assert_eq!(second_robot_error(&model, short()).key, "robot[1].weights");
+
+    let right = ArmBuilder::new("right", model.clone(), "tool0", Placement::identity())
+        .build()
+        .unwrap();
+    let mut r = CellRobot::new(&right, 0.0);
     let z5 = [0.0; 5];
     let z6 = [0.0; 6];
     let e = r
@@ -514,29 +637,7 @@ fn bridge_errors_name_the_robot() {
         matches!(&e, CellError::NonFinite { robot, argument: "q", index: 1, .. } if robot == "right"),
         "{e}"
     );
-    r.weights = DVector::from_element(4, 1.0);
-    let e = r
-        .terms(
-            &JointState {
-                q: &z6,
-                qd: &z6,
-                qdd: &z6,
-            },
-            &Vector3::zeros(),
-            &G,
-        )
-        .unwrap_err();
-    assert!(
-        matches!(
-            &e,
-            CellError::Length {
-                argument: "weights",
-                ..
-            }
-        ),
-        "{e}"
-    );
-    let mut cell = CooperativeCell::new(vec![r]);
+    let mut cell = CooperativeCell::from_robots(vec![r]);
     let e = cell
         .problem(
             ObjectState::at_rest(1.0, Matrix3::identity()),
@@ -594,7 +695,7 @@ fn terms_buffers_are_reused_and_update_matches_fresh_build() {
     let fresh = s.cell.problem(o2, &s.centre, &G, &moved.views()).unwrap();
     assert_eq!(problem, fresh);
     // A problem of another cell size is refused.
-    let mut one = CooperativeCell::new(vec![s.cell.robots[0].clone()]);
+    let mut one = CooperativeCell::from_robots(vec![s.cell.robots()[0].clone()]);
     let e = one
         .update_problem(
             &mut problem,
@@ -616,7 +717,7 @@ fn terms_buffers_are_reused_and_update_matches_fresh_build() {
         "{e}"
     );
     // Base of robot B is robot A's rotated by π about z (scenario geometry).
-    let (ra, rb) = (&s.cell.robots[0].base, &s.cell.robots[1].base);
+    let (ra, rb) = (s.cell.robots()[0].base(), s.cell.robots()[1].base());
     assert!((rot_z(std::f64::consts::PI) * ra.rotation - rb.rotation).amax() < 1e-15);
     assert!((rot_z(std::f64::consts::PI) * ra.translation - rb.translation).amax() < 1e-15);
 }
@@ -642,13 +743,14 @@ proptest! {
     ) {
         let s = PAIR.with(|p| p.clone());
         let mut cell = s.cell;
+        let mut robots = cell.robots().to_vec();
         let states = States {
             q: (0..2).map(|i| (0..6).map(|j| s.q[i][j] + dq[6 * i + j]).collect()).collect(),
             qd: (0..2).map(|i| qd[6 * i..6 * i + 6].to_vec()).collect(),
             qdd: (0..2).map(|i| qdd[6 * i..6 * i + 6].to_vec()).collect(),
         };
-        let pa = cell.robots[0].grip_placement(&states.q[0]).unwrap().translation;
-        let pb = cell.robots[1].grip_placement(&states.q[1]).unwrap().translation;
+        let pa = robots[0].grip_placement(&states.q[0]).unwrap().translation;
+        let pb = robots[1].grip_placement(&states.q[1]).unwrap().translation;
         let centre = (pa + pb) / 2.0;
         let mut object = box_object(mass, &s.dims);
         object.acceleration = Vector3::from(acc);
@@ -660,7 +762,7 @@ proptest! {
         match outcome {
             LoadOutcome::Optimal(d) => {
                 let d = d.clone();
-                check_solution(&mut cell, &states, &object, &centre, &problem, &d);
+                check_solution(&cell, &states, &object, &centre, &problem, &d);
             }
             LoadOutcome::Infeasible(r) => {
                 let red = solver.reduced();
@@ -671,7 +773,7 @@ proptest! {
                         let red = red.clone();
                         for i in 0..2 {
                             if let AlphaBoundSource::Joint { joint, bound } = red.upper_source[i] {
-                                check_binding(&mut cell, &states, &object, &centre, i, red.alpha_max[i], joint, bound);
+                                check_binding(&cell, &states, &object, &centre, i, red.alpha_max[i], joint, bound);
                             }
                         }
                     }
@@ -703,10 +805,11 @@ proptest! {
     ) {
         let s = PAIR.with(|p| p.clone());
         let mut cell = s.cell;
+        let mut robots = cell.robots().to_vec();
         let q: Vec<f64> = (0..6).map(|j| s.q[0][j] + dq[j]).collect();
         let states = States { q: vec![q.clone(), q], qd: vec![qd.clone(), qd], qdd: vec![qdd.clone(), qdd] };
-        let pa = cell.robots[0].grip_placement(&states.q[0]).unwrap().translation;
-        let pb = cell.robots[1].grip_placement(&states.q[1]).unwrap().translation;
+        let pa = robots[0].grip_placement(&states.q[0]).unwrap().translation;
+        let pb = robots[1].grip_placement(&states.q[1]).unwrap().translation;
         let centre = (pa + pb) / 2.0;
         prop_assert!(centre.x.abs() < 1e-12 && centre.y.abs() < 1e-12);
         let mut object = box_object(mass, &s.dims);
@@ -720,7 +823,7 @@ proptest! {
             prop_assert!((d.alpha[0] - 0.5).abs() < 1e-9, "{:?}", d.alpha);
             let scale = 1.0 + d.torques[0].amax();
             prop_assert!((&d.torques[0] - &d.torques[1]).amax() < 1e-9 * scale);
-            check_solution(&mut cell, &states, &object, &centre, &problem, &d);
+            check_solution(&cell, &states, &object, &centre, &problem, &d);
         } else {
             // Symmetric infeasibility: both robots have the same largest share.
             let red = solver.reduced();
@@ -756,7 +859,7 @@ proptest! {
         let mut solver = LoadSolver::new();
         if let LoadOutcome::Optimal(d) = solver.solve(&problem).unwrap() {
             let d = d.clone();
-            check_solution(&mut cell, &states, &object, &t.centre, &problem, &d);
+            check_solution(&cell, &states, &object, &t.centre, &problem, &d);
         }
     }
 }
@@ -787,11 +890,19 @@ fn missing_effort_limits_are_infinite_bounds() {
         rotation: rot,
         translation: Vector3::new(0.2, -0.1, 0.3),
     };
-    let mut r = CellRobot::new("torso", model.clone(), base, "left_tool").unwrap();
-    for &j in &unbounded {
-        assert_eq!(r.tau_max[j], f64::INFINITY);
-        assert_eq!(r.tau_min[j], f64::NEG_INFINITY);
+    let torso = ArmBuilder::new("torso", model.clone(), "left_tool", Placement::identity())
+        .base(base)
+        .build()
+        .unwrap();
+    // Also with a torque margin: (1 − margin)·∞ is still ∞.
+    for margin in [0.0, 0.05] {
+        let r = CellRobot::new(&torso, margin);
+        for &j in &unbounded {
+            assert_eq!(r.tau_max()[j], f64::INFINITY);
+            assert_eq!(r.tau_min()[j], f64::NEG_INFINITY);
+        }
     }
+    let mut r = CellRobot::new(&torso, 0.0);
     let q: Vec<f64> = (0..model.nv()).map(|j| 0.1 * j as f64 - 0.3).collect();
     let z = vec![0.0; model.nv()];
     let terms = r
@@ -811,7 +922,7 @@ fn missing_effort_limits_are_infinite_bounds() {
         &model,
         &mut data,
         &q,
-        r.grip_frame,
+        r.grip_frame(),
         None,
         loadshare::dynamics::ReferenceFrame::LocalWorldAligned,
     )
@@ -850,9 +961,10 @@ fn committed_scenario_file_matches_the_bridge() {
         num(&doc["object"]["acceleration"][2]),
     );
     assert!(acc.z > 0.0, "the scenario is a lift");
-    let mut s = ur5_pair();
+    let s = ur5_pair();
     for i in 0..2 {
-        let robot = &mut s.cell.robots[i];
+        let mut robot = s.cell.robots()[i].clone();
+        let mut data = Data::new(robot.model());
         let q = s.q[i].as_slice().to_vec();
         let z = vec![0.0; 6];
         let t = robot
@@ -880,22 +992,22 @@ fn committed_scenario_file_matches_the_bridge() {
             assert!((t.offset[k] - num(&file["offset"][k])).abs() < 1e-9);
         }
         let jb = loadshare::dynamics::frame_jacobian(
-            &robot.model,
-            &mut robot.data,
+            robot.model(),
+            &mut data,
             &q,
-            robot.grip_frame,
+            robot.grip_frame(),
             None,
             loadshare::dynamics::ReferenceFrame::LocalWorldAligned,
         )
         .unwrap()
         .clone();
-        let ab = robot.base.rotation.transpose() * acc;
+        let ab = robot.base().rotation.transpose() * acc;
         let rhs = DVector::from_vec(vec![ab.x, ab.y, ab.z, 0.0, 0.0, 0.0]);
         let qdd = jb.lu().solve(&rhs).expect("non-singular grasp");
-        let gb = robot.base.rotation.transpose() * G;
+        let gb = robot.base().rotation.transpose() * G;
         let u = rnea(
-            &robot.model,
-            &mut robot.data,
+            robot.model(),
+            &mut data,
             &q,
             &z,
             qdd.as_slice(),
@@ -913,7 +1025,7 @@ fn committed_scenario_file_matches_the_bridge() {
             );
             assert_eq!(
                 num(&file["tau_max"][j]),
-                robot.model.joints[j].limits.effort
+                robot.model().joints[j].limits.effort
             );
         }
     }

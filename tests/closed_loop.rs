@@ -4,7 +4,6 @@ use loadshare::records::RunStatus;
 use loadshare::run::run;
 use loadshare::scenario::{ArmBuilder, CellSpec, UrdfSource, load_str};
 use loadshare::summary::summarize;
-use loadshare::world::{ObjectMass, ObjectShape};
 use nalgebra::Vector3;
 
 #[path = "support/two_ur5.rs"]

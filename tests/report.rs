@@ -17,8 +17,9 @@ use loadshare::output::{
     GRIP_COLUMNS, JOINT_COLUMNS, OBJECT_COLUMNS, OUTPUT_FILES, OutputError, SUMMARY_KEYS,
     summary_json, write_outputs,
 };
-use loadshare::run::{RunStatus, run};
-use loadshare::scenario::{ContactStiffness, RunConfig};
+use loadshare::records::RunStatus;
+use loadshare::run::run;
+use loadshare::scenario::{CellBuilder, CellSpec, ContactStiffness};
 use loadshare::summary::{Summary, summarize};
 use serde_json::Value;
 
@@ -27,14 +28,19 @@ mod cell;
 
 /// The shared two-UR5 cell (tests/support/two_ur5.rs) run for `duration` s, with the URDF path
 /// recorded and a contact stiffness so that both internal-force definitions are reported.
-fn two_ur5(duration: f64) -> RunConfig {
-    let mut c = cell::two_ur5(duration);
-    c.robots[0].urdf = Some(cell::asset("ur5.urdf").into());
-    c.contact_stiffness = Some(ContactStiffness {
-        force: 1e5,
-        moment: 1e3,
-    });
-    c
+fn two_ur5(duration: f64) -> CellSpec {
+    two_ur5_with(duration, cell::left_arm()).build().unwrap()
+}
+
+/// [`two_ur5`] with `left` as the left arm (its URDF path recorded here), not yet built.
+fn two_ur5_with(duration: f64, left: loadshare::scenario::ArmBuilder) -> CellBuilder {
+    cell::lift_and_turn(cell::box_cell(duration, 3.0), [0.0; 3])
+        .arm(left.urdf(cell::asset("ur5.urdf")))
+        .arm(cell::right_arm())
+        .contact_stiffness(ContactStiffness {
+            force: 1e5,
+            moment: 1e3,
+        })
 }
 
 /// A fresh directory under the system temp dir, removed on drop (unless
@@ -69,11 +75,11 @@ const DURATION: f64 = 0.5;
 
 /// Runs the scenario and writes its outputs into `<tmp>/out` (a directory `write_outputs`
 /// must create itself).
-fn written(tag: &str) -> (TempDir, PathBuf, RunConfig, Summary) {
+fn written(tag: &str) -> (TempDir, PathBuf, CellSpec, Summary) {
     let config = two_ur5(DURATION);
     let out = run(&config, |_, _| {}).unwrap();
     assert_eq!(out.status, RunStatus::Completed);
-    let summary = summarize(&out.records, &out.status, config.settle);
+    let summary = summarize(&out.records, &out.status, config.settle());
     let tmp = TempDir::new(tag);
     let dir = tmp.0.join("out");
     write_outputs(&dir, &config, &out, &summary).unwrap();
@@ -122,7 +128,7 @@ fn every_output_file_is_complete_and_well_formed() {
     let ticks = summary.ticks;
     // 0.5 s at 1 ms.
     assert_eq!(ticks, 500);
-    let names: Vec<String> = config.robots.iter().map(|r| r.name.clone()).collect();
+    let names: Vec<String> = config.arms().iter().map(|r| r.name().to_string()).collect();
     let torque_files = torque_plot_files(&names);
     assert_eq!(torque_files, ["torques_left.svg", "torques_right.svg"]);
     for f in OUTPUT_FILES
@@ -163,32 +169,32 @@ fn every_output_file_is_complete_and_well_formed() {
     // joints.csv: long format, ticks × joints rows, names and bounds as configured.
     let (header, rows) = csv(&dir.join("joints.csv"));
     assert_eq!(header, JOINT_COLUMNS.join(","));
-    let joints: usize = config.robots.iter().map(|r| r.model.nv()).sum();
+    let joints: usize = config.arms().iter().map(|r| r.dof()).sum();
     assert_eq!(rows.len(), ticks * joints);
     let first: Vec<(String, String)> = rows[..joints]
         .iter()
         .map(|r| (r[1].clone(), r[2].clone()))
         .collect();
     let expected: Vec<(String, String)> = config
-        .robots
+        .arms()
         .iter()
         .flat_map(|r| {
-            r.model
+            r.model()
                 .joint_names()
-                .map(|j| (r.name.clone(), j.to_string()))
+                .map(|j| (r.name().to_string(), j.to_string()))
                 .collect::<Vec<_>>()
         })
         .collect();
     assert_eq!(first, expected);
     for (k, r) in rows.iter().enumerate() {
         assert_eq!(r.len(), JOINT_COLUMNS.len(), "joints.csv row {k}");
-        let robot = &config.robots[(k % joints) / 6];
+        let robot = &config.arms()[(k % joints) / 6];
         let j = k % 6;
-        assert_eq!(number(&r[11], "tau_min"), robot.tau_min[j]);
-        assert_eq!(number(&r[12], "tau_max"), robot.tau_max[j]);
+        assert_eq!(number(&r[11], "tau_min"), robot.tau_min()[j]);
+        assert_eq!(number(&r[12], "tau_max"), robot.tau_max()[j]);
         let tau = number(&r[10], "tau");
         assert!(
-            tau >= robot.tau_min[j] && tau <= robot.tau_max[j],
+            tau >= robot.tau_min()[j] && tau <= robot.tau_max()[j],
             "row {k}: τ {tau} outside its bounds"
         );
     }
@@ -196,10 +202,10 @@ fn every_output_file_is_complete_and_well_formed() {
     // grips.csv: ticks × robots rows.
     let (header, rows) = csv(&dir.join("grips.csv"));
     assert_eq!(header, GRIP_COLUMNS.join(","));
-    assert_eq!(rows.len(), ticks * config.robots.len());
+    assert_eq!(rows.len(), ticks * config.arms().len());
     for (k, r) in rows.iter().enumerate() {
         assert_eq!(r.len(), GRIP_COLUMNS.len(), "grips.csv row {k}");
-        assert_eq!(r[1], config.robots[k % 2].name);
+        assert_eq!(r[1], config.arms()[k % 2].name());
     }
     // Two equal arms holding a box symmetrically share its weight: α ≈ 1/2 each (the turn
     // makes them differ by a few per cent at most).
@@ -217,7 +223,7 @@ fn every_output_file_is_complete_and_well_formed() {
     assert_eq!(s["status"], "completed");
     assert!(s.get("stop").is_none(), "a completed run has no `stop`");
     assert_eq!(s["ticks"], ticks);
-    assert_eq!(s["scenario"], config.name.as_str());
+    assert_eq!(s["scenario"], config.name());
     for side in ["max_internal_planned", "max_internal_measured"] {
         for def in ["euclidean", "stiffness_weighted"] {
             for part in ["force_n", "moment_nm"] {
@@ -272,7 +278,7 @@ fn every_output_file_is_complete_and_well_formed() {
     }
     // One panel per joint: each torque plot has 6 titles naming the joints.
     let torques = read(&dir.join("torques_left.svg"));
-    for j in config.robots[0].model.joint_names() {
+    for j in config.arms()[0].model().joint_names() {
         assert!(torques.contains(j), "torques_left.svg does not name `{j}`");
     }
 
@@ -341,9 +347,9 @@ fn every_output_file_is_complete_and_well_formed() {
 fn a_non_finite_figure_is_an_error_and_nothing_is_written() {
     let config = two_ur5(0.05);
     let out = run(&config, |_, _| {}).unwrap();
-    let mut summary = summarize(&out.records, &out.status, config.settle);
+    let mut summary = summarize(&out.records, &out.status, config.settle());
     summary.feedback_share = f64::INFINITY;
-    match summary_json(&config.name, &summary) {
+    match summary_json(config.name(), &summary) {
         Err(OutputError::NonFinite { field, .. }) => assert_eq!(field, "feedback_share"),
         other => panic!("expected NonFinite, got {other:?}"),
     }
@@ -358,18 +364,22 @@ fn a_non_finite_figure_is_an_error_and_nothing_is_written() {
 
 #[test]
 fn a_run_stopped_at_the_first_tick_still_writes_every_file() {
-    let mut config = two_ur5(0.05);
     // The left shoulder lift holds ~20 N·m of its own arm's weight: ±1 N·m cannot, whatever
     // the distribution, so the solver stops the run at tick 0.
-    config.robots[0].tau_min[1] = -1.0;
-    config.robots[0].tau_max[1] = 1.0;
+    let ur5 = loadshare::dynamics::Model::from_urdf_file(cell::asset("ur5.urdf")).unwrap();
+    let mut tau_max: Vec<f64> = ur5.joints.iter().map(|j| j.limits.effort).collect();
+    tau_max[1] = 1.0;
+    let tau_min: Vec<f64> = tau_max.iter().map(|t| -t).collect();
+    let config = two_ur5_with(0.05, cell::left_arm().torque_bounds(tau_min, tau_max))
+        .build()
+        .unwrap();
     let out = run(&config, |_, _| {}).unwrap();
     assert!(
         matches!(out.status, RunStatus::Infeasible { tick: 0, .. }),
         "{:?}",
         out.status
     );
-    let summary = summarize(&out.records, &out.status, config.settle);
+    let summary = summarize(&out.records, &out.status, config.settle());
     let tmp = TempDir::new("stopped");
     let dir = tmp.0.join("out");
     write_outputs(&dir, &config, &out, &summary).unwrap();

@@ -778,6 +778,20 @@ impl CellSpec {
         self
     }
 
+    /// The same cell run for exactly `ticks` ticks (`1..=MAX_TICKS`): the duration becomes
+    /// `ticks · dt` (after the last waypoint the object holds still).
+    pub fn with_ticks(mut self, ticks: usize) -> Result<Self, SpecError> {
+        if !(1..=MAX_TICKS).contains(&ticks) {
+            return err(
+                "simulation.duration",
+                format!("{ticks} ticks is outside 1..={MAX_TICKS}"),
+            );
+        }
+        self.ticks = ticks;
+        self.duration = ticks as f64 * self.dt;
+        Ok(self)
+    }
+
     /// The same cell cut to at most `ticks` ticks (≥ 1): the duration becomes
     /// `min(duration, ticks · dt)`.
     pub fn with_max_ticks(mut self, ticks: usize) -> Self {
