@@ -47,25 +47,14 @@
 //!   derivative of that `q̇`.
 //! * Redundant arms (n > 6): the minimum-norm velocity `q̇ = Jᵀ y`, `y = (J Jᵀ)⁻¹ [v_g; ω_g]`
 //!   (the weighted pseudo-inverse of `loadshare_dynamics::diffkin` with unit weights), and
-//!   `q̈` its **exact time derivative** `q̈ = J̇ᵀ y + Jᵀ ẏ` with
-//!   `ẏ = (J Jᵀ)⁻¹ ([a_g; α_g] − J̇ q̇ − J J̇ᵀ y)` (differentiate `J Jᵀ y = [v_g; ω_g]`). It
-//!   satisfies `J q̈ + J̇ q̇ = [a_g; α_g]` like the minimum-norm acceleration
-//!   `J⁺ ([a_g; α_g] − J̇ q̇)` does, but differs from it in the null space by the part of
-//!   `d/dt (J⁺) [v_g; ω_g]` there (on the Panda of `tests/plan.rs` by up to 0.64 rad/s²):
-//!   with the minimum-norm one, `q̈` is not the derivative of the planned `q̇`, the prediction
-//!   below drives `q` along the null space away from `∫ q̇`, and torques computed from
-//!   `(q, q̇, q̈)` would drive a different null-space motion than the one planned. `J̇` (the
-//!   full matrix; the dynamics crate has only the product `J̇ q̇`) is computed column by
-//!   column: for a revolute joint `k` with world axis `a_k` through `o_k`,
-//!   `d/dt [a_k × (p − o_k); a_k] = [ȧ_k × (p − o_k) + a_k × (ṗ − ȯ_k); ȧ_k]`, for a
-//!   prismatic one `[ȧ_k; 0]`, with `ȧ_k = ω_{λ(k)} × a_k` (`ω_{λ(k)}` the angular velocity of
-//!   the body carrying the axis) and `ṗ`, `ȯ_k` the velocities of the frame origin and of the
-//!   joint origin (the time derivative of the columns of `jacobian.rs`).
+//!   `q̈` its **exact time derivative** `q̈ = J̇ᵀ y + Jᵀ ẏ`,
+//!   `ẏ = (J Jᵀ)⁻¹ ([a_g; α_g] − J̇ q̇ − J J̇ᵀ y)`. It meets `J q̈ + J̇ q̇ = [a_g; α_g]` like the
+//!   minimum-norm acceleration, but stays the derivative of the planned `q̇` in the null space.
+//!   Derivation, why not the minimum-norm acceleration, and the column-by-column `J̇`:
+//!   `docs/plan.md`.
 //!
-//! The null space is not pinned by `q̇`: integrating `q̇` drifts along it, but `q` is solved
-//! by IK every tick from the previous `q` (prediction `q + q̇ dt + ½ q̈ dt²` plus a
-//! minimum-norm correction), so `q` always satisfies the pose; its null-space part is the
-//! second-order integral of `q̇` (local error `dt³ |q⃛| / 6`).
+//! `q` is solved by IK every tick, so it always satisfies the pose; its null-space part is the
+//! second-order integral of `q̇` (`docs/plan.md`).
 //!
 //! [`ArmPlanner::start`] solves the full damped IK (`loadshare_dynamics::inverse_kinematics`)
 //! from a seed that picks the solution branch (elbow up or down, …); [`ArmPlanner::step`]
