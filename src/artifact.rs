@@ -1,7 +1,11 @@
 //! What every output artifact of a run (plots, report, files) shares: their error types, the
-//! check that records are shaped as a run makes them, number formatting for people, and the
-//! per-robot plot file names. The lowest of the output modules: `artifact` ← `plots` ←
-//! `report` ← `output`.
+//! check that records are shaped as a run makes them, and the per-robot plot file names. The
+//! lowest of the output modules: `artifact` ← `plots` ← `report` ← `output`; private, its
+//! public items are re-exported by [`crate::output`].
+//!
+//! Errors follow one display rule: the cause goes either in the message (a `String` field) or
+//! in `source()`, never both, so that a printer walking the `source()` chain says each thing
+//! once.
 
 use std::path::PathBuf;
 
@@ -30,12 +34,13 @@ pub enum OutputError {
         /// The value found.
         value: f64,
     },
-    /// A file or the directory could not be written.
-    #[error("cannot write `{}`: {source}", path.display())]
+    /// A file or the directory could not be written (the OS error is the `source()`).
+    #[error("cannot write `{}`", path.display())]
     Io {
         /// The file or directory.
         path: PathBuf,
         /// The OS error.
+        #[source]
         source: std::io::Error,
     },
     /// The records are not what a run produces (series of different lengths, …).
@@ -56,7 +61,7 @@ pub enum OutputError {
 
 /// Checks that `records` are shaped as a run makes them (so the writers can index without
 /// panicking).
-pub fn check_records(r: &Records) -> Result<(), OutputError> {
+pub(crate) fn check_records(r: &Records) -> Result<(), OutputError> {
     let n = r.len();
     let l = r.robots.len();
     let bad = |what: String| Err(OutputError::Records(what));
@@ -140,28 +145,4 @@ pub fn torque_plot_files(robots: &[String]) -> Vec<String> {
             }
         })
         .collect()
-}
-
-/// `x` with at most `digits` significant digits, for people: plain decimals between 1e-3 and
-/// 1e6 (trailing zeros dropped), scientific notation outside.
-pub fn sig(x: f64, digits: usize) -> String {
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let mag = x.abs().log10().floor();
-    if (-3.0..6.0).contains(&mag) {
-        let dec = (digits as f64 - 1.0 - mag).max(0.0) as usize;
-        let s = format!("{x:.dec$}");
-        // Trailing zeros say nothing here: 0.3000 → 0.3, 2.000 → 2.
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{x:.prec$e}", prec = digits.saturating_sub(1))
-    }
 }

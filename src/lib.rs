@@ -2,28 +2,38 @@
 //!
 //! Re-exports the dynamics (`loadshare-dynamics`), solver (`loadshare-solver`) and world
 //! (`loadshare-world`) crates, and holds the stages that join them, in the order the data flows:
-//! [`plan`] (object trajectory → each arm's q, q̇, q̈) → [`cell`] (arms in one world → the
-//! solver's [`solver::LoadProblem`]) → [`run`] (the closed loop in the Rapier world, recorded)
-//! → [`summary`] (the figures a person reads).
+//! [`scenario`] (a scenario file → the validated configuration) → [`plan`] (object trajectory
+//! → each arm's q, q̇, q̈) → [`cell`] (arms in one world → the solver's
+//! [`solver::LoadProblem`]) → [`run`] (the closed loop in the Rapier world, recorded) →
+//! [`summary`] (the figures a person reads, and what each means: [`summary::FIGURES`]) →
+//! [`output`] (the files of `--out`: CSV, JSON, SVG plots and one self-contained HTML report
+//! with a 3D replay).
 //!
-//! After the run, the artifacts: [`plots`] (SVG), [`report`] (one self-contained HTML page with a
-//! 3D replay) and [`output`] (the files of `--out`), sharing [`artifact`]. [`fixtures`] holds
-//! ready-made cells for tests and examples.
+//! The modules listed are the API; the root re-exports the names a caller of the whole
+//! pipeline needs. The plots and the report are internals of [`output`].
 pub use loadshare_dynamics as dynamics;
 pub use loadshare_solver as solver;
 pub use loadshare_world as world;
 
 // The stages, in the order the data flows.
-pub mod artifact;
 pub mod cell;
 pub mod output;
 pub mod plan;
-pub mod plots;
-pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod summary;
 
+// What `output` writes with.
+mod artifact;
+mod plots;
+mod report;
+
+/// Ready-made cells for the tests, examples and benches: support code, not API.
+#[doc(hidden)]
 pub mod fixtures;
 
 pub use cell::{CellError, CellRobot, CooperativeCell, JointState};
+pub use output::{OutputError, write_outputs};
+pub use run::{RunError, RunOutput, RunStatus};
+pub use scenario::{RunConfig, ScenarioError, load_default, load_file};
+pub use summary::{FIGURES, Figure, Summary, summarize};

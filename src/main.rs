@@ -1,15 +1,18 @@
 //! `loadshare`: the command-line tool.
 //!
 //! ```text
-//! loadshare                          inspect the embedded default robot (UR5-class arm)
+//! loadshare                          run the embedded default scenario, as `loadshare run` does
+//! loadshare run [SCENARIO] [--out DIR] [--json] [--method M] [--max-ticks N]
 //! loadshare inspect [--urdf PATH] [--json]
 //! loadshare dynamics --urdf PATH --frame NAME --states FILE [--gravity x,y,z] [--lock J1,J2]
 //! loadshare bench --urdf PATH --frame NAME [--json] [--n 1000] [--reps 51]
 //! loadshare solve FILE [--method exact|clarabel-reduced|clarabel-full|pseudo-inverse]
 //! ```
+//! `loadshare run --help` says what each summary figure means (`loadshare::summary::FIGURES`).
 //! Every command that prints JSON prints exactly one JSON document on stdout; errors go to
-//! stderr as one `error:` line (then `caused by:` lines), with exit status 2 for input that
-//! cannot be used, 1 for a valid input without an answer (an infeasible problem, whose document
+//! stderr as one `error:` line, then one `caused by:` line per cause in the error's `source()`
+//! chain, with exit status 2 for input that cannot be used, 1 for a valid input without an
+//! answer (an infeasible problem, whose document is still printed; a stopped run, whose summary
 //! is still printed; a back-end's numerical failure) and 0 otherwise (README, "Limits and
 //! hostile input").
 
@@ -24,16 +27,11 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let mut last = e.to_string();
-            eprintln!("error: {}", one_line(&last));
+            // Each error says what went wrong, its `source()` why: each message once.
+            eprintln!("error: {}", one_line(&e.to_string()));
             let mut source = std::error::Error::source(&e);
             while let Some(s) = source {
-                // Some errors already spell out their cause: print each message once.
-                let text = s.to_string();
-                if !last.contains(&text) {
-                    eprintln!("  caused by: {}", one_line(&text));
-                }
-                last = text;
+                eprintln!("  caused by: {}", one_line(&s.to_string()));
                 source = s.source();
             }
             ExitCode::from(e.exit_code())

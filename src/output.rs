@@ -39,8 +39,8 @@ use loadshare_world::ObjectShape;
 use nalgebra::{Matrix3, Vector3};
 use serde_json::{Map, Value, json};
 
-pub use crate::artifact::OutputError;
 use crate::artifact::check_records;
+pub use crate::artifact::{OutputError, PlotError, torque_plot_files};
 use crate::plan::ArmPlanner;
 use crate::plots;
 use crate::run::{InternalNorms, Records, RunOutput, RunStatus};

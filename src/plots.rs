@@ -14,7 +14,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use loadshare_dynamics::JointType;
 
-use crate::artifact::{PlotError, check_records, sig, torque_plot_files};
+use loadshare_numfmt::significant;
+
+use crate::artifact::{PlotError, check_records, torque_plot_files};
 use crate::run::Records;
 use crate::scenario::RunConfig;
 
@@ -536,12 +538,16 @@ pub fn torques_svg(
         // would flatten the curve to a line, and the title gives them instead.
         let show_bounds = bounded && peak >= 0.25 * limit;
         let share = if bounded {
-            format!(", {} % of the bound", sig(100.0 * peak / limit, 2))
+            format!(", {} % of the bound", significant(100.0 * peak / limit, 2))
         } else {
             ", no bound".to_string()
         };
         let off_scale = if bounded && !show_bounds {
-            format!(" (bounds [{}, {}] off scale)", sig(lo[j], 3), sig(hi[j], 3))
+            format!(
+                " (bounds [{}, {}] off scale)",
+                significant(lo[j], 3),
+                significant(hi[j], 3)
+            )
         } else {
             String::new()
         };
@@ -549,7 +555,7 @@ pub fn torques_svg(
             format!(
                 "{}: peak |τ| {} {unit}{share}{off_scale}",
                 r.joint_names[robot][j],
-                sig(peak, 3)
+                significant(peak, 3)
             ),
             format!("τ ({unit})"),
         );

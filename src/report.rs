@@ -2,7 +2,7 @@
 //! script, style sheet or font: everything is inline).
 //!
 //! It holds
-//! * the summary table, each figure with its meaning (see [`crate::summary`]);
+//! * the summary table, each figure with its meaning ([`crate::summary::FIGURES`]);
 //! * the scenario (robots, object, settings);
 //! * the plots of [`crate::plots`], their SVG embedded;
 //! * a 3D replay of the run drawn by the page's own small script on a 2D `<canvas>`
@@ -29,11 +29,13 @@ use loadshare_dynamics::{Data, Geometry, forward_kinematics};
 use loadshare_world::{ObjectShape, World};
 use nalgebra::Vector3;
 
-use crate::artifact::{OutputError, check_records, sig};
+use loadshare_numfmt::significant;
+
+use crate::artifact::{OutputError, check_records};
 use crate::plots::{Plot, robot_color};
-use crate::run::{RunOutput, RunStatus};
+use crate::run::{InternalNorms, RunOutput, RunStatus};
 use crate::scenario::RunConfig;
-use crate::summary::Summary;
+use crate::summary::{self, Figure, Summary};
 
 /// Time between two replay frames (s).
 pub const REPLAY_PERIOD: f64 = 0.02;
@@ -56,9 +58,13 @@ fn esc(s: &str) -> String {
     out
 }
 
-/// Appends `x` rounded to [`REPLAY_DIGITS`] significant digits as a JSON number (`0` below
-/// 1e-9: nanometres and nanonewtons are invisible in the replay).
-fn push_q(out: &mut String, x: f64) {
+/// Appends `x` rounded to [`REPLAY_DIGITS`] significant digits as a compact JSON number: the
+/// shortest text of the rounded value, plain from 1e-4 up to 1e9 in magnitude, `1.2346e-5`
+/// outside, and `0` below 1e-9 or when not finite (nanometres and nanonewtons are invisible in
+/// the replay). This is data for the page's script, not text for people: it must parse as JSON
+/// and be short, so it is not [`significant`] (which pads scientific notation to its digits and
+/// writes `inf`).
+fn push_rounded_json(out: &mut String, x: f64) {
     if !x.is_finite() || x.abs() < 1e-9 {
         out.push('0');
         return;
@@ -78,7 +84,7 @@ fn push_array(out: &mut String, xs: &[f64]) {
         if i > 0 {
             out.push(',');
         }
-        push_q(out, x);
+        push_rounded_json(out, x);
     }
     out.push(']');
 }
@@ -96,13 +102,13 @@ fn push_shape(out: &mut String, g: &Geometry) -> bool {
         }
         Geometry::Cylinder { radius, length } => {
             out.push_str("\"kind\":\"cyl\",\"r\":");
-            push_q(out, *radius);
+            push_rounded_json(out, *radius);
             out.push_str(",\"l\":");
-            push_q(out, *length);
+            push_rounded_json(out, *length);
         }
         Geometry::Sphere { radius } => {
             out.push_str("\"kind\":\"sph\",\"r\":");
-            push_q(out, *radius);
+            push_rounded_json(out, *radius);
         }
         Geometry::Mesh { .. } => return false,
     }
@@ -193,18 +199,18 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
         }
         ObjectShape::Cylinder { radius, length } => {
             js.push_str("\"kind\":\"cyl\",\"r\":");
-            push_q(&mut js, radius);
+            push_rounded_json(&mut js, radius);
             js.push_str(",\"l\":");
-            push_q(&mut js, length);
+            push_rounded_json(&mut js, length);
         }
         ObjectShape::Sphere { radius } => {
             js.push_str("\"kind\":\"sph\",\"r\":");
-            push_q(&mut js, radius);
+            push_rounded_json(&mut js, radius);
         }
     }
     js.push_str("},\"ground\":");
     match config.ground {
-        Some(z) if z.is_finite() => push_q(&mut js, z),
+        Some(z) if z.is_finite() => push_rounded_json(&mut js, z),
         _ => js.push_str("null"),
     }
 
@@ -299,7 +305,7 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
         0.0
     };
     js.push_str(",\"forceScale\":");
-    push_q(&mut js, force_scale);
+    push_rounded_json(&mut js, force_scale);
     js.push_str(",\"t\":");
     push_array(&mut js, &times);
     let _ = write!(
@@ -311,19 +317,36 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
     Ok((js.replace('<', "\\u003c"), notes))
 }
 
-/// A row of the summary table.
-fn row(html: &mut String, figure: &str, value: &str, meaning: &str) {
+/// `text` HTML-escaped, with `code` between backticks set as `<code>`.
+fn esc_code(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for (i, part) in text.split('`').enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(out, "<code>{}</code>", esc(part));
+        } else {
+            out.push_str(&esc(part));
+        }
+    }
+    out
+}
+
+/// A row of the summary table: the figure's name (and `layout`, how the value cell reads, e.g.
+/// ` (max / RMS)`), its meaning and `note` (what is particular to this run, or empty), then
+/// `value` (HTML).
+fn row(html: &mut String, figure: &Figure, layout: &str, value: &str, note: &str) {
     let _ = writeln!(
         html,
-        "<tr><th>{}<div class=\"m\">{}</div></th><td class=\"v\">{}</td></tr>",
-        esc(figure),
-        esc(meaning),
+        "<tr><th>{}{}<div class=\"m\">{}{}</div></th><td class=\"v\">{}</td></tr>",
+        esc(figure.name),
+        esc(layout),
+        esc_code(figure.meaning),
+        esc(note),
         value
     );
 }
 
 fn summary_table(html: &mut String, config: &RunConfig, s: &Summary) {
-    let pct = |x: f64| format!("{} %", sig(100.0 * x, 3));
+    let pct = |x: f64| format!("{} %", significant(100.0 * x, 3));
     html.push_str("<table class=\"summary\"><thead><tr><th>figure and meaning</th><th>value</th></tr></thead><tbody>\n");
     let status = match &s.status {
         RunStatus::Completed => "<span class=\"ok\">completed</span>".to_string(),
@@ -332,111 +355,96 @@ fn summary_table(html: &mut String, config: &RunConfig, s: &Summary) {
             format!(
                 "<span class=\"bad\">{}</span> at tick {tick} (t = {} s): {}",
                 s.status.name(),
-                sig(*time, 4),
+                significant(*time, 4),
                 esc(reason)
             )
         }
     };
-    row(
-        html,
-        "status",
-        &status,
-        "How the run ended. A stop (infeasible tick, diverged simulation) keeps everything recorded up to it.",
+    row(html, &summary::STATUS, "", &status, "");
+    let simulated = format!(
+        "{} ticks × {} ms = {} s",
+        s.ticks,
+        significant(1e3 * s.dt, 4),
+        significant(s.simulated_time, 4)
+    );
+    row(html, &summary::SIMULATED, "", &simulated, "");
+    let position = format!(
+        "{} / {} mm",
+        significant(1e3 * s.max_position_error, 3),
+        significant(1e3 * s.rms_position_error, 3)
     );
     row(
         html,
-        "simulated",
-        &format!(
-            "{} ticks × {} ms = {} s",
-            s.ticks,
-            sig(1e3 * s.dt, 4),
-            sig(s.simulated_time, 4)
-        ),
-        "Control ticks recorded; one Rapier step each.",
+        &summary::POSITION_ERROR,
+        " (max / RMS)",
+        &position,
+        "",
+    );
+    let orientation = format!(
+        "{} / {} mrad",
+        significant(1e3 * s.max_orientation_error, 3),
+        significant(1e3 * s.rms_orientation_error, 3)
     );
     row(
         html,
-        "position error (max / RMS)",
-        &format!(
-            "{} / {} mm",
-            sig(1e3 * s.max_position_error, 3),
-            sig(1e3 * s.rms_position_error, 3)
-        ),
-        "|p_sim − p_plan| of the object's centre of mass, over the ticks.",
+        &summary::ORIENTATION_ERROR,
+        " (max / RMS)",
+        &orientation,
+        "",
     );
+    let grip = format!(
+        "{} (force {}, moment {})",
+        pct(s.max_grip_wrench_error_rel),
+        pct(s.max_grip_force_error_rel),
+        pct(s.max_grip_moment_error_rel)
+    );
+    let scales = format!(
+        " Here: after the first {} s; largest planned grip force {} N, moment {} N·m.",
+        significant(config.settle, 3),
+        significant(s.grip_force_scale, 4),
+        significant(s.grip_moment_scale, 4)
+    );
+    row(html, &summary::GRIP_WRENCH_ERROR, "", &grip, &scales);
+    let dynamics = pct(s.max_grip_wrench_error_rel_dynamics);
     row(
         html,
-        "orientation error (max / RMS)",
-        &format!(
-            "{} / {} mrad",
-            sig(1e3 * s.max_orientation_error, 3),
-            sig(1e3 * s.rms_orientation_error, 3)
-        ),
-        "Angle of R_planᵀ R_sim of the object, over the ticks.",
+        &summary::GRIP_WRENCH_ERROR_DYNAMICS,
+        "",
+        &dynamics,
+        "",
     );
-    row(
-        html,
-        "grip wrench error (grasp joints)",
-        &format!(
-            "{} (force {}, moment {})",
-            pct(s.max_grip_wrench_error_rel),
-            pct(s.max_grip_force_error_rel),
-            pct(s.max_grip_moment_error_rel)
-        ),
-        &format!(
-            "After the first {} s: |f_meas − f_plan| relative to the largest planned grip force ({} N), |m_meas − m_plan| relative to the largest planned grip moment ({} N·m); maxima over grasps and ticks; measured from the grasp joints' constraint impulses.",
-            sig(config.settle, 3),
-            sig(s.grip_force_scale, 4),
-            sig(s.grip_moment_scale, 4)
-        ),
+    let internal = |n: &InternalNorms| {
+        format!(
+            "{} N / {} N·m",
+            significant(n.force, 3),
+            significant(n.moment, 3)
+        )
+    };
+    let euclidean = format!(
+        "{}<br>{}",
+        internal(&s.max_internal_planned_euclidean),
+        internal(&s.max_internal_measured_euclidean)
     );
-    row(
-        html,
-        "grip wrench error (arm dynamics)",
-        &pct(s.max_grip_wrench_error_rel_dynamics),
-        "The same, with the grip wrench estimated from each arm's own dynamics instead of the grasp joint.",
-    );
-    let internal =
-        |n: &crate::run::InternalNorms| format!("{} N / {} N·m", sig(n.force, 3), sig(n.moment, 3));
-    row(
-        html,
-        "internal wrench, Euclidean (planned / measured)",
-        &format!(
-            "{}<br>{}",
-            internal(&s.max_internal_planned_euclidean),
-            internal(&s.max_internal_measured_euclidean)
-        ),
-        "Largest norm over the ticks of the internal (squeezing) component of the stacked grip wrenches, force part and moment part, under the Euclidean projector.",
-    );
+    let layout = " (planned / measured)";
+    row(html, &summary::INTERNAL_EUCLIDEAN, layout, &euclidean, "");
     if let (Some(p), Some(m)) = (
         &s.max_internal_planned_stiffness,
         &s.max_internal_measured_stiffness,
     ) {
-        row(
-            html,
-            "internal wrench, stiffness-weighted (planned / measured)",
-            &format!("{}<br>{}", internal(p), internal(m)),
-            "The same under the stiffness-weighted projector of the given contact stiffness.",
-        );
+        let stiffness = format!("{}<br>{}", internal(p), internal(m));
+        row(html, &summary::INTERNAL_STIFFNESS, layout, &stiffness, "");
     }
     row(
         html,
-        "feedback share",
+        &summary::FEEDBACK_SHARE,
+        "",
         &pct(s.feedback_share),
-        "RMS τ_fb / RMS τ_ff over every joint and tick: how much of the work the servo did. Small means the planned torques carried the object.",
+        "",
     );
-    row(
-        html,
-        "torque-bound clamps",
-        &s.torque_clamps.to_string(),
-        "Joint-ticks whose commanded torque left its bound and was clamped to it (a saturated actuator).",
-    );
-    row(
-        html,
-        "infeasible ticks",
-        &s.infeasible_ticks.to_string(),
-        "Ticks the solver found infeasible and the pseudo-inverse bridged.",
-    );
+    let clamps = s.torque_clamps.to_string();
+    row(html, &summary::TORQUE_CLAMPS, "", &clamps, "");
+    let infeasible = s.infeasible_ticks.to_string();
+    row(html, &summary::INFEASIBLE_TICKS, "", &infeasible, "");
     let pairs = if s.contact_pairs.is_empty() {
         String::new()
     } else {
@@ -449,56 +457,47 @@ fn summary_table(html: &mut String, config: &RunConfig, s: &Summary) {
                 .join("<br>")
         )
     };
-    row(
-        html,
-        "contacts",
-        &format!("{} ticks{pairs}", s.contact_ticks),
-        "Ticks with at least one contact outside the modelled chain (arm–arm, arm–object, ground), and the distinct pairs.",
+    let contacts = format!("{} ticks{pairs}", s.contact_ticks);
+    row(html, &summary::CONTACTS, "", &contacts, "");
+    let closure = format!(
+        "{} mm / {} mrad",
+        significant(1e3 * s.max_closure.0, 3),
+        significant(1e3 * s.max_closure.1, 3)
     );
-    row(
-        html,
-        "grasp closure (max)",
-        &format!(
-            "{} mm / {} mrad",
-            sig(1e3 * s.max_closure.0, 3),
-            sig(1e3 * s.max_closure.1, 3)
-        ),
-        "Largest opening of a grasp joint: distance and angle between the grip frame and its place on the object.",
+    row(html, &summary::GRASP_CLOSURE, "", &closure, "");
+    let rtf = format!("{}×", significant(s.realtime_factor, 3));
+    row(html, &summary::REALTIME_FACTOR, "", &rtf, "");
+    let solver = format!("{} µs", significant(s.solver_ns_median as f64 / 1e3, 3));
+    row(html, &summary::SOLVER_TIME, " (median)", &solver, "");
+    let wall = format!(
+        "{} s / {} s",
+        significant(s.plan_time, 3),
+        significant(s.wall_time, 3)
     );
-    row(
-        html,
-        "real-time factor",
-        &format!("{}×", sig(s.realtime_factor, 3)),
-        "Simulated time / wall time of the simulation loop (planning excluded).",
-    );
-    row(
-        html,
-        "solver time (median)",
-        &format!("{} µs", sig(s.solver_ns_median as f64 / 1e3, 3)),
-        "Median wall time of one tick's cell update and load-distribution solve.",
-    );
-    row(
-        html,
-        "planning / loop wall time",
-        &format!("{} s / {} s", sig(s.plan_time, 3), sig(s.wall_time, 3)),
-        "Planning the whole trajectory (IK, differential kinematics), then the simulation loop.",
-    );
+    row(html, &summary::WALL_TIME, "", &wall, "");
     html.push_str("</tbody></table>\n");
 }
 
 fn scenario_section(html: &mut String, config: &RunConfig) {
     let c = config;
-    let v3 = |v: &Vector3<f64>| format!("({}, {}, {})", sig(v.x, 4), sig(v.y, 4), sig(v.z, 4));
+    let v3 = |v: &Vector3<f64>| {
+        format!(
+            "({}, {}, {})",
+            significant(v.x, 4),
+            significant(v.y, 4),
+            significant(v.z, 4)
+        )
+    };
     let shape = match *c.object.shape() {
         ObjectShape::Box { size } => format!("box {} m", v3(&size)),
         ObjectShape::Cylinder { radius, length } => {
             format!(
                 "cylinder r = {} m, length {} m",
-                sig(radius, 4),
-                sig(length, 4)
+                significant(radius, 4),
+                significant(length, 4)
             )
         }
-        ObjectShape::Sphere { radius } => format!("sphere r = {} m", sig(radius, 4)),
+        ObjectShape::Sphere { radius } => format!("sphere r = {} m", significant(radius, 4)),
     };
     html.push_str("<section id=\"scenario\"><h2>Scenario</h2><table class=\"scenario\"><tbody>\n");
     let kv = |html: &mut String, k: &str, v: String| {
@@ -507,17 +506,17 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
     kv(
         html,
         "object",
-        format!("{shape}, {} kg", sig(c.object.mass(), 4)),
+        format!("{shape}, {} kg", significant(c.object.mass(), 4)),
     );
     kv(
         html,
         "time",
         format!(
             "dt {} ms, {} substep(s), duration {} s, settle {} s",
-            sig(1e3 * c.dt, 4),
+            significant(1e3 * c.dt, 4),
             c.substeps,
-            sig(c.duration, 4),
-            sig(c.settle, 3)
+            significant(c.duration, 4),
+            significant(c.settle, 3)
         ),
     );
     kv(
@@ -526,8 +525,10 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
         format!(
             "gravity {} m/s², ground {}",
             v3(&c.gravity),
-            c.ground
-                .map_or("none".to_string(), |z| format!("at z = {} m", sig(z, 4)))
+            c.ground.map_or("none".to_string(), |z| format!(
+                "at z = {} m",
+                significant(z, 4)
+            ))
         ),
     );
     kv(
@@ -537,11 +538,11 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
             "method {}, on infeasible: {}, torque margin {} %{}",
             c.method.name(),
             c.on_infeasible.name(),
-            sig(100.0 * c.torque_margin, 3),
+            significant(100.0 * c.torque_margin, 3),
             c.contact_stiffness.map_or(String::new(), |k| format!(
                 ", contact stiffness {} N/m, {} N·m/rad",
-                sig(k.force, 3),
-                sig(k.moment, 3)
+                significant(k.force, 3),
+                significant(k.moment, 3)
             ))
         ),
     );
@@ -550,7 +551,7 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
         "waypoints",
         c.waypoints
             .iter()
-            .map(|w| format!("t = {} s at {}", sig(w.t, 4), v3(&w.position)))
+            .map(|w| format!("t = {} s at {}", significant(w.t, 4), v3(&w.position)))
             .collect::<Vec<_>>()
             .join("; "),
     );
@@ -629,8 +630,8 @@ pub fn report_html(
         config.robots.len(),
         esc(&robots),
         esc(config.method.name()),
-        sig(summary.simulated_time, 4),
-        sig(summary.wall_time, 3)
+        significant(summary.simulated_time, 4),
+        significant(summary.wall_time, 3)
     );
     // Replay and summary side by side.
     html.push_str("<div class=\"top\">\n<section><h2>Replay</h2>\n<canvas id=\"replay\" width=\"780\" height=\"540\"></canvas>\n");
@@ -651,9 +652,9 @@ pub fn report_html(
         html,
         "<p class=\"hint\">{} · <span class=\"swatch\" style=\"background:rgb(222,170,60)\"></span>object · arrows: measured force of each robot on the object at its grip, 10 cm = {} N · drag: orbit, wheel: zoom, double-click: reset view · {} frames every {} ms</p>",
         legend.join(" "),
-        sig(notes.force_per_10cm, 3),
+        significant(notes.force_per_10cm, 3),
         notes.frames,
-        sig(1e3 * REPLAY_PERIOD.max(out.records.dt), 3)
+        significant(1e3 * REPLAY_PERIOD.max(out.records.dt), 3)
     );
     html.push_str("<p id=\"replay-error\"></p>\n</section>\n<section><h2>Summary</h2>\n");
     summary_table(&mut html, config, summary);
@@ -717,7 +718,7 @@ mod tests {
     fn quantised_numbers() {
         let q = |x: f64| {
             let mut s = String::new();
-            push_q(&mut s, x);
+            push_rounded_json(&mut s, x);
             s
         };
         assert_eq!(q(0.123456789), "0.12346");
@@ -743,16 +744,15 @@ mod tests {
     }
 
     #[test]
-    fn escaping_and_sig() {
+    fn escaping_and_inline_svg() {
         assert_eq!(
             esc("<a href=\"x\">&'"),
             "&lt;a href=&quot;x&quot;&gt;&amp;&#39;"
         );
-        assert_eq!(sig(0.0123456, 3), "0.0123");
-        assert_eq!(sig(0.3, 4), "0.3");
-        assert_eq!(sig(2000.0, 4), "2000");
-        assert_eq!(sig(1234.4, 3), "1234");
-        assert_eq!(sig(1.5e-7, 2), "1.5e-7");
+        assert_eq!(
+            esc_code("`a<b` or `c`"),
+            "<code>a&lt;b</code> or <code>c</code>"
+        );
         assert_eq!(inline_svg("<?xml version=\"1.0\"?>\n<svg/>"), "<svg/>");
     }
 }

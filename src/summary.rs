@@ -1,29 +1,205 @@
-//! The figures a robotics engineer reads to trust a plan, computed from a run's [`Records`].
+//! The figures a robotics engineer reads to trust a plan, computed from a run's [`Records`]
+//! by [`summarize`].
 //!
-//! Every figure and how it is computed:
-//! * **Tracking**: `position_error` = |p_sim − p_plan| of the object's centre of mass (m),
-//!   `orientation_error` = angle of `R_planᵀ R_sim` (rad); maximum and RMS over the ticks.
-//! * **Grip wrench error** (after the settling window `settle`): per grasp and tick, the force
-//!   error |f_meas − f_plan| relative to the largest planned grip force of the run (over every
-//!   grasp and tick after settling), the moment error |m_meas − m_plan| relative to the largest
-//!   planned grip moment; maxima over grasps and ticks. `meas` is the grasp joint's impulse
-//!   reading; the same figure for the arm-dynamics estimate is given apart.
-//! * **Internal force**: per definition (Euclidean; stiffness-weighted when a contact stiffness
-//!   is given), the largest norm over the ticks of the internal component's stacked force part
-//!   (N) and moment part (N·m), planned and measured. (Choi–Lee's plan has none in its own
-//!   sense — every h_i is a multiple of F — but in general some under both projectors: see
-//!   `loadshare_solver::internal`.)
-//! * **Feedback share** = RMS τ_fb / RMS τ_ff over every joint and tick: how much of the work
-//!   the servo did. Small means the planned torques carried the object.
-//! * **Clamps**: joint-ticks whose torque was clamped to its bound. **Infeasible ticks**: ticks
-//!   the solver found infeasible and the pseudo-inverse bridged. **Contacts**: ticks with at
-//!   least one contact outside the modelled chain, and the distinct pairs.
-//! * **Real-time factor** = simulated time / wall time of the loop (planning excluded, given
-//!   apart). **Solver time**: median wall time of a tick's cell update + solve (ns).
+//! What each figure means is written once, in [`FIGURES`]: the text table of `loadshare run`,
+//! the summary of `report.html`, `loadshare run --help` and the README's table ("The summary
+//! figures", checked by `tests/run_cli.rs`) all render it.
 
 use crate::run::{InternalNorms, Records, RunStatus};
 
-/// The summary of a run (module docs).
+/// One figure of the summary: its name, unit and meaning, as every output shows them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Figure {
+    /// Its name in the text table, the report, `--help` and the README.
+    pub name: &'static str,
+    /// Unit of the value in `summary.json`: SI, `ratio` for a dimensionless ratio, the
+    /// counted thing for a count, empty for none.
+    pub unit: &'static str,
+    /// The `summary.json` keys that hold it (`a.b` for a key inside an object).
+    pub json: &'static [&'static str],
+    /// What it is and how it is computed (one or two sentences; `code` between backticks).
+    pub meaning: &'static str,
+}
+
+/// How the run ended.
+pub const STATUS: Figure = Figure {
+    name: "status",
+    unit: "",
+    json: &["status", "stop"],
+    meaning: "How the run ended: `completed`, or `infeasible` or `diverged` at the tick named \
+              (`stop`); a stopped run keeps everything recorded up to the stop.",
+};
+
+/// Ticks and simulated time.
+pub const SIMULATED: Figure = Figure {
+    name: "simulated",
+    unit: "s",
+    json: &["ticks", "dt", "simulated_time_s"],
+    meaning: "Control ticks recorded, one Rapier step each, `dt` apart, and the simulated time \
+              they cover.",
+};
+
+/// Tracking: position.
+pub const POSITION_ERROR: Figure = Figure {
+    name: "object position error",
+    unit: "m",
+    json: &["max_position_error_m", "rms_position_error_m"],
+    meaning: "|p_sim − p_plan| of the object's centre of mass, maximum and RMS over the ticks.",
+};
+
+/// Tracking: orientation.
+pub const ORIENTATION_ERROR: Figure = Figure {
+    name: "object orientation error",
+    unit: "rad",
+    json: &["max_orientation_error_rad", "rms_orientation_error_rad"],
+    meaning: "Angle of R_planᵀ R_sim of the object, maximum and RMS over the ticks.",
+};
+
+/// Grip wrench error, measured at the grasp joints.
+pub const GRIP_WRENCH_ERROR: Figure = Figure {
+    name: "grip wrench error",
+    unit: "ratio",
+    json: &[
+        "max_grip_wrench_error_rel",
+        "max_grip_force_error_rel",
+        "max_grip_moment_error_rel",
+        "grip_force_scale_n",
+        "grip_moment_scale_nm",
+    ],
+    meaning: "After the settling window (`settle`), per grasp and tick, |f_meas − f_plan| \
+              relative to the largest planned grip force and |m_meas − m_plan| relative to the \
+              largest planned grip moment (both after settling), maxima over grasps and ticks; \
+              `meas` is the grasp joint's constraint impulse, and the figure is the larger of \
+              the force and moment parts.",
+};
+
+/// Grip wrench error, estimated from the arms' dynamics.
+pub const GRIP_WRENCH_ERROR_DYNAMICS: Figure = Figure {
+    name: "grip wrench error, arm-dynamics estimate",
+    unit: "ratio",
+    json: &["max_grip_wrench_error_rel_dynamics"],
+    meaning: "The same, with each grip wrench estimated from its arm's own dynamics instead of \
+              read from its grasp joint.",
+};
+
+/// Internal force under the Euclidean projector.
+pub const INTERNAL_EUCLIDEAN: Figure = Figure {
+    name: "internal force, Euclidean",
+    unit: "N, N·m",
+    json: &[
+        "max_internal_planned.euclidean",
+        "max_internal_measured.euclidean",
+    ],
+    meaning: "Largest norm over the ticks of the internal (object-squeezing) component \
+              (I − G⁺G) F of the stacked grip wrenches, force part and moment part, planned and \
+              measured.",
+};
+
+/// Internal force under the stiffness-weighted projector.
+pub const INTERNAL_STIFFNESS: Figure = Figure {
+    name: "internal force, stiffness-weighted",
+    unit: "N, N·m",
+    json: &[
+        "max_internal_planned.stiffness_weighted",
+        "max_internal_measured.stiffness_weighted",
+    ],
+    meaning: "The same with the stiffness-weighted projector I − K Gᵀ (G K Gᵀ)⁻¹ G of the \
+              scenario's `contact_stiffness` (only when it is given).",
+};
+
+/// How much of the work the servo did.
+pub const FEEDBACK_SHARE: Figure = Figure {
+    name: "feedback share",
+    unit: "ratio",
+    json: &["feedback_share"],
+    meaning: "RMS τ_fb / RMS τ_ff over every joint and tick: how much of the work the servo \
+              did; small means the planned torques carried the object.",
+};
+
+/// Saturated actuators.
+pub const TORQUE_CLAMPS: Figure = Figure {
+    name: "torque clamps",
+    unit: "joint-ticks",
+    json: &["torque_bound_violations"],
+    meaning: "Joint-ticks whose predicted torque τ_ff + τ_fb left its bound and was clamped to \
+              it (a saturated actuator).",
+};
+
+/// Ticks bridged by the pseudo-inverse.
+pub const INFEASIBLE_TICKS: Figure = Figure {
+    name: "infeasible ticks",
+    unit: "ticks",
+    json: &["infeasible_ticks"],
+    meaning: "Ticks the solver found infeasible within the torque bounds and the clamped \
+              pseudo-inverse bridged (`on_infeasible = \"pseudo-inverse\"`); any means the plan \
+              did not validate.",
+};
+
+/// Unplanned contacts.
+pub const CONTACTS: Figure = Figure {
+    name: "contacts",
+    unit: "ticks",
+    json: &["contacts", "contact_pairs"],
+    meaning: "Ticks with at least one contact outside the modelled chain (arm–arm, arm–object \
+              away from the grip, anything–ground), and the distinct pairs: Rapier resolves \
+              them, the run reports them.",
+};
+
+/// Opening of the grasp joints.
+pub const GRASP_CLOSURE: Figure = Figure {
+    name: "grasp closure",
+    unit: "m, rad",
+    json: &["max_closure_m", "max_closure_rad"],
+    meaning: "Largest opening of a grasp joint over the run: distance and angle between the \
+              grip frame and its place on the object.",
+};
+
+/// Speed of the loop.
+pub const REALTIME_FACTOR: Figure = Figure {
+    name: "real-time factor",
+    unit: "ratio",
+    json: &["realtime_factor"],
+    meaning: "Simulated time / wall time of the simulation loop (planning excluded).",
+};
+
+/// Speed of the solver.
+pub const SOLVER_TIME: Figure = Figure {
+    name: "solver time",
+    unit: "ns",
+    json: &["solver_ns_median"],
+    meaning: "Median wall time per tick of the cell update and the load-distribution solve.",
+};
+
+/// Wall times.
+pub const WALL_TIME: Figure = Figure {
+    name: "planning and loop wall time",
+    unit: "s",
+    json: &["plan_time_s", "wall_time_s"],
+    meaning: "Wall time of planning the whole trajectory (IK, differential kinematics), then \
+              of the simulation loop.",
+};
+
+/// Every figure, in the order the report lists them.
+pub const FIGURES: &[Figure] = &[
+    STATUS,
+    SIMULATED,
+    POSITION_ERROR,
+    ORIENTATION_ERROR,
+    GRIP_WRENCH_ERROR,
+    GRIP_WRENCH_ERROR_DYNAMICS,
+    INTERNAL_EUCLIDEAN,
+    INTERNAL_STIFFNESS,
+    FEEDBACK_SHARE,
+    TORQUE_CLAMPS,
+    INFEASIBLE_TICKS,
+    CONTACTS,
+    GRASP_CLOSURE,
+    REALTIME_FACTOR,
+    SOLVER_TIME,
+    WALL_TIME,
+];
+
+/// The summary of a run: the values of [`FIGURES`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
     /// Ticks recorded.
@@ -91,8 +267,8 @@ fn max_norms(it: impl Iterator<Item = InternalNorms>) -> InternalNorms {
     })
 }
 
-/// The summary of `records` (module docs); `settle` (s) is excluded from the grip-wrench
-/// error figures.
+/// The summary of `records` ([`FIGURES`] say what each figure is); the first `settle` s are
+/// excluded from the grip-wrench error figures.
 pub fn summarize(records: &Records, status: &RunStatus, settle: f64) -> Summary {
     let n = records.len();
     let l = records.num_grasps();

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use loadshare::artifact::torque_plot_files;
+use loadshare::output::torque_plot_files;
 use loadshare::output::{
     GRIP_COLUMNS, JOINT_COLUMNS, OBJECT_COLUMNS, OUTPUT_FILES, OutputError, SUMMARY_KEYS,
     summary_json, write_outputs,

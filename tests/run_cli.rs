@@ -300,3 +300,115 @@ fn a_bad_scenario_names_file_key_and_line_and_writes_nothing() {
         let _ = std::fs::remove_dir_all(path.parent().unwrap());
     }
 }
+
+/// The README's table of the summary figures, as [`loadshare::summary::FIGURES`] renders it.
+fn figures_markdown() -> String {
+    // A `|` inside a cell (even inside backticks) ends it unless escaped.
+    let cell = |s: &str| s.replace('|', "\\|");
+    let mut md = String::from("| figure | unit | `summary.json` | meaning |\n|---|---|---|---|\n");
+    for f in loadshare::summary::FIGURES {
+        let keys: Vec<String> = f.json.iter().map(|k| format!("`{k}`")).collect();
+        md.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            cell(f.name),
+            if f.unit.is_empty() { "—" } else { f.unit },
+            keys.join(", "),
+            cell(f.meaning)
+        ));
+    }
+    md
+}
+
+/// Each figure's meaning is written once (`summary::FIGURES`): the README's table must be what
+/// it renders. `LOADSHARE_BLESS=1` rewrites the README's section instead of failing.
+#[test]
+fn the_readme_figure_table_is_generated_from_figures() {
+    const START: &str = "<!-- summary figures: generated from loadshare::summary::FIGURES -->\n";
+    const END: &str = "<!-- end of summary figures -->\n";
+    let path = root().join("README.md");
+    let readme = std::fs::read_to_string(&path).unwrap();
+    let a = readme.find(START).expect("the README's start marker") + START.len();
+    let b = a + readme[a..].find(END).expect("the README's end marker");
+    let want = figures_markdown();
+    if readme[a..b] == want {
+        return;
+    }
+    if std::env::var("LOADSHARE_BLESS").as_deref() == Ok("1") {
+        std::fs::write(&path, format!("{}{want}{}", &readme[..a], &readme[b..])).unwrap();
+        return;
+    }
+    panic!(
+        "README.md's table of the summary figures is stale (rewrite it with LOADSHARE_BLESS=1 \
+         cargo test --release --test run_cli); it should read:\n{want}"
+    );
+}
+
+/// Every summary.json key is one figure's (`scenario` names the run), and every figure's keys
+/// are summary.json's.
+#[test]
+fn every_summary_key_belongs_to_one_figure() {
+    let keys: Vec<&str> = loadshare::summary::FIGURES
+        .iter()
+        .flat_map(|f| f.json.iter().map(|k| k.split('.').next().unwrap_or(k)))
+        .collect();
+    for k in loadshare::output::SUMMARY_KEYS {
+        let n = keys.iter().filter(|x| *x == k).count();
+        assert!(
+            *k == "scenario" || n >= 1,
+            "summary.json key `{k}` is no figure's"
+        );
+    }
+    for k in &keys {
+        assert!(
+            *k == "stop" || loadshare::output::SUMMARY_KEYS.contains(k),
+            "`{k}` is not a summary.json key"
+        );
+    }
+}
+
+/// `loadshare run --help` says what every figure means; the text table uses their names.
+#[test]
+fn run_help_and_table_use_the_figures() {
+    let out = loadshare(&["run", "--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    for f in loadshare::summary::FIGURES {
+        assert!(
+            help.contains(f.meaning),
+            "`{}` not in --help:\n{help}",
+            f.meaning
+        );
+    }
+    let out = loadshare(&["run", "--max-ticks", "100"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = String::from_utf8_lossy(&out.stdout);
+    use loadshare::summary::*;
+    for f in [
+        STATUS,
+        POSITION_ERROR,
+        ORIENTATION_ERROR,
+        GRIP_WRENCH_ERROR,
+        INTERNAL_EUCLIDEAN,
+        FEEDBACK_SHARE,
+        TORQUE_CLAMPS,
+        INFEASIBLE_TICKS,
+        CONTACTS,
+        REALTIME_FACTOR,
+        SOLVER_TIME,
+    ] {
+        assert!(
+            table
+                .lines()
+                .any(|l| l.starts_with(&format!("{}  ", f.name))),
+            "no `{}` row in:\n{table}",
+            f.name
+        );
+    }
+}

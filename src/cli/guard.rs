@@ -18,7 +18,7 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::CliError;
-use loadshare_dynamics::Num;
+use loadshare_numfmt::Num;
 
 /// Largest states or problem file (bytes), stdin included.
 pub(crate) const MAX_INPUT_BYTES: u64 = 16 << 20;

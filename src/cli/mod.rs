@@ -10,14 +10,16 @@ mod solve;
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use clap::{Parser, Subcommand};
+use loadshare_solver::LoadMethod;
 
 /// Optimal load distribution for cooperative multi-robot manipulation.
 ///
 /// Without a subcommand, runs the embedded default scenario (two UR5-class arms lift and turn a
 /// box in a Rapier simulation with the planned torques), as `loadshare run` does.
 #[derive(Parser, Debug)]
-#[command(name = "loadshare", version, about, long_about = None)]
+#[command(name = "loadshare", version)]
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -26,9 +28,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Simulate a scenario with the planned torques and print the summary.
-    #[command(
-        after_help = "Examples:\n  loadshare run                                    # the embedded default scenario\n  loadshare run assets/scenarios/two_panda_carry.toml --out out/ --json\n\nExit status: 0 completed, 1 stopped (infeasible tick, diverged), 2 bad input."
-    )]
+    #[command(after_help = RUN_AFTER_HELP, after_long_help = run_long_help())]
     Run {
         /// Scenario file (TOML; default: the embedded two_ur5_lift_turn).
         scenario: Option<PathBuf>,
@@ -39,8 +39,8 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Override the scenario's load-distribution method.
-        #[arg(long, value_enum)]
-        method: Option<Method>,
+        #[arg(long, value_parser = method_parser())]
+        method: Option<LoadMethod>,
         /// Stop after this many ticks (a quick look at a long scenario; the status is
         /// `completed` if nothing stopped it before).
         #[arg(long)]
@@ -119,22 +119,40 @@ enum Command {
         /// Problem file.
         file: PathBuf,
         /// Solver.
-        #[arg(long, value_enum, default_value_t = Method::Exact)]
-        method: Method,
+        #[arg(long, value_parser = method_parser(), default_value = LoadMethod::Exact.name())]
+        method: LoadMethod,
     },
 }
 
-/// Which load-distribution solver `solve` uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Method {
-    /// Choi–Lee reduced QP solved exactly (quadratic knapsack, zero internal force).
-    Exact,
-    /// The same reduced QP solved by Clarabel.
-    ClarabelReduced,
-    /// The full formulation (Choi–Lee eq. 9, internal forces allowed) solved by Clarabel.
-    ClarabelFull,
-    /// Weighted pseudo-inverse distribution, torque bounds ignored (baseline).
-    PseudoInverse,
+/// The end of `loadshare run -h`.
+const RUN_AFTER_HELP: &str = "Examples:\n  loadshare run                                    # the embedded default scenario\n  loadshare run assets/scenarios/two_panda_carry.toml --out out/ --json\n\nExit status: 0 completed, 1 stopped (infeasible tick, diverged) or completed only by bridging\ninfeasible ticks with the pseudo-inverse, 2 bad input.";
+
+/// The end of `loadshare run --help`: the examples, then what each summary figure means.
+fn run_long_help() -> String {
+    format!("{RUN_AFTER_HELP}\n\n{}", run::figures_help())
+}
+
+/// `--method`: a [`LoadMethod`] by its [`LoadMethod::name`], with what each does in the help.
+fn method_parser() -> impl TypedValueParser<Value = LoadMethod> {
+    let values = LoadMethod::ALL.map(|m| PossibleValue::new(m.name()).help(method_help(m)));
+    PossibleValuesParser::new(values)
+        .try_map(|name| LoadMethod::from_name(&name).ok_or_else(|| format!("no method `{name}`")))
+}
+
+/// What `--method M` solves (the help of each value).
+fn method_help(m: LoadMethod) -> &'static str {
+    match m {
+        LoadMethod::Exact => {
+            "Choi–Lee reduced QP solved exactly (quadratic knapsack, zero internal force)"
+        }
+        LoadMethod::ClarabelReduced => "The same reduced QP solved by Clarabel",
+        LoadMethod::ClarabelFull => {
+            "The full formulation (Choi–Lee eq. 9, internal forces allowed) solved by Clarabel"
+        }
+        LoadMethod::PseudoInverse => {
+            "Weighted pseudo-inverse distribution, torque bounds ignored (baseline)"
+        }
+    }
 }
 
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
@@ -155,7 +173,7 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
         if v[k].abs() > guard::MAX_STATE {
             return Err(format!(
                 "component {k} of {s:?} is outside the accepted range |x| <= {} m/s²",
-                loadshare_dynamics::Num(guard::MAX_STATE)
+                loadshare_numfmt::Num(guard::MAX_STATE)
             ));
         }
     }
@@ -211,7 +229,7 @@ pub enum CliError {
     #[error("{path}: not UTF-8 (invalid byte at offset {offset})")]
     NotUtf8 { path: PathBuf, offset: usize },
     /// A finite input number outside the physically meaningful range (`range`, e.g. `|x| <= 1e6`).
-    #[error("{what} = {} is outside the accepted range {range}", loadshare_dynamics::Num(*value))]
+    #[error("{what} = {} is outside the accepted range {range}", loadshare_numfmt::Num(*value))]
     OutOfRange {
         what: String,
         value: f64,

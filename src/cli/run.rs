@@ -13,25 +13,17 @@ use loadshare::run::{RunStatus, run as run_config};
 use loadshare::scenario::RunConfig;
 use loadshare::scenario::{load_default, load_file};
 use loadshare::solver::LoadMethod;
-use loadshare::summary::{Summary, summarize};
+use loadshare::summary::{self, Summary, summarize};
+use loadshare_numfmt::si_prefixed;
 
-use super::{CliError, Method, emit};
-
-fn method(m: Method) -> LoadMethod {
-    match m {
-        Method::Exact => LoadMethod::Exact,
-        Method::ClarabelReduced => LoadMethod::ClarabelReduced,
-        Method::ClarabelFull => LoadMethod::ClarabelFull,
-        Method::PseudoInverse => LoadMethod::PseudoInverse,
-    }
-}
+use super::{CliError, emit};
 
 /// Runs `scenario` (or the embedded default).
 pub fn run(
     scenario: Option<&Path>,
     out: Option<&Path>,
     json: bool,
-    method_override: Option<Method>,
+    method_override: Option<LoadMethod>,
     max_ticks: Option<usize>,
 ) -> Result<(), CliError> {
     let mut config: RunConfig = match scenario {
@@ -39,7 +31,7 @@ pub fn run(
         None => load_default()?,
     };
     if let Some(m) = method_override {
-        config.method = method(m);
+        config.method = m;
     }
     if let Some(n) = max_ticks {
         if n == 0 {
@@ -97,28 +89,12 @@ pub fn run(
     }
 }
 
-fn si(x: f64, unit: &str) -> String {
-    let a = x.abs();
-    let (v, prefix) = if a == 0.0 {
-        (0.0, "")
-    } else if a < 1e-6 {
-        (x * 1e9, "n")
-    } else if a < 1e-3 {
-        (x * 1e6, "µ")
-    } else if a < 1.0 {
-        (x * 1e3, "m")
-    } else {
-        (x, "")
-    };
-    format!("{v:.3} {prefix}{unit}")
-}
-
-/// The text summary (module docs of `loadshare::summary` say what each figure is).
+/// The text summary ([`summary::FIGURES`] say what each figure is).
 fn table(config: &RunConfig, s: &Summary, out: Option<&Path>) -> String {
     let mut rows: Vec<(String, String)> = vec![
         ("scenario".into(), config.name.clone()),
         (
-            "status".into(),
+            summary::STATUS.name.into(),
             format!(
                 "{} ({} ticks of {} ms)",
                 s.status.name(),
@@ -161,23 +137,23 @@ fn table(config: &RunConfig, s: &Summary, out: Option<&Path>) -> String {
 fn figure_rows(config: &RunConfig, s: &Summary) -> Vec<(String, String)> {
     let mut rows: Vec<(String, String)> = vec![
         (
-            "object position error".into(),
+            summary::POSITION_ERROR.name.into(),
             format!(
                 "max {}, rms {}",
-                si(s.max_position_error, "m"),
-                si(s.rms_position_error, "m")
+                si_prefixed(s.max_position_error, "m"),
+                si_prefixed(s.rms_position_error, "m")
             ),
         ),
         (
-            "object orientation error".into(),
+            summary::ORIENTATION_ERROR.name.into(),
             format!(
                 "max {}, rms {}",
-                si(s.max_orientation_error, "rad"),
-                si(s.rms_orientation_error, "rad")
+                si_prefixed(s.max_orientation_error, "rad"),
+                si_prefixed(s.rms_orientation_error, "rad")
             ),
         ),
         (
-            "grip wrench error".into(),
+            summary::GRIP_WRENCH_ERROR.name.into(),
             format!(
                 "force {:.2} %, moment {:.2} % of the largest planned (after {} s); arm-dynamics estimate {:.2} %",
                 100.0 * s.max_grip_force_error_rel,
@@ -187,7 +163,7 @@ fn figure_rows(config: &RunConfig, s: &Summary) -> Vec<(String, String)> {
             ),
         ),
         (
-            "internal force, Euclidean".into(),
+            summary::INTERNAL_EUCLIDEAN.name.into(),
             format!(
                 "planned {:.3} N / {:.3} N·m, measured {:.3} N / {:.3} N·m",
                 s.max_internal_planned_euclidean.force,
@@ -202,7 +178,7 @@ fn figure_rows(config: &RunConfig, s: &Summary) -> Vec<(String, String)> {
         s.max_internal_measured_stiffness,
     ) {
         rows.push((
-            "internal force, stiffness-weighted".into(),
+            summary::INTERNAL_STIFFNESS.name.into(),
             format!(
                 "planned {:.3} N / {:.3} N·m, measured {:.3} N / {:.3} N·m",
                 p.force, p.moment, m.force, m.moment
@@ -211,16 +187,19 @@ fn figure_rows(config: &RunConfig, s: &Summary) -> Vec<(String, String)> {
     }
     rows.extend([
         (
-            "feedback share".into(),
+            summary::FEEDBACK_SHARE.name.into(),
             format!("{:.4} (RMS τ_fb / RMS τ_ff)", s.feedback_share),
         ),
         (
-            "torque clamps".into(),
+            summary::TORQUE_CLAMPS.name.into(),
             format!("{} joint-ticks", s.torque_clamps),
         ),
-        ("infeasible ticks".into(), s.infeasible_ticks.to_string()),
         (
-            "contacts".into(),
+            summary::INFEASIBLE_TICKS.name.into(),
+            s.infeasible_ticks.to_string(),
+        ),
+        (
+            summary::CONTACTS.name.into(),
             if s.contact_pairs.is_empty() {
                 "none".into()
             } else {
@@ -228,16 +207,81 @@ fn figure_rows(config: &RunConfig, s: &Summary) -> Vec<(String, String)> {
             },
         ),
         (
-            "real-time factor".into(),
+            summary::REALTIME_FACTOR.name.into(),
             format!(
                 "{:.1}× ({:.3} s simulated in {:.3} s; planning {:.3} s)",
                 s.realtime_factor, s.simulated_time, s.wall_time, s.plan_time
             ),
         ),
         (
-            "solver time".into(),
+            summary::SOLVER_TIME.name.into(),
             format!("{} ns median per tick", s.solver_ns_median),
         ),
     ]);
     rows
+}
+
+/// The long help's list of the summary figures ([`summary::FIGURES`]): each figure's name and
+/// unit, then its meaning wrapped at 100 columns.
+pub(crate) fn figures_help() -> String {
+    let mut out = String::from(
+        "Summary figures (the table, summary.json and report.html; units of summary.json):",
+    );
+    for f in summary::FIGURES {
+        out.push_str(&format!("\n  {}", heading(f)));
+        for line in wrapped(f.meaning, 100 - 6) {
+            out.push_str("\n      ");
+            out.push_str(&line);
+        }
+    }
+    out
+}
+
+/// A figure's name, and its unit in parentheses when it has one.
+fn heading(f: &summary::Figure) -> String {
+    if f.unit.is_empty() {
+        f.name.to_string()
+    } else {
+        format!("{} ({})", f.name, f.unit)
+    }
+}
+
+/// `text` broken at spaces into lines of at most `width` characters (a longer word stands
+/// alone).
+fn wrapped(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn help_lists_every_figure_within_100_columns() {
+        let help = figures_help();
+        for f in summary::FIGURES {
+            assert!(
+                help.contains(&format!("  {} ({})", f.name, f.unit)),
+                "{}",
+                f.name
+            );
+        }
+        assert!(help.lines().all(|l| l.chars().count() <= 100), "{help}");
+        assert_eq!(wrapped("a bb ccc", 4), ["a bb", "ccc"]);
+        assert_eq!(wrapped("abcdef g", 4), ["abcdef", "g"]);
+    }
 }

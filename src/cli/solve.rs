@@ -37,7 +37,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use serde::Deserialize;
 use serde_json::{Map, Value, json};
 
-use super::{CliError, Method, emit, guard, read_input};
+use super::{CliError, emit, guard, read_input};
 
 /// Where a solve document has `null` (documented above and in the README): no shares when
 /// F = 0, no stiffness-weighted component without `contact_stiffness`, an active-bound side
@@ -358,19 +358,8 @@ fn reduced_json(problem: &LoadProblem) -> Result<Value, CliError> {
     }))
 }
 
-impl From<Method> for LoadMethod {
-    fn from(m: Method) -> Self {
-        match m {
-            Method::Exact => LoadMethod::Exact,
-            Method::ClarabelReduced => LoadMethod::ClarabelReduced,
-            Method::ClarabelFull => LoadMethod::ClarabelFull,
-            Method::PseudoInverse => LoadMethod::PseudoInverse,
-        }
-    }
-}
-
 /// Builds the problem and runs the method (the document printed by `solve`).
-pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliError> {
+pub fn solve_json(text: &str, file: &Path, method: LoadMethod) -> Result<Value, CliError> {
     let p: ProblemJson = serde_json::from_str(text).map_err(|source| CliError::Json {
         path: file.to_path_buf(),
         source,
@@ -403,7 +392,6 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
         .as_deref()
         .map(|k| stiffness_matrix(k, l))
         .transpose()?;
-    let method = LoadMethod::from(method);
     let settings = ReferenceQpSettings::default();
     let report = solve_with_method(&problem, method, &settings)?;
 
@@ -502,7 +490,7 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
 }
 
 /// Runs `solve`: prints the document; an infeasible problem is then an error (exit status 1).
-pub fn run(file: &Path, method: Method) -> Result<(), CliError> {
+pub fn run(file: &Path, method: LoadMethod) -> Result<(), CliError> {
     let text = read_input(file)?;
     let doc = solve_json(&text, file, method)?;
     guard::check_output(&doc, "", &NULLABLE)?;

@@ -6,6 +6,8 @@
 
 use std::path::PathBuf;
 
+pub use loadshare_numfmt::{Num, Nums};
+
 /// Why a [`crate::Model`] could not be built, or a name could not be found in it.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -317,39 +319,6 @@ impl ModelError {
             ModelError::InFile { source, .. } => source.cause(),
             other => other,
         }
-    }
-}
-
-/// A number formatted for people: plain decimal from 1e-5 up to 1e6 in magnitude (`0.004095`,
-/// `150`), scientific notation outside (`1e6`, `1e308`, `-2.5e-7`), and `0`, `inf`, `-inf`, `NaN`;
-/// never Rust's debug form of an array or 300 digits.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Num(pub f64);
-
-impl std::fmt::Display for Num {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let x = self.0;
-        if x == 0.0 || !x.is_finite() || (1e-5..1e6).contains(&x.abs()) {
-            write!(f, "{x}")
-        } else {
-            write!(f, "{x:e}")
-        }
-    }
-}
-
-/// Numbers formatted with [`Num`], separated by `, `.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Nums<'a>(pub &'a [f64]);
-
-impl std::fmt::Display for Nums<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        for (k, &x) in self.0.iter().enumerate() {
-            if k > 0 {
-                f.write_str(", ")?;
-            }
-            write!(f, "{}", Num(x))?;
-        }
-        Ok(())
     }
 }
 

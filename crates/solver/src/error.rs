@@ -11,24 +11,8 @@
 //! Infeasibility of the load distribution (Choi–Lee eq. 16–18) is *not* an error: it is an answer,
 //! reported as [`crate::Infeasibility`] inside a successful result.
 
+pub(crate) use loadshare_numfmt::Num;
 use thiserror::Error;
-
-/// A number formatted for people in messages: plain decimal from 1e-5 up to 1e6 in magnitude
-/// (`0.004095`, `150`), scientific notation outside (`1e308`, `-2.5e-7`), and `0`, `inf`,
-/// `NaN`; never 300 digits.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Num(pub(crate) f64);
-
-impl std::fmt::Display for Num {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let x = self.0;
-        if x == 0.0 || !x.is_finite() || (1e-5..1e6).contains(&x.abs()) {
-            write!(f, "{x}")
-        } else {
-            write!(f, "{x:e}")
-        }
-    }
-}
 
 /// Which field of a robot's data an error refers to (Choi–Lee eq. 1, 5, 7, 8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
