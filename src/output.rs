@@ -39,8 +39,8 @@ use loadshare_world::ObjectShape;
 use nalgebra::{Matrix3, Vector3};
 use serde_json::{Map, Value, json};
 
-pub use crate::artifact::OutputError;
 use crate::artifact::check_records;
+pub use crate::artifact::{OutputError, PlotError, torque_plot_files};
 use crate::plots;
 use crate::records::{InternalNorms, Records, RunOutput, RunStatus};
 use crate::scenario::CellSpec;
@@ -357,7 +357,6 @@ pub fn scenario_json(config: &CellSpec) -> Result<Value, OutputError> {
     }
     let waypoints = c
         .waypoints()
-        .as_slice()
         .iter()
         .enumerate()
         .map(|(i, w)| {

@@ -2,7 +2,7 @@
 //! script, style sheet or font: everything is inline).
 //!
 //! It holds
-//! * the summary table, each figure with its meaning (see [`crate::summary`]);
+//! * the summary table, each figure with its meaning ([`crate::summary::FIGURES`]);
 //! * the scenario (robots, object, settings);
 //! * the plots of [`crate::plots`], their SVG embedded;
 //! * a 3D replay of the run drawn by the page's own small script on a 2D `<canvas>`
@@ -29,11 +29,13 @@ use loadshare_dynamics::{Data, Geometry, forward_kinematics};
 use loadshare_world::{ObjectShape, World};
 use nalgebra::Vector3;
 
-use crate::artifact::{OutputError, check_records, sig};
+use loadshare_numfmt::significant;
+
+use crate::artifact::{OutputError, check_records};
 use crate::plots::{Plot, robot_color};
-use crate::records::{RunOutput, RunStatus};
+use crate::records::{InternalNorms, RunOutput, RunStatus};
 use crate::scenario::CellSpec;
-use crate::summary::Summary;
+use crate::summary::{self, Figure, Summary};
 
 /// Time between two replay frames (s).
 pub const REPLAY_PERIOD: f64 = 0.02;
@@ -56,9 +58,13 @@ fn esc(s: &str) -> String {
     out
 }
 
-/// Appends `x` rounded to [`REPLAY_DIGITS`] significant digits as a JSON number (`0` below
-/// 1e-9: nanometres and nanonewtons are invisible in the replay).
-fn push_q(out: &mut String, x: f64) {
+/// Appends `x` rounded to [`REPLAY_DIGITS`] significant digits as a compact JSON number: the
+/// shortest text of the rounded value, plain from 1e-4 up to 1e9 in magnitude, `1.2346e-5`
+/// outside, and `0` below 1e-9 or when not finite (nanometres and nanonewtons are invisible in
+/// the replay). This is data for the page's script, not text for people: it must parse as JSON
+/// and be short, so it is not [`significant`] (which pads scientific notation to its digits and
+/// writes `inf`).
+fn push_rounded_json(out: &mut String, x: f64) {
     if !x.is_finite() || x.abs() < 1e-9 {
         out.push('0');
         return;
@@ -78,7 +84,7 @@ fn push_array(out: &mut String, xs: &[f64]) {
         if i > 0 {
             out.push(',');
         }
-        push_q(out, x);
+        push_rounded_json(out, x);
     }
     out.push(']');
 }
@@ -96,13 +102,13 @@ fn push_shape(out: &mut String, g: &Geometry) -> bool {
         }
         Geometry::Cylinder { radius, length } => {
             out.push_str("\"kind\":\"cyl\",\"r\":");
-            push_q(out, *radius);
+            push_rounded_json(out, *radius);
             out.push_str(",\"l\":");
-            push_q(out, *length);
+            push_rounded_json(out, *length);
         }
         Geometry::Sphere { radius } => {
             out.push_str("\"kind\":\"sph\",\"r\":");
-            push_q(out, *radius);
+            push_rounded_json(out, *radius);
         }
         Geometry::Mesh { .. } => return false,
     }
@@ -119,7 +125,13 @@ struct ReplayNotes {
     force_per_10cm: f64,
 }
 
-/// The replay's data as a JSON text (see the page script for the layout).
+/// The replay's data as a JSON text, read by the page script (`assets/report/report.js`):
+/// `robots` `[{name, color: [r, g, b]}]`; `shapes` `[{robot, kind, …}]` (`box` with `size`,
+/// `cyl` with `r` and `l`, `sph` with `r`; m, in the shape frame); `object` (one shape);
+/// `ground` (z, m, or `null`); `forceScale` (m per N of the arrows); `t` (s, one per frame);
+/// per frame `poses` (7 numbers per shape: world position, then quaternion `w, x, y, z`),
+/// `objectPoses` (the same for the object) and `grips` (6 per robot: grip point, then the
+/// measured force on the object, N), world axes.
 fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNotes), OutputError> {
     let r = &out.records;
     let n = r.len();
@@ -187,18 +199,18 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         }
         ObjectShape::Cylinder { radius, length } => {
             js.push_str("\"kind\":\"cyl\",\"r\":");
-            push_q(&mut js, radius);
+            push_rounded_json(&mut js, radius);
             js.push_str(",\"l\":");
-            push_q(&mut js, length);
+            push_rounded_json(&mut js, length);
         }
         ObjectShape::Sphere { radius } => {
             js.push_str("\"kind\":\"sph\",\"r\":");
-            push_q(&mut js, radius);
+            push_rounded_json(&mut js, radius);
         }
     }
     js.push_str("},\"ground\":");
     match config.ground() {
-        Some(z) if z.is_finite() => push_q(&mut js, z),
+        Some(z) if z.is_finite() => push_rounded_json(&mut js, z),
         _ => js.push_str("null"),
     }
 
@@ -293,7 +305,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         0.0
     };
     js.push_str(",\"forceScale\":");
-    push_q(&mut js, force_scale);
+    push_rounded_json(&mut js, force_scale);
     js.push_str(",\"t\":");
     push_array(&mut js, &times);
     let _ = write!(
@@ -305,19 +317,36 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
     Ok((js.replace('<', "\\u003c"), notes))
 }
 
-/// A row of the summary table.
-fn row(html: &mut String, figure: &str, value: &str, meaning: &str) {
+/// `text` HTML-escaped, with `code` between backticks set as `<code>`.
+fn esc_code(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for (i, part) in text.split('`').enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(out, "<code>{}</code>", esc(part));
+        } else {
+            out.push_str(&esc(part));
+        }
+    }
+    out
+}
+
+/// A row of the summary table: the figure's name (and `layout`, how the value cell reads, e.g.
+/// ` (max / RMS)`), its meaning and `note` (what is particular to this run, or empty), then
+/// `value` (HTML).
+fn row(html: &mut String, figure: &Figure, layout: &str, value: &str, note: &str) {
     let _ = writeln!(
         html,
-        "<tr><th>{}<div class=\"m\">{}</div></th><td class=\"v\">{}</td></tr>",
-        esc(figure),
-        esc(meaning),
+        "<tr><th>{}{}<div class=\"m\">{}{}</div></th><td class=\"v\">{}</td></tr>",
+        esc(figure.name),
+        esc(layout),
+        esc_code(figure.meaning),
+        esc(note),
         value
     );
 }
 
 fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
-    let pct = |x: f64| format!("{} %", sig(100.0 * x, 3));
+    let pct = |x: f64| format!("{} %", significant(100.0 * x, 3));
     html.push_str("<table class=\"summary\"><thead><tr><th>figure and meaning</th><th>value</th></tr></thead><tbody>\n");
     let status = match &s.status {
         RunStatus::Completed => "<span class=\"ok\">completed</span>".to_string(),
@@ -326,111 +355,96 @@ fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
             format!(
                 "<span class=\"bad\">{}</span> at tick {tick} (t = {} s): {}",
                 s.status.name(),
-                sig(*time, 4),
+                significant(*time, 4),
                 esc(reason)
             )
         }
     };
-    row(
-        html,
-        "status",
-        &status,
-        "How the run ended. A stop (infeasible tick, diverged simulation) keeps everything recorded up to it.",
+    row(html, &summary::STATUS, "", &status, "");
+    let simulated = format!(
+        "{} ticks × {} ms = {} s",
+        s.ticks,
+        significant(1e3 * s.dt, 4),
+        significant(s.simulated_time, 4)
+    );
+    row(html, &summary::SIMULATED, "", &simulated, "");
+    let position = format!(
+        "{} / {} mm",
+        significant(1e3 * s.max_position_error, 3),
+        significant(1e3 * s.rms_position_error, 3)
     );
     row(
         html,
-        "simulated",
-        &format!(
-            "{} ticks × {} ms = {} s",
-            s.ticks,
-            sig(1e3 * s.dt, 4),
-            sig(s.simulated_time, 4)
-        ),
-        "Control ticks recorded; one Rapier step each.",
+        &summary::POSITION_ERROR,
+        " (max / RMS)",
+        &position,
+        "",
+    );
+    let orientation = format!(
+        "{} / {} mrad",
+        significant(1e3 * s.max_orientation_error, 3),
+        significant(1e3 * s.rms_orientation_error, 3)
     );
     row(
         html,
-        "position error (max / RMS)",
-        &format!(
-            "{} / {} mm",
-            sig(1e3 * s.max_position_error, 3),
-            sig(1e3 * s.rms_position_error, 3)
-        ),
-        "|p_sim − p_plan| of the object's centre of mass, over the ticks.",
+        &summary::ORIENTATION_ERROR,
+        " (max / RMS)",
+        &orientation,
+        "",
     );
+    let grip = format!(
+        "{} (force {}, moment {})",
+        pct(s.max_grip_wrench_error_rel),
+        pct(s.max_grip_force_error_rel),
+        pct(s.max_grip_moment_error_rel)
+    );
+    let scales = format!(
+        " Here: after the first {} s; largest planned grip force {} N, moment {} N·m.",
+        significant(config.settle(), 3),
+        significant(s.grip_force_scale, 4),
+        significant(s.grip_moment_scale, 4)
+    );
+    row(html, &summary::GRIP_WRENCH_ERROR, "", &grip, &scales);
+    let dynamics = pct(s.max_grip_wrench_error_rel_dynamics);
     row(
         html,
-        "orientation error (max / RMS)",
-        &format!(
-            "{} / {} mrad",
-            sig(1e3 * s.max_orientation_error, 3),
-            sig(1e3 * s.rms_orientation_error, 3)
-        ),
-        "Angle of R_planᵀ R_sim of the object, over the ticks.",
+        &summary::GRIP_WRENCH_ERROR_DYNAMICS,
+        "",
+        &dynamics,
+        "",
     );
-    row(
-        html,
-        "grip wrench error (grasp joints)",
-        &format!(
-            "{} (force {}, moment {})",
-            pct(s.max_grip_wrench_error_rel),
-            pct(s.max_grip_force_error_rel),
-            pct(s.max_grip_moment_error_rel)
-        ),
-        &format!(
-            "After the first {} s: |f_meas − f_plan| relative to the largest planned grip force ({} N), |m_meas − m_plan| relative to the largest planned grip moment ({} N·m); maxima over grasps and ticks; measured from the grasp joints' constraint impulses.",
-            sig(config.settle(), 3),
-            sig(s.grip_force_scale, 4),
-            sig(s.grip_moment_scale, 4)
-        ),
+    let internal = |n: &InternalNorms| {
+        format!(
+            "{} N / {} N·m",
+            significant(n.force, 3),
+            significant(n.moment, 3)
+        )
+    };
+    let euclidean = format!(
+        "{}<br>{}",
+        internal(&s.max_internal_planned_euclidean),
+        internal(&s.max_internal_measured_euclidean)
     );
-    row(
-        html,
-        "grip wrench error (arm dynamics)",
-        &pct(s.max_grip_wrench_error_rel_dynamics),
-        "The same, with the grip wrench estimated from each arm's own dynamics instead of the grasp joint.",
-    );
-    let internal =
-        |n: &crate::records::InternalNorms| format!("{} N / {} N·m", sig(n.force, 3), sig(n.moment, 3));
-    row(
-        html,
-        "internal wrench, Euclidean (planned / measured)",
-        &format!(
-            "{}<br>{}",
-            internal(&s.max_internal_planned_euclidean),
-            internal(&s.max_internal_measured_euclidean)
-        ),
-        "Largest norm over the ticks of the internal (squeezing) component of the stacked grip wrenches, force part and moment part, under the Euclidean projector.",
-    );
+    let layout = " (planned / measured)";
+    row(html, &summary::INTERNAL_EUCLIDEAN, layout, &euclidean, "");
     if let (Some(p), Some(m)) = (
         &s.max_internal_planned_stiffness,
         &s.max_internal_measured_stiffness,
     ) {
-        row(
-            html,
-            "internal wrench, stiffness-weighted (planned / measured)",
-            &format!("{}<br>{}", internal(p), internal(m)),
-            "The same under the stiffness-weighted projector of the given contact stiffness.",
-        );
+        let stiffness = format!("{}<br>{}", internal(p), internal(m));
+        row(html, &summary::INTERNAL_STIFFNESS, layout, &stiffness, "");
     }
     row(
         html,
-        "feedback share",
+        &summary::FEEDBACK_SHARE,
+        "",
         &pct(s.feedback_share),
-        "RMS τ_fb / RMS τ_ff over every joint and tick: how much of the work the servo did. Small means the planned torques carried the object.",
+        "",
     );
-    row(
-        html,
-        "torque-bound clamps",
-        &s.torque_clamps.to_string(),
-        "Joint-ticks whose commanded torque left its bound and was clamped to it (a saturated actuator).",
-    );
-    row(
-        html,
-        "infeasible ticks",
-        &s.infeasible_ticks.to_string(),
-        "Ticks the solver found infeasible and the pseudo-inverse bridged.",
-    );
+    let clamps = s.torque_clamps.to_string();
+    row(html, &summary::TORQUE_CLAMPS, "", &clamps, "");
+    let infeasible = s.infeasible_ticks.to_string();
+    row(html, &summary::INFEASIBLE_TICKS, "", &infeasible, "");
     let pairs = if s.contact_pairs.is_empty() {
         String::new()
     } else {
@@ -443,56 +457,47 @@ fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
                 .join("<br>")
         )
     };
-    row(
-        html,
-        "contacts",
-        &format!("{} ticks{pairs}", s.contact_ticks),
-        "Ticks with at least one contact outside the modelled chain (arm–arm, arm–object, ground), and the distinct pairs.",
+    let contacts = format!("{} ticks{pairs}", s.contact_ticks);
+    row(html, &summary::CONTACTS, "", &contacts, "");
+    let closure = format!(
+        "{} mm / {} mrad",
+        significant(1e3 * s.max_closure.0, 3),
+        significant(1e3 * s.max_closure.1, 3)
     );
-    row(
-        html,
-        "grasp closure (max)",
-        &format!(
-            "{} mm / {} mrad",
-            sig(1e3 * s.max_closure.0, 3),
-            sig(1e3 * s.max_closure.1, 3)
-        ),
-        "Largest opening of a grasp joint: distance and angle between the grip frame and its place on the object.",
+    row(html, &summary::GRASP_CLOSURE, "", &closure, "");
+    let rtf = format!("{}×", significant(s.realtime_factor, 3));
+    row(html, &summary::REALTIME_FACTOR, "", &rtf, "");
+    let solver = format!("{} µs", significant(s.solver_ns_median as f64 / 1e3, 3));
+    row(html, &summary::SOLVER_TIME, " (median)", &solver, "");
+    let wall = format!(
+        "{} s / {} s",
+        significant(s.plan_time, 3),
+        significant(s.wall_time, 3)
     );
-    row(
-        html,
-        "real-time factor",
-        &format!("{}×", sig(s.realtime_factor, 3)),
-        "Simulated time / wall time of the simulation loop (planning excluded).",
-    );
-    row(
-        html,
-        "solver time (median)",
-        &format!("{} µs", sig(s.solver_ns_median as f64 / 1e3, 3)),
-        "Median wall time of one tick's cell update and load-distribution solve.",
-    );
-    row(
-        html,
-        "planning / loop wall time",
-        &format!("{} s / {} s", sig(s.plan_time, 3), sig(s.wall_time, 3)),
-        "Planning the whole trajectory (IK, differential kinematics), then the simulation loop.",
-    );
+    row(html, &summary::WALL_TIME, "", &wall, "");
     html.push_str("</tbody></table>\n");
 }
 
 fn scenario_section(html: &mut String, config: &CellSpec) {
     let c = config;
-    let v3 = |v: &Vector3<f64>| format!("({}, {}, {})", sig(v.x, 4), sig(v.y, 4), sig(v.z, 4));
+    let v3 = |v: &Vector3<f64>| {
+        format!(
+            "({}, {}, {})",
+            significant(v.x, 4),
+            significant(v.y, 4),
+            significant(v.z, 4)
+        )
+    };
     let shape = match *c.object().shape() {
         ObjectShape::Box { size } => format!("box {} m", v3(&size)),
         ObjectShape::Cylinder { radius, length } => {
             format!(
                 "cylinder r = {} m, length {} m",
-                sig(radius, 4),
-                sig(length, 4)
+                significant(radius, 4),
+                significant(length, 4)
             )
         }
-        ObjectShape::Sphere { radius } => format!("sphere r = {} m", sig(radius, 4)),
+        ObjectShape::Sphere { radius } => format!("sphere r = {} m", significant(radius, 4)),
     };
     html.push_str("<section id=\"scenario\"><h2>Scenario</h2><table class=\"scenario\"><tbody>\n");
     let kv = |html: &mut String, k: &str, v: String| {
@@ -501,17 +506,17 @@ fn scenario_section(html: &mut String, config: &CellSpec) {
     kv(
         html,
         "object",
-        format!("{shape}, {} kg", sig(c.object().mass(), 4)),
+        format!("{shape}, {} kg", significant(c.object().mass(), 4)),
     );
     kv(
         html,
         "time",
         format!(
             "dt {} ms, {} substep(s), duration {} s, settle {} s",
-            sig(1e3 * c.dt(), 4),
+            significant(1e3 * c.dt(), 4),
             c.substeps(),
-            sig(c.duration(), 4),
-            sig(c.settle(), 3)
+            significant(c.duration(), 4),
+            significant(c.settle(), 3)
         ),
     );
     kv(
@@ -520,8 +525,10 @@ fn scenario_section(html: &mut String, config: &CellSpec) {
         format!(
             "gravity {} m/s², ground {}",
             v3(c.gravity()),
-            c.ground()
-                .map_or("none".to_string(), |z| format!("at z = {} m", sig(z, 4)))
+            c.ground().map_or("none".to_string(), |z| format!(
+                "at z = {} m",
+                significant(z, 4)
+            ))
         ),
     );
     kv(
@@ -531,11 +538,11 @@ fn scenario_section(html: &mut String, config: &CellSpec) {
             "method {}, on infeasible: {}, torque margin {} %{}",
             c.method().name(),
             c.on_infeasible().name(),
-            sig(100.0 * c.torque_margin(), 3),
+            significant(100.0 * c.torque_margin(), 3),
             c.contact_stiffness().map_or(String::new(), |k| format!(
                 ", contact stiffness {} N/m, {} N·m/rad",
-                sig(k.force, 3),
-                sig(k.moment, 3)
+                significant(k.force, 3),
+                significant(k.moment, 3)
             ))
         ),
     );
@@ -544,7 +551,7 @@ fn scenario_section(html: &mut String, config: &CellSpec) {
         "waypoints",
         c.waypoints()
             .iter()
-            .map(|w| format!("t = {} s at {}", sig(w.t, 4), v3(&w.position)))
+            .map(|w| format!("t = {} s at {}", significant(w.t, 4), v3(&w.position)))
             .collect::<Vec<_>>()
             .join("; "),
     );
@@ -579,348 +586,12 @@ fn inline_svg(svg: &str) -> &str {
     s
 }
 
-const STYLE: &str = r#"
-:root { color-scheme: light; }
-body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 0; color: #222; background: #fafafa; }
-header { padding: 10px 20px 4px; border-bottom: 1px solid #ddd; background: #fff; }
-header h1 { font-size: 20px; margin: 0 0 4px; }
-header p { margin: 0 0 6px; font-size: 13px; color: #555; }
-main { padding: 10px 20px 30px; }
-.top { display: grid; grid-template-columns: 782px minmax(360px, 1fr); gap: 18px; align-items: start; }
-h2 { font-size: 17px; margin: 10px 0 8px; }
-#replay { border: 1px solid #ccc; background: #f4f6f8; cursor: grab; touch-action: none; display: block; }
-.controls { display: flex; gap: 10px; align-items: center; margin: 6px 0; font-size: 13px; }
-.controls input[type=range] { flex: 1; }
-.controls button { min-width: 84px; }
-.hint { font-size: 12px; color: #666; margin: 2px 0; }
-#replay-error { color: #b00; font-weight: bold; }
-table { border-collapse: collapse; font-size: 12.5px; background: #fff; }
-th, td { border: 1px solid #ddd; padding: 3px 6px; text-align: left; vertical-align: top; }
-table.summary { width: 100%; }
-table.summary th .m { font-weight: normal; color: #666; font-size: 11.5px; margin-top: 1px; }
-table.summary td.v { min-width: 150px; font-variant-numeric: tabular-nums; }
-.ok { color: #070; font-weight: bold; }
-.bad { color: #b00; font-weight: bold; }
-.swatch { display: inline-block; width: 10px; height: 10px; margin-right: 5px; border-radius: 2px; }
-figure { margin: 14px 0; background: #fff; border: 1px solid #ddd; padding: 8px; }
-figure h3 { font-size: 15px; margin: 0 0 4px; }
-figure svg { max-width: 100%; height: auto; display: block; }
-figcaption { font-size: 12.5px; color: #555; margin-top: 4px; }
-ul.diag { font-size: 12.5px; color: #555; }
-"#;
+/// The page's style sheet (`assets/report/report.css`), inlined in `<style>`.
+const STYLE: &str = include_str!("../assets/report/report.css");
 
-/// The replay's script: reads `#replay-data`, draws on `#replay` (module docs).
-const SCRIPT: &str = r#"
-(function () {
-  'use strict';
-  var body = document.body;
-  function fail(e) {
-    var msg = (e && e.message) ? e.message : String(e);
-    body.dataset.replay = 'error';
-    body.dataset.replayError = msg;
-    var p = document.getElementById('replay-error');
-    if (p) { p.textContent = 'Replay error: ' + msg; }
-  }
-  window.addEventListener('error', function (ev) { fail(ev.error || ev.message); });
-
-  function sub(a, b) { return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]; }
-  function add(a, b) { return [a[0] + b[0], a[1] + b[1], a[2] + b[2]]; }
-  function mul(a, s) { return [a[0] * s, a[1] * s, a[2] * s]; }
-  function dot(a, b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-  function cross(a, b) { return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]; }
-  function norm(a) { var n = Math.sqrt(dot(a, a)) || 1; return [a[0] / n, a[1] / n, a[2] / n]; }
-  // Rotation matrix (rows) of the unit quaternion w, x, y, z.
-  function quatMat(w, x, y, z) {
-    return [
-      [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]
-    ];
-  }
-  function rot(R, v) { return [dot(R[0], v), dot(R[1], v), dot(R[2], v)]; }
-
-  // Meshes in the shape frame: vertices, and faces (vertex indices, outward normal, edged).
-  function boxMesh(s) {
-    var hx = s[0] / 2, hy = s[1] / 2, hz = s[2] / 2, v = [];
-    for (var i = 0; i < 8; i++) { v.push([(i & 1) ? hx : -hx, (i & 2) ? hy : -hy, (i & 4) ? hz : -hz]); }
-    var f = [
-      { i: [0, 2, 6, 4], n: [-1, 0, 0] }, { i: [1, 5, 7, 3], n: [1, 0, 0] },
-      { i: [0, 4, 5, 1], n: [0, -1, 0] }, { i: [2, 3, 7, 6], n: [0, 1, 0] },
-      { i: [0, 1, 3, 2], n: [0, 0, -1] }, { i: [4, 6, 7, 5], n: [0, 0, 1] }
-    ];
-    f.forEach(function (x) { x.edge = true; });
-    return { v: v, f: f };
-  }
-  function cylMesh(r, l, seg) {
-    var v = [], f = [], top = [], bot = [];
-    for (var k = 0; k < seg; k++) {
-      var a = 2 * Math.PI * k / seg;
-      v.push([r * Math.cos(a), r * Math.sin(a), -l / 2]);
-      v.push([r * Math.cos(a), r * Math.sin(a), l / 2]);
-    }
-    for (k = 0; k < seg; k++) {
-      var k2 = (k + 1) % seg, am = 2 * Math.PI * (k + 0.5) / seg;
-      f.push({ i: [2 * k, 2 * k2, 2 * k2 + 1, 2 * k + 1], n: [Math.cos(am), Math.sin(am), 0], edge: false });
-      bot.push(2 * (seg - 1 - k));
-      top.push(2 * k + 1);
-    }
-    f.push({ i: top, n: [0, 0, 1], edge: true });
-    f.push({ i: bot, n: [0, 0, -1], edge: true });
-    return { v: v, f: f };
-  }
-  function sphMesh(r, nlat, nlon) {
-    var v = [], f = [];
-    for (var i = 0; i <= nlat; i++) {
-      var th = Math.PI * i / nlat;
-      for (var j = 0; j < nlon; j++) {
-        var ph = 2 * Math.PI * j / nlon;
-        v.push([r * Math.sin(th) * Math.cos(ph), r * Math.sin(th) * Math.sin(ph), r * Math.cos(th)]);
-      }
-    }
-    for (i = 0; i < nlat; i++) {
-      for (j = 0; j < nlon; j++) {
-        var j2 = (j + 1) % nlon, thm = Math.PI * (i + 0.5) / nlat, phm = 2 * Math.PI * (j + 0.5) / nlon;
-        f.push({
-          i: [i * nlon + j, (i + 1) * nlon + j, (i + 1) * nlon + j2, i * nlon + j2],
-          n: [Math.sin(thm) * Math.cos(phm), Math.sin(thm) * Math.sin(phm), Math.cos(thm)], edge: false
-        });
-      }
-    }
-    return { v: v, f: f };
-  }
-  function meshOf(s) {
-    if (s.kind === 'box') { return boxMesh(s.size); }
-    if (s.kind === 'cyl') { return cylMesh(s.r, s.l, 18); }
-    if (s.kind === 'sph') { return sphMesh(s.r, 8, 14); }
-    throw new Error('unknown shape kind ' + s.kind);
-  }
-
-  function main() {
-    var D = JSON.parse(document.getElementById('replay-data').textContent);
-    var canvas = document.getElementById('replay');
-    var ctx = canvas.getContext('2d');
-    if (!ctx) { throw new Error('no 2D canvas context'); }
-    var slider = document.getElementById('replay-slider');
-    var playBtn = document.getElementById('replay-play');
-    var timeLabel = document.getElementById('replay-time');
-    var speedSel = document.getElementById('replay-speed');
-    var dpr = window.devicePixelRatio || 1;
-    var W = canvas.width, H = canvas.height;
-    canvas.style.width = W + 'px';
-    canvas.style.height = H + 'px';
-    canvas.width = Math.round(W * dpr);
-    canvas.height = Math.round(H * dpr);
-    var nFrames = D.t.length;
-    var shapes = D.shapes.map(function (s) { return { mesh: meshOf(s), color: D.robots[s.robot].color }; });
-    var objMesh = meshOf(D.object), objColor = [222, 170, 60];
-
-    function placed(mesh, pose) {
-      var R = quatMat(pose[3], pose[4], pose[5], pose[6]), p = [pose[0], pose[1], pose[2]];
-      return { R: R, v: mesh.v.map(function (x) { return add(rot(R, x), p); }) };
-    }
-    function eachShape(k, fn) {
-      var P = D.poses[k];
-      shapes.forEach(function (s, j) { fn(s.mesh, P.slice(7 * j, 7 * j + 7), s.color); });
-      fn(objMesh, D.objectPoses[k], objColor);
-    }
-
-    // The initial view: the scene's bounding sphere at frame 0, seen from the front right.
-    var lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
-    if (nFrames > 0) {
-      eachShape(0, function (mesh, pose) {
-        placed(mesh, pose).v.forEach(function (x) {
-          for (var c = 0; c < 3; c++) { lo[c] = Math.min(lo[c], x[c]); hi[c] = Math.max(hi[c], x[c]); }
-        });
-      });
-    }
-    if (!(lo[0] <= hi[0])) { lo = [-1, -1, 0]; hi = [1, 1, 1]; }
-    var centre = mul(add(lo, hi), 0.5), radius = Math.max(0.2, 0.5 * Math.sqrt(dot(sub(hi, lo), sub(hi, lo))));
-    var fov = 40 * Math.PI / 180;
-    var home = { target: centre, yaw: -1.15, pitch: 0.42, dist: 0.8 * radius / Math.sin(fov / 2) };
-    var view = { target: home.target, yaw: home.yaw, pitch: home.pitch, dist: home.dist };
-
-    function camera() {
-      var cp = Math.cos(view.pitch), sp = Math.sin(view.pitch);
-      var eye = add(view.target, [view.dist * cp * Math.cos(view.yaw), view.dist * cp * Math.sin(view.yaw), view.dist * sp]);
-      var f = norm(sub(view.target, eye)), r = norm(cross(f, [0, 0, 1])), u = cross(r, f);
-      return { eye: eye, f: f, r: r, u: u, focal: 0.5 * H / Math.tan(fov / 2), light: norm(add(add(mul(f, -1), mul(u, 0.8)), mul(r, -0.5))) };
-    }
-    function project(cam, x) {
-      var d = sub(x, cam.eye), z = dot(d, cam.f);
-      if (z < 0.02) { return null; }
-      return [W / 2 + cam.focal * dot(d, cam.r) / z, H / 2 - cam.focal * dot(d, cam.u) / z, z];
-    }
-    function rgb(c, s) {
-      return 'rgb(' + Math.round(Math.min(255, c[0] * s)) + ',' + Math.round(Math.min(255, c[1] * s)) + ',' + Math.round(Math.min(255, c[2] * s)) + ')';
-    }
-    function segment(cam, a, b, style, width) {
-      var pa = project(cam, a), pb = project(cam, b);
-      if (!pa || !pb) { return; }
-      ctx.strokeStyle = style; ctx.lineWidth = width;
-      ctx.beginPath(); ctx.moveTo(pa[0], pa[1]); ctx.lineTo(pb[0], pb[1]); ctx.stroke();
-    }
-    function arrow(cam, a, b, style) {
-      var pa = project(cam, a), pb = project(cam, b);
-      if (!pa || !pb) { return; }
-      var dx = pb[0] - pa[0], dy = pb[1] - pa[1], len = Math.sqrt(dx * dx + dy * dy);
-      ctx.strokeStyle = style; ctx.fillStyle = style; ctx.lineWidth = 3;
-      ctx.beginPath(); ctx.moveTo(pa[0], pa[1]); ctx.lineTo(pb[0], pb[1]); ctx.stroke();
-      ctx.beginPath(); ctx.arc(pa[0], pa[1], 3.5, 0, 2 * Math.PI); ctx.fill();
-      if (len > 4) {
-        var ux = dx / len, uy = dy / len, h = Math.min(12, 0.5 * len);
-        ctx.beginPath(); ctx.moveTo(pb[0], pb[1]);
-        ctx.lineTo(pb[0] - h * ux + 0.5 * h * uy, pb[1] - h * uy - 0.5 * h * ux);
-        ctx.lineTo(pb[0] - h * ux - 0.5 * h * uy, pb[1] - h * uy + 0.5 * h * ux);
-        ctx.closePath(); ctx.fill();
-      }
-    }
-
-    function draw(k) {
-      ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-      ctx.fillStyle = '#f4f6f8';
-      ctx.fillRect(0, 0, W, H);
-      var cam = camera();
-      if (D.ground !== null) {
-        var g = D.ground, step = 0.1, n = Math.ceil((radius + 0.5) / step);
-        for (var i = -n; i <= n; i++) {
-          for (var j = -n; j < n; j++) {
-            var x = centre[0] + i * step, y0 = centre[1] + j * step, y = centre[1] + i * step, x0 = centre[0] + j * step;
-            var style = (i === 0) ? 'rgba(110,110,110,0.55)' : 'rgba(150,150,150,0.35)';
-            segment(cam, [x, y0, g], [x, y0 + step, g], style, 1);
-            segment(cam, [x0, y, g], [x0 + step, y, g], style, 1);
-          }
-        }
-      }
-      var origin = [0, 0, D.ground !== null ? D.ground : 0];
-      segment(cam, origin, add(origin, [0.15, 0, 0]), 'rgb(220,40,40)', 2);
-      segment(cam, origin, add(origin, [0, 0.15, 0]), 'rgb(40,170,40)', 2);
-      segment(cam, origin, add(origin, [0, 0, 0.15]), 'rgb(40,80,220)', 2);
-      var polys = [];
-      if (nFrames > 0) {
-        eachShape(k, function (mesh, pose, color) {
-          var m = placed(mesh, pose);
-          mesh.f.forEach(function (face) {
-            var n = rot(m.R, face.n), c = [0, 0, 0];
-            face.i.forEach(function (vi) { c = add(c, m.v[vi]); });
-            c = mul(c, 1 / face.i.length);
-            if (dot(n, sub(cam.eye, c)) <= 0) { return; }
-            var pts = [];
-            for (var q = 0; q < face.i.length; q++) {
-              var p = project(cam, m.v[face.i[q]]);
-              if (!p) { return; }
-              pts.push(p);
-            }
-            var shade = 0.45 + 0.6 * Math.max(0, dot(n, cam.light));
-            polys.push({ pts: pts, depth: dot(sub(c, cam.eye), cam.f), fill: rgb(color, shade), edge: face.edge });
-          });
-        });
-      }
-      polys.sort(function (a, b) { return b.depth - a.depth; });
-      polys.forEach(function (p) {
-        ctx.beginPath();
-        ctx.moveTo(p.pts[0][0], p.pts[0][1]);
-        for (var q = 1; q < p.pts.length; q++) { ctx.lineTo(p.pts[q][0], p.pts[q][1]); }
-        ctx.closePath();
-        ctx.fillStyle = p.fill;
-        ctx.fill();
-        ctx.strokeStyle = p.edge ? 'rgba(0,0,0,0.35)' : p.fill;
-        ctx.lineWidth = p.edge ? 0.8 : 0.6;
-        ctx.stroke();
-      });
-      if (nFrames > 0) {
-        var G = D.grips[k];
-        D.robots.forEach(function (r, i) {
-          var p = [G[6 * i], G[6 * i + 1], G[6 * i + 2]], f = [G[6 * i + 3], G[6 * i + 4], G[6 * i + 5]];
-          arrow(cam, p, add(p, mul(f, D.forceScale)), rgb(r.color, 0.6));
-        });
-      }
-      ctx.fillStyle = '#222';
-      ctx.font = '13px sans-serif';
-      ctx.fillText(nFrames > 0 ? ('t = ' + D.t[k].toFixed(3) + ' s') : 'no frame recorded', 10, 20);
-    }
-
-    var frame = 0, playing = false, simT = 0, lastWall = null;
-    function setFrame(k) {
-      frame = Math.max(0, Math.min(nFrames - 1, k));
-      slider.value = String(frame);
-      timeLabel.textContent = nFrames > 0 ? ('t = ' + D.t[frame].toFixed(3) + ' s') : '';
-      draw(frame);
-    }
-    function pause() { playing = false; playBtn.textContent = '\u25B6 Play'; }
-    function tick(now) {
-      if (!playing) { return; }
-      if (lastWall !== null) { simT += (now - lastWall) / 1000 * Number(speedSel.value); }
-      lastWall = now;
-      var k = frame;
-      while (k + 1 < nFrames && D.t[k + 1] <= simT) { k++; }
-      if (k !== frame) { setFrame(k); }
-      if (k >= nFrames - 1) { pause(); return; }
-      requestAnimationFrame(tick);
-    }
-    playBtn.addEventListener('click', function () {
-      if (playing) { pause(); return; }
-      if (nFrames < 2) { return; }
-      if (frame >= nFrames - 1) { setFrame(0); }
-      simT = D.t[frame]; lastWall = null; playing = true;
-      playBtn.textContent = '\u275A\u275A Pause';
-      requestAnimationFrame(tick);
-    });
-    slider.max = String(Math.max(0, nFrames - 1));
-    slider.addEventListener('input', function () { pause(); setFrame(Number(slider.value)); });
-
-    var drag = null;
-    canvas.addEventListener('pointerdown', function (e) {
-      drag = { x: e.clientX, y: e.clientY };
-      canvas.setPointerCapture(e.pointerId);
-      canvas.style.cursor = 'grabbing';
-    });
-    canvas.addEventListener('pointermove', function (e) {
-      if (!drag) { return; }
-      view.yaw -= 0.008 * (e.clientX - drag.x);
-      view.pitch = Math.max(-1.45, Math.min(1.45, view.pitch + 0.008 * (e.clientY - drag.y)));
-      drag = { x: e.clientX, y: e.clientY };
-      draw(frame);
-    });
-    function endDrag() { drag = null; canvas.style.cursor = 'grab'; }
-    canvas.addEventListener('pointerup', endDrag);
-    canvas.addEventListener('pointercancel', endDrag);
-    canvas.addEventListener('wheel', function (e) {
-      e.preventDefault();
-      view.dist = Math.max(0.05 * home.dist, Math.min(20 * home.dist, view.dist * Math.exp(0.0015 * e.deltaY)));
-      draw(frame);
-    }, { passive: false });
-    canvas.addEventListener('dblclick', function () {
-      view = { target: home.target, yaw: home.yaw, pitch: home.pitch, dist: home.dist };
-      draw(frame);
-    });
-
-    // A view and time from the URL's fragment, e.g. `#t=1.2&yaw=-1.57&pitch=0.3&zoom=1.5`.
-    var start = 0;
-    (window.location.hash || '').replace(/^#/, '').split('&').forEach(function (kv) {
-      var p = kv.split('='), x = Number(p[1]);
-      if (p.length !== 2 || !isFinite(x)) { return; }
-      if (p[0] === 'yaw') { view.yaw = x; }
-      if (p[0] === 'pitch') { view.pitch = Math.max(-1.45, Math.min(1.45, x)); }
-      if (p[0] === 'zoom' && x > 0) { view.dist = home.dist / x; }
-      if (p[0] === 't') { while (start + 1 < nFrames && D.t[start + 1] <= x) { start++; } }
-    });
-    setFrame(start);
-    // For headless checks: how many canvas pixels are coloured (arms, object, arrows).
-    try {
-      var img = ctx.getImageData(0, 0, canvas.width, canvas.height).data, coloured = 0;
-      for (var i = 0; i < img.length; i += 4) {
-        var mx = Math.max(img[i], img[i + 1], img[i + 2]), mn = Math.min(img[i], img[i + 1], img[i + 2]);
-        if (mx - mn > 40) { coloured++; }
-      }
-      body.dataset.replayColoured = String(coloured);
-      body.dataset.replayPixels = String(canvas.width * canvas.height);
-    } catch (e) { /* a tainted canvas cannot be read: the drawing still stands */ }
-    body.dataset.replay = 'drawn';
-  }
-
-  try { main(); } catch (e) { fail(e); }
-})();
-"#;
+/// The replay's script (`assets/report/report.js`), inlined in the last `<script>`: reads
+/// `#replay-data` ([`replay_json`]), draws on `#replay` (module docs).
+const SCRIPT: &str = include_str!("../assets/report/report.js");
 
 /// The whole page for the run `out` of `config` with its summary and plots (module docs).
 ///
@@ -938,7 +609,7 @@ pub fn report_html(
     let title = format!("loadshare: {}", config.name());
     let _ = write!(
         html,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body data-replay=\"pending\">\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{}</title>\n<style>\n{STYLE}</style>\n</head>\n<body data-replay=\"pending\">\n",
         esc(&title)
     );
     let robots = config
@@ -958,8 +629,8 @@ pub fn report_html(
         config.arms().len(),
         esc(&robots),
         esc(config.method().name()),
-        sig(summary.simulated_time, 4),
-        sig(summary.wall_time, 3)
+        significant(summary.simulated_time, 4),
+        significant(summary.wall_time, 3)
     );
     // Replay and summary side by side.
     html.push_str("<div class=\"top\">\n<section><h2>Replay</h2>\n<canvas id=\"replay\" width=\"780\" height=\"540\"></canvas>\n");
@@ -980,9 +651,9 @@ pub fn report_html(
         html,
         "<p class=\"hint\">{} · <span class=\"swatch\" style=\"background:rgb(222,170,60)\"></span>object · arrows: measured force of each robot on the object at its grip, 10 cm = {} N · drag: orbit, wheel: zoom, double-click: reset view · {} frames every {} ms</p>",
         legend.join(" "),
-        sig(notes.force_per_10cm, 3),
+        significant(notes.force_per_10cm, 3),
         notes.frames,
-        sig(1e3 * REPLAY_PERIOD.max(out.records.dt), 3)
+        significant(1e3 * REPLAY_PERIOD.max(out.records.dt), 3)
     );
     html.push_str("<p id=\"replay-error\"></p>\n</section>\n<section><h2>Summary</h2>\n");
     summary_table(&mut html, config, summary);
@@ -1032,7 +703,7 @@ pub fn report_html(
     }
     html.push_str("</main>\n<script type=\"application/json\" id=\"replay-data\">");
     html.push_str(&data);
-    html.push_str("</script>\n<script>");
+    html.push_str("</script>\n<script>\n");
     html.push_str(SCRIPT);
     html.push_str("</script>\n</body>\n</html>\n");
     Ok(html)
@@ -1046,7 +717,7 @@ mod tests {
     fn quantised_numbers() {
         let q = |x: f64| {
             let mut s = String::new();
-            push_q(&mut s, x);
+            push_rounded_json(&mut s, x);
             s
         };
         assert_eq!(q(0.123456789), "0.12346");
@@ -1063,17 +734,24 @@ mod tests {
         }
     }
 
+    /// The assets sit inline in `<style>` and `<script>`: a closing tag inside would end them.
     #[test]
-    fn escaping_and_sig() {
+    fn assets_can_be_inlined() {
+        assert!(!STYLE.to_ascii_lowercase().contains("</style"));
+        assert!(!SCRIPT.to_ascii_lowercase().contains("</script"));
+        assert!(STYLE.ends_with('\n') && SCRIPT.ends_with('\n'));
+    }
+
+    #[test]
+    fn escaping_and_inline_svg() {
         assert_eq!(
             esc("<a href=\"x\">&'"),
             "&lt;a href=&quot;x&quot;&gt;&amp;&#39;"
         );
-        assert_eq!(sig(0.0123456, 3), "0.0123");
-        assert_eq!(sig(0.3, 4), "0.3");
-        assert_eq!(sig(2000.0, 4), "2000");
-        assert_eq!(sig(1234.4, 3), "1234");
-        assert_eq!(sig(1.5e-7, 2), "1.5e-7");
+        assert_eq!(
+            esc_code("`a<b` or `c`"),
+            "<code>a&lt;b</code> or <code>c</code>"
+        );
         assert_eq!(inline_svg("<?xml version=\"1.0\"?>\n<svg/>"), "<svg/>");
     }
 }
