@@ -10,28 +10,59 @@ use nalgebra::Vector3;
 mod two_ur5;
 use two_ur5::{box_cell, left_arm, lift_and_turn, right_arm, two_ur5};
 
+/// Figures measured on a validated run (`loadshare run <scenario> --json`, release build, on
+/// the commit that set these bounds). The acceptance bounds are 3× these: a regression of a
+/// few times fails, while the platform-to-platform spread of a deterministic simulation
+/// (libm, FMA) is far below 3×.
+struct Measured {
+    /// `max_position_error_m`.
+    position: f64,
+    /// `max_orientation_error_rad`.
+    orientation: f64,
+    /// `max_grip_wrench_error_rel` (after `settle`).
+    grip: f64,
+    /// `feedback_share`.
+    feedback: f64,
+}
+
+/// A validated plan against what was measured on it: tracking, grip wrench error and feedback
+/// share within 3× the measured figures, every tick run, no clamp, no contact.
+fn assert_validated(config: &CellSpec, m: &Measured) -> loadshare::summary::Summary {
+    let out = run(config, |_, _| {}).unwrap();
+    let s = summarize(&out.records, &out.status, config.settle());
+    let name = config.name();
+    assert_eq!(out.status, RunStatus::Completed, "{name}");
+    assert_eq!(s.ticks, config.ticks());
+    for (what, got, measured) in [
+        ("max position error", s.max_position_error, m.position),
+        ("max orientation error", s.max_orientation_error, m.orientation),
+        ("max grip wrench error", s.max_grip_wrench_error_rel, m.grip),
+        ("feedback share", s.feedback_share, m.feedback),
+    ] {
+        assert!(
+            got <= 3.0 * measured,
+            "{name}: {what} {got:e} is more than 3× the measured {measured:e}"
+        );
+    }
+    assert_eq!(s.torque_clamps, 0, "{name}");
+    assert_eq!(s.contact_ticks, 0, "{name}: {:?}", s.contact_pairs);
+    s
+}
+
 #[test]
 fn two_ur5_lift_and_turn() {
     let config = two_ur5(2.0);
-    let out = run(&config, |_, _| {}).unwrap();
-    let s = summarize(&out.records, &out.status, config.settle());
-    eprintln!("{s:#?}");
-    assert_eq!(out.status, RunStatus::Completed);
-    assert_eq!(s.ticks, 2000);
-    assert!(s.max_position_error <= 1e-3, "{}", s.max_position_error);
-    assert!(
-        s.max_orientation_error <= 1e-3,
-        "{}",
-        s.max_orientation_error
+    assert_eq!(config.ticks(), 2000);
+    // Measured: 8.3e-6 m, 1.6e-5 rad, 1.3 %, 4.4e-4.
+    assert_validated(
+        &config,
+        &Measured {
+            position: TWO_UR5_POSITION,
+            orientation: TWO_UR5_ORIENTATION,
+            grip: TWO_UR5_GRIP,
+            feedback: TWO_UR5_FEEDBACK,
+        },
     );
-    assert!(
-        s.max_grip_wrench_error_rel <= 0.05,
-        "{}",
-        s.max_grip_wrench_error_rel
-    );
-    assert!(s.feedback_share <= 0.1, "{}", s.feedback_share);
-    assert_eq!(s.torque_clamps, 0);
-    assert_eq!(s.contact_ticks, 0, "{:?}", s.contact_pairs);
 }
 
 fn scenario_path(name: &str) -> std::path::PathBuf {
@@ -59,60 +90,44 @@ fn scenario_edited(name: &str, edits: &[(&str, &str)]) -> CellSpec {
     load_str(&text, &path.display().to_string(), &UrdfSource::Directory(dir)).unwrap()
 }
 
-/// The acceptance figures for a validated plan (each bound with its reason):
-/// tracking ≤ 1 mm and ≤ 1 mrad, grip wrench error ≤ 5 % after settling, feedback share ≤ 0.1,
-/// no clamp, no contact.
-fn assert_validated(config: &CellSpec) -> loadshare::summary::Summary {
-    let out = run(config, |_, _| {}).unwrap();
-    let s = summarize(&out.records, &out.status, config.settle());
-    assert_eq!(out.status, RunStatus::Completed, "{}", config.name());
-    assert_eq!(s.ticks, config.ticks());
-    assert!(
-        s.max_position_error <= 1e-3,
-        "{}: {}",
-        config.name(),
-        s.max_position_error
-    );
-    assert!(
-        s.max_orientation_error <= 1e-3,
-        "{}: {}",
-        config.name(),
-        s.max_orientation_error
-    );
-    assert!(
-        s.max_grip_wrench_error_rel <= 0.05,
-        "{}: {}",
-        config.name(),
-        s.max_grip_wrench_error_rel
-    );
-    assert!(
-        s.feedback_share <= 0.1,
-        "{}: {}",
-        config.name(),
-        s.feedback_share
-    );
-    assert_eq!(s.torque_clamps, 0, "{}", config.name());
-    assert_eq!(s.contact_ticks, 0, "{}: {:?}", config.name(), s.contact_pairs);
-    s
-}
-
 #[test]
 fn default_scenario_validates() {
     let config = loadshare::scenario::load_default().unwrap();
-    assert_validated(&config);
+    // Measured: 10.3 µm, 18.7 µrad, 1.44 %, 4.5e-4.
+    let m = Measured {
+        position: 1.033e-5,
+        orientation: 1.875e-5,
+        grip: 0.01436,
+        feedback: 4.466e-4,
+    };
+    assert_validated(&config, &m);
 }
 
 #[test]
 fn two_pandas_carry_a_box() {
     let config = scenario("two_panda_carry");
     assert_eq!(config.arms()[0].dof(), 7, "fingers locked out");
-    assert_validated(&config);
+    // Measured: 29.1 µm, 31.2 µrad, 0.51 %, 3.3e-4.
+    let m = Measured {
+        position: 2.907e-5,
+        orientation: 3.124e-5,
+        grip: 0.005075,
+        feedback: 3.267e-4,
+    };
+    assert_validated(&config, &m);
 }
 
 #[test]
 fn three_arms_carry_a_plate() {
     let config = scenario("three_arm_plate");
-    let s = assert_validated(&config);
+    // Measured: 6.4 µm, 13.2 µrad, 0.56 %, 3.0e-4.
+    let m = Measured {
+        position: 6.422e-6,
+        orientation: 1.317e-5,
+        grip: 0.005587,
+        feedback: 3.019e-4,
+    };
+    let s = assert_validated(&config, &m);
     assert!(s.max_internal_planned_stiffness.is_some());
 }
 
@@ -136,7 +151,12 @@ fn saturating_wrist_moves_alpha_off_the_optimum() {
         s.torque_clamps, 0,
         "the 5 % margin leaves room for the feedback"
     );
-    assert!(s.max_grip_wrench_error_rel <= 0.05);
+    // Measured 0.67 % (`loadshare run saturating_wrist.toml --json`): 3× that.
+    assert!(
+        s.max_grip_wrench_error_rel <= 3.0 * 0.006726,
+        "{}",
+        s.max_grip_wrench_error_rel
+    );
 }
 
 #[test]
