@@ -75,12 +75,25 @@ pub enum WorldError {
     },
     /// Rapier did not build or keep the arm as one multibody (a joint it refused, a link it
     /// lost): a bug of the world crate or of Rapier, not of the input.
-    #[error("robot `{robot}`: {what}")]
+    #[error("robot `{robot}`: Rapier did not keep the arm as one multibody")]
     Multibody {
         /// Robot name.
         robot: String,
-        /// What went wrong.
-        what: &'static str,
+    },
+    /// Rapier lost a grasp's fixed joint: a bug of the world crate or of Rapier.
+    #[error("robot `{robot}`: Rapier lost the grasp joint")]
+    GraspJoint {
+        /// Robot name.
+        robot: String,
+    },
+    /// The dynamics crate refused the arm-dynamics wrench estimate's inputs: a bug of the world
+    /// crate (it passes the model's own lengths and the grasp's frame).
+    #[error("robot `{robot}`: the arm-dynamics wrench estimate failed: {what}")]
+    Dynamics {
+        /// Robot name.
+        robot: String,
+        /// The dynamics crate's message.
+        what: String,
     },
     /// The grasp frame is not a frame of the robot's model.
     #[error("robot `{robot}`: unknown grip frame `{frame}` (model `{model}`)")]

@@ -9,15 +9,26 @@
 //!   [`GraspSpec`]s, with [`WorldSettings`]; errors are [`WorldError`].
 //! * glam ↔ nalgebra conversions live in one module, [`convert`].
 
+mod builder;
+mod collider;
 pub mod convert;
 pub mod error;
+mod grasp;
+mod measurement;
 pub mod mesh;
+mod multibody;
 pub mod object;
-pub mod world;
+mod rigid_body;
+mod sensing;
+mod settings;
+mod spec;
+mod step;
+mod world;
 
+pub use builder::WorldBuilder;
 pub use error::WorldError;
+pub use measurement::{Body, Contact, GraspMeasurement, ObjectMeasurement};
 pub use object::{Object, ObjectMass, ObjectShape};
-pub use world::{
-    Body, Contact, GraspMeasurement, GraspSpec, ObjectMeasurement, RobotSpec, World, WorldBuilder,
-    WorldSettings,
-};
+pub use settings::WorldSettings;
+pub use spec::{GraspSpec, RobotSpec};
+pub use world::World;

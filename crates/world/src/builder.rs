@@ -1,0 +1,231 @@
+//! [`WorldBuilder`]: collects the robots, the object and the grasps, and builds the [`World`]
+//! in a fixed order (ground, robots, object, grasps), then runs Rapier's zero-length set-up step
+//! and the t = 0 checks.
+
+use std::collections::HashMap;
+
+use loadshare_dynamics::{Geometry, Placement};
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::{
+    BroadPhaseBvh, CCDSolver, ColliderSet, ImpulseJointSet, IntegrationParameters, IslandManager,
+    MultibodyJointSet, NarrowPhase, PhysicsPipeline, RigidBodySet, SoftBodySet,
+};
+
+use crate::collider::{ground_collider, shape_collider};
+use crate::error::WorldError;
+use crate::grasp::SimGrasp;
+use crate::measurement::Body;
+use crate::multibody::SimRobot;
+use crate::object::{Object, ObjectShape};
+use crate::rigid_body::{dynamic_body, ground_body};
+use crate::settings::WorldSettings;
+use crate::spec::{GraspSpec, RobotSpec};
+use crate::world::World;
+
+/// Collects the robots, the object and the grasps; [`WorldBuilder::build`] makes the
+/// [`World`].
+#[derive(Clone, Debug, Default)]
+pub struct WorldBuilder {
+    settings: WorldSettings,
+    robots: Vec<RobotSpec>,
+    object: Option<(Object, Placement)>,
+    grasps: Vec<GraspSpec>,
+}
+
+fn object_geometry(shape: &ObjectShape) -> Geometry {
+    match *shape {
+        ObjectShape::Box { size } => Geometry::Box { size },
+        ObjectShape::Cylinder { radius, length } => Geometry::Cylinder { radius, length },
+        ObjectShape::Sphere { radius } => Geometry::Sphere { radius },
+    }
+}
+
+impl WorldBuilder {
+    /// A builder with these settings.
+    pub fn new(settings: WorldSettings) -> Self {
+        Self {
+            settings,
+            ..Self::default()
+        }
+    }
+
+    /// Adds a robot; returns its index.
+    pub fn robot(&mut self, spec: RobotSpec) -> usize {
+        self.robots.push(spec);
+        self.robots.len() - 1
+    }
+
+    /// Sets the object and its initial pose (object frame = centre of mass, in the world).
+    pub fn object(&mut self, object: Object, pose: Placement) -> &mut Self {
+        self.object = Some((object, pose));
+        self
+    }
+
+    /// Adds a grasp; returns its index.
+    pub fn grasp(&mut self, spec: GraspSpec) -> usize {
+        self.grasps.push(spec);
+        self.grasps.len() - 1
+    }
+
+    /// Builds the Rapier world: bodies, multibodies, colliders, grasp joints; runs a zero-length
+    /// step (Rapier fixes the multibody roots and merges mass properties then); zeroes Rapier's
+    /// default joint damping; checks that every grasp is closed and that nothing overlaps.
+    pub fn build(self) -> Result<World, WorldError> {
+        let WorldBuilder {
+            settings,
+            robots: specs,
+            object,
+            grasps: grasp_specs,
+        } = self;
+        settings.validate()?;
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut impulse_joints = ImpulseJointSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+        let mut owners = HashMap::new();
+        let mut diagnostics = Vec::new();
+
+        if let Some(z) = settings.ground {
+            let ground = ground_body(&mut bodies, z);
+            let c = colliders.insert_with_parent(ground_collider(), ground, &mut bodies);
+            owners.insert(c, Body::Ground);
+        }
+
+        let mut robots = Vec::with_capacity(specs.len());
+        for spec in specs {
+            if robots.iter().any(|r: &SimRobot| r.name == spec.name) {
+                return Err(WorldError::DuplicateRobot { robot: spec.name });
+            }
+            robots.push(SimRobot::build(
+                spec,
+                &mut bodies,
+                &mut colliders,
+                &mut multibody_joints,
+                &mut owners,
+                &mut diagnostics,
+            )?);
+        }
+
+        let object = match object {
+            Some((object, pose)) => {
+                if !pose
+                    .translation
+                    .iter()
+                    .chain(pose.rotation.iter())
+                    .all(|x| x.is_finite())
+                {
+                    return Err(WorldError::InvalidObject("pose is not finite".into()));
+                }
+                let h = dynamic_body(
+                    &mut bodies,
+                    &pose,
+                    object.mass(),
+                    &Vector3::zeros(),
+                    object.inertia(),
+                );
+                let collider =
+                    shape_collider(&object_geometry(object.shape()), &Placement::identity())
+                        .map_err(WorldError::InvalidObject)?;
+                let c = colliders.insert_with_parent(collider, h, &mut bodies);
+                owners.insert(c, Body::Object);
+                Some((object, h))
+            }
+            None => None,
+        };
+
+        let mut grasps = Vec::with_capacity(grasp_specs.len());
+        for g in grasp_specs {
+            let Some((_, object_body)) = object else {
+                return Err(WorldError::NoObject);
+            };
+            let count = robots.len();
+            let robot = robots.get(g.robot).ok_or(WorldError::RobotIndex {
+                index: g.robot,
+                count,
+            })?;
+            let frame =
+                robot
+                    .model
+                    .frame_index(&g.frame)
+                    .ok_or_else(|| WorldError::UnknownFrame {
+                        robot: robot.name.clone(),
+                        frame: g.frame.clone(),
+                        model: robot.model.name.clone(),
+                    })?;
+            grasps.push(SimGrasp::attach(
+                &mut impulse_joints,
+                g.robot,
+                robot,
+                frame,
+                object_body,
+                g.grip_in_object,
+            )?);
+        }
+
+        let mut params = IntegrationParameters {
+            dt: settings.dt,
+            num_solver_iterations: settings.substeps,
+            ..IntegrationParameters::default()
+        };
+        let mut world = World {
+            settings,
+            params,
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            impulse_joints,
+            multibody_joints,
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            robots,
+            object,
+            grasps,
+            owners,
+            contacts: Vec::new(),
+            diagnostics,
+            tick: 0,
+            time: 0.0,
+        };
+
+        // The zero-length step: Rapier sees the fixed bases (the multibody roots count as free
+        // joints until then) and merges the mass properties.
+        params.dt = 0.0;
+        world.params = params;
+        world.integrate();
+        world.params.dt = settings.dt;
+        for r in 0..world.robots.len() {
+            world.robots[r].finish(&mut world.multibody_joints)?;
+            let q0 = world.robots[r].q.clone();
+            world.set_joint_state(r, &q0, &vec![0.0; q0.len()])?;
+        }
+        world.update_contacts();
+        if let Some(c) = world.contacts.first() {
+            return Err(WorldError::InitialOverlap {
+                a: c.a.to_string(),
+                b: c.b.to_string(),
+                depth: c.depth,
+            });
+        }
+        let tol = world.settings.closure_tolerance;
+        for g in 0..world.grasps.len() {
+            let (d, a) = world.grasp_closure(g);
+            if !(d <= tol && a <= tol) {
+                let gr = &world.grasps[g];
+                let robot = &world.robots[gr.robot];
+                return Err(WorldError::GraspNotClosed {
+                    robot: robot.name.clone(),
+                    frame: robot.model.frames[gr.frame].name.clone(),
+                    distance: d,
+                    angle: a,
+                    tolerance: tol,
+                });
+            }
+            world.grasps[g].measurement.closure_distance = d;
+            world.grasps[g].measurement.closure_angle = a;
+        }
+        Ok(world)
+    }
+}

@@ -1,0 +1,77 @@
+//! Rapier colliders from shapes: the URDF collision geometry of every link and the object's
+//! shape go through [`shape_collider`], the ground through [`ground_collider`].
+
+use loadshare_dynamics::{Geometry, Placement};
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::ColliderBuilder;
+
+use crate::convert::{pose_to_glam, to_glam};
+
+/// The collider of `geometry` whose shape frame sits at `placement` in its body's frame, with
+/// no mass of its own (the bodies carry the model's inertias), or why it cannot be built (a mesh
+/// that is missing, not STL, or has no convex hull: "mesh collision geometry `file` is skipped
+/// (why)").
+///
+/// Box: full extents `size` → half extents; cylinder: URDF's runs along the shape frame's z,
+/// parry's along y, so the shape is turned by +π/2 about x (which takes y onto z); sphere as is;
+/// STL mesh: the convex hull of its scaled vertices.
+pub(crate) fn shape_collider(
+    geometry: &Geometry,
+    placement: &Placement,
+) -> Result<ColliderBuilder, String> {
+    let (builder, cylinder) = match geometry {
+        Geometry::Box { size } => (
+            ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+            false,
+        ),
+        Geometry::Cylinder { radius, length } => {
+            (ColliderBuilder::cylinder(length / 2.0, *radius), true)
+        }
+        Geometry::Sphere { radius } => (ColliderBuilder::ball(*radius), false),
+        Geometry::Mesh {
+            filename,
+            scale,
+            resolved,
+        } => {
+            let is_stl = resolved.as_ref().is_some_and(|p| {
+                p.extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| e.eq_ignore_ascii_case("stl"))
+            });
+            let hull = match resolved {
+                Some(path) if is_stl => crate::mesh::stl_vertices(path, scale).and_then(|v| {
+                    let points: Vec<_> = v.iter().map(to_glam).collect();
+                    ColliderBuilder::convex_hull(&points)
+                        .ok_or_else(|| "no convex hull (flat or degenerate)".to_string())
+                }),
+                Some(_) => Err("only STL meshes are read (box, cylinder, sphere and STL \
+                                are simulated)"
+                    .into()),
+                None => Err("not found on disk".into()),
+            };
+            let hull = hull.map_err(|why| {
+                format!("mesh collision geometry `{filename}` is skipped ({why})")
+            })?;
+            (hull, false)
+        }
+    };
+    let pose = if cylinder {
+        let rx =
+            nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+        Placement {
+            rotation: placement.rotation * rx.into_inner(),
+            translation: placement.translation,
+        }
+    } else {
+        *placement
+    };
+    Ok(builder.position(pose_to_glam(&pose)).density(0.0))
+}
+
+/// The ground plane's collider: the half-space `z ≤ 0` of its (fixed) body, massless.
+pub(crate) fn ground_collider() -> ColliderBuilder {
+    ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(
+        to_glam(&Vector3::z()),
+    ))
+    .density(0.0)
+}

@@ -1,0 +1,72 @@
+//! The grasps: each a Rapier fixed impulse joint between the link that carries a robot's grip
+//! frame and the object (Rapier refuses a multibody joint that closes a loop).
+
+use loadshare_dynamics::Placement;
+use rapier3d_f64::prelude::{
+    FixedJointBuilder, ImpulseJointHandle, ImpulseJointSet, RigidBodyHandle,
+};
+
+use crate::error::WorldError;
+use crate::measurement::GraspMeasurement;
+use crate::multibody::SimRobot;
+
+/// A grasp in the world.
+#[derive(Clone, Debug)]
+pub(crate) struct SimGrasp {
+    /// Index of the robot.
+    pub(crate) robot: usize,
+    /// Grip frame (index into the robot's model frames).
+    pub(crate) frame: usize,
+    pub(crate) joint: ImpulseJointHandle,
+    /// The robot's body that carries the grip frame (joint body 1).
+    pub(crate) link_body: RigidBodyHandle,
+    /// The object's body (joint body 2).
+    pub(crate) object_body: RigidBodyHandle,
+    /// Grip frame in the carrying joint frame (= link body frame).
+    pub(crate) frame_in_body: Placement,
+    /// Grip frame pose in the object frame (joint body 2's local frame).
+    pub(crate) grip_in_object: Placement,
+    pub(crate) measurement: GraspMeasurement,
+}
+
+impl SimGrasp {
+    /// Welds robot `robot` (index `index`)'s frame `frame` to the object's body `object` at
+    /// `grip_in_object`.
+    pub(crate) fn attach(
+        joints: &mut ImpulseJointSet,
+        index: usize,
+        robot: &SimRobot,
+        frame: usize,
+        object: RigidBodyHandle,
+        grip_in_object: Placement,
+    ) -> Result<SimGrasp, WorldError> {
+        let f = &robot.model.frames[frame];
+        // A grip frame welded to the fixed base would make a fixed–fixed joint, whose
+        // impulses are not the wrench's components (and which cannot move the object).
+        let Some(carrier) = f.parent_joint else {
+            return Err(WorldError::GripOnBase {
+                robot: robot.name.clone(),
+                frame: f.name.clone(),
+            });
+        };
+        let link_body = robot.bodies[carrier];
+        let frame_in_body = f.placement;
+        // Body 1 = the arm's link, body 2 = the object: with a multibody link on one side
+        // the impulses are the wrench components (see `sensing`).
+        let joint = FixedJointBuilder::new()
+            .local_frame1(crate::convert::pose_to_glam(&frame_in_body))
+            .local_frame2(crate::convert::pose_to_glam(&grip_in_object))
+            .contacts_enabled(false);
+        let joint = joints.insert(link_body, object, joint, true);
+        Ok(SimGrasp {
+            robot: index,
+            frame,
+            joint,
+            link_body,
+            object_body: object,
+            frame_in_body,
+            grip_in_object,
+            measurement: GraspMeasurement::zero(),
+        })
+    }
+}
