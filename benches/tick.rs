@@ -73,7 +73,7 @@ fn bench(c: &mut Criterion) {
             q0: q.clone(),
         });
     }
-    b.object(config.object, s0.placement());
+    b.object(config.object.clone(), s0.placement());
     for (i, r) in config.robots.iter().enumerate() {
         b.grasp(GraspSpec {
             robot: i,

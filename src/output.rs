@@ -34,8 +34,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use loadshare_dynamics::Placement;
-use loadshare_world::ObjectShape;
+use loadshare_dynamics::{Geometry, Placement};
 use nalgebra::{Matrix3, Vector3};
 use serde_json::{Map, Value, json};
 
@@ -300,18 +299,22 @@ pub fn scenario_json(config: &RunConfig) -> Result<Value, OutputError> {
         let o = &c.object;
         let mut m = Map::new();
         match o.shape() {
-            ObjectShape::Box { size } => {
+            Geometry::Box { size } => {
                 m.insert("shape".into(), json!("box"));
                 m.insert("size".into(), vector3("object.size", size)?);
             }
-            ObjectShape::Cylinder { radius, length } => {
+            Geometry::Cylinder { radius, length } => {
                 m.insert("shape".into(), json!("cylinder"));
                 m.insert("radius".into(), num("object.radius", *radius)?);
                 m.insert("length".into(), num("object.length", *length)?);
             }
-            ObjectShape::Sphere { radius } => {
+            Geometry::Sphere { radius } => {
                 m.insert("shape".into(), json!("sphere"));
                 m.insert("radius".into(), num("object.radius", *radius)?);
+            }
+            Geometry::Mesh { filename, .. } => {
+                m.insert("shape".into(), json!("mesh"));
+                m.insert("filename".into(), json!(filename));
             }
         }
         m.insert("mass".into(), num("object.mass", o.mass())?);

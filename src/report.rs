@@ -26,7 +26,7 @@
 use std::fmt::Write as _;
 
 use loadshare_dynamics::{Data, Geometry, forward_kinematics};
-use loadshare_world::{ObjectShape, World};
+use loadshare_world::World;
 use nalgebra::Vector3;
 
 use crate::artifact::{OutputError, check_records, sig};
@@ -180,22 +180,8 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
         }
     }
     js.push_str("],\"object\":{");
-    match *config.object.shape() {
-        ObjectShape::Box { size } => {
-            js.push_str("\"kind\":\"box\",\"size\":");
-            push_array(&mut js, size.as_slice());
-        }
-        ObjectShape::Cylinder { radius, length } => {
-            js.push_str("\"kind\":\"cyl\",\"r\":");
-            push_q(&mut js, radius);
-            js.push_str(",\"l\":");
-            push_q(&mut js, length);
-        }
-        ObjectShape::Sphere { radius } => {
-            js.push_str("\"kind\":\"sph\",\"r\":");
-            push_q(&mut js, radius);
-        }
-    }
+    // The object is never a mesh (`Object::new` refuses one).
+    let _ = push_shape(&mut js, config.object.shape());
     js.push_str("},\"ground\":");
     match config.ground {
         Some(z) if z.is_finite() => push_q(&mut js, z),
@@ -484,15 +470,16 @@ fn scenario_section(html: &mut String, config: &RunConfig) {
     let c = config;
     let v3 = |v: &Vector3<f64>| format!("({}, {}, {})", sig(v.x, 4), sig(v.y, 4), sig(v.z, 4));
     let shape = match *c.object.shape() {
-        ObjectShape::Box { size } => format!("box {} m", v3(&size)),
-        ObjectShape::Cylinder { radius, length } => {
+        Geometry::Box { size } => format!("box {} m", v3(&size)),
+        Geometry::Cylinder { radius, length } => {
             format!(
                 "cylinder r = {} m, length {} m",
                 sig(radius, 4),
                 sig(length, 4)
             )
         }
-        ObjectShape::Sphere { radius } => format!("sphere r = {} m", sig(radius, 4)),
+        Geometry::Sphere { radius } => format!("sphere r = {} m", sig(radius, 4)),
+        Geometry::Mesh { ref filename, .. } => format!("mesh {filename}"),
     };
     html.push_str("<section id=\"scenario\"><h2>Scenario</h2><table class=\"scenario\"><tbody>\n");
     let kv = |html: &mut String, k: &str, v: String| {

@@ -716,7 +716,7 @@ impl<'c> Runner<'c> {
                 q0: planned.q[i][..n[i]].to_vec(),
             });
         }
-        builder.object(config.object, planned.samples[0].placement());
+        builder.object(config.object.clone(), planned.samples[0].placement());
         for (i, r) in config.robots.iter().enumerate() {
             builder.grasp(GraspSpec {
                 robot: i,

@@ -48,9 +48,9 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use loadshare_dynamics::{Model, Num, Placement, urdf_rpy_to_rotation};
+use loadshare_dynamics::{Geometry, Model, Num, Placement, urdf_rpy_to_rotation};
 use loadshare_solver::LoadMethod;
-use loadshare_world::{Object, ObjectMass, ObjectShape};
+use loadshare_world::{Object, ObjectMass};
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 use thiserror::Error;
@@ -624,14 +624,14 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<RunConfig
     let size = o.size.get_ref();
     finite(ctx, "object.size", o.size.span(), size)?;
     let shape = match (o.shape.get_ref().as_str(), size.len()) {
-        ("box", 3) => ObjectShape::Box {
+        ("box", 3) => Geometry::Box {
             size: Vector3::new(size[0], size[1], size[2]),
         },
-        ("cylinder", 2) => ObjectShape::Cylinder {
+        ("cylinder", 2) => Geometry::Cylinder {
             radius: size[0],
             length: size[1],
         },
-        ("sphere", 1) => ObjectShape::Sphere { radius: size[0] },
+        ("sphere", 1) => Geometry::Sphere { radius: size[0] },
         ("box" | "cylinder" | "sphere", k) => {
             let want = match o.shape.get_ref().as_str() {
                 "box" => "3 (full extents)",

@@ -1,9 +1,10 @@
 //! The closed loop: the planned torques carry the object in the Rapier world.
 
+use loadshare::dynamics::Geometry;
 use loadshare::run::{RunStatus, run};
 use loadshare::scenario::RunConfig;
 use loadshare::summary::summarize;
-use loadshare::world::{Object, ObjectMass, ObjectShape};
+use loadshare::world::{Object, ObjectMass};
 use nalgebra::Vector3;
 
 #[path = "support/two_ur5.rs"]
@@ -189,7 +190,7 @@ mod properties {
         ) {
             let mut config = two_ur5(0.6);
             config.object = Object::new(
-                ObjectShape::Box { size: Vector3::new(0.3, 0.2, 0.2) },
+                Geometry::Box { size: Vector3::new(0.3, 0.2, 0.2) },
                 ObjectMass::Mass(mass),
             ).unwrap();
             config.waypoints = vec![
@@ -251,7 +252,7 @@ fn an_infeasible_tick_can_be_bridged_by_the_clamped_pseudo_inverse() {
     // and the actuators saturate (clamps counted) instead of the run stopping.
     let mut config = scenario("saturating_wrist");
     config.object = Object::new(
-        ObjectShape::Box {
+        Geometry::Box {
             size: Vector3::new(0.3, 0.2, 0.2),
         },
         ObjectMass::Mass(14.0),

@@ -2,10 +2,10 @@
 //! report tests): two UR5-class arms facing each other across a 0.3 × 0.2 × 0.2 m, 3 kg box.
 #![allow(dead_code)]
 
-use loadshare::dynamics::{Model, Placement, urdf_rpy_to_rotation};
+use loadshare::dynamics::{Geometry, Model, Placement, urdf_rpy_to_rotation};
 use loadshare::scenario::{OnInfeasible, RobotConfig, RunConfig, Waypoint};
 use loadshare::solver::LoadMethod;
-use loadshare::world::{Object, ObjectMass, ObjectShape};
+use loadshare::world::{Object, ObjectMass};
 use nalgebra::{Matrix3, Vector3};
 
 pub fn asset(name: &str) -> String {
@@ -70,7 +70,7 @@ pub fn two_ur5(duration: f64) -> RunConfig {
         ground: Some(0.0),
         settle: 0.05,
         object: Object::new(
-            ObjectShape::Box {
+            Geometry::Box {
                 size: Vector3::new(0.3, 0.2, 0.2),
             },
             ObjectMass::Mass(3.0),

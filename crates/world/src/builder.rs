@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use loadshare_dynamics::{Geometry, Placement};
+use loadshare_dynamics::Placement;
 use nalgebra::Vector3;
 use rapier3d_f64::prelude::{
     BroadPhaseBvh, CCDSolver, ColliderSet, ImpulseJointSet, IntegrationParameters, IslandManager,
@@ -16,7 +16,7 @@ use crate::error::WorldError;
 use crate::grasp::SimGrasp;
 use crate::measurement::Body;
 use crate::multibody::SimRobot;
-use crate::object::{Object, ObjectShape};
+use crate::object::Object;
 use crate::rigid_body::{dynamic_body, ground_body};
 use crate::settings::WorldSettings;
 use crate::spec::{GraspSpec, RobotSpec};
@@ -30,14 +30,6 @@ pub struct WorldBuilder {
     robots: Vec<RobotSpec>,
     object: Option<(Object, Placement)>,
     grasps: Vec<GraspSpec>,
-}
-
-fn object_geometry(shape: &ObjectShape) -> Geometry {
-    match *shape {
-        ObjectShape::Box { size } => Geometry::Box { size },
-        ObjectShape::Cylinder { radius, length } => Geometry::Cylinder { radius, length },
-        ObjectShape::Sphere { radius } => Geometry::Sphere { radius },
-    }
 }
 
 impl WorldBuilder {
@@ -123,9 +115,8 @@ impl WorldBuilder {
                     &Vector3::zeros(),
                     object.inertia(),
                 );
-                let collider =
-                    shape_collider(&object_geometry(object.shape()), &Placement::identity())
-                        .map_err(WorldError::InvalidObject)?;
+                let collider = shape_collider(object.shape(), &Placement::identity())
+                    .map_err(WorldError::InvalidObject)?;
                 let c = colliders.insert_with_parent(collider, h, &mut bodies);
                 owners.insert(c, Body::Object);
                 Some((object, h))

@@ -28,7 +28,7 @@ mod world;
 pub use builder::WorldBuilder;
 pub use error::WorldError;
 pub use measurement::{Body, Contact, GraspMeasurement, ObjectMeasurement};
-pub use object::{Object, ObjectMass, ObjectShape};
+pub use object::{Object, ObjectMass};
 pub use settings::WorldSettings;
 pub use spec::{GraspSpec, RobotSpec};
 pub use world::World;

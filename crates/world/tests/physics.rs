@@ -2,12 +2,11 @@
 //! static hold, open-loop tracking), and the grip-wrench sensing must read a known wrench.
 
 use loadshare_dynamics::{
-    Data, ExternalWrench, Model, Placement, crba, forward_kinematics, frame_placement, gravity,
-    rnea,
+    Data, ExternalWrench, Geometry, Model, Placement, crba, forward_kinematics, frame_placement,
+    gravity, rnea,
 };
 use loadshare_world::{
-    Body, GraspSpec, Object, ObjectMass, ObjectShape, RobotSpec, World, WorldBuilder, WorldError,
-    WorldSettings,
+    Body, GraspSpec, Object, ObjectMass, RobotSpec, World, WorldBuilder, WorldError, WorldSettings,
 };
 use nalgebra::{Matrix3, Vector3, Vector6};
 use rand::{Rng, SeedableRng, rngs::StdRng};
@@ -199,7 +198,7 @@ fn hanging() -> (World, Vector6<f64>) {
     };
     let object_pose = x_tool.compose(&grip_in_object.inverse());
     let object = Object::new(
-        ObjectShape::Box {
+        Geometry::Box {
             size: Vector3::new(0.2, 0.1, 0.1),
         },
         ObjectMass::Mass(2.0),
@@ -257,7 +256,7 @@ fn hanging_object_reads_its_weight_and_moment() {
     );
     // The known answer from the object's statics in the simulated state: the robot carries the
     // weight, f = −m g, and its moment about the grip origin on the link, m = −(c − p) × m g.
-    let object = *world.object().unwrap();
+    let object = world.object().unwrap().clone();
     let g = world.settings().gravity;
     // About the grasp point on the object (the joint's frame 2: Rapier's impulse moment is
     // about it; the link's frame 1 is within closure_distance of it).
@@ -333,7 +332,7 @@ fn bad_input_is_a_typed_error() {
             q0: Q_UR5.to_vec(),
         });
         b.object(
-            Object::new(ObjectShape::Sphere { radius: 0.05 }, ObjectMass::Mass(1.0)).unwrap(),
+            Object::new(Geometry::Sphere { radius: 0.05 }, ObjectMass::Mass(1.0)).unwrap(),
             Placement {
                 rotation: Matrix3::identity(),
                 translation: object_at,
