@@ -64,20 +64,28 @@ fn bench(c: &mut Criterion) {
     let mut scratch = Vec::new();
     let mut solver = LoadSolver::new();
     // The Rapier step of the cell alone.
-    let mut b = WorldBuilder::new(WorldSettings::default());
-    for (r, q) in config.robots.iter().zip(&q0) {
-        b.robot(RobotSpec {
-            name: r.name.clone(),
-            model: r.model.clone(),
-            base: r.base,
-            q0: q.clone(),
-        });
-    }
-    b.object(config.object.clone(), s0.placement());
-    for (i, r) in config.robots.iter().enumerate() {
+    let mut b = WorldBuilder::new(
+        WorldSettings::default(),
+        config.object.clone(),
+        s0.placement(),
+    );
+    let world_arms: Vec<_> = config
+        .robots
+        .iter()
+        .zip(&q0)
+        .map(|(r, q)| {
+            b.robot(RobotSpec {
+                name: r.name.clone(),
+                model: std::sync::Arc::new(r.model.clone()),
+                base: r.base,
+                q0: q.clone(),
+            })
+        })
+        .collect();
+    for (r, &robot) in config.robots.iter().zip(&world_arms) {
         b.grasp(GraspSpec {
-            robot: i,
-            frame: r.grip_frame.clone(),
+            robot,
+            frame: r.model.frame_index(&r.grip_frame).unwrap(),
             grip_in_object: r.grip_in_object,
         });
     }
@@ -90,10 +98,10 @@ fn bench(c: &mut Criterion) {
         .unwrap()
         .torques
         .clone();
-    for (i, tau) in hold.iter().enumerate() {
-        world.set_torques(i, tau.as_slice()).unwrap();
+    for (i, (tau, &arm)) in hold.iter().zip(&world_arms).enumerate() {
+        world.set_torques(arm, tau.as_slice()).unwrap();
         world
-            .set_servo(i, &q0[i], &zero, &[200.0; 6], &[5.0; 6])
+            .set_servo(arm, &q0[i], &zero, &[200.0; 6], &[5.0; 6])
             .unwrap();
     }
     c.bench_function("world_step_two_ur5", |bch| {

@@ -35,7 +35,7 @@ use loadshare_solver::{
     ObjectState, ReferenceQpSettings, SolverError, solve_with_method,
 };
 use loadshare_world::{
-    Body, GraspMeasurement, GraspSpec, Object, RobotSpec, World, WorldBuilder, WorldError,
+    Body, GraspHandle, GraspSpec, Object, RobotHandle, RobotSpec, World, WorldBuilder, WorldError,
     WorldSettings,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
@@ -626,6 +626,10 @@ pub struct Runner<'c> {
     dist: TickDistribution,
     projectors: InternalProjectors,
     world: World,
+    /// Robot `i`'s handle in the world.
+    world_robots: Vec<RobotHandle>,
+    /// Robot `i`'s grasp's handle in the world.
+    world_grasps: Vec<GraspHandle>,
     records: Records,
     status: Option<RunStatus>,
     // Per-tick buffers (no allocation in a tick).
@@ -662,6 +666,7 @@ impl<'c> Runner<'c> {
         let n: Vec<usize> = config.robots.iter().map(|r| r.model.nv()).collect();
 
         let mut robots = Vec::with_capacity(l);
+        let mut grip_frames = Vec::with_capacity(l);
         for r in &config.robots {
             let mut cr = CellRobot::new(r.name.clone(), r.model.clone(), r.base, &r.grip_frame)?;
             // The plan keeps `torque_margin` of each bound for the feedback.
@@ -671,6 +676,7 @@ impl<'c> Runner<'c> {
             cr.tau_max =
                 DVector::from_iterator(r.tau_max.len(), r.tau_max.iter().map(|t| t * keep));
             cr.weights = DVector::from_column_slice(&r.weights);
+            grip_frames.push(cr.grip_frame);
             robots.push(cr);
         }
         let mut cell = CooperativeCell::new(robots);
@@ -701,32 +707,46 @@ impl<'c> Runner<'c> {
         };
         let projectors = InternalProjectors::new(config)?;
 
-        let mut builder = WorldBuilder::new(WorldSettings {
-            dt,
-            substeps: config.substeps,
-            gravity: g,
-            ground: config.ground,
-            ..WorldSettings::default()
-        });
-        for (i, r) in config.robots.iter().enumerate() {
-            builder.robot(RobotSpec {
-                name: r.name.clone(),
-                model: r.model.clone(),
-                base: r.base,
-                q0: planned.q[i][..n[i]].to_vec(),
-            });
-        }
-        builder.object(config.object.clone(), planned.samples[0].placement());
-        for (i, r) in config.robots.iter().enumerate() {
-            builder.grasp(GraspSpec {
-                robot: i,
-                frame: r.grip_frame.clone(),
-                grip_in_object: r.grip_in_object,
-            });
-        }
+        let mut builder = WorldBuilder::new(
+            WorldSettings {
+                dt,
+                substeps: config.substeps,
+                gravity: g,
+                ground: config.ground,
+                ..WorldSettings::default()
+            },
+            config.object.clone(),
+            planned.samples[0].placement(),
+        );
+        let world_robots: Vec<RobotHandle> = config
+            .robots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                builder.robot(RobotSpec {
+                    name: r.name.clone(),
+                    model: std::sync::Arc::new(r.model.clone()),
+                    base: r.base,
+                    q0: planned.q[i][..n[i]].to_vec(),
+                })
+            })
+            .collect();
+        let world_grasps: Vec<GraspHandle> = config
+            .robots
+            .iter()
+            .zip(&world_robots)
+            .zip(&grip_frames)
+            .map(|((r, &robot), &frame)| {
+                builder.grasp(GraspSpec {
+                    robot,
+                    frame,
+                    grip_in_object: r.grip_in_object,
+                })
+            })
+            .collect();
         let mut world = builder.build()?;
         for (i, &m) in n.iter().enumerate() {
-            world.set_joint_state(i, &planned.q[i][..m], &planned.qd[i][..m])?;
+            world.set_joint_state(world_robots[i], &planned.q[i][..m], &planned.qd[i][..m])?;
         }
         let s0 = &planned.samples[0];
         world.set_object_velocity(&s0.velocity, &s0.angular_velocity);
@@ -771,6 +791,8 @@ impl<'c> Runner<'c> {
             dist,
             projectors,
             world,
+            world_robots,
+            world_grasps,
             records,
             status: None,
             mid_q,
@@ -937,8 +959,9 @@ impl<'c> Runner<'c> {
         let mut clamps = 0u32;
         for i in 0..l {
             let m = self.n[i];
-            let q = self.world.joint_positions(i).unwrap_or(&[]);
-            let qd = self.world.joint_velocities(i).unwrap_or(&[]);
+            let arm = self.world_robots[i];
+            let q = self.world.joint_positions(arm);
+            let qd = self.world.joint_velocities(arm);
             let r = &config.robots[i];
             let q_ref = &self.planned.q[i][(k + 1) * m..(k + 2) * m];
             let qd_ref = &self.planned.qd[i][(k + 1) * m..(k + 2) * m];
@@ -958,9 +981,9 @@ impl<'c> Runner<'c> {
                     self.kd[i][j] = r.kd[j];
                 }
             }
-            self.world.set_torques(i, &self.tau_cmd[i])?;
+            self.world.set_torques(arm, &self.tau_cmd[i])?;
             self.world
-                .set_servo(i, q_ref, qd_ref, &self.kp[i], &self.kd[i])?;
+                .set_servo(arm, q_ref, qd_ref, &self.kp[i], &self.kd[i])?;
         }
 
         // 4. The world.
@@ -990,9 +1013,7 @@ impl<'c> Runner<'c> {
         let records = &mut self.records;
         let planned = &self.planned;
         let s1 = &planned.samples[k + 1];
-        let o = world
-            .object_state()
-            .ok_or_else(|| RunError::Config("the world has no object".into()))?;
+        let o = world.object_state();
         records.object.push(ObjectTick {
             plan_position: s1.position,
             plan_quaternion: World::quaternion_of(&s1.rotation),
@@ -1010,24 +1031,18 @@ impl<'c> Runner<'c> {
         for (i, &m) in self.n.iter().enumerate() {
             let a = &mut records.arms[i];
             let span = (k + 1) * m..(k + 2) * m;
-            a.q.extend_from_slice(world.joint_positions(i).unwrap_or(&[]));
-            a.qd.extend_from_slice(world.joint_velocities(i).unwrap_or(&[]));
+            let arm = self.world_robots[i];
+            a.q.extend_from_slice(world.joint_positions(arm));
+            a.qd.extend_from_slice(world.joint_velocities(arm));
             a.q_plan.extend_from_slice(&planned.q[i][span.clone()]);
             a.qd_plan.extend_from_slice(&planned.qd[i][span.clone()]);
             a.qdd_plan.extend_from_slice(&planned.qdd[i][span]);
             a.tau_ff.extend_from_slice(self.dist.torques[i].as_slice());
-            a.tau_fb
-                .extend_from_slice(world.servo_torques(i).unwrap_or(&[]));
-            a.tau
-                .extend_from_slice(world.applied_torques(i).unwrap_or(&[]));
+            a.tau_fb.extend_from_slice(world.servo_torques(arm));
+            a.tau.extend_from_slice(world.applied_torques(arm));
         }
         for i in 0..l {
-            let gm = world.grasp(i).copied().unwrap_or(GraspMeasurement {
-                wrench_joint: Vector6::from_element(f64::NAN),
-                wrench_dynamics: Vector6::from_element(f64::NAN),
-                closure_distance: f64::NAN,
-                closure_angle: f64::NAN,
-            });
+            let gm = *world.grasp(self.world_grasps[i]);
             self.measured[i] = gm.wrench_joint;
             records.grasps.push(GraspTick {
                 alpha: self.dist.alpha.get(i).copied().unwrap_or(f64::NAN),

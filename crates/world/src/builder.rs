@@ -1,6 +1,6 @@
-//! [`WorldBuilder`]: collects the robots, the object and the grasps, and builds the [`World`]
-//! in a fixed order (ground, robots, object, grasps), then runs Rapier's zero-length set-up step
-//! and the t = 0 checks.
+//! [`WorldBuilder`]: takes the object, collects the robots and the grasps, and builds the
+//! [`World`] in a fixed order (ground, robots, object, grasps), then runs Rapier's zero-length
+//! set-up step and the t = 0 checks.
 
 use std::collections::HashMap;
 
@@ -19,44 +19,43 @@ use crate::multibody::SimRobot;
 use crate::object::Object;
 use crate::rigid_body::{dynamic_body, ground_body};
 use crate::settings::WorldSettings;
-use crate::spec::{GraspSpec, RobotSpec};
+use crate::spec::{GraspHandle, GraspSpec, RobotHandle, RobotSpec};
 use crate::world::World;
 
-/// Collects the robots, the object and the grasps; [`WorldBuilder::build`] makes the
+/// Takes the object, collects the robots and the grasps; [`WorldBuilder::build`] makes the
 /// [`World`].
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct WorldBuilder {
     settings: WorldSettings,
+    object: Object,
+    object_pose: Placement,
     robots: Vec<RobotSpec>,
-    object: Option<(Object, Placement)>,
     grasps: Vec<GraspSpec>,
 }
 
 impl WorldBuilder {
-    /// A builder with these settings.
-    pub fn new(settings: WorldSettings) -> Self {
+    /// A world with these settings around `object` at `object_pose` (object frame = centre of
+    /// mass, in the world), no robot yet.
+    pub fn new(settings: WorldSettings, object: Object, object_pose: Placement) -> Self {
         Self {
             settings,
-            ..Self::default()
+            object,
+            object_pose,
+            robots: Vec::new(),
+            grasps: Vec::new(),
         }
     }
 
-    /// Adds a robot; returns its index.
-    pub fn robot(&mut self, spec: RobotSpec) -> usize {
+    /// Adds a robot; its handle addresses it in the grasps and in the built [`World`].
+    pub fn robot(&mut self, spec: RobotSpec) -> RobotHandle {
         self.robots.push(spec);
-        self.robots.len() - 1
+        RobotHandle(self.robots.len() - 1)
     }
 
-    /// Sets the object and its initial pose (object frame = centre of mass, in the world).
-    pub fn object(&mut self, object: Object, pose: Placement) -> &mut Self {
-        self.object = Some((object, pose));
-        self
-    }
-
-    /// Adds a grasp; returns its index.
-    pub fn grasp(&mut self, spec: GraspSpec) -> usize {
+    /// Adds a grasp; its handle addresses its measurement in the built [`World`].
+    pub fn grasp(&mut self, spec: GraspSpec) -> GraspHandle {
         self.grasps.push(spec);
-        self.grasps.len() - 1
+        GraspHandle(self.grasps.len() - 1)
     }
 
     /// Builds the Rapier world: bodies, multibodies, colliders, grasp joints; runs a zero-length
@@ -65,8 +64,9 @@ impl WorldBuilder {
     pub fn build(self) -> Result<World, WorldError> {
         let WorldBuilder {
             settings,
-            robots: specs,
             object,
+            object_pose: pose,
+            robots: specs,
             grasps: grasp_specs,
         } = self;
         settings.validate()?;
@@ -98,56 +98,37 @@ impl WorldBuilder {
             )?);
         }
 
-        let object = match object {
-            Some((object, pose)) => {
-                if !pose
-                    .translation
-                    .iter()
-                    .chain(pose.rotation.iter())
-                    .all(|x| x.is_finite())
-                {
-                    return Err(WorldError::InvalidObject("pose is not finite".into()));
-                }
-                let h = dynamic_body(
-                    &mut bodies,
-                    &pose,
-                    object.mass(),
-                    &Vector3::zeros(),
-                    object.inertia(),
-                );
-                let collider = shape_collider(object.shape(), &Placement::identity())
-                    .map_err(WorldError::InvalidObject)?;
-                let c = colliders.insert_with_parent(collider, h, &mut bodies);
-                owners.insert(c, Body::Object);
-                Some((object, h))
-            }
-            None => None,
-        };
+        if !pose
+            .translation
+            .iter()
+            .chain(pose.rotation.iter())
+            .all(|x| x.is_finite())
+        {
+            return Err(WorldError::InvalidObject("pose is not finite".into()));
+        }
+        let object_body = dynamic_body(
+            &mut bodies,
+            &pose,
+            object.mass(),
+            &Vector3::zeros(),
+            object.inertia(),
+        );
+        let collider = shape_collider(object.shape(), &Placement::identity())
+            .map_err(WorldError::InvalidObject)?;
+        let c = colliders.insert_with_parent(collider, object_body, &mut bodies);
+        owners.insert(c, Body::Object);
 
         let mut grasps = Vec::with_capacity(grasp_specs.len());
         for g in grasp_specs {
-            let Some((_, object_body)) = object else {
-                return Err(WorldError::NoObject);
-            };
-            let count = robots.len();
-            let robot = robots.get(g.robot).ok_or(WorldError::RobotIndex {
-                index: g.robot,
-                count,
+            let robot = robots.get(g.robot.0).ok_or(WorldError::RobotIndex {
+                index: g.robot.0,
+                count: robots.len(),
             })?;
-            let frame =
-                robot
-                    .model
-                    .frame_index(&g.frame)
-                    .ok_or_else(|| WorldError::UnknownFrame {
-                        robot: robot.name.clone(),
-                        frame: g.frame.clone(),
-                        model: robot.model.name.clone(),
-                    })?;
             grasps.push(SimGrasp::attach(
                 &mut impulse_joints,
                 g.robot,
                 robot,
-                frame,
+                g.frame,
                 object_body,
                 g.grip_in_object,
             )?);
@@ -172,7 +153,7 @@ impl WorldBuilder {
             soft_bodies: SoftBodySet::new(),
             ccd: CCDSolver::new(),
             robots,
-            object,
+            object_body,
             grasps,
             owners,
             contacts: Vec::new(),
@@ -190,7 +171,7 @@ impl WorldBuilder {
         for r in 0..world.robots.len() {
             world.robots[r].finish(&mut world.multibody_joints)?;
             let q0 = world.robots[r].q.clone();
-            world.set_joint_state(r, &q0, &vec![0.0; q0.len()])?;
+            world.set_joint_state(RobotHandle(r), &q0, &vec![0.0; q0.len()])?;
         }
         world.update_contacts();
         if let Some(c) = world.contacts.first() {
@@ -205,7 +186,7 @@ impl WorldBuilder {
             let (d, a) = world.grasp_closure(g);
             if !(d <= tol && a <= tol) {
                 let gr = &world.grasps[g];
-                let robot = &world.robots[gr.robot];
+                let robot = &world.robots[gr.robot.0];
                 return Err(WorldError::GraspNotClosed {
                     robot: robot.name.clone(),
                     frame: robot.model.frames[gr.frame].name.clone(),

@@ -11,17 +11,14 @@ pub enum WorldError {
     /// The object description is unusable.
     #[error("object: {0}")]
     InvalidObject(String),
-    /// No object was given but a grasp needs one.
-    #[error("a grasp needs an object: none was given")]
-    NoObject,
     /// Two robots share a name.
     #[error("two robots are called `{robot}`")]
     DuplicateRobot {
         /// The name.
         robot: String,
     },
-    /// A robot index is out of range.
-    #[error("robot index {index} out of range: the world has {count} robots")]
+    /// A grasp names a robot handle that is not one of this builder's.
+    #[error("robot handle {index} out of range: the builder has {count} robots")]
     RobotIndex {
         /// Given index.
         index: usize,
@@ -67,12 +64,6 @@ pub enum WorldError {
         /// The value.
         value: f64,
     },
-    /// The base placement is not finite or its rotation is not a rotation.
-    #[error("robot `{robot}`: base placement is not a finite rigid transform")]
-    InvalidBase {
-        /// Robot name.
-        robot: String,
-    },
     /// Rapier did not build or keep the arm as one multibody (a joint it refused, a link it
     /// lost): a bug of the world crate or of Rapier, not of the input.
     #[error("robot `{robot}`: Rapier did not keep the arm as one multibody")]
@@ -95,15 +86,15 @@ pub enum WorldError {
         /// The dynamics crate's message.
         what: String,
     },
-    /// The grasp frame is not a frame of the robot's model.
-    #[error("robot `{robot}`: unknown grip frame `{frame}` (model `{model}`)")]
-    UnknownFrame {
+    /// A grasp's frame index is not an index into the robot's model frames.
+    #[error("robot `{robot}`: frame index {index} out of range: the model has {count} frames")]
+    FrameIndex {
         /// Robot name.
         robot: String,
-        /// Frame asked for.
-        frame: String,
-        /// Model name.
-        model: String,
+        /// Given index.
+        index: usize,
+        /// Number of frames of the model.
+        count: usize,
     },
     /// The grip frame is welded to the robot's fixed base: no joint moves it.
     #[error(

@@ -9,19 +9,18 @@ use rapier3d_f64::prelude::{
 use crate::error::WorldError;
 use crate::measurement::GraspMeasurement;
 use crate::multibody::SimRobot;
+use crate::spec::RobotHandle;
 
 /// A grasp in the world.
 #[derive(Clone, Debug)]
 pub(crate) struct SimGrasp {
-    /// Index of the robot.
-    pub(crate) robot: usize,
+    /// The robot.
+    pub(crate) robot: RobotHandle,
     /// Grip frame (index into the robot's model frames).
     pub(crate) frame: usize,
     pub(crate) joint: ImpulseJointHandle,
     /// The robot's body that carries the grip frame (joint body 1).
     pub(crate) link_body: RigidBodyHandle,
-    /// The object's body (joint body 2).
-    pub(crate) object_body: RigidBodyHandle,
     /// Grip frame in the carrying joint frame (= link body frame).
     pub(crate) frame_in_body: Placement,
     /// Grip frame pose in the object frame (joint body 2's local frame).
@@ -30,17 +29,26 @@ pub(crate) struct SimGrasp {
 }
 
 impl SimGrasp {
-    /// Welds robot `robot` (index `index`)'s frame `frame` to the object's body `object` at
-    /// `grip_in_object`.
+    /// Welds robot `robot` (handle `handle`)'s frame `frame` to the object's body `object` at
+    /// `grip_in_object`. Errors when `frame` is not a frame of the robot's model or is welded
+    /// to its fixed base.
     pub(crate) fn attach(
         joints: &mut ImpulseJointSet,
-        index: usize,
+        handle: RobotHandle,
         robot: &SimRobot,
         frame: usize,
         object: RigidBodyHandle,
         grip_in_object: Placement,
     ) -> Result<SimGrasp, WorldError> {
-        let f = &robot.model.frames[frame];
+        let f = robot
+            .model
+            .frames
+            .get(frame)
+            .ok_or_else(|| WorldError::FrameIndex {
+                robot: robot.name.clone(),
+                index: frame,
+                count: robot.model.frames.len(),
+            })?;
         // A grip frame welded to the fixed base would make a fixed–fixed joint, whose
         // impulses are not the wrench's components (and which cannot move the object).
         let Some(carrier) = f.parent_joint else {
@@ -59,11 +67,10 @@ impl SimGrasp {
             .contacts_enabled(false);
         let joint = joints.insert(link_body, object, joint, true);
         Ok(SimGrasp {
-            robot: index,
+            robot: handle,
             frame,
             joint,
             link_body,
-            object_body: object,
             frame_in_body,
             grip_in_object,
             measurement: GraspMeasurement::zero(),

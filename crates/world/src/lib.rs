@@ -30,5 +30,5 @@ pub use error::WorldError;
 pub use measurement::{Body, Contact, GraspMeasurement, ObjectMeasurement};
 pub use object::{Object, ObjectMass};
 pub use settings::WorldSettings;
-pub use spec::{GraspSpec, RobotSpec};
+pub use spec::{GraspHandle, GraspSpec, RobotHandle, RobotSpec};
 pub use world::World;

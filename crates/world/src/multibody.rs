@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use loadshare_dynamics::{Data, JointType, Model, Placement, RIGID_TOLERANCE, forward_kinematics};
+use loadshare_dynamics::{Data, JointType, Model, Placement, forward_kinematics};
 use nalgebra::{DVector, Vector3};
 use rapier3d_f64::dynamics::{Multibody, MultibodyLink};
 use rapier3d_f64::prelude::{
@@ -133,10 +133,6 @@ impl SimRobot {
             base,
             q0,
         } = spec;
-        let model = Arc::new(model);
-        if base.rigid_deviation() > RIGID_TOLERANCE {
-            return Err(WorldError::InvalidBase { robot: name });
-        }
         let n = model.nv();
         if n == 0 {
             return Err(WorldError::NoJoints { robot: name });
@@ -290,6 +286,27 @@ impl SimRobot {
         mb.damping_mut().fill(0.0);
         if mb.ndofs() != self.model.nv() {
             return Err(self.lost());
+        }
+        Ok(())
+    }
+
+    /// `v` has this robot's number of joints and finite entries (`argument` names it).
+    pub(crate) fn check_vector(&self, argument: &'static str, v: &[f64]) -> Result<(), WorldError> {
+        if v.len() != self.model.nv() {
+            return Err(WorldError::Length {
+                robot: self.name.clone(),
+                argument,
+                expected: self.model.nv(),
+                got: v.len(),
+            });
+        }
+        if let Some((k, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(WorldError::BadValue {
+                robot: self.name.clone(),
+                joint: self.model.joints[k].name.clone(),
+                argument,
+                value,
+            });
         }
         Ok(())
     }

@@ -95,7 +95,7 @@ impl World {
     pub(crate) fn grasp_frames(&self, g: usize) -> (Placement, Placement) {
         let gr = &self.grasps[g];
         let link = pose_from_glam(self.bodies[gr.link_body].position());
-        let object = pose_from_glam(self.bodies[gr.object_body].position());
+        let object = pose_from_glam(self.bodies[self.object_body].position());
         (
             link.compose(&gr.frame_in_body),
             object.compose(&gr.grip_in_object),
@@ -119,7 +119,7 @@ impl World {
             .impulse_joints
             .get(gr.joint)
             .ok_or_else(|| WorldError::GraspJoint {
-                robot: self.robots[gr.robot].name.clone(),
+                robot: self.robots[gr.robot.0].name.clone(),
             })?
             .impulses;
         let r1 = link_frame.rotation;
@@ -139,7 +139,7 @@ impl World {
             closure_distance: distance,
             closure_angle: angle,
         };
-        let robot = &self.robots[gr.robot];
+        let robot = &self.robots[gr.robot.0];
         if !(wrench_joint.iter().all(|x| x.is_finite())
             && distance.is_finite()
             && angle.is_finite())
@@ -169,7 +169,7 @@ impl World {
         let dt = self.settings.dt;
         let gravity = self.settings.gravity;
         let (ri, frame) = (self.grasps[g].robot, self.grasps[g].frame);
-        let robot = &mut self.robots[ri];
+        let robot = &mut self.robots[ri.0];
         let n = robot.model.nv();
         let g_base = robot.base.rotation.transpose() * gravity;
         for i in 0..n {
@@ -220,13 +220,13 @@ impl World {
 
     /// The object's state after the step is finite.
     fn check_object(&self) -> Result<(), WorldError> {
-        if let Some(o) = self.object_state()
-            && !(o
-                .position
-                .iter()
-                .chain(o.velocity.iter())
-                .chain(o.angular_velocity.iter()))
-            .all(|x| x.is_finite())
+        let o = self.object_state();
+        if !(o
+            .position
+            .iter()
+            .chain(o.velocity.iter())
+            .chain(o.angular_velocity.iter()))
+        .all(|x| x.is_finite())
         {
             return Err(WorldError::NonFinite {
                 tick: self.tick - 1,
@@ -268,18 +268,17 @@ impl World {
         }
     }
 
-    /// The object's state (see [`ObjectMeasurement`]), if there is an object.
-    pub fn object_state(&self) -> Option<ObjectMeasurement> {
-        let (_, h) = self.object.as_ref()?;
-        let b = &self.bodies[*h];
+    /// The object's state after the last step (see [`ObjectMeasurement`]).
+    pub fn object_state(&self) -> ObjectMeasurement {
+        let b = &self.bodies[self.object_body];
         let pose = b.position();
         let q = quaternion_from_glam(pose.rotation);
-        Some(ObjectMeasurement {
+        ObjectMeasurement {
             position: from_glam(pose.translation),
             rotation: q.to_rotation_matrix().into_inner(),
             quaternion: [q.w, q.i, q.j, q.k],
             velocity: from_glam(b.linvel()),
             angular_velocity: from_glam(b.angvel()),
-        })
+        }
     }
 }

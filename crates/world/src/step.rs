@@ -16,36 +16,38 @@ use loadshare_dynamics::JointType;
 
 use crate::convert::to_glam;
 use crate::error::WorldError;
+use crate::spec::RobotHandle;
 use crate::world::World;
 
 impl World {
     /// Sets robot `robot`'s explicit joint torques (N·m; N for prismatic joints), model order,
     /// for the next step and every step after until changed.
-    pub fn set_torques(&mut self, robot: usize, tau: &[f64]) -> Result<(), WorldError> {
-        self.check_robot(robot)?;
-        self.check_vector(robot, "tau", tau)?;
-        self.robots[robot].tau_cmd.copy_from_slice(tau);
+    /// Errors when `tau` has the wrong length or a non-finite entry.
+    pub fn set_torques(&mut self, robot: RobotHandle, tau: &[f64]) -> Result<(), WorldError> {
+        let r = &mut self.robots[robot.0];
+        r.check_vector("tau", tau)?;
+        r.tau_cmd.copy_from_slice(tau);
         Ok(())
     }
 
     /// Sets robot `robot`'s joint servo: Rapier's implicit spring (stiffness `kp`, N·m/rad, rest
     /// `q_ref`) and damper (`kd`, N·m·s/rad) on each DoF, plus the explicit `kd · q̇_ref`, so the
     /// servo torque is `k_p (q_ref − q⁺) + k_d (q̇_ref − q̇⁺)` evaluated implicitly (module docs).
-    /// A zero gain disables that part on that joint. Gains must be finite and ≥ 0.
+    /// A zero gain disables that part on that joint. Gains must be finite and ≥ 0; every vector
+    /// has the robot's number of joints.
     pub fn set_servo(
         &mut self,
-        robot: usize,
+        robot: RobotHandle,
         q_ref: &[f64],
         qd_ref: &[f64],
         kp: &[f64],
         kd: &[f64],
     ) -> Result<(), WorldError> {
-        self.check_robot(robot)?;
-        self.check_vector(robot, "q_ref", q_ref)?;
-        self.check_vector(robot, "qd_ref", qd_ref)?;
-        self.check_vector(robot, "kp", kp)?;
-        self.check_vector(robot, "kd", kd)?;
-        let r = &mut self.robots[robot];
+        let r = &mut self.robots[robot.0];
+        r.check_vector("q_ref", q_ref)?;
+        r.check_vector("qd_ref", qd_ref)?;
+        r.check_vector("kp", kp)?;
+        r.check_vector("kd", kd)?;
         for (k, (&p, &d)) in kp.iter().zip(kd).enumerate() {
             if p < 0.0 || d < 0.0 {
                 return Err(WorldError::BadValue {

@@ -17,7 +17,7 @@
 
 use std::collections::HashMap;
 
-use loadshare_dynamics::{Model, Placement, forward_kinematics, frame_placement};
+use loadshare_dynamics::Placement;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use rapier3d_f64::prelude::{
     BroadPhaseBvh, CCDSolver, ColliderHandle, ColliderSet, ImpulseJointSet, IntegrationParameters,
@@ -30,8 +30,8 @@ use crate::error::WorldError;
 use crate::grasp::SimGrasp;
 use crate::measurement::{Body, Contact, GraspMeasurement};
 use crate::multibody::SimRobot;
-use crate::object::Object;
 use crate::settings::WorldSettings;
+use crate::spec::{GraspHandle, RobotHandle};
 
 /// The simulated cell (module docs).
 pub struct World {
@@ -48,7 +48,8 @@ pub struct World {
     pub(crate) soft_bodies: SoftBodySet,
     pub(crate) ccd: CCDSolver,
     pub(crate) robots: Vec<SimRobot>,
-    pub(crate) object: Option<(Object, RigidBodyHandle)>,
+    /// The object's body.
+    pub(crate) object_body: RigidBodyHandle,
     pub(crate) grasps: Vec<SimGrasp>,
     /// What each collider belongs to.
     pub(crate) owners: HashMap<ColliderHandle, Body>,
@@ -75,17 +76,17 @@ impl std::fmt::Debug for World {
 impl World {
     /// Teleports robot `robot` to joint positions `q` and velocities `qd` (model order), runs
     /// Rapier's forward kinematics and moves its bodies. The grasps are not re-closed: use it to
-    /// set up a state, not during a closed-chain run.
+    /// set up a state, not during a closed-chain run. Errors when a vector has the wrong length
+    /// or a non-finite entry.
     pub fn set_joint_state(
         &mut self,
-        robot: usize,
+        robot: RobotHandle,
         q: &[f64],
         qd: &[f64],
     ) -> Result<(), WorldError> {
-        self.check_robot(robot)?;
-        self.check_vector(robot, "q", q)?;
-        self.check_vector(robot, "qd", qd)?;
-        let rb = &mut self.robots[robot];
+        let rb = &mut self.robots[robot.0];
+        rb.check_vector("q", q)?;
+        rb.check_vector("qd", qd)?;
         let n = rb.model.nv();
         let mb = rb.multibody_mut(&mut self.multibody_joints)?;
         let mut disp = vec![0.0; mb.ndofs()];
@@ -116,49 +117,9 @@ impl World {
         velocity: &Vector3<f64>,
         angular_velocity: &Vector3<f64>,
     ) {
-        if let Some((_, h)) = self.object {
-            let b = &mut self.bodies[h];
-            b.set_linvel(to_glam(velocity), true);
-            b.set_angvel(to_glam(angular_velocity), true);
-        }
-    }
-
-    pub(crate) fn check_robot(&self, robot: usize) -> Result<(), WorldError> {
-        if robot < self.robots.len() {
-            Ok(())
-        } else {
-            Err(WorldError::RobotIndex {
-                index: robot,
-                count: self.robots.len(),
-            })
-        }
-    }
-
-    /// `v` has robot `robot`'s number of joints and finite entries.
-    pub(crate) fn check_vector(
-        &self,
-        robot: usize,
-        argument: &'static str,
-        v: &[f64],
-    ) -> Result<(), WorldError> {
-        let r = &self.robots[robot];
-        if v.len() != r.model.nv() {
-            return Err(WorldError::Length {
-                robot: r.name.clone(),
-                argument,
-                expected: r.model.nv(),
-                got: v.len(),
-            });
-        }
-        if let Some((k, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(WorldError::BadValue {
-                robot: r.name.clone(),
-                joint: r.model.joints[k].name.clone(),
-                argument,
-                value,
-            });
-        }
-        Ok(())
+        let b = &mut self.bodies[self.object_body];
+        b.set_linvel(to_glam(velocity), true);
+        b.set_angvel(to_glam(angular_velocity), true);
     }
 
     // ---------------------------------------------------------------- accessors
@@ -168,91 +129,34 @@ impl World {
         &self.settings
     }
 
-    /// Steps taken (the zero-length set-up step is not counted).
-    pub fn tick(&self) -> u64 {
-        self.tick
-    }
-
-    /// Simulated time (s).
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
-    /// Number of robots.
-    pub fn num_robots(&self) -> usize {
-        self.robots.len()
-    }
-
-    /// Robot `robot`'s name.
-    pub fn robot_name(&self, robot: usize) -> Option<&str> {
-        self.robots.get(robot).map(|r| r.name.as_str())
-    }
-
-    /// Robot `robot`'s model.
-    pub fn robot_model(&self, robot: usize) -> Option<&Model> {
-        self.robots.get(robot).map(|r| &*r.model)
-    }
-
     /// Joint positions after the last step (rad, m; model order).
-    pub fn joint_positions(&self, robot: usize) -> Option<&[f64]> {
-        self.robots.get(robot).map(|r| r.q.as_slice())
+    pub fn joint_positions(&self, robot: RobotHandle) -> &[f64] {
+        &self.robots[robot.0].q
     }
 
     /// Joint velocities after the last step (rad/s, m/s).
-    pub fn joint_velocities(&self, robot: usize) -> Option<&[f64]> {
-        self.robots.get(robot).map(|r| r.qd.as_slice())
+    pub fn joint_velocities(&self, robot: RobotHandle) -> &[f64] {
+        &self.robots[robot.0].qd
     }
 
     /// The servo's generalised force over the last step (N·m, N; see `step`).
-    pub fn servo_torques(&self, robot: usize) -> Option<&[f64]> {
-        self.robots.get(robot).map(|r| r.tau_servo.as_slice())
+    pub fn servo_torques(&self, robot: RobotHandle) -> &[f64] {
+        &self.robots[robot.0].tau_servo
     }
 
     /// Everything applied at the joints over the last step: explicit torques plus servo.
-    pub fn applied_torques(&self, robot: usize) -> Option<&[f64]> {
-        self.robots.get(robot).map(|r| r.tau_applied.as_slice())
+    pub fn applied_torques(&self, robot: RobotHandle) -> &[f64] {
+        &self.robots[robot.0].tau_applied
     }
 
-    /// The object's mass properties.
-    pub fn object(&self) -> Option<&Object> {
-        self.object.as_ref().map(|(o, _)| o)
-    }
-
-    /// Number of grasps.
-    pub fn num_grasps(&self) -> usize {
-        self.grasps.len()
-    }
-
-    /// Grasp `g`'s robot index.
-    pub fn grasp_robot(&self, g: usize) -> Option<usize> {
-        self.grasps.get(g).map(|x| x.robot)
-    }
-
-    /// Grasp `g`'s measurement after the last step.
-    pub fn grasp(&self, g: usize) -> Option<&GraspMeasurement> {
-        self.grasps.get(g).map(|x| &x.measurement)
+    /// Grasp `grasp`'s measurement after the last step.
+    pub fn grasp(&self, grasp: GraspHandle) -> &GraspMeasurement {
+        &self.grasps[grasp.0].measurement
     }
 
     /// Contacts after the last step (see [`Contact`]).
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
-    }
-
-    /// Collider pairs the narrow phase tracks (near each other per the broad phase), and how
-    /// many of them touch: a diagnostic of the collision-detection cost.
-    pub fn contact_pair_counts(&self) -> (usize, usize) {
-        let mut tracked = 0;
-        let mut touching = 0;
-        for pair in self.narrow_phase.contact_graph().interactions() {
-            tracked += 1;
-            if pair
-                .find_deepest_contact()
-                .is_some_and(|(_, c)| c.dist <= 0.0)
-            {
-                touching += 1;
-            }
-        }
-        (tracked, touching)
     }
 
     /// Things noticed while building (mesh geometry not simulated, …).
@@ -261,21 +165,28 @@ impl World {
     }
 
     /// World placement of robot `robot`'s frame `frame` (index into its model's frames) from
-    /// Rapier's bodies (not from the dynamics crate).
-    pub fn frame_pose(&self, robot: usize, frame: usize) -> Option<Placement> {
-        let r = self.robots.get(robot)?;
-        let f = r.model.frames.get(frame)?;
+    /// Rapier's bodies (not from the dynamics crate). Errors when `frame` is out of range.
+    pub fn frame_pose(&self, robot: RobotHandle, frame: usize) -> Result<Placement, WorldError> {
+        let r = &self.robots[robot.0];
+        let f = r
+            .model
+            .frames
+            .get(frame)
+            .ok_or_else(|| WorldError::FrameIndex {
+                robot: r.name.clone(),
+                index: frame,
+                count: r.model.frames.len(),
+            })?;
         let body = f.parent_joint.map_or(r.base_body, |i| r.bodies[i]);
         let p = pose_from_glam(self.bodies[body].position());
-        Some(p.compose(&f.placement))
+        Ok(p.compose(&f.placement))
     }
 
     /// Rapier's joint-space mass matrix of robot `robot` at its current configuration,
     /// rebuilt from the multibody's augmented mass (`M + dt·damping + dt²·k + armature` with
     /// `dt = 0` and no armature: exactly `M`), model joint order (kg·m², …).
-    pub fn rapier_mass_matrix(&mut self, robot: usize) -> Result<DMatrix<f64>, WorldError> {
-        self.check_robot(robot)?;
-        let r = &self.robots[robot];
+    pub fn rapier_mass_matrix(&mut self, robot: RobotHandle) -> Result<DMatrix<f64>, WorldError> {
+        let r = &self.robots[robot.0];
         let n = r.model.nv();
         let mb = r.multibody_mut(&mut self.multibody_joints)?;
         // Re-runs FK and assembles the mass matrix with dt = 0 (no kinematic DoF here, so the
@@ -285,27 +196,6 @@ impl World {
         let mut m = lu.l() * lu.u();
         lu.p().inv_permute_rows(&mut m);
         Ok(DMatrix::from_fn(n, n, |a, b| m[(r.dofs[a], r.dofs[b])]))
-    }
-
-    /// Robot `robot`'s frame `frame` grip pose from the dynamics crate's forward kinematics at
-    /// the current joint positions, world (used to cross-check Rapier's kinematics).
-    pub fn model_frame_pose(
-        &mut self,
-        robot: usize,
-        frame: usize,
-    ) -> Result<Placement, WorldError> {
-        self.check_robot(robot)?;
-        let r = &mut self.robots[robot];
-        let n = r.model.nv();
-        let err = |name: &str| WorldError::Length {
-            robot: name.to_string(),
-            argument: "q",
-            expected: n,
-            got: n,
-        };
-        forward_kinematics(&r.model, &mut r.data, &r.q).map_err(|_| err(&r.name))?;
-        let x = frame_placement(&r.model, &r.data, frame).map_err(|_| err(&r.name))?;
-        Ok(r.base.compose(&x))
     }
 
     /// Rotation helper for tests and callers that hold a glam-free API: the object's

@@ -5,25 +5,30 @@ use loadshare_dynamics::{
     Data, ExternalWrench, Geometry, Model, Placement, crba, forward_kinematics, frame_placement,
     gravity, rnea,
 };
+use std::sync::Arc;
+
 use loadshare_world::{
-    Body, GraspSpec, Object, ObjectMass, RobotSpec, World, WorldBuilder, WorldError, WorldSettings,
+    Body, GraspHandle, GraspSpec, Object, ObjectMass, RobotHandle, RobotSpec, World, WorldBuilder,
+    WorldError, WorldSettings,
 };
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix4, Rotation3, Vector3, Vector6};
 use rand::{Rng, SeedableRng, rngs::StdRng};
 
 fn asset(name: &str) -> String {
     format!("{}/../../assets/urdf/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
-fn ur5() -> Model {
-    Model::from_urdf_file(asset("ur5.urdf")).unwrap()
+fn ur5() -> Arc<Model> {
+    Arc::new(Model::from_urdf_file(asset("ur5.urdf")).unwrap())
 }
 
-fn panda() -> Model {
-    Model::from_urdf_file(asset("panda.urdf"))
-        .unwrap()
-        .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
-        .unwrap()
+fn panda() -> Arc<Model> {
+    Arc::new(
+        Model::from_urdf_file(asset("panda.urdf"))
+            .unwrap()
+            .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
+            .unwrap(),
+    )
 }
 
 /// A UR5 pose away from singularities with the tool horizontal, in front of the base.
@@ -36,15 +41,28 @@ fn no_ground() -> WorldSettings {
     }
 }
 
-fn one_arm(model: Model, q0: &[f64], settings: WorldSettings) -> World {
-    let mut b = WorldBuilder::new(settings);
-    b.robot(RobotSpec {
+/// A builder whose object is out of every test's way: a 1 kg, 5 cm sphere 100 m up, 100 m
+/// aside. It falls freely (4.5 s to the ground, longer than any test here runs) and touches
+/// nothing.
+fn parked_object(settings: WorldSettings) -> WorldBuilder {
+    let sphere = Object::new(Geometry::Sphere { radius: 0.05 }, ObjectMass::Mass(1.0)).unwrap();
+    let pose = Placement {
+        rotation: Matrix3::identity(),
+        translation: Vector3::new(100.0, 0.0, 100.0),
+    };
+    WorldBuilder::new(settings, sphere, pose)
+}
+
+/// One arm `arm` at the origin, at `q0`, next to the parked object.
+fn one_arm(model: Arc<Model>, q0: &[f64], settings: WorldSettings) -> (World, RobotHandle) {
+    let mut b = parked_object(settings);
+    let arm = b.robot(RobotSpec {
         name: "arm".into(),
         model,
         base: Placement::identity(),
         q0: q0.to_vec(),
     });
-    b.build().unwrap()
+    (b.build().unwrap(), arm)
 }
 
 fn random_q(model: &Model, rng: &mut StdRng) -> Vec<f64> {
@@ -63,12 +81,12 @@ fn rapier_mass_matrix_equals_crba() {
     let mut rng = StdRng::seed_from_u64(7);
     for model in [ur5(), panda()] {
         let n = model.nv();
-        let mut world = one_arm(model.clone(), &vec![0.0; n], no_ground());
+        let (mut world, arm) = one_arm(model.clone(), &vec![0.0; n], no_ground());
         let mut data = Data::new(&model);
         for _ in 0..20 {
             let q = random_q(&model, &mut rng);
-            world.set_joint_state(0, &q, &vec![0.0; n]).unwrap();
-            let m = world.rapier_mass_matrix(0).unwrap();
+            world.set_joint_state(arm, &q, &vec![0.0; n]).unwrap();
+            let m = world.rapier_mass_matrix(arm).unwrap();
             let d = crba(&model, &mut data, &q).unwrap().clone();
             let err = (&m - &d).amax() / d.amax();
             // Two independent O(n) algorithms in f64 (Rapier: Jᵀ M J over body Jacobians with
@@ -82,20 +100,65 @@ fn rapier_mass_matrix_equals_crba() {
     }
 }
 
+/// The UR5's tool0 in its base_link frame at `q`, by hand: Universal Robots' published DH table
+/// for the UR5 (standard DH, `T_i = Rot_z(θ_i) Trans_z(d_i) Trans_x(a_i) Rot_x(α_i)`, θ_i = q_i),
+/// with d = (0.089159, 0, 0, 0.10915, 0.09465, 0.0823) m, a = (0, −0.425, −0.39225, 0, 0, 0) m,
+/// α = (π/2, 0, 0, π/2, −π/2, 0). ROS's base_link is the DH base turned by π about z, and
+/// tool0 is the DH flange frame. Nothing here comes from the URDF or the dynamics crate.
+fn ur5_tool0_by_dh(q: &[f64; 6]) -> Placement {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let d = [0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823];
+    let a = [0.0, -0.425, -0.39225, 0.0, 0.0, 0.0];
+    let alpha = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
+    let mut t = Rotation3::from_axis_angle(&Vector3::z_axis(), PI).to_homogeneous();
+    for i in 0..6 {
+        let (st, ct) = q[i].sin_cos();
+        let (sa, ca) = alpha[i].sin_cos();
+        #[rustfmt::skip]
+        let ti = Matrix4::new(
+            ct, -st * ca,  st * sa, a[i] * ct,
+            st,  ct * ca, -ct * sa, a[i] * st,
+            0.0,      sa,       ca,      d[i],
+            0.0,     0.0,      0.0,       1.0,
+        );
+        t *= ti;
+    }
+    Placement {
+        rotation: t.fixed_view::<3, 3>(0, 0).into_owned(),
+        translation: t.fixed_view::<3, 1>(0, 3).into_owned(),
+    }
+}
+
 #[test]
 fn rapier_kinematics_equals_forward_kinematics() {
     let model = ur5();
-    let mut world = one_arm(model.clone(), &Q_UR5, no_ground());
+    let (world, arm) = one_arm(model.clone(), &Q_UR5, no_ground());
     let mut data = Data::new(&model);
     forward_kinematics(&model, &mut data, &Q_UR5).unwrap();
+    // Rapier's link poses (its own multibody forward kinematics, after the set-up step) against
+    // the dynamics crate's, frame by frame.
     for f in 0..model.frames.len() {
         let ours = frame_placement(&model, &data, f).unwrap();
-        let theirs = world.frame_pose(0, f).unwrap();
+        let theirs = world.frame_pose(arm, f).unwrap();
         // Two products of ≤ 8 rigid transforms in f64.
         assert!((ours.translation - theirs.translation).amax() < 1e-12);
         assert!((ours.rotation - theirs.rotation).amax() < 1e-12);
-        let via_model = world.model_frame_pose(0, f).unwrap();
-        assert!((via_model.translation - ours.translation).amax() < 1e-15);
+    }
+    // Both against the hand-computed DH pose of tool0. The URDF's origins are the DH lengths as
+    // printed and its rpy angles π/2 to 16 digits, so only rounding separates them: ≤ 14 rigid
+    // products in f64, measured 2.2e-16 on both; 1e-13 is that with a margin.
+    let tool = model.frame_index("tool0").unwrap();
+    let dh = ur5_tool0_by_dh(&Q_UR5);
+    for (who, x) in [
+        ("dynamics", frame_placement(&model, &data, tool).unwrap()),
+        ("Rapier", world.frame_pose(arm, tool).unwrap()),
+    ] {
+        let dt = (x.translation - dh.translation).amax();
+        let dr = (x.rotation - dh.rotation).amax();
+        assert!(
+            dt < 1e-13 && dr < 1e-13,
+            "{who}: {dt:e} m, {dr:e} off the DH pose"
+        );
     }
 }
 
@@ -105,12 +168,12 @@ fn static_hold_with_gravity_torques() {
     let mut data = Data::new(&model);
     let g = WorldSettings::default().gravity;
     let tau = gravity(&model, &mut data, &Q_UR5, &g).unwrap().clone();
-    let mut world = one_arm(model, &Q_UR5, no_ground());
-    world.set_torques(0, tau.as_slice()).unwrap();
+    let (mut world, arm) = one_arm(model, &Q_UR5, no_ground());
+    world.set_torques(arm, tau.as_slice()).unwrap();
     let mut worst: f64 = 0.0;
     for _ in 0..2000 {
         world.step().unwrap();
-        let q = world.joint_positions(0).unwrap();
+        let q = world.joint_positions(arm);
         for (a, b) in q.iter().zip(&Q_UR5) {
             worst = worst.max((a - b).abs());
         }
@@ -139,8 +202,8 @@ fn open_loop_error(with_velocity_terms: bool) -> f64 {
     let settings = no_ground();
     let g = settings.gravity;
     let (q0, qd0, _) = brisk(0.0, &Q_UR5);
-    let mut world = one_arm(model.clone(), &q0, settings);
-    world.set_joint_state(0, &q0, &qd0).unwrap();
+    let (mut world, arm) = one_arm(model.clone(), &q0, settings);
+    world.set_joint_state(arm, &q0, &qd0).unwrap();
     let dt = settings.dt;
     let zero = [0.0; 6];
     let mut worst: f64 = 0.0;
@@ -152,13 +215,13 @@ fn open_loop_error(with_velocity_terms: bool) -> f64 {
         let tau = rnea(&model, &mut data, &q, qd_used, &qdd, &g, &[])
             .unwrap()
             .clone();
-        world.set_torques(0, tau.as_slice()).unwrap();
+        world.set_torques(arm, tau.as_slice()).unwrap();
         if world.step().is_err() {
             // Diverged (overspeed): as bad as it gets.
             return f64::INFINITY;
         }
         let (qp, _, _) = brisk(t + dt, &Q_UR5);
-        let qs = world.joint_positions(0).unwrap();
+        let qs = world.joint_positions(arm);
         for (a, b) in qs.iter().zip(&qp) {
             worst = worst.max((a - b).abs());
         }
@@ -181,8 +244,17 @@ fn open_loop_tracking_with_inverse_dynamics() {
     );
 }
 
-/// The object hangs from the UR5's tool0 at rest; τ = G + Jᵀ F holds it.
-fn hanging() -> (World, Vector6<f64>) {
+/// The object hangs from the UR5 `arm`'s tool0 at rest; τ = G + Jᵀ F holds it.
+struct Hanging {
+    world: World,
+    arm: RobotHandle,
+    grasp: GraspHandle,
+    object: Object,
+    /// The planned grip wrench (robot on object, world axes, about the grasp point).
+    wrench: Vector6<f64>,
+}
+
+fn hanging() -> Hanging {
     let model = ur5();
     let mut data = Data::new(&model);
     let settings = no_ground();
@@ -217,38 +289,49 @@ fn hanging() -> (World, Vector6<f64>) {
     let tau = rnea(&model, &mut data, &Q_UR5, &zero, &zero, &g, &[ext])
         .unwrap()
         .clone();
-    let mut b = WorldBuilder::new(settings);
-    b.robot(RobotSpec {
+    let mut b = WorldBuilder::new(settings, object.clone(), object_pose);
+    let arm = b.robot(RobotSpec {
         name: "arm".into(),
         model,
         base: Placement::identity(),
         q0: Q_UR5.to_vec(),
     });
-    b.object(object, object_pose);
-    b.grasp(GraspSpec {
-        robot: 0,
-        frame: "tool0".into(),
+    let grasp = b.grasp(GraspSpec {
+        robot: arm,
+        frame: tool,
         grip_in_object,
     });
     let mut world = b.build().unwrap();
-    world.set_torques(0, tau.as_slice()).unwrap();
-    (world, wrench)
+    world.set_torques(arm, tau.as_slice()).unwrap();
+    Hanging {
+        world,
+        arm,
+        grasp,
+        object,
+        wrench,
+    }
 }
 
 #[test]
 fn hanging_object_reads_its_weight_and_moment() {
-    let (mut world, planned) = hanging();
+    let Hanging {
+        mut world,
+        arm,
+        grasp,
+        object,
+        wrench: planned,
+    } = hanging();
     // Open loop the hanging arm is an unstable equilibrium (the grasp's small compliance
     // shifts it): a stiff implicit servo on the planned q makes it stable, so the state
     // settles and the sensors can be read at rest. Its torque is part of τ_applied.
     let kp = [500.0; 6];
     let kd = [20.0; 6];
-    world.set_servo(0, &Q_UR5, &[0.0; 6], &kp, &kd).unwrap();
+    world.set_servo(arm, &Q_UR5, &[0.0; 6], &kp, &kd).unwrap();
     for _ in 0..3000 {
         world.step().unwrap();
     }
-    let m = *world.grasp(0).unwrap();
-    let o = world.object_state().unwrap();
+    let m = *world.grasp(grasp);
+    let o = world.object_state();
     // It hangs still.
     assert!(
         o.velocity.norm() < 1e-6 && o.angular_velocity.norm() < 1e-6,
@@ -256,7 +339,6 @@ fn hanging_object_reads_its_weight_and_moment() {
     );
     // The known answer from the object's statics in the simulated state: the robot carries the
     // weight, f = −m g, and its moment about the grip origin on the link, m = −(c − p) × m g.
-    let object = world.object().unwrap().clone();
     let g = world.settings().gravity;
     // About the grasp point on the object (the joint's frame 2: Rapier's impulse moment is
     // about it; the link's frame 1 is within closure_distance of it).
@@ -295,25 +377,31 @@ fn wrong_force_moves_the_object() {
     // The same set-up without the Jᵀ F part: the arm only holds itself, the object falls and
     // drags the arm down — the sensing must then see a different wrench (the test above could
     // otherwise pass with any constant).
-    let (mut world, expected) = hanging();
-    let model = world.robot_model(0).unwrap().clone();
+    let Hanging {
+        mut world,
+        arm,
+        grasp,
+        wrench: expected,
+        ..
+    } = hanging();
+    let model = ur5();
     let mut data = Data::new(&model);
     let g = world.settings().gravity;
     let tau = gravity(&model, &mut data, &Q_UR5, &g).unwrap().clone();
-    world.set_torques(0, tau.as_slice()).unwrap();
+    world.set_torques(arm, tau.as_slice()).unwrap();
     for _ in 0..50 {
         world.step().unwrap();
     }
-    let o = world.object_state().unwrap();
+    let o = world.object_state();
     assert!(o.velocity.z < -1e-3, "the object should sag: {o:?}");
-    let m = world.grasp(0).unwrap();
+    let m = world.grasp(grasp);
     assert!((m.wrench_joint - expected).norm() > 0.1 * expected.norm());
 }
 
 #[test]
 fn bad_input_is_a_typed_error() {
     let model = ur5();
-    let mut b = WorldBuilder::new(no_ground());
+    let mut b = parked_object(no_ground());
     b.robot(RobotSpec {
         name: "arm".into(),
         model: model.clone(),
@@ -322,44 +410,47 @@ fn bad_input_is_a_typed_error() {
     });
     assert!(matches!(b.build(), Err(WorldError::Length { .. })));
 
-    // One UR5 at Q_UR5 holding a small sphere at `object_at` by `frame`.
-    let sphere_grasp = |frame: &str, object_at: Vector3<f64>| {
-        let mut b = WorldBuilder::new(no_ground());
-        b.robot(RobotSpec {
+    // One UR5 at Q_UR5 holding a small sphere at `object_at` by frame index `frame`.
+    let sphere_grasp = |frame: usize, object_at: Vector3<f64>| {
+        let sphere = Object::new(Geometry::Sphere { radius: 0.05 }, ObjectMass::Mass(1.0)).unwrap();
+        let pose = Placement {
+            rotation: Matrix3::identity(),
+            translation: object_at,
+        };
+        let mut b = WorldBuilder::new(no_ground(), sphere, pose);
+        let arm = b.robot(RobotSpec {
             name: "arm".into(),
             model: model.clone(),
             base: Placement::identity(),
             q0: Q_UR5.to_vec(),
         });
-        b.object(
-            Object::new(Geometry::Sphere { radius: 0.05 }, ObjectMass::Mass(1.0)).unwrap(),
-            Placement {
-                rotation: Matrix3::identity(),
-                translation: object_at,
-            },
-        );
         b.grasp(GraspSpec {
-            robot: 0,
-            frame: frame.into(),
+            robot: arm,
+            frame,
             grip_in_object: Placement::identity(),
         });
         b.build()
     };
-    let e = sphere_grasp("no_such_frame", Vector3::zeros()).unwrap_err();
-    assert!(e.to_string().contains("no_such_frame"), "{e}");
+    let frame = |name: &str| model.frame_index(name).unwrap();
+    // A frame index past the model's frames.
+    let past = model.frames.len();
+    assert!(matches!(
+        sphere_grasp(past, Vector3::zeros()),
+        Err(WorldError::FrameIndex { ref robot, index, .. }) if robot == "arm" && index == past
+    ));
     // A grip frame on the fixed base.
     assert!(matches!(
-        sphere_grasp("base_link", Vector3::zeros()),
+        sphere_grasp(frame("base_link"), Vector3::zeros()),
         Err(WorldError::GripOnBase { .. })
     ));
     // A grasp that is not closed at t = 0.
     assert!(matches!(
-        sphere_grasp("tool0", Vector3::new(2.0, 0.0, 0.0)),
+        sphere_grasp(frame("tool0"), Vector3::new(2.0, 0.0, 0.0)),
         Err(WorldError::GraspNotClosed { ref robot, .. }) if robot == "arm"
     ));
 
     // A base inside another robot.
-    let mut b = WorldBuilder::new(no_ground());
+    let mut b = parked_object(no_ground());
     for name in ["a", "b"] {
         b.robot(RobotSpec {
             name: name.into(),
@@ -391,29 +482,29 @@ fn survives(implicit: bool, limit: usize) -> (usize, f64) {
     let settings = no_ground();
     let g = settings.gravity;
     let tau_g = gravity(&model, &mut data, &Q_UR5, &g).unwrap().clone();
-    let mut world = one_arm(model, &Q_UR5, settings);
+    let (mut world, arm) = one_arm(model, &Q_UR5, settings);
     // Start 0.05 rad off on every joint so that the feedback has work to do.
     let q0: Vec<f64> = Q_UR5.iter().map(|q| q + 0.05).collect();
-    world.set_joint_state(0, &q0, &[0.0; 6]).unwrap();
+    world.set_joint_state(arm, &q0, &[0.0; 6]).unwrap();
     let (kp, kd) = ([200.0; 6], [5.0; 6]);
     if implicit {
-        world.set_torques(0, tau_g.as_slice()).unwrap();
-        world.set_servo(0, &Q_UR5, &[0.0; 6], &kp, &kd).unwrap();
+        world.set_torques(arm, tau_g.as_slice()).unwrap();
+        world.set_servo(arm, &Q_UR5, &[0.0; 6], &kp, &kd).unwrap();
     }
     for k in 0..limit {
         if !implicit {
-            let q = world.joint_positions(0).unwrap().to_vec();
-            let qd = world.joint_velocities(0).unwrap().to_vec();
+            let q = world.joint_positions(arm).to_vec();
+            let qd = world.joint_velocities(arm).to_vec();
             let tau: Vec<f64> = (0..6)
                 .map(|j| tau_g[j] + kp[j] * (Q_UR5[j] - q[j]) - kd[j] * qd[j])
                 .collect();
-            world.set_torques(0, &tau).unwrap();
+            world.set_torques(arm, &tau).unwrap();
         }
         if world.step().is_err() {
             return (k, f64::INFINITY);
         }
     }
-    let q = world.joint_positions(0).unwrap();
+    let q = world.joint_positions(arm);
     let err = q
         .iter()
         .zip(&Q_UR5)
@@ -442,7 +533,7 @@ fn contacts_outside_the_chain_are_reported() {
     // A UR5 without torques collapses under gravity onto the ground plane: the contact is
     // reported (link and ground named), not silently resolved.
     let model = ur5();
-    let mut world = one_arm(model, &Q_UR5, WorldSettings::default());
+    let (mut world, _) = one_arm(model, &Q_UR5, WorldSettings::default());
     assert!(world.contacts().is_empty(), "{:?}", world.contacts());
     let mut seen = None;
     for _ in 0..3000 {
@@ -521,8 +612,8 @@ fn stl_collision_meshes_collide_and_missing_meshes_are_diagnosed() {
       <joint name="tag_joint" type="fixed"><parent link="bob"/><child link="tag"/>
         <origin xyz="0.1 0 0"/></joint>
     </robot>"#;
-    let model = Model::from_urdf_str_in(urdf, &dir).unwrap();
-    let mut world = one_arm(model, &[0.0], WorldSettings::default());
+    let model = Arc::new(Model::from_urdf_str_in(urdf, &dir).unwrap());
+    let (mut world, _) = one_arm(model, &[0.0], WorldSettings::default());
     assert_eq!(world.diagnostics().len(), 1, "{:?}", world.diagnostics());
     assert!(world.diagnostics()[0].contains("missing.stl"));
     let mut hit = None;
