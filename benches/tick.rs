@@ -49,20 +49,28 @@ fn bench(c: &mut Criterion) {
     let mut scratch = Vec::new();
     let mut solver = LoadSolver::new();
     // The Rapier step of the cell alone.
-    let mut b = WorldBuilder::new(WorldSettings::default());
-    for (r, q) in config.arms().iter().zip(&q0) {
-        b.robot(RobotSpec {
-            name: r.name().to_string(),
-            model: (**r.model()).clone(),
-            base: *r.base(),
-            q0: q.clone(),
-        });
-    }
-    b.object(*config.object(), s0.placement());
-    for (i, r) in config.arms().iter().enumerate() {
+    let mut b = WorldBuilder::new(
+        WorldSettings::default(),
+        config.object().clone(),
+        s0.placement(),
+    );
+    let world_arms: Vec<_> = config
+        .arms()
+        .iter()
+        .zip(&q0)
+        .map(|(r, q)| {
+            b.robot(RobotSpec {
+                name: r.name().to_string(),
+                model: std::sync::Arc::clone(r.model()),
+                base: *r.base(),
+                q0: q.clone(),
+            })
+        })
+        .collect();
+    for (r, &robot) in config.arms().iter().zip(&world_arms) {
         b.grasp(GraspSpec {
-            robot: i,
-            frame: r.grip_frame_name().to_string(),
+            robot,
+            frame: r.grip_frame(),
             grip_in_object: *r.grip_in_object(),
         });
     }
@@ -75,10 +83,10 @@ fn bench(c: &mut Criterion) {
         .unwrap()
         .torques
         .clone();
-    for (i, tau) in hold.iter().enumerate() {
-        world.set_torques(i, tau.as_slice()).unwrap();
+    for (i, (tau, &arm)) in hold.iter().zip(&world_arms).enumerate() {
+        world.set_torques(arm, tau.as_slice()).unwrap();
         world
-            .set_servo(i, &q0[i], &zero, &[200.0; 6], &[5.0; 6])
+            .set_servo(arm, &q0[i], &zero, &[200.0; 6], &[5.0; 6])
             .unwrap();
     }
     c.bench_function("world_step_two_ur5", |bch| {

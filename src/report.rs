@@ -26,7 +26,7 @@
 use std::fmt::Write as _;
 
 use loadshare_dynamics::{Data, Geometry, forward_kinematics};
-use loadshare_world::{ObjectShape, World};
+use loadshare_world::World;
 use nalgebra::Vector3;
 
 use loadshare_numfmt::significant;
@@ -192,22 +192,8 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         }
     }
     js.push_str("],\"object\":{");
-    match *config.object().shape() {
-        ObjectShape::Box { size } => {
-            js.push_str("\"kind\":\"box\",\"size\":");
-            push_array(&mut js, size.as_slice());
-        }
-        ObjectShape::Cylinder { radius, length } => {
-            js.push_str("\"kind\":\"cyl\",\"r\":");
-            push_rounded_json(&mut js, radius);
-            js.push_str(",\"l\":");
-            push_rounded_json(&mut js, length);
-        }
-        ObjectShape::Sphere { radius } => {
-            js.push_str("\"kind\":\"sph\",\"r\":");
-            push_rounded_json(&mut js, radius);
-        }
-    }
+    // The object is never a mesh (`Object::new` refuses one).
+    let _ = push_shape(&mut js, config.object().shape());
     js.push_str("},\"ground\":");
     match config.ground() {
         Some(z) if z.is_finite() => push_rounded_json(&mut js, z),
@@ -489,15 +475,16 @@ fn scenario_section(html: &mut String, config: &CellSpec) {
         )
     };
     let shape = match *c.object().shape() {
-        ObjectShape::Box { size } => format!("box {} m", v3(&size)),
-        ObjectShape::Cylinder { radius, length } => {
+        Geometry::Box { size } => format!("box {} m", v3(&size)),
+        Geometry::Cylinder { radius, length } => {
             format!(
                 "cylinder r = {} m, length {} m",
                 significant(radius, 4),
                 significant(length, 4)
             )
         }
-        ObjectShape::Sphere { radius } => format!("sphere r = {} m", significant(radius, 4)),
+        Geometry::Sphere { radius } => format!("sphere r = {} m", significant(radius, 4)),
+        Geometry::Mesh { ref filename, .. } => format!("mesh {filename}"),
     };
     html.push_str("<section id=\"scenario\"><h2>Scenario</h2><table class=\"scenario\"><tbody>\n");
     let kv = |html: &mut String, k: &str, v: String| {

@@ -28,6 +28,7 @@
 //! Frames and units: world frame, SI. Grip wrenches: robot on object, world axes, at the grip
 //! point (Choi–Lee eq. 1–4).
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use loadshare_solver::{
@@ -35,7 +36,7 @@ use loadshare_solver::{
     ObjectState, ReferenceQpSettings, SolverError, solve_with_method,
 };
 use loadshare_world::{
-    GraspMeasurement, GraspSpec, Object, RobotSpec, World, WorldBuilder, WorldError,
+    GraspHandle, GraspSpec, Object, RobotHandle, RobotSpec, World, WorldBuilder, WorldError,
     WorldSettings,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
@@ -67,9 +68,6 @@ pub enum RunError {
     /// The internal-force projectors of the grasp could not be built or applied.
     #[error("internal-force projector")]
     Grasp(#[from] GraspError),
-    /// The world reported no object (it was built with one: a bug).
-    #[error("the world has no object")]
-    NoObject,
 }
 
 /// Ticks whose records are reserved up front (longer runs grow them as they go).
@@ -245,6 +243,10 @@ pub struct Runner<'c> {
     dist: TickDistribution,
     projectors: InternalProjectors,
     world: World,
+    /// Arm `i`'s handle in the world.
+    world_robots: Vec<RobotHandle>,
+    /// Arm `i`'s grasp's handle in the world.
+    world_grasps: Vec<GraspHandle>,
     records: Records,
     status: Option<RunStatus>,
     // Per-tick buffers (no allocation in a tick).
@@ -310,32 +312,45 @@ impl<'c> Runner<'c> {
         };
         let projectors = InternalProjectors::new(spec)?;
 
-        let mut builder = WorldBuilder::new(WorldSettings {
-            dt,
-            substeps: spec.substeps(),
-            gravity: g,
-            ground: spec.ground(),
-            ..WorldSettings::default()
-        });
-        for (i, a) in spec.arms().iter().enumerate() {
-            builder.robot(RobotSpec {
-                name: a.name().to_string(),
-                model: (**a.model()).clone(),
-                base: *a.base(),
-                q0: plan.arm(i).q(0).to_vec(),
-            });
-        }
-        builder.object(*spec.object(), plan.sample(0).placement());
-        for (i, a) in spec.arms().iter().enumerate() {
-            builder.grasp(GraspSpec {
-                robot: i,
-                frame: a.grip_frame_name().to_string(),
-                grip_in_object: *a.grip_in_object(),
-            });
-        }
+        let mut builder = WorldBuilder::new(
+            WorldSettings {
+                dt,
+                substeps: spec.substeps(),
+                gravity: g,
+                ground: spec.ground(),
+                ..WorldSettings::default()
+            },
+            spec.object().clone(),
+            plan.sample(0).placement(),
+        );
+        let world_robots: Vec<RobotHandle> = spec
+            .arms()
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                builder.robot(RobotSpec {
+                    name: a.name().to_string(),
+                    model: Arc::clone(a.model()),
+                    base: *a.base(),
+                    q0: plan.arm(i).q(0).to_vec(),
+                })
+            })
+            .collect();
+        let world_grasps: Vec<GraspHandle> = spec
+            .arms()
+            .iter()
+            .zip(&world_robots)
+            .map(|(a, &robot)| {
+                builder.grasp(GraspSpec {
+                    robot,
+                    frame: a.grip_frame(),
+                    grip_in_object: *a.grip_in_object(),
+                })
+            })
+            .collect();
         let mut world = builder.build()?;
-        for (i, arm) in plan.arms().iter().enumerate() {
-            world.set_joint_state(i, arm.q(0), arm.qd(0))?;
+        for (arm, &h) in plan.arms().iter().zip(&world_robots) {
+            world.set_joint_state(h, arm.q(0), arm.qd(0))?;
         }
         let s0 = plan.sample(0);
         world.set_object_velocity(&s0.velocity, &s0.angular_velocity);
@@ -379,6 +394,8 @@ impl<'c> Runner<'c> {
             dist,
             projectors,
             world,
+            world_robots,
+            world_grasps,
             records,
             status: None,
             mid_q,
@@ -542,8 +559,9 @@ impl<'c> Runner<'c> {
         // 3. Feedback towards the plan at t_{k+1}, clamped.
         let mut clamps = 0u32;
         for (i, arm) in spec.arms().iter().enumerate() {
-            let q = self.world.joint_positions(i).unwrap_or(&[]);
-            let qd = self.world.joint_velocities(i).unwrap_or(&[]);
+            let h = self.world_robots[i];
+            let q = self.world.joint_positions(h);
+            let qd = self.world.joint_velocities(h);
             let q_ref = self.plan.arm(i).q(k + 1);
             let qd_ref = self.plan.arm(i).qd(k + 1);
             let (kp, kd) = (arm.kp(), arm.kd());
@@ -564,9 +582,9 @@ impl<'c> Runner<'c> {
                     self.kd[i][j] = kd[j];
                 }
             }
-            self.world.set_torques(i, &self.tau_cmd[i])?;
+            self.world.set_torques(h, &self.tau_cmd[i])?;
             self.world
-                .set_servo(i, q_ref, qd_ref, &self.kp[i], &self.kd[i])?;
+                .set_servo(h, q_ref, qd_ref, &self.kp[i], &self.kd[i])?;
         }
 
         // 4. The world.
@@ -595,7 +613,7 @@ impl<'c> Runner<'c> {
         let world = &self.world;
         let records = &mut self.records;
         let s1 = self.plan.sample(k + 1);
-        let o = world.object_state().ok_or(RunError::NoObject)?;
+        let o = world.object_state();
         records.object.push(ObjectTick {
             plan_position: s1.position,
             plan_quaternion: World::quaternion_of(&s1.rotation),
@@ -612,24 +630,18 @@ impl<'c> Runner<'c> {
         });
         for (i, arm) in self.plan.arms().iter().enumerate() {
             let a = &mut records.arms[i];
-            a.q.extend_from_slice(world.joint_positions(i).unwrap_or(&[]));
-            a.qd.extend_from_slice(world.joint_velocities(i).unwrap_or(&[]));
+            let h = self.world_robots[i];
+            a.q.extend_from_slice(world.joint_positions(h));
+            a.qd.extend_from_slice(world.joint_velocities(h));
             a.q_plan.extend_from_slice(arm.q(k + 1));
             a.qd_plan.extend_from_slice(arm.qd(k + 1));
             a.qdd_plan.extend_from_slice(arm.qdd(k + 1));
             a.tau_ff.extend_from_slice(self.dist.torques[i].as_slice());
-            a.tau_fb
-                .extend_from_slice(world.servo_torques(i).unwrap_or(&[]));
-            a.tau
-                .extend_from_slice(world.applied_torques(i).unwrap_or(&[]));
+            a.tau_fb.extend_from_slice(world.servo_torques(h));
+            a.tau.extend_from_slice(world.applied_torques(h));
         }
-        for i in 0..self.spec.arms().len() {
-            let gm = world.grasp(i).copied().unwrap_or(GraspMeasurement {
-                wrench_joint: Vector6::from_element(f64::NAN),
-                wrench_dynamics: Vector6::from_element(f64::NAN),
-                closure_distance: f64::NAN,
-                closure_angle: f64::NAN,
-            });
+        for (i, &h) in self.world_grasps.iter().enumerate() {
+            let gm = *world.grasp(h);
             self.measured[i] = gm.wrench_joint;
             records.grasps.push(GraspTick {
                 alpha: self.dist.alpha[i],

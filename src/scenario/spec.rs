@@ -19,9 +19,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use loadshare_dynamics::{Model, Num, Placement, RIGID_TOLERANCE};
+use loadshare_dynamics::{Geometry, Model, Num, Placement, RIGID_TOLERANCE};
 use loadshare_solver::LoadMethod;
-use loadshare_world::{Object, ObjectMass, ObjectShape};
+use loadshare_world::{Object, ObjectMass};
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
@@ -815,7 +815,7 @@ pub struct CellBuilder {
     gravity: Option<Vector3<f64>>,
     ground: Option<f64>,
     settle: Option<f64>,
-    shape: ObjectShape,
+    shape: Geometry,
     mass: ObjectMass,
     arms: Vec<ArmBuilder>,
     waypoints: Vec<Waypoint>,
@@ -830,7 +830,7 @@ pub struct CellBuilder {
 impl CellBuilder {
     /// A cell called `name` carrying a homogeneous object of `shape` and `mass`, with the
     /// ground plane at z = 0 and every other setting at its default.
-    pub fn new(name: impl Into<String>, shape: ObjectShape, mass: ObjectMass) -> Self {
+    pub fn new(name: impl Into<String>, shape: Geometry, mass: ObjectMass) -> Self {
         Self {
             name: name.into(),
             dt: None,
@@ -1067,9 +1067,12 @@ impl CellBuilder {
 
     fn object(&self) -> Result<Object, SpecError> {
         let sizes: &[f64] = match &self.shape {
-            ObjectShape::Box { size } => size.as_slice(),
-            ObjectShape::Cylinder { radius, length } => &[*radius, *length],
-            ObjectShape::Sphere { radius } => &[*radius],
+            Geometry::Box { size } => size.as_slice(),
+            Geometry::Cylinder { radius, length } => &[*radius, *length],
+            Geometry::Sphere { radius } => &[*radius],
+            Geometry::Mesh { .. } => {
+                return err("object.shape", "a mesh object is not supported (box, cylinder, sphere)");
+            }
         };
         all_finite("object.size", sizes)?;
         for &x in sizes {
@@ -1079,6 +1082,6 @@ impl CellBuilder {
             ObjectMass::Mass(m) => limited("object.mass", &MASS, "", m)?,
             ObjectMass::Density(d) => limited("object.density", &DENSITY, "", d)?,
         };
-        Object::new(self.shape, self.mass).or_else(|e| err("object", e.to_string()))
+        Object::new(self.shape.clone(), self.mass).or_else(|e| err("object", e.to_string()))
     }
 }

@@ -6,7 +6,8 @@ use std::sync::Arc;
 
 use loadshare::dynamics::{Model, Placement, urdf_rpy_to_rotation};
 use loadshare::scenario::{ArmBuilder, CellBuilder, CellSpec, Waypoint};
-use loadshare::world::{ObjectMass, ObjectShape};
+use loadshare::dynamics::Geometry;
+use loadshare::world::ObjectMass;
 use nalgebra::{Matrix3, Vector3};
 
 pub fn asset(name: &str) -> String {
@@ -76,7 +77,7 @@ pub fn ur5_seed() -> Vec<f64> {
 pub fn box_cell(duration: f64, mass: f64) -> CellBuilder {
     CellBuilder::new(
         "two_ur5_lift_turn",
-        ObjectShape::Box {
+        Geometry::Box {
             size: Vector3::new(0.3, 0.2, 0.2),
         },
         ObjectMass::Mass(mass),
