@@ -8,13 +8,15 @@
 //! ```
 //!
 //! # The cell and the instant
-//! The cell is `loadshare::fixtures::two_ur5_box`: bases at x = ∓0.6 m (`ur5_b` rotated by π
-//! about z), a 4 kg solid box of 0.3 × 0.2 × 0.2 m between the two `tool0` frames, centre at
-//! (0, 0, 0.45) m, so the grips are at x = ∓0.15 m. At the instant shown the box centre has
-//! zero velocity and accelerates upward at p̈ = (0, 0, 1) m/s², while the box turns about the
-//! vertical axis through its centre with ω = (0, 0, 0.5) rad/s and ω̇ = (0, 0, 1) rad/s².
-//! Each arm's (q, q̇, q̈) is consistent with the rigid grasp: q is the fixture's inverse
-//! kinematics, q̇ and q̈ come from differential kinematics of the grip motion
+//! The cell is `two_ur5_box` of the test fixtures (`tests/support/fixtures.rs`): bases at
+//! x = ∓0.6 m (`ur5_b` rotated by π about z), a 4 kg solid box of 0.3 × 0.2 × 0.2 m between the
+//! two `tool0` frames, centre at (0, 0, 0.45) m, so the grips are at x = ∓0.15 m. At the
+//! instant shown the box centre has zero velocity and accelerates upward at
+//! p̈ = (0, 0, 1) m/s², while the box turns about the vertical axis through its centre with
+//! ω = (0, 0, 0.5) rad/s and ω̇ = (0, 0, 1) rad/s². Each arm's (q, q̇, q̈) is consistent with
+//! the rigid grasp: the planner of `loadshare::plan` (`ArmPlanner::start`, from the arm's spec)
+//! solves q by inverse kinematics of the grip pose, seeded with the fixture's grasp
+//! configuration, and q̇ and q̈ by differential kinematics of the grip motion
 //! `v_g = ω × ρ`, `a_g = p̈ + ω̇ × ρ + ω × (ω × ρ)` (ρ = grip − centre). The cell
 //! (`CooperativeCell::problem`) turns this into the Choi–Lee problem (eq. 1–8), and
 //! `LoadSolver` solves it exactly (reduction + quadratic knapsack, eq. 10–18).
@@ -71,9 +73,11 @@
 
 use std::path::PathBuf;
 
+#[path = "../tests/support/fixtures.rs"]
+mod fixtures;
+
+use fixtures::{cuboid_inertia, two_ur5_box};
 use loadshare::cell::JointState;
-use loadshare::dynamics::Placement;
-use loadshare::fixtures::{cuboid_inertia, two_ur5_box};
 use loadshare::plan::{ArmPlanner, ObjectSample};
 use loadshare::solver::{
     AlphaBoundSource, InternalComponent, LoadMethod, LoadOutcome, LoadSolver, ObjectState,
@@ -167,7 +171,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Joint states consistent with the rigid grasp (module docs): the planner of
     // `loadshare::plan` turns the object's motion into each arm's q, q̇, q̈ (IK seeded with the
-    // fixture's q, then differential kinematics).
+    // fixture's q, then differential kinematics). Each arm's spec holds its grip pose in the box
+    // frame, which is world-aligned at the centre at this instant.
     let sample = ObjectSample {
         t: 0.0,
         position: centre,
@@ -180,23 +185,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut qs = Vec::new();
     let mut qds = Vec::new();
     let mut qdds = Vec::new();
-    for (robot, q) in s.cell.robots.iter_mut().zip(&s.q) {
-        let grip = robot.grip_placement(q.as_slice())?;
-        // The box frame is world-aligned at its centre: the grip's pose in it.
-        let grip_in_object = Placement {
-            rotation: grip.rotation,
-            translation: grip.translation - centre,
-        };
-        let frame = robot.model.frames[robot.grip_frame].name.clone();
-        let state = ArmPlanner::new(
-            robot.name.clone(),
-            robot.model.clone(),
-            robot.base,
-            &frame,
-            grip_in_object,
-            Some(q.as_slice().to_vec()),
-        )?
-        .start(&sample)?;
+    for arm in &s.arms {
+        let state = ArmPlanner::new(arm).start(&sample)?;
         qs.push(state.q.as_slice().to_vec());
         qds.push(state.qd.as_slice().to_vec());
         qdds.push(state.qdd.as_slice().to_vec());
@@ -209,7 +199,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect();
     let problem = s.cell.problem(object.clone(), &centre, &gravity, &states)?;
-    let names: Vec<String> = s.cell.robots.iter().map(|r| r.name.clone()).collect();
+    let names: Vec<String> = s
+        .cell
+        .robots()
+        .iter()
+        .map(|r| r.name().to_string())
+        .collect();
     let offsets: Vec<Vector3<f64>> = problem.robots().iter().map(|r| r.offset).collect();
 
     println!(
@@ -254,7 +249,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "\nExact solution (LoadSolver, backend `{}`): cost Φ = Σ τᵀQτ = {:.3} N²·m²",
         d.backend, d.cost
     );
-    let joint_name = |i: usize, j: usize| s.cell.robots[i].model.joints[j].name.clone();
+    let joint_name = |i: usize, j: usize| s.cell.robots()[i].model().joints[j].name.clone();
     for (i, name) in names.iter().enumerate() {
         let a = &d.active[i];
         let describe = |src: &AlphaBoundSource| match src {
@@ -296,7 +291,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let mut worst: f64 = 0.0;
-    for (i, robot) in s.cell.robots.iter_mut().enumerate() {
+    for (i, robot) in s.cell.robots().iter().enumerate() {
+        let mut robot = robot.clone();
         let tau = robot.torques_with_grip_wrench(&states[i], &gravity, &d.grip_wrenches[i])?;
         worst = worst.max((tau - &d.torques[i]).amax());
     }

@@ -36,8 +36,9 @@
 //!   static internal force when one joint is displaced by δq while the box finds its new
 //!   equilibrium (G δt = 0 gives δu = (G K Gᵀ)⁻¹ G K J δq, so δt = Q_k δq); shown per mrad
 //!   as amounts of squeeze, bending and shear (least-squares fit, whose error is ≈ 0).
-//! * For contrast, two 6-joint UR5-class arms (`loadshare::fixtures::two_ur5_box`): there every
-//!   internal force is reachable (Theorem 1's subspace is all of ker G).
+//! * For contrast, two 6-joint UR5-class arms (`two_ur5_box` of the test fixtures,
+//!   `tests/support/fixtures.rs`): there every internal force is reachable (Theorem 1's
+//!   subspace is all of ker G).
 //!
 //! # Frames and units
 //! World frame, z up, m. Contact forces t are the stacked grip wrenches exerted **on the box**
@@ -46,10 +47,15 @@
 //! metric on the stacked vector); dimensions and angles do not depend on that choice.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
+#[path = "../tests/support/fixtures.rs"]
+mod fixtures;
+
+use fixtures::{cuboid_inertia, rot_z, two_ur5_box};
 use loadshare::cell::{CellRobot, JointState};
-use loadshare::dynamics::{Model, Placement, crba};
-use loadshare::fixtures::{cuboid_inertia, rot_z, two_ur5_box};
+use loadshare::dynamics::{Data, Model, Placement, crba};
+use loadshare::scenario::{ArmBuilder, ArmSpec};
 use loadshare::solver::{GraspMatrix, LinearisedModel, Subspace};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -156,7 +162,7 @@ fn linearised(
         let terms = robot.terms(&state, centre, &gravity)?;
         jacobians.push(terms.jacobian);
         offsets.push(terms.offset);
-        inertias.push(crba(&robot.model, &mut robot.data, q)?.clone());
+        inertias.push(crba(robot.model(), &mut Data::new(robot.model()), q)?.clone());
     }
     let grasp = GraspMatrix::rigid(&offsets)?;
     let k = contact_stiffness(robots.len());
@@ -170,6 +176,25 @@ fn linearised(
         m_o,
     )?;
     Ok((model, grasp))
+}
+
+/// Arm `name` (`model`, base `base`) holding the box, whose frame is world-aligned at `centre`,
+/// with its `tool` frame where joint positions `q` put it (that pose in the box frame is the
+/// arm's grip; `q` its IK seed).
+fn planar_arm(
+    name: &str,
+    model: &Arc<Model>,
+    base: Placement,
+    q: &[f64],
+    centre: &Vector3<f64>,
+) -> Result<ArmSpec, Box<dyn std::error::Error>> {
+    let arm = |grip| ArmBuilder::new(name, Arc::clone(model), "tool", grip).base(base);
+    let tool = CellRobot::new(&arm(Placement::identity()).build()?, 0.0).grip_placement(q)?;
+    let grip = Placement {
+        rotation: tool.rotation,
+        translation: tool.translation - centre,
+    };
+    Ok(arm(grip).seed(q.to_vec()).build()?)
 }
 
 /// Planar 3R inverse kinematics (unit links, elbow up): joint angles that put the tool at
@@ -210,7 +235,9 @@ fn show(
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let arm = Model::from_urdf_file(root.join("assets/urdf/planar_3r.urdf"))?;
+    let arm = Arc::new(Model::from_urdf_file(
+        root.join("assets/urdf/planar_3r.urdf"),
+    )?);
     let (base_x, half_gap, height) = (2.0, 0.25, 1.0);
     let dims = Vector3::new(2.0 * half_gap, 0.2, 0.2);
     let mass = 2.0;
@@ -223,15 +250,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rotation: rot_z(std::f64::consts::PI),
         translation: Vector3::new(base_x, 0.0, 0.0),
     };
-    let mut robots = vec![
-        CellRobot::new("arm_a", arm.clone(), base_a, "tool")?,
-        CellRobot::new("arm_b", arm, base_b, "tool")?,
-    ];
     // The mount turns the arm's x-y plane into the world x-z plane; by the Rz(π) symmetry the
     // same q puts arm_b's tool at the mirror grip.
     let q = planar_ik(base_x - half_gap, height, 0.0);
     let qs = vec![q.clone(), q];
     let names = ["arm_a", "arm_b"];
+    let arms = [
+        planar_arm(names[0], &arm, base_a, &qs[0], &centre)?,
+        planar_arm(names[1], &arm, base_b, &qs[1], &centre)?,
+    ];
+    // Bounds play no part here (torque margin 0).
+    let mut robots: Vec<CellRobot> = arms.iter().map(|a| CellRobot::new(a, 0.0)).collect();
     println!(
         "Two planar 3R arms (x-z plane) hold a {mass:.1} kg box ({:.2} × {:.2} × {:.2} m) centred at {} m.",
         dims.x,
@@ -357,7 +386,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let qk = model.q_k()?;
     for (i, robot) in robots.iter().enumerate() {
-        for (j, joint) in robot.model.joints.iter().enumerate() {
+        for (j, joint) in robot.model().joints.iter().enumerate() {
             let col: DVector<f64> = qk.column(3 * i + j) * 1e-3;
             let gx = grasp.resultant(col.as_slice())?;
             let c = fit.solve(&(pattern.transpose() * &col));
@@ -381,10 +410,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Contrast: two 6-joint arms.
     let s = two_ur5_box(&root.join("assets/urdf/ur5.urdf"), 1.2, 0.3, 0.2, 0.45)?;
-    let mut cell = s.cell;
+    let mut ur5_robots = s.cell.robots().to_vec();
     let qs: Vec<Vec<f64>> = s.q.iter().map(|q| q.as_slice().to_vec()).collect();
     let m_o = object_inertia(4.0, &s.dims);
-    let (ur5, _) = linearised(&mut cell.robots, &qs, &s.centre, &m_o)?;
+    let (ur5, _) = linearised(&mut ur5_robots, &qs, &s.centre, &m_o)?;
     let t1 = ur5.theorem1_internal_forces()?;
     let rii = ur5.reachable_internal_forces()?;
     println!(

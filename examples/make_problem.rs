@@ -1,10 +1,11 @@
 //! Generates a `loadshare solve` problem file from a real cell: two UR5-class arms
 //! (`assets/urdf/ur5.urdf`, grip frame `tool0`) facing each other across a 0.3 × 0.2 × 0.2 m box
 //! (bases at x = ∓0.6 m, the second rotated by π about z; box centre 0.5 m up; joint
-//! configuration from inverse kinematics, see `loadshare::fixtures`), optionally with a Panda
-//! (fingers locked) gripping the box's −y face. The box is lifted: its centre accelerates
-//! upward at `--lift` m/s² from rest, and each arm's q̈ is the one that gives its tool that
-//! acceleration (differential kinematics, `q̇ = 0`), so the instant is a consistent rigid grasp.
+//! configuration from inverse kinematics, see the test fixtures `tests/support/fixtures.rs`),
+//! optionally with a Panda (fingers locked) gripping the box's −y face. The box is lifted: its
+//! centre accelerates upward at `--lift` m/s² from rest, and each arm's q̈ is the one that gives
+//! its tool that acceleration (differential kinematics, `q̇ = 0`), so the instant is a
+//! consistent rigid grasp.
 //!
 //! ```text
 //! cargo run --release --example make_problem -- [--mass KG] [--lift M_S2] [--panda] [--out FILE]
@@ -24,9 +25,12 @@
 
 use std::path::PathBuf;
 
+#[path = "../tests/support/fixtures.rs"]
+mod fixtures;
+
+use fixtures::{cuboid_inertia, two_ur5_box, two_ur5_panda_box};
 use loadshare::cell::JointState;
-use loadshare::dynamics::joint_acceleration_from_frame_acceleration;
-use loadshare::fixtures::{cuboid_inertia, two_ur5_box, two_ur5_panda_box};
+use loadshare::dynamics::{Data, joint_acceleration_from_frame_acceleration};
 use loadshare::solver::{LoadProblem, ObjectState};
 use nalgebra::{Vector3, Vector6};
 use serde_json::{Value, json};
@@ -71,16 +75,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // q̈ per robot: tool acceleration = box acceleration (pure translation, from rest).
     let mut qs = Vec::new();
     let mut qdds = Vec::new();
-    for (robot, q) in s.cell.robots.iter_mut().zip(&s.q) {
-        let a = robot.base.rotation.transpose() * acc_world;
+    for (arm, q) in s.arms.iter().zip(&s.q) {
+        let a = arm.base().rotation.transpose() * acc_world;
         let acc = Vector6::new(a.x, a.y, a.z, 0.0, 0.0, 0.0);
-        let zeros = vec![0.0; robot.dof()];
+        let zeros = vec![0.0; arm.dof()];
         let qdd = joint_acceleration_from_frame_acceleration(
-            &robot.model,
-            &mut robot.data,
+            arm.model(),
+            &mut Data::new(arm.model()),
             q.as_slice(),
             &zeros,
-            robot.grip_frame,
+            arm.grip_frame(),
             &acc,
             None,
             1e-6,

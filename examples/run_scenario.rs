@@ -10,7 +10,8 @@
 
 use std::path::PathBuf;
 
-use loadshare::run::{RunStatus, run};
+use loadshare::records::RunStatus;
+use loadshare::run::run;
 use loadshare::scenario::{load_default, load_file};
 use loadshare::summary::summarize;
 
@@ -20,10 +21,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => load_default()?,
     };
     let out = run(&config, |_, _| {})?;
-    let s = summarize(&out.records, &out.status, config.settle);
+    let s = summarize(&out.records, &out.status, config.settle());
     println!(
         "{}: {} after {} ticks",
-        config.name,
+        config.name(),
         s.status.name(),
         s.ticks
     );

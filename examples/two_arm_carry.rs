@@ -5,8 +5,9 @@
 //! cargo run --release --example two_arm_carry
 //! ```
 //!
-//! The cell is `loadshare::fixtures::two_ur5_box` (bases at x = ∓0.6 m, the second rotated by
-//! π about z; box 0.3 × 0.2 × 0.2 m between the tools, centre starting 0.45 m up). In 1 s the box
+//! The cell is `two_ur5_box` of the test fixtures (`tests/support/fixtures.rs`: bases at
+//! x = ∓0.6 m, the second rotated by π about z; box 0.3 × 0.2 × 0.2 m between the tools, centre
+//! starting 0.45 m up). In 1 s the box
 //! centre moves by (0.08, 0, 0.15) m along a straight line with the quintic profile
 //! `s(t) = 10 t³ − 15 t⁴ + 6 t⁵` (zero velocity and acceleration at both ends), without
 //! rotating. Each arm's joint trajectory is **consistent with the rigid grasp**: at every sample
@@ -23,12 +24,15 @@
 
 use std::time::Instant;
 
+#[path = "../tests/support/fixtures.rs"]
+mod fixtures;
+
+use fixtures::{cuboid_inertia, two_ur5_box};
 use loadshare::cell::JointState;
 use loadshare::dynamics::{
-    IkSettings, Placement, inverse_kinematics, joint_acceleration_from_frame_acceleration,
+    Data, IkSettings, Placement, inverse_kinematics, joint_acceleration_from_frame_acceleration,
     joint_velocity_from_twist,
 };
-use loadshare::fixtures::{cuboid_inertia, two_ur5_box};
 use loadshare::solver::{LoadOutcome, LoadSolver, ObjectState};
 use nalgebra::{Vector3, Vector6};
 
@@ -43,9 +47,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let duration = 1.0;
     // World grip placements at t = 0; they translate with the box.
     let mut grips0 = Vec::new();
-    for (robot, q) in s.cell.robots.iter_mut().zip(&s.q) {
-        grips0.push(robot.grip_placement(q.as_slice())?);
+    for (robot, q) in s.cell.robots().iter().zip(&s.q) {
+        grips0.push(robot.clone().grip_placement(q.as_slice())?);
     }
+    // Each arm's dynamics workspace for the kinematics below.
+    let mut data: Vec<Data> = s.arms.iter().map(|a| Data::new(a.model())).collect();
     let mut q_prev: Vec<Vec<f64>> = s.q.iter().map(|q| q.as_slice().to_vec()).collect();
     let mut solver = LoadSolver::new();
     let mut problem = None;
@@ -67,38 +73,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut qs = Vec::new();
         let mut qds = Vec::new();
         let mut qdds = Vec::new();
-        for (i, robot) in s.cell.robots.iter_mut().enumerate() {
+        for (i, (arm, data)) in s.arms.iter().zip(&mut data).enumerate() {
             let target_world = Placement {
                 rotation: grips0[i].rotation,
                 translation: grips0[i].translation + travel * sp,
             };
-            let target = robot.base.inverse().compose(&target_world);
+            let target = arm.base().inverse().compose(&target_world);
             let q = inverse_kinematics(
-                &robot.model,
-                &mut robot.data,
-                robot.grip_frame,
+                arm.model(),
+                data,
+                arm.grip_frame(),
                 &target,
                 &q_prev[i],
                 &IkSettings::default(),
             )?;
-            let rt = robot.base.rotation.transpose();
+            let rt = arm.base().rotation.transpose();
             let vb = rt * vel;
             let ab = rt * acc;
             let qd = joint_velocity_from_twist(
-                &robot.model,
-                &mut robot.data,
+                arm.model(),
+                data,
                 q.as_slice(),
-                robot.grip_frame,
+                arm.grip_frame(),
                 &Vector6::new(vb.x, vb.y, vb.z, 0.0, 0.0, 0.0),
                 None,
                 1e-6,
             )?;
             let qdd = joint_acceleration_from_frame_acceleration(
-                &robot.model,
-                &mut robot.data,
+                arm.model(),
+                data,
                 q.as_slice(),
                 qd.as_slice(),
-                robot.grip_frame,
+                arm.grip_frame(),
                 &Vector6::new(ab.x, ab.y, ab.z, 0.0, 0.0, 0.0),
                 None,
                 1e-6,
@@ -135,10 +141,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         match solver.solve(p)? {
             LoadOutcome::Optimal(d) => {
                 let peak = |i: usize| {
-                    let r = &s.cell.robots[i];
+                    let r = &s.cell.robots()[i];
                     d.torques[i]
                         .iter()
-                        .zip(r.tau_max.iter())
+                        .zip(r.tau_max().iter())
                         .map(|(t, m)| t.abs() / m)
                         .fold(0.0, f64::max)
                 };

@@ -398,6 +398,12 @@ impl CooperativeCell {
         &self.robots
     }
 
+    /// The robots, mutably (their workspaces: [`CellRobot::grip_placement`],
+    /// [`CellRobot::terms`], …).
+    pub fn robots_mut(&mut self) -> &mut [CellRobot] {
+        &mut self.robots
+    }
+
     /// Every robot's solver terms (module docs) for the joint states `states` (one per robot),
     /// object reference point `reference` (world, m; the object's centre of mass, see the
     /// solver's conventions) and gravity `gravity_world` (m/s²), into `out` (buffers reused when

@@ -11,13 +11,13 @@ mod fixtures;
 
 use fixtures::{BoxCell, cuboid_inertia, rot_z, two_ur5_box, two_ur5_panda_box};
 use loadshare::cell::{CellError, CellRobot, CooperativeCell, JointState};
-use loadshare::dynamics::{Data, ExternalWrench, Model, Placement, rnea};
+use loadshare::dynamics::{Data, ExternalWrench, Geometry, Model, Placement, rnea};
 use loadshare::scenario::{ArmBuilder, CellBuilder, SpecError, Waypoint};
-use loadshare::world::{ObjectMass, ObjectShape};
 use loadshare::solver::{
     AlphaBoundSource, Infeasibility, LoadDistribution, LoadOutcome, LoadProblem, LoadSolver,
     ObjectState, ReferenceQpSettings, TorqueBound, solve_full_clarabel, weighted_pseudo_inverse,
 };
+use loadshare::world::ObjectMass;
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 use proptest::prelude::*;
 
@@ -98,28 +98,28 @@ fn check_solution(
 ) {
     // FK and RNEA need a robot's workspace: work on copies of the cell's robots.
     let mut robots = cell.robots().to_vec();
-    let l = robots.len();
-    // Σ α = 1 (eq. 11, 18).
+    // Σ α = 1 (eq. 11, 18). Rounding of a sum of ≤ 3 shares: measured ≤ 1.1e-16.
     let sum: f64 = d.alpha.iter().sum();
     assert!((sum - 1.0).abs() < 1e-12, "sum alpha = {sum}");
     // Object Newton–Euler (eq. 2, 6): Σ R_i F_i = F, with r_i from FK (not from the terms).
     let f_obj = newton_euler(object, &G);
     let mut total = Vector6::zeros();
-    for i in 0..l {
-        let grip = robots[i].grip_placement(&states.q[i]).unwrap();
+    for (i, robot) in robots.iter_mut().enumerate() {
+        let grip = robot.grip_placement(&states.q[i]).unwrap();
         let r = grip.translation - centre;
         let fi = d.grip_wrenches[i];
         let f = fi.fixed_rows::<3>(0).into_owned();
         let m = fi.fixed_rows::<3>(3) + r.cross(&f);
         total += Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
     }
+    // Rounding only (F_i = R_i⁻¹ α_i F and back): measured ≤ 2.6e-16 relative; 1e-9 leaves
+    // room for worse-conditioned grasps.
     let scale = 1.0 + f_obj.amax();
     assert!(
         (total - f_obj).amax() < 1e-9 * scale,
         "sum R_i F_i = {total:?} but F = {f_obj:?}"
     );
-    for i in 0..l {
-        let robot = &robots[i];
+    for (i, robot) in robots.iter().enumerate() {
         // τ_i = rnea(q, q̇, q̈, g_base, [F_i in base axes at the grip frame]) — the dynamics
         // crate's external-wrench path, wrench rotated by hand.
         let rt = robot.base().rotation.transpose();
@@ -142,6 +142,8 @@ fn check_solution(
         )
         .unwrap()
         .clone();
+        // Two evaluations of the same τ (u + Jᵀ F_i against RNEA with the wrench), rounding
+        // only: measured ≤ 7.9e-16 relative; bound 1e-9.
         let t = &d.torques[i];
         let tscale = 1.0 + tau.amax();
         assert!(
@@ -149,7 +151,8 @@ fn check_solution(
             "robot {}: solver tau {t:?} vs rnea with grip wrench {tau:?}",
             robot.name()
         );
-        // Torque bounds (eq. 7).
+        // Torque bounds (eq. 7), up to the rounding of a torque on its bound (measured
+        // overshoot ≤ 1.3e-16 relative; slack 1e-9).
         let r = &problem.robots()[i];
         for j in 0..t.len() {
             assert!(
@@ -163,7 +166,9 @@ fn check_solution(
             );
         }
     }
-    // Exact (zero internal force) optimum ≥ full optimum (internal forces allowed, eq. 9).
+    // Exact (zero internal force) optimum ≥ full optimum (internal forces allowed, eq. 9), up
+    // to Clarabel's duality-gap tolerance (1e-10 in `ReferenceQpSettings::default`): slack
+    // 1e-6 relative + 1e-9 absolute (measured: the full optimum is 48–91 % cheaper here).
     let full = solve_full_clarabel(problem, &ReferenceQpSettings::default()).unwrap();
     let full = full
         .optimal()
@@ -175,7 +180,8 @@ fn check_solution(
         d.cost
     );
     // The weighted pseudo-inverse is the same objective without torque bounds: its cost is a
-    // lower bound of the full optimum, and equal to it when it violates no bound.
+    // lower bound of the full optimum, and equal to it when it violates no bound; both up to
+    // Clarabel's tolerance as above (measured ≤ 8.5e-16 relative apart when equal).
     let pinv = weighted_pseudo_inverse(problem).unwrap();
     let pc = pinv.distribution.cost;
     assert!(
@@ -190,6 +196,8 @@ fn check_solution(
             full.cost
         );
     }
+    // A least-squares solve meeting G F_stack = F exactly in exact arithmetic: measured
+    // residual ≤ 7.3e-16 relative.
     assert!(pinv.balance_residual < 1e-9 * (1.0 + f_obj.amax()));
 }
 
@@ -230,6 +238,8 @@ fn check_binding(
         TorqueBound::Min => robot.tau_min()[joint],
     };
     let name = &robot.model().joints[joint].name;
+    // α_max is where that joint's affine torque τ_j(α) meets its bound: rounding only,
+    // measured ≤ 7.4e-16 relative (here and for the other joints' slack below).
     assert!(
         rel_close(tau[joint], limit, 1e-9),
         "{} {name}: tau {} vs bound {limit}",
@@ -256,7 +266,8 @@ fn scenario_tools_are_at_the_grip_points() {
     let s = ur5_pair();
     let mut robots = s.cell.robots().to_vec();
     // Expected poses, written by hand from the module docs' geometry. The fixture's IK stops
-    // at |[Δp; Δθ]| ≤ 1e-10, so every pose below is within 1e-9 (m, and per rotation entry).
+    // at |[Δp; Δθ]| ≤ 1e-10, so every pose below is within 1e-9 (m, and per rotation entry);
+    // measured ≤ 1e-12.
     let za = Vector3::new(1.0, 0.0, 0.0);
     let pa = Vector3::new(-0.15, 0.0, 0.5);
     let pb = Vector3::new(0.15, 0.0, 0.5);
@@ -327,6 +338,9 @@ fn world_jacobian_matches_finite_differences_of_world_fk() {
             w[(0, 2)] - w[(2, 0)],
             w[(1, 0)] - w[(0, 1)],
         ) / 2.0;
+        // Central differences with h = 1e-6: truncation h²/6·|x'''| plus rounding ε/h ≈ 1e-10;
+        // measured ≤ 7.8e-11 (linear) and 3.4e-10 (angular, whose R(+h)R(−h)ᵀ − I estimate
+        // adds an O(h²|ω|³) term); bound 1e-7.
         for k in 0..3 {
             assert!(
                 (v[k] - lin[k]).abs() < 1e-7,
@@ -339,7 +353,8 @@ fn world_jacobian_matches_finite_differences_of_world_fk() {
                 robot.name()
             );
         }
-        // Offset = grip position (world) − reference point.
+        // Offset = grip position (world) − reference point: the same FK and subtraction,
+        // measured exactly equal (bound 1e-14).
         let x = robot.grip_placement(&q).unwrap();
         assert!((terms.offset - (x.translation - t.centre)).amax() < 1e-14);
         // Bounds default to ±effort (the fixture bridges with torque margin 0).
@@ -368,7 +383,7 @@ fn torque_margin_scales_the_bounds_the_solver_sees() {
     }
     let mut cell = CellBuilder::new(
         "margin",
-        ObjectShape::Box { size: t.dims },
+        Geometry::Box { size: t.dims },
         ObjectMass::Mass(3.0),
     )
     .torque_margin(0.2)
@@ -406,6 +421,8 @@ fn two_ur5_symmetric_box_shares_half_and_identical_torques() {
             LoadOutcome::Optimal(d) => d.clone(),
             LoadOutcome::Infeasible(r) => panic!("{mass} kg box infeasible: {r}"),
         };
+        // Exact symmetry broken only by rounding: measured |α − ½| ≤ 2.2e-16, torque
+        // difference ≤ 4e-16 relative, vertical force ≤ 3.9e-16 relative; bounds 1e-9.
         assert!(
             (d.alpha[0] - 0.5).abs() < 1e-9 && (d.alpha[1] - 0.5).abs() < 1e-9,
             "{:?}",
@@ -444,7 +461,11 @@ fn two_ur5_moving_box_identities() {
 fn three_robots_with_different_dof() {
     let mut t = three_robots();
     assert_eq!(
-        t.cell.robots().iter().map(CellRobot::dof).collect::<Vec<_>>(),
+        t.cell
+            .robots()
+            .iter()
+            .map(CellRobot::dof)
+            .collect::<Vec<_>>(),
         vec![6, 6, 7]
     );
     let mut states = States::at_rest(&t.q);
@@ -512,11 +533,7 @@ fn too_heavy_box_is_infeasible_and_names_the_saturating_joint() {
         let (mut lo, mut hi) = (s.arms[i].tau_min().to_vec(), s.arms[i].tau_max().to_vec());
         lo[joint] = f64::NEG_INFINITY;
         hi[joint] = f64::INFINITY;
-        let relaxed = s.builders[i]
-            .clone()
-            .torque_bounds(lo, hi)
-            .build()
-            .unwrap();
+        let relaxed = s.builders[i].clone().torque_bounds(lo, hi).build().unwrap();
         let mut robots = s.cell.robots().to_vec();
         robots[i] = CellRobot::new(&relaxed, 0.0);
         let mut relaxed_cell = CooperativeCell::from_robots(robots);
@@ -544,7 +561,7 @@ fn second_robot_error(model: &Model, arm: ArmBuilder) -> SpecError {
     let ok = ArmBuilder::new("first", model.clone(), "tool0", Placement::identity());
     let e = CellBuilder::new(
         "errors",
-        ObjectShape::Box {
+        Geometry::Box {
             size: Vector3::new(0.3, 0.2, 0.2),
         },
         ObjectMass::Mass(3.0),
@@ -568,7 +585,14 @@ fn second_robot_error(model: &Model, arm: ArmBuilder) -> SpecError {
 #[test]
 fn bridge_errors_name_the_robot() {
     let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
-    let unknown = || ArmBuilder::new("left", model.clone(), "no_such_frame", Placement::identity());
+    let unknown = || {
+        ArmBuilder::new(
+            "left",
+            model.clone(),
+            "no_such_frame",
+            Placement::identity(),
+        )
+    };
     let err = unknown().build().unwrap_err();
     assert_eq!(err.key, "robot.grip_frame", "{err}");
     assert!(
@@ -582,7 +606,8 @@ fn bridge_errors_name_the_robot() {
         rotation: Matrix3::identity() * 2.0,
         translation: Vector3::zeros(),
     };
-    let skew = || ArmBuilder::new("skew", model.clone(), "tool0", Placement::identity()).base(bad_base);
+    let skew =
+        || ArmBuilder::new("skew", model.clone(), "tool0", Placement::identity()).base(bad_base);
     let err = skew().build().unwrap_err();
     assert_eq!(err.key, "robot.base", "{err}");
     assert!(err.message.contains("orthonormal"), "{err}");
@@ -716,7 +741,9 @@ fn terms_buffers_are_reused_and_update_matches_fresh_build() {
         ),
         "{e}"
     );
-    // Base of robot B is robot A's rotated by π about z (scenario geometry).
+    // Base of robot B is robot A's rotated by π about z (scenario geometry): the fixture builds
+    // B's base with the same `rot_z(π)`, so only the products' rounding (measured ≤ 7.4e-17)
+    // separates them; bound 1e-15.
     let (ra, rb) = (s.cell.robots()[0].base(), s.cell.robots()[1].base());
     assert!((rot_z(std::f64::consts::PI) * ra.rotation - rb.rotation).amax() < 1e-15);
     assert!((rot_z(std::f64::consts::PI) * ra.translation - rb.translation).amax() < 1e-15);
@@ -769,6 +796,7 @@ proptest! {
                 match r {
                     Infeasibility::SumMaxBelowOne { sum, .. } => {
                         prop_assert!(sum < 1.0);
+                        // The same sum, recomputed: measured exactly equal.
                         prop_assert!((red.alpha_max.iter().sum::<f64>() - sum).abs() < 1e-12);
                         let red = red.clone();
                         for i in 0..2 {
@@ -811,6 +839,7 @@ proptest! {
         let pa = robots[0].grip_placement(&states.q[0]).unwrap().translation;
         let pb = robots[1].grip_placement(&states.q[1]).unwrap().translation;
         let centre = (pa + pb) / 2.0;
+        // The Rz(π) images cancel up to rounding: measured ≤ 3.5e-17.
         prop_assert!(centre.x.abs() < 1e-12 && centre.y.abs() < 1e-12);
         let mut object = box_object(mass, &s.dims);
         object.acceleration = Vector3::new(0.0, 0.0, az);
@@ -820,12 +849,15 @@ proptest! {
         let mut solver = LoadSolver::new();
         if let LoadOutcome::Optimal(d) = solver.solve(&problem).unwrap() {
             let d = d.clone();
+            // Exact symmetry up to rounding: measured |α − ½| ≤ 1e-15, torque difference
+            // ≤ 6.1e-16 relative; bounds 1e-9.
             prop_assert!((d.alpha[0] - 0.5).abs() < 1e-9, "{:?}", d.alpha);
             let scale = 1.0 + d.torques[0].amax();
             prop_assert!((&d.torques[0] - &d.torques[1]).amax() < 1e-9 * scale);
             check_solution(&cell, &states, &object, &centre, &problem, &d);
         } else {
-            // Symmetric infeasibility: both robots have the same largest share.
+            // Symmetric infeasibility: both robots have the same largest share (up to rounding,
+            // as for the shares above).
             let red = solver.reduced();
             prop_assert!((red.alpha_max[0] - red.alpha_max[1]).abs() < 1e-9);
         }
@@ -931,11 +963,13 @@ fn missing_effort_limits_are_infinite_bounds() {
     let mut six = nalgebra::Matrix6::zeros();
     six.fixed_view_mut::<3, 3>(0, 0).copy_from(&rot);
     six.fixed_view_mut::<3, 3>(3, 3).copy_from(&rot);
+    // The same products in another order: measured 1.1e-16; bound 1e-14.
     assert!((&terms.jacobian - six * jb).amax() < 1e-14);
     // u = G(q) computed with the gravity vector in base axes.
     let gb = loadshare::dynamics::gravity(&model, &mut data, &q, &(rot.transpose() * G))
         .unwrap()
         .clone();
+    // RNEA at rest against the gravity routine: measured exactly equal; bound 1e-12.
     assert!((&terms.bias - gb).amax() < 1e-12);
     let problem = LoadProblem::new(
         ObjectState::at_rest(1.0, Matrix3::identity() * 0.01),
@@ -978,6 +1012,9 @@ fn committed_scenario_file_matches_the_bridge() {
                 &G,
             )
             .unwrap();
+        // The file was written by `examples/make_problem.rs` from this fixture, printed with
+        // full precision: measured exactly equal (Jacobian, offset, u); bounds 1e-9 (1e-8
+        // relative for u) allow the file to be regenerated on another platform's libm.
         let file = &doc["robots"][i];
         for r in 0..6 {
             for c in 0..6 {
@@ -1005,17 +1042,9 @@ fn committed_scenario_file_matches_the_bridge() {
         let rhs = DVector::from_vec(vec![ab.x, ab.y, ab.z, 0.0, 0.0, 0.0]);
         let qdd = jb.lu().solve(&rhs).expect("non-singular grasp");
         let gb = robot.base().rotation.transpose() * G;
-        let u = rnea(
-            robot.model(),
-            &mut data,
-            &q,
-            &z,
-            qdd.as_slice(),
-            &gb,
-            &[],
-        )
-        .unwrap()
-        .clone();
+        let u = rnea(robot.model(), &mut data, &q, &z, qdd.as_slice(), &gb, &[])
+            .unwrap()
+            .clone();
         for j in 0..6 {
             let want = num(&file["u"][j]);
             assert!(

@@ -7,8 +7,11 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+#[path = "support/fixtures.rs"]
+mod fixtures;
+
+use fixtures::{cuboid_inertia, two_ur5_panda_box};
 use loadshare::cell::JointState;
-use loadshare::fixtures::{cuboid_inertia, two_ur5_panda_box};
 use loadshare::solver::{LoadSolver, ObjectState};
 use nalgebra::Vector3;
 

@@ -2,22 +2,26 @@
 //! of itself and its defining values; the grip-motion formulas against finite differences of
 //! the grip pose; each arm's planned `(q, q̇, q̈)` against the dynamics crate's forward
 //! kinematics, Jacobian and drift (UR5-class arms on either side of the object, one with a
-//! rotated base, and a Panda); the typed errors; and that the per-tick path allocates nothing
-//! (counted per thread with a global allocator, so parallel tests do not interfere).
+//! rotated base, and a Panda); that the whole-run `Plan` of a cell spec is those per-tick
+//! states; the typed errors (the planner's own, and the spec errors for what the planner used to
+//! check itself); and that the per-tick path allocates nothing (counted per thread with a
+//! global allocator, so parallel tests do not interfere).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::PathBuf;
 
 use loadshare::dynamics::{
-    Data, DiffKinError, IkError, Model, Placement, ReferenceFrame, exp3, forward_kinematics,
-    frame_jacobian, frame_jdot_qd, frame_placement, joint_acceleration_from_frame_acceleration,
-    log3, rotation_deviation,
+    Data, DiffKinError, Geometry, IkError, Model, Placement, ReferenceFrame, exp3,
+    forward_kinematics, frame_jacobian, frame_jdot_qd, frame_placement,
+    joint_acceleration_from_frame_acceleration, log3, rotation_deviation,
 };
 use loadshare::plan::{
-    ArmPlanner, ArmSettings, ArmState, CellPlan, GripMotion, ObjectSample, ObjectTrajectory,
-    PlanError, Waypoint, quintic_scaling,
+    ArmPlanner, ArmSettings, ArmState, GripMotion, ObjectSample, ObjectTrajectory, Plan, PlanError,
+    quintic_scaling,
 };
+use loadshare::scenario::{ArmBuilder, CellBuilder, SpecError, Waypoint, Waypoints};
+use loadshare::world::ObjectMass;
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 
 // ---------------------------------------------------------------------------------------------
@@ -96,18 +100,22 @@ fn waypoint(t: f64, position: [f64; 3], rotation: Matrix3<f64>) -> Waypoint {
     }
 }
 
+/// The trajectory through valid `waypoints`.
+fn trajectory(waypoints: Vec<Waypoint>) -> ObjectTrajectory {
+    ObjectTrajectory::new(&Waypoints::new(waypoints).unwrap())
+}
+
 /// Three waypoints with uneven durations (0.8 s, 1.7 s), general rotation axes, starting at
 /// t = 0.5 s.
 fn general_trajectory() -> ObjectTrajectory {
     let r0 = rot(Vector3::new(0.3, -0.5, 0.8), 0.4);
     let r1 = rot(Vector3::new(-0.2, 0.9, 0.1), 1.1) * r0;
     let r2 = rot(Vector3::new(0.7, 0.1, -0.4), 2.5) * r1;
-    ObjectTrajectory::new(vec![
+    trajectory(vec![
         waypoint(0.5, [0.1, -0.2, 0.5], r0),
         waypoint(1.3, [0.25, 0.05, 0.62], r1),
         waypoint(3.0, [-0.1, 0.1, 0.4], r2),
     ])
-    .unwrap()
 }
 
 /// Times strictly inside the segments of `general_trajectory`, away from the waypoints by more
@@ -120,12 +128,15 @@ const INSIDE: [f64; 8] = [0.55, 0.7, 0.9, 1.25, 1.35, 2.0, 2.6, 2.95];
 /// (+0.15, 0, 0) with tool z along −x; optionally a Panda at (0, −0.5, 0) turned by π/2 grips
 /// the −y face at (0, −0.1, 0) with tool z along +y. Tool x is world +z for all three (the
 /// scenario module's `forward_grip`).
-fn lift_and_turn() -> ObjectTrajectory {
-    ObjectTrajectory::new(vec![
+fn lift_and_turn_waypoints() -> Vec<Waypoint> {
+    vec![
         waypoint(0.0, [0.0, 0.0, 0.5], Matrix3::identity()),
         waypoint(1.0, [0.0, 0.0, 0.6], rot_z(0.3)),
-    ])
-    .unwrap()
+    ]
+}
+
+fn lift_and_turn() -> ObjectTrajectory {
+    trajectory(lift_and_turn_waypoints())
 }
 
 /// Columns: tool x = base +z, tool y = base −y, tool z = base +x.
@@ -133,7 +144,7 @@ fn forward_grip_rotation() -> Matrix3<f64> {
     Matrix3::new(0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 1.0, 0.0, 0.0)
 }
 
-fn ur5_arm(name: &str, side: f64) -> ArmPlanner {
+fn ur5_builder(name: &str, side: f64) -> ArmBuilder {
     let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
     let turn = if side < 0.0 {
         0.0
@@ -150,22 +161,16 @@ fn ur5_arm(name: &str, side: f64) -> ArmPlanner {
         translation: Vector3::new(0.15 * side, 0.0, 0.0),
     };
     let h = std::f64::consts::FRAC_PI_2;
-    ArmPlanner::new(
-        name,
-        model,
-        base,
-        "tool0",
-        grip,
-        Some(vec![0.0, -h, h, 0.0, h, 0.0]),
-    )
-    .unwrap()
+    ArmBuilder::new(name, model, "tool0", grip)
+        .base(base)
+        .seed(vec![0.0, -h, h, 0.0, h, 0.0])
 }
 
-fn panda_arm() -> ArmPlanner {
-    let model = Model::from_urdf_file(urdf("panda.urdf"))
-        .unwrap()
-        .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
-        .unwrap();
+fn ur5_arm(name: &str, side: f64) -> ArmPlanner {
+    ArmPlanner::new(&ur5_builder(name, side).build().unwrap())
+}
+
+fn panda_builder() -> ArmBuilder {
     let turn = std::f64::consts::FRAC_PI_2;
     let base = Placement {
         rotation: rot_z(turn),
@@ -175,15 +180,45 @@ fn panda_arm() -> ArmPlanner {
         rotation: rot_z(turn) * forward_grip_rotation(),
         translation: Vector3::new(0.0, -0.1, 0.0),
     };
-    ArmPlanner::new(
+    ArmBuilder::new(
         "panda",
-        model,
-        base,
+        Model::from_urdf_file(urdf("panda.urdf")).unwrap(),
         "panda_hand_tcp",
         grip,
-        Some(vec![0.0, 0.5, 0.0, -2.0, 0.0, 2.5, -0.785]),
     )
-    .unwrap()
+    .lock("panda_finger_joint1", 0.0)
+    .lock("panda_finger_joint2", 0.0)
+    .base(base)
+    .seed(vec![0.0, 0.5, 0.0, -2.0, 0.0, 2.5, -0.785])
+}
+
+fn panda_arm() -> ArmPlanner {
+    ArmPlanner::new(&panda_builder().build().unwrap())
+}
+
+/// A cell of `arms` (to build into a spec) carrying a 3 kg box along `waypoints` at `dt` for `duration` s.
+fn cell_builder(
+    arms: Vec<ArmBuilder>,
+    waypoints: Vec<Waypoint>,
+    dt: f64,
+    duration: f64,
+) -> CellBuilder {
+    let mut cell = CellBuilder::new(
+        "plan_test",
+        Geometry::Box {
+            size: Vector3::new(0.3, 0.2, 0.2),
+        },
+        ObjectMass::Mass(3.0),
+    )
+    .dt(dt)
+    .duration(duration);
+    for a in arms {
+        cell = cell.arm(a);
+    }
+    for w in waypoints {
+        cell = cell.waypoint(w);
+    }
+    cell
 }
 
 /// Independent evaluation of an arm's state: world grip pose by forward kinematics, world
@@ -249,6 +284,7 @@ fn quintic_scaling_boundary_values_and_derivatives() {
         let (s, ds, dds) = quintic_scaling(tau);
         let (sp, dsp, _) = quintic_scaling(tau + h);
         let (sm, dsm, _) = quintic_scaling(tau - h);
+        // Both sides are a few roundings of numbers ≤ 10 in magnitude summing to ≤ 1: 1e-15.
         assert!((quintic_scaling(1.0 - tau).0 - (1.0 - s)).abs() < 1e-15);
         // Central differences: truncation h²/6·max|s'''| = h²/6·60 = 1e-9 (for ds) and
         // h²/6·max|s''''| = h²/6·360 = 6e-9 (for dds); rounding ε/h ≈ 1e-11.
@@ -321,7 +357,7 @@ fn waypoints_are_hit_exactly_and_held_outside() {
     let s = traj.sample(f64::NAN);
     assert!(s.t.is_nan() && s.position == first.position && s.velocity == Vector3::zeros());
     // A single waypoint is a hold everywhere.
-    let single = ObjectTrajectory::new(vec![first]).unwrap();
+    let single = trajectory(vec![first]);
     assert_eq!(single.duration(), 0.0);
     for t in [-1.0, 0.5, 7.0] {
         assert_eq!(single.sample(t), ObjectSample::at_rest(t, &first));
@@ -386,22 +422,23 @@ fn rotation_is_slerp_about_a_fixed_axis() {
 #[test]
 fn bad_waypoints_are_typed_errors() {
     let ok = waypoint(0.0, [0.0, 0.0, 0.5], Matrix3::identity());
-    let cases: Vec<(Vec<Waypoint>, usize, &str)> = vec![
-        (vec![], 0, "no waypoints"),
+    // (waypoints, key at fault, what the message says about the value at fault)
+    let cases: Vec<(Vec<Waypoint>, &str, &str)> = vec![
+        (vec![], "waypoint", "at least one"),
         (
             vec![ok, waypoint(0.0, [0.1, 0.0, 0.5], rot_z(0.2))],
-            1,
-            "not after",
+            "waypoint[1].t",
+            "t = 0 s is not after",
         ),
         (
             vec![ok, waypoint(-1.0, [0.1, 0.0, 0.5], rot_z(0.2))],
-            1,
-            "not after",
+            "waypoint[1].t",
+            "t = -1 s is not after",
         ),
         (
             vec![ok, waypoint(f64::NAN, [0.0; 3], Matrix3::identity())],
-            1,
-            "not finite",
+            "waypoint[1].t",
+            "NaN is not finite",
         ),
         (
             vec![waypoint(
@@ -409,8 +446,8 @@ fn bad_waypoints_are_typed_errors() {
                 [0.0, f64::INFINITY, 0.0],
                 Matrix3::identity(),
             )],
-            0,
-            "not finite",
+            "waypoint[0].xyz",
+            "entry 1 (inf) is not a finite number",
         ),
         // Rz(30°) written with three digits (cos 30° ≈ 0.866): RᵀR is off by 4e-5, not a rotation
         // at 1e-9.
@@ -423,7 +460,7 @@ fn bad_waypoints_are_typed_errors() {
                     Matrix3::new(0.866, -0.5, 0.0, 0.5, 0.866, 0.0, 0.0, 0.0, 1.0),
                 ),
             ],
-            1,
+            "waypoint[1].rpy",
             "orthonormal",
         ),
         // A reflection: orthonormal but det −1.
@@ -433,19 +470,36 @@ fn bad_waypoints_are_typed_errors() {
                 [0.0; 3],
                 Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0)),
             )],
-            0,
+            "waypoint[0].rpy",
             "orthonormal",
         ),
     ];
-    for (wps, expected, text) in cases {
-        match ObjectTrajectory::new(wps) {
-            Err(e @ PlanError::InvalidWaypoints { index, .. }) => {
-                assert_eq!(index, expected, "{e}");
-                assert!(e.to_string().contains(text), "{e}");
+    for (wps, key, text) in cases {
+        match Waypoints::new(wps.clone()) {
+            Err(e) => {
+                assert_eq!(e.key, key, "{e}");
+                assert!(e.message.contains(text), "{e}");
+                assert!(e.to_string().contains(key), "{e}");
             }
-            other => panic!("expected InvalidWaypoints, got {other:?}"),
+            Ok(w) => panic!("expected a SpecError for `{key}`, got {w:?}"),
         }
+        // A cell reports the same key.
+        let arm = ur5_builder("ur5_a", -1.0);
+        let e = cell_builder(vec![arm], wps, 1e-3, 1.0).build().unwrap_err();
+        assert_eq!(e.key, key, "{e}");
     }
+    // Three valid waypoints, the third out of order: `waypoint[2].t`.
+    let e = Waypoints::new(vec![
+        ok,
+        waypoint(1.0, [0.0; 3], Matrix3::identity()),
+        waypoint(0.5, [0.0; 3], Matrix3::identity()),
+    ])
+    .unwrap_err();
+    assert_eq!(e.key, "waypoint[2].t", "{e}");
+    assert!(
+        e.message.contains("0.5 s") && e.message.contains("1 s"),
+        "{e}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -469,7 +523,8 @@ fn grip_motion_matches_finite_differences_of_the_grip_pose() {
         let g = GripMotion::of_object(&traj.sample(t), &grip);
         let gp = GripMotion::of_object(&traj.sample(t + h), &grip);
         let gm = GripMotion::of_object(&traj.sample(t - h), &grip);
-        // The pose is the composition X_object · G.
+        // The pose is the composition X_object · G (the same products: a few roundings of
+        // unit-size numbers, below 1e-15).
         let expected = traj.sample(t).placement().compose(&grip);
         assert!(pose_distance(&g.pose, &expected) < 1e-15);
         let v_fd = (gp.pose.translation - gm.pose.translation) / (2.0 * h);
@@ -501,23 +556,56 @@ fn grip_motion_matches_finite_differences_of_the_grip_pose() {
 // ---------------------------------------------------------------------------------------------
 // Arm planners.
 
-/// Run the cell through `lift_and_turn` at `dt`, checking every tick, and return the largest
-/// Newton iteration count any arm needed.
-fn run_and_check(arms: Vec<ArmPlanner>, dt: f64) -> usize {
+/// Run the cell of `arms` through `lift_and_turn` (and 20 ticks of hold after it) at `dt`, one
+/// `ArmPlanner::start`/`step` per tick, checking every tick, and return the largest Newton
+/// iteration count any arm needed. The whole-run `Plan` of the same cell spec is checked to
+/// hold exactly those states and samples.
+fn run_and_check(arms: Vec<ArmBuilder>, dt: f64) -> usize {
+    let spec = cell_builder(arms, lift_and_turn_waypoints(), dt, 1.0 + 20.0 * dt)
+        .build()
+        .unwrap();
+    let traj = ObjectTrajectory::new(spec.waypoints());
+    let n_ticks = spec.ticks();
+    assert_eq!(n_ticks, (traj.duration() / dt).round() as usize + 20);
+    let whole = Plan::new(&spec).unwrap();
+    assert_eq!(whole.ticks(), n_ticks);
+    let mut arms: Vec<ArmPlanner> = spec.arms().iter().map(ArmPlanner::new).collect();
     let mut checks: Vec<Check> = arms.iter().map(Check::new).collect();
-    let mut plan = CellPlan::new(lift_and_turn(), arms);
-    let n_ticks = (plan.trajectory().duration() / dt).round() as usize + 20;
-    let mut history: Vec<Vec<ArmState>> = vec![Vec::new(); plan.arms().len()];
+    let mut history: Vec<Vec<ArmState>> = vec![Vec::new(); arms.len()];
     let mut max_iterations = 0;
     for tick in 0..=n_ticks {
         let t = tick as f64 * dt;
-        let sample = *if tick == 0 {
-            plan.start(t).unwrap()
-        } else {
-            plan.step(t, dt).unwrap()
-        };
-        for (i, arm) in plan.arms().iter().enumerate() {
+        let sample = traj.sample(t);
+        // The plan samples the same times (t_0 = 0), with the same planners: bit for bit.
+        assert_eq!(whole.sample(tick), &sample, "tick {tick}");
+        for arm in arms.iter_mut() {
+            if tick == 0 {
+                arm.start(&sample).unwrap();
+            } else {
+                arm.step(&sample, dt).unwrap();
+            }
+        }
+        for (i, arm) in arms.iter().enumerate() {
             let state = arm.state().unwrap();
+            let planned_arm = whole.arm(i);
+            assert_eq!(
+                planned_arm.q(tick),
+                state.q.as_slice(),
+                "{} tick {tick}",
+                arm.name()
+            );
+            assert_eq!(
+                planned_arm.qd(tick),
+                state.qd.as_slice(),
+                "{} tick {tick}",
+                arm.name()
+            );
+            assert_eq!(
+                planned_arm.qdd(tick),
+                state.qdd.as_slice(),
+                "{} tick {tick}",
+                arm.name()
+            );
             let planned = GripMotion::of_object(&sample, arm.grip_in_object());
             let got = checks[i].world(arm, state);
             // IK stops at |[Δp; Δθ]| ≤ 1e-10, so the pose distance (|Δp| + |Δθ| ≤ √2·1e-10)
@@ -539,10 +627,12 @@ fn run_and_check(arms: Vec<ArmPlanner>, dt: f64) -> usize {
             }
             history[i].push(state.clone());
         }
-        if t > plan.trajectory().end() {
-            // Holding: the arms stop.
-            for i in 0..plan.arms().len() {
-                let s = plan.state(i).unwrap();
+        if t > traj.end() {
+            // Holding: the arms stop. The object's twist and acceleration are exactly zero
+            // after the last waypoint, so q̇ and q̈ solve zero right-hand sides: zero up to
+            // rounding (bound 1e-12).
+            for arm in &arms {
+                let s = arm.state().unwrap();
                 assert!(s.qd.norm() < 1e-12 && s.qdd.norm() < 1e-12);
             }
         }
@@ -560,14 +650,10 @@ fn run_and_check(arms: Vec<ArmPlanner>, dt: f64) -> usize {
     //   of q̇, q̈ is 0.6 rad/s² off here.)
     let s4 = (dt / 1e-3).powi(4);
     let s2 = (dt / 1e-3).powi(2);
-    let waypoint_times: Vec<f64> = plan.trajectory().waypoints().iter().map(|w| w.t).collect();
+    let waypoint_times: Vec<f64> = traj.waypoints().iter().map(|w| w.t).collect();
     let d5 = |x: [&DVector<f64>; 4]| (x[0] - x[1] * 8.0 + x[2] * 8.0 - x[3]) / (12.0 * dt);
     for (i, h) in history.iter().enumerate() {
-        let redundant = if plan.arms()[i].model().nv() > 6 {
-            1.0
-        } else {
-            0.0
-        };
+        let redundant = if arms[i].model().nv() > 6 { 1.0 } else { 0.0 };
         let tol_qd = 1e-9 * s4 + redundant * 1e-5 * s2;
         let tol_qdd = 1e-8 * s4 + redundant * 1e-5 * s2;
         for k in 2..h.len() - 2 {
@@ -591,7 +677,11 @@ fn run_and_check(arms: Vec<ArmPlanner>, dt: f64) -> usize {
 
 #[test]
 fn ur5_pair_and_panda_track_the_object_at_1khz() {
-    let arms = vec![ur5_arm("ur5_a", -1.0), ur5_arm("ur5_b", 1.0), panda_arm()];
+    let arms = vec![
+        ur5_builder("ur5_a", -1.0),
+        ur5_builder("ur5_b", 1.0),
+        panda_builder(),
+    ];
     let iterations = run_and_check(arms, 1e-3);
     // Measured: one Newton iteration per tick from the second-order prediction.
     assert!(iterations <= 1, "{iterations} Newton iterations");
@@ -602,7 +692,7 @@ fn ur5_tracks_at_100hz() {
     // A coarser tick: the prediction is ~dt³|q'''|/6 ≈ 1e-5 off, and one quadratically
     // convergent iteration takes that to ~1e-10·(curvature): measured one iteration per tick
     // here too; the bound leaves one more for the borderline.
-    let iterations = run_and_check(vec![ur5_arm("ur5_a", -1.0)], 1e-2);
+    let iterations = run_and_check(vec![ur5_builder("ur5_a", -1.0)], 1e-2);
     assert!(iterations <= 2, "{iterations} Newton iterations");
 }
 
@@ -655,22 +745,25 @@ fn start_picks_the_seeded_branch_and_default_seed_is_range_midpoint() {
     // of the drift at q̇ = 0 (exactly 0).
     assert_eq!(s.qd, DVector::zeros(6));
     assert_eq!(s.qdd, DVector::zeros(6));
-    let panda = Model::from_urdf_file(urdf("panda.urdf"))
-        .unwrap()
-        .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
-        .unwrap();
-    let p = ArmPlanner::new(
+    // No seed given: the spec resolves it to the joint range midpoints, and the planner
+    // starts from it.
+    let spec = ArmBuilder::new(
         "p",
-        panda.clone(),
-        Placement::identity(),
+        Model::from_urdf_file(urdf("panda.urdf")).unwrap(),
         "panda_hand_tcp",
         Placement::identity(),
-        None,
     )
+    .lock("panda_finger_joint1", 0.0)
+    .lock("panda_finger_joint2", 0.0)
+    .build()
     .unwrap();
+    let panda = spec.model();
+    assert_eq!(panda.nv(), 7, "fingers locked");
+    let p = ArmPlanner::new(&spec);
     for (k, j) in panda.joints.iter().enumerate() {
         assert_eq!(p.seed()[k], 0.5 * (j.limits.lower + j.limits.upper));
     }
+    assert_eq!(p.seed(), spec.seed());
     assert_eq!(p.name(), "p");
     assert_eq!(p.grip_frame(), panda.frame_index("panda_hand_tcp").unwrap());
     assert_eq!(p.state(), None);
@@ -678,17 +771,26 @@ fn start_picks_the_seeded_branch_and_default_seed_is_range_midpoint() {
 
 #[test]
 fn step_allocates_nothing() {
-    let arms = vec![ur5_arm("ur5_a", -1.0), ur5_arm("ur5_b", 1.0), panda_arm()];
-    let mut plan = CellPlan::new(lift_and_turn(), arms);
-    plan.start(0.0).unwrap();
+    let mut arms = [ur5_arm("ur5_a", -1.0), ur5_arm("ur5_b", 1.0), panda_arm()];
+    let traj = lift_and_turn();
+    let first = traj.sample(0.0);
+    for arm in arms.iter_mut() {
+        arm.start(&first).unwrap();
+    }
     let dt = 1e-3;
     for k in 1..10 {
-        plan.step(k as f64 * dt, dt).unwrap();
+        let sample = traj.sample(k as f64 * dt);
+        for arm in arms.iter_mut() {
+            arm.step(&sample, dt).unwrap();
+        }
     }
     let mut ok = true;
     let n = allocations_in(|| {
         for k in 10..300 {
-            ok &= plan.step(k as f64 * dt, dt).is_ok();
+            let sample = traj.sample(k as f64 * dt);
+            for arm in arms.iter_mut() {
+                ok &= arm.step(&sample, dt).is_ok();
+            }
         }
     });
     assert!(ok);
@@ -710,8 +812,7 @@ fn step_allocates_nothing() {
 #[test]
 fn unreachable_pose_names_robot_and_time() {
     // The object 5 m away: out of the UR5's ~0.9 m reach.
-    let far =
-        ObjectTrajectory::new(vec![waypoint(0.25, [5.0, 0.0, 0.5], Matrix3::identity())]).unwrap();
+    let far = trajectory(vec![waypoint(0.25, [5.0, 0.0, 0.5], Matrix3::identity())]);
     let mut a = ur5_arm("ur5_a", -1.0);
     match a.start(&far.sample(0.25)) {
         Err(e @ PlanError::Unreachable { .. }) => {
@@ -733,11 +834,10 @@ fn unreachable_pose_names_robot_and_time() {
 
     // Moving out of reach during the trajectory: the failing tick is named and the last good
     // state is kept.
-    let away = ObjectTrajectory::new(vec![
+    let away = trajectory(vec![
         waypoint(0.0, [0.0, 0.0, 0.5], Matrix3::identity()),
         waypoint(1.0, [3.0, 0.0, 0.5], Matrix3::identity()),
-    ])
-    .unwrap();
+    ]);
     let mut a = ur5_arm("ur5_a", -1.0);
     a.start(&away.sample(0.0)).unwrap();
     let dt = 1e-2;
@@ -771,21 +871,17 @@ fn singular_configuration_names_robot_and_time() {
     forward_kinematics(&model, &mut data, &q).unwrap();
     let tool_world = frame_placement(&model, &data, tool).unwrap();
     // Object frame = tool frame; base = world.
-    let traj = ObjectTrajectory::new(vec![Waypoint {
+    let traj = trajectory(vec![Waypoint {
         t: 2.0,
         position: tool_world.translation,
         rotation: tool_world.rotation,
-    }])
-    .unwrap();
+    }]);
     let mut a = ArmPlanner::new(
-        "wrist",
-        model,
-        Placement::identity(),
-        "tool0",
-        Placement::identity(),
-        Some(q.to_vec()),
-    )
-    .unwrap();
+        &ArmBuilder::new("wrist", model, "tool0", Placement::identity())
+            .seed(q.to_vec())
+            .build()
+            .unwrap(),
+    );
     match a.start(&traj.sample(2.0)) {
         Err(e @ PlanError::Singular { .. }) => {
             let text = e.to_string();
@@ -816,50 +912,59 @@ fn singular_configuration_names_robot_and_time() {
 fn construction_and_call_errors_are_typed() {
     let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
     let id = Placement::identity();
-    match ArmPlanner::new("a", model.clone(), id, "no_such_frame", id, None) {
-        Err(PlanError::UnknownFrame { robot, frame, .. }) => {
-            assert_eq!((robot.as_str(), frame.as_str()), ("a", "no_such_frame"));
-        }
-        other => panic!("expected UnknownFrame, got {other:?}"),
-    }
-    assert!(matches!(
-        ArmPlanner::new("a", model.clone(), id, "tool0", id, Some(vec![0.0; 5])),
-        Err(PlanError::SeedLength { robot, expected: 6, got: 5 }) if robot == "a"
-    ));
-    assert!(matches!(
-        ArmPlanner::new(
-            "a",
-            model.clone(),
-            id,
-            "tool0",
-            id,
-            Some(vec![0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0])
-        ),
-        Err(PlanError::NonFiniteSeed { index: 2, .. })
-    ));
+    let arm = |frame: &str| ArmBuilder::new("a", model.clone(), frame, id);
     let squashed = Placement {
         rotation: Matrix3::identity() * 1.001,
         translation: Vector3::zeros(),
     };
-    assert!(matches!(
-        ArmPlanner::new("a", model.clone(), squashed, "tool0", id, None),
-        Err(PlanError::InvalidPlacement {
-            argument: "base",
-            ..
-        })
-    ));
-    assert!(matches!(
-        ArmPlanner::new("a", model.clone(), id, "tool0", squashed, None),
-        Err(PlanError::InvalidPlacement {
-            argument: "grip_in_object",
-            ..
-        })
-    ));
+    // What the planner relies on is checked once, by the arm's spec: (arm, key, what the
+    // message names). Alone the key is `robot.…`; as the second robot of a cell, `robot[1].…`.
+    let cases: Vec<(ArmBuilder, &str, Vec<&str>)> = vec![
+        (
+            arm("no_such_frame"),
+            "grip_frame",
+            vec!["no_such_frame", &model.name],
+        ),
+        (
+            arm("tool0").seed(vec![0.0; 5]),
+            "q_seed",
+            vec!["5 entries", "6 joints"],
+        ),
+        (
+            arm("tool0").seed(vec![0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0]),
+            "q_seed",
+            vec!["entry 2 (NaN) is not a finite number"],
+        ),
+        (arm("tool0").base(squashed), "base", vec!["orthonormal"]),
+        (
+            ArmBuilder::new("a", model.clone(), "tool0", squashed),
+            "grip",
+            vec!["orthonormal"],
+        ),
+    ];
+    for (builder, key, names) in cases {
+        let e: SpecError = builder.clone().build().unwrap_err();
+        assert_eq!(e.key, format!("robot.{key}"), "{e}");
+        for n in &names {
+            assert!(e.message.contains(n), "{e}: does not name {n}");
+        }
+        let e = cell_builder(
+            vec![ur5_builder("ur5_a", -1.0), builder],
+            lift_and_turn_waypoints(),
+            1e-3,
+            1.0,
+        )
+        .build()
+        .unwrap_err();
+        assert_eq!(e.key, format!("robot[1].{key}"), "{e}");
+        assert!(e.to_string().contains(&e.key), "{e}");
+    }
+
     let bad = ArmSettings {
         singular_threshold: f64::NAN,
         ..ArmSettings::default()
     };
-    let a = ArmPlanner::new("a", model, id, "tool0", id, None).unwrap();
+    let a = ArmPlanner::new(&arm("tool0").build().unwrap());
     assert!(matches!(
         a.clone().with_settings(bad),
         Err(PlanError::InvalidSettings { .. })

@@ -157,21 +157,20 @@ fn limited(key: &str, limit: &Limit, what: &str, v: f64) -> Result<f64, SpecErro
 }
 
 fn all_finite(key: &str, v: &[f64]) -> Result<(), SpecError> {
-    match v.iter().find(|x| !x.is_finite()) {
-        Some(x) => err(key, format!("{} is not a finite number", Num(*x))),
+    match v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        Some((_, x)) if v.len() == 1 => err(key, format!("{} is not a finite number", Num(*x))),
+        Some((i, x)) => err(
+            key,
+            format!("entry {i} ({}) is not a finite number", Num(*x)),
+        ),
         None => Ok(()),
     }
 }
 
 fn rigid(key: &str, p: &Placement) -> Result<(), SpecError> {
-    all_finite(
-        key,
-        &[
-            p.translation.as_slice(),
-            p.rotation.as_slice(), // column-major
-        ]
-        .concat(),
-    )?;
+    if let Some(x) = p.translation.iter().chain(p.rotation.iter()).find(|x| !x.is_finite()) {
+        return err(key, format!("{} is not a finite number", Num(*x)));
+    }
     let dev = p.rigid_deviation();
     if dev > RIGID_TOLERANCE {
         return err(
