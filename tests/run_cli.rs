@@ -343,25 +343,26 @@ fn the_readme_figure_table_is_generated_from_figures() {
     );
 }
 
-/// Every summary.json key is one figure's (`scenario` names the run), and every figure's keys
-/// are summary.json's.
+/// Every summary.json key is a figure's (`scenario` names the run), no key is two figures', and
+/// every figure's keys are summary.json's.
 #[test]
 fn every_summary_key_belongs_to_one_figure() {
     let keys: Vec<&str> = loadshare::summary::FIGURES
         .iter()
-        .flat_map(|f| f.json.iter().map(|k| k.split('.').next().unwrap_or(k)))
+        .flat_map(|f| f.json.iter().copied())
         .collect();
-    for k in loadshare::output::SUMMARY_KEYS {
-        let n = keys.iter().filter(|x| *x == k).count();
+    let top = |k: &str| k.split('.').next().unwrap_or(k).to_string();
+    for (i, k) in keys.iter().enumerate() {
+        assert!(!keys[..i].contains(k), "`{k}` is in two figures");
         assert!(
-            *k == "scenario" || n >= 1,
-            "summary.json key `{k}` is no figure's"
+            top(k) == "stop" || loadshare::output::SUMMARY_KEYS.contains(&top(k).as_str()),
+            "`{k}` is not a summary.json key"
         );
     }
-    for k in &keys {
+    for k in loadshare::output::SUMMARY_KEYS {
         assert!(
-            *k == "stop" || loadshare::output::SUMMARY_KEYS.contains(k),
-            "`{k}` is not a summary.json key"
+            *k == "scenario" || keys.iter().any(|x| top(x) == *k),
+            "summary.json key `{k}` is no figure's"
         );
     }
 }

@@ -275,7 +275,7 @@ mod tests {
         let help = figures_help();
         for f in summary::FIGURES {
             assert!(
-                help.contains(&format!("  {} ({})", f.name, f.unit)),
+                help.contains(&format!("\n  {}\n", heading(f))),
                 "{}",
                 f.name
             );

@@ -11,7 +11,7 @@
 //! | [`si_prefixed`] (unit `m`) | a figure in an aligned text table: SI prefix, three decimals | `12.346 mm` | `150.000 nm` | `2500.000 m` |
 //!
 //! The report's replay data is not written for people and has its own compact JSON encoding
-//! (`loadshare::report`).
+//! (the root crate's `report` module, `push_rounded_json`).
 
 use std::fmt;
 
