@@ -1,4 +1,8 @@
 //! Typed errors of the world crate. Every variant names the robot, joint, frame or tick at fault.
+//!
+//! Display rule: each message carries its whole cause (a dynamics-crate message is rendered into
+//! [`WorldError::Dynamics`]'s text), and no variant has a `source()`, so a caller printing the
+//! chain prints each cause once.
 
 use thiserror::Error;
 

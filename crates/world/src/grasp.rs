@@ -6,6 +6,7 @@ use rapier3d_f64::prelude::{
     FixedJointBuilder, ImpulseJointHandle, ImpulseJointSet, RigidBodyHandle,
 };
 
+use crate::convert::pose_to_glam;
 use crate::error::WorldError;
 use crate::measurement::GraspMeasurement;
 use crate::multibody::SimRobot;
@@ -18,13 +19,15 @@ pub(crate) struct SimGrasp {
     pub(crate) robot: RobotHandle,
     /// Grip frame (index into the robot's model frames).
     pub(crate) frame: usize,
+    /// The fixed impulse joint (body 1 the link, body 2 the object).
     pub(crate) joint: ImpulseJointHandle,
     /// The robot's body that carries the grip frame (joint body 1).
     pub(crate) link_body: RigidBodyHandle,
     /// Grip frame in the carrying joint frame (= link body frame).
-    pub(crate) frame_in_body: Placement,
+    pub(crate) link_from_grip: Placement,
     /// Grip frame pose in the object frame (joint body 2's local frame).
-    pub(crate) grip_in_object: Placement,
+    pub(crate) object_from_grip: Placement,
+    /// After the last step (see `sensing`).
     pub(crate) measurement: GraspMeasurement,
 }
 
@@ -58,12 +61,12 @@ impl SimGrasp {
             });
         };
         let link_body = robot.bodies[carrier];
-        let frame_in_body = f.placement;
+        let link_from_grip = f.placement;
         // Body 1 = the arm's link, body 2 = the object: with a multibody link on one side
         // the impulses are the wrench components (see `sensing`).
         let joint = FixedJointBuilder::new()
-            .local_frame1(crate::convert::pose_to_glam(&frame_in_body))
-            .local_frame2(crate::convert::pose_to_glam(&grip_in_object))
+            .local_frame1(pose_to_glam(&link_from_grip))
+            .local_frame2(pose_to_glam(&grip_in_object))
             .contacts_enabled(false);
         let joint = joints.insert(link_body, object, joint, true);
         Ok(SimGrasp {
@@ -71,8 +74,8 @@ impl SimGrasp {
             frame,
             joint,
             link_body,
-            frame_in_body,
-            grip_in_object,
+            link_from_grip,
+            object_from_grip: grip_in_object,
             measurement: GraspMeasurement::zero(),
         })
     }

@@ -5,19 +5,30 @@
 //! grasp joint's constraint impulse and from the arm's own dynamics), grasp closure errors and
 //! unplanned contacts. It knows nothing of the load-distribution solver.
 //!
-//! * [`World`], built by a [`WorldBuilder`] from [`RobotSpec`]s, an [`Object`] and
-//!   [`GraspSpec`]s, with [`WorldSettings`]; errors are [`WorldError`].
-//! * glam ↔ nalgebra conversions live in one module, [`convert`].
+//! * [`World`], built by a [`WorldBuilder`] from [`WorldSettings`], an [`Object`] (its shape a
+//!   `loadshare_dynamics::Geometry`), [`RobotSpec`]s and [`GraspSpec`]s; the builder returns a
+//!   [`RobotHandle`] per robot and a [`GraspHandle`] per grasp, which the world's accessors take.
+//! * Each step returns nothing but errors ([`WorldError`]); what it measured is read from the
+//!   world: joint states, [`ObjectMeasurement`], [`GraspMeasurement`]s and [`Contact`]s (between
+//!   [`Body`]s).
+//!
+//! # Modules (one job each, private: the list below is the API)
+//! `settings` ([`WorldSettings`]), `spec` (inputs and handles), `object` (the carried solid),
+//! `builder` (build order and t = 0 checks), `multibody` (an arm as a Rapier multibody),
+//! `rigid_body` and `collider` (Rapier bodies and colliders from inertias and shapes), `mesh`
+//! (STL vertices), `grasp` (the fixed grasp joints), `world` (the [`World`] and its accessors),
+//! `step` (actuation and the tick's stages), `sensing` (measurements), `measurement` (what is
+//! reported), `error`, and `convert`: the one place where glam meets nalgebra.
 
 mod builder;
 mod collider;
-pub mod convert;
-pub mod error;
+mod convert;
+mod error;
 mod grasp;
 mod measurement;
-pub mod mesh;
+mod mesh;
 mod multibody;
-pub mod object;
+mod object;
 mod rigid_body;
 mod sensing;
 mod settings;

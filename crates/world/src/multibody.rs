@@ -34,7 +34,7 @@ pub(crate) struct SimRobot {
     pub(crate) model: Arc<Model>,
     pub(crate) data: Data,
     /// World ← base placement.
-    pub(crate) base: Placement,
+    pub(crate) world_from_base: Placement,
     /// Rapier body of each model joint (joint frame = body frame).
     pub(crate) bodies: Vec<RigidBodyHandle>,
     pub(crate) base_body: RigidBodyHandle,
@@ -161,8 +161,8 @@ impl SimRobot {
         let mut handles = Vec::with_capacity(n);
         for (i, joint) in model.joints.iter().enumerate() {
             let b = &model.bodies[i];
-            let pose = base.compose(&data.joint_placements[i]);
-            let h = dynamic_body(bodies, &pose, b.mass, &b.com, &b.inertia);
+            let world_from_joint = base.compose(&data.joint_placements[i]);
+            let h = dynamic_body(bodies, &world_from_joint, b.mass, &b.com, &b.inertia);
             handles.push(h);
             let parent = joint.parent.map_or(base_body, |p| handles[p]);
             let (frame1, frame2) = joint_frames(joint);
@@ -239,7 +239,7 @@ impl SimRobot {
         Ok(SimRobot {
             name,
             data,
-            base,
+            world_from_base: base,
             bodies: handles,
             base_body,
             multibody,

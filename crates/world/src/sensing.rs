@@ -94,11 +94,11 @@ impl World {
     /// World placements of grasp `g`'s two frames: on the link and on the object.
     pub(crate) fn grasp_frames(&self, g: usize) -> (Placement, Placement) {
         let gr = &self.grasps[g];
-        let link = pose_from_glam(self.bodies[gr.link_body].position());
-        let object = pose_from_glam(self.bodies[self.object_body].position());
+        let world_from_link = pose_from_glam(self.bodies[gr.link_body].position());
+        let world_from_object = pose_from_glam(self.bodies[self.object_body].position());
         (
-            link.compose(&gr.frame_in_body),
-            object.compose(&gr.grip_in_object),
+            world_from_link.compose(&gr.link_from_grip),
+            world_from_object.compose(&gr.object_from_grip),
         )
     }
 
@@ -171,7 +171,7 @@ impl World {
         let (ri, frame) = (self.grasps[g].robot, self.grasps[g].frame);
         let robot = &mut self.robots[ri.0];
         let n = robot.model.nv();
-        let g_base = robot.base.rotation.transpose() * gravity;
+        let g_base = robot.world_from_base.rotation.transpose() * gravity;
         for i in 0..n {
             robot.qdd_buf[i] = (robot.qd[i] - robot.qd_prev[i]) / dt;
         }
@@ -212,7 +212,7 @@ impl World {
             .lu()
             .solve(&jb)
             .unwrap_or_else(|| Vector6::from_element(f64::NAN));
-        let rb = robot.base.rotation;
+        let rb = robot.world_from_base.rotation;
         let fl = rb * f.fixed_rows::<3>(0);
         let fm = rb * f.fixed_rows::<3>(3);
         Ok(Vector6::new(fl.x, fl.y, fl.z, fm.x, fm.y, fm.z))
@@ -247,12 +247,8 @@ impl World {
             if contact.dist > 0.0 {
                 continue;
             }
-            let (Some(a), Some(b)) = (
-                self.owners.get(&pair.collider1),
-                self.owners.get(&pair.collider2),
-            ) else {
-                continue;
-            };
+            // Every collider the world inserts has its owner (see `builder`).
+            let (a, b) = (&self.owners[&pair.collider1], &self.owners[&pair.collider2]);
             // Same-arm pairs are filtered by Rapier (multibody self-contacts off); pairs of one
             // robot's links can still come through the fixed base: skip them.
             if let (Body::Link { robot: ra, .. }, Body::Link { robot: rb, .. }) = (a, b)
