@@ -3,12 +3,19 @@
 //! (Mercorelli). It takes matrices, not URDFs: it does not depend on loadshare-dynamics.
 
 // Load distribution (Choi–Lee).
+pub mod clarabel;
+pub mod clarabel_reduced;
 pub mod error;
+pub mod full_qp;
 pub mod knapsack;
+pub mod method;
+pub mod pipeline;
 pub mod problem;
 pub mod pseudo_inverse;
 pub mod reduction;
-pub mod reference;
+pub mod report;
+pub mod restriction;
+pub mod share_qp;
 pub mod two_robot;
 pub mod wrench_distribution;
 
@@ -18,15 +25,22 @@ pub mod internal;
 pub mod linearised;
 pub mod subspace;
 
+pub use clarabel::*;
+pub use clarabel_reduced::*;
 pub use error::*;
+pub use full_qp::*;
 pub use grasp::*;
 pub use internal::*;
 pub use knapsack::*;
 pub use linearised::*;
+pub use method::*;
+pub use pipeline::*;
 pub use problem::*;
 pub use pseudo_inverse::*;
 pub use reduction::*;
-pub use reference::*;
+pub use report::*;
+pub use restriction::*;
+pub use share_qp::*;
 pub use subspace::*;
 pub use two_robot::*;
 pub use wrench_distribution::*;
