@@ -76,8 +76,8 @@ use loadshare::dynamics::Placement;
 use loadshare::fixtures::{cuboid_inertia, two_ur5_box};
 use loadshare::plan::{ArmPlanner, ObjectSample};
 use loadshare::solver::{
-    AlphaBoundSource, InternalComponent, LoadMethod, LoadOutcome, LoadSolver, ObjectState,
-    ReferenceQpSettings, grasp_wrench_transform_inverse, internal_force_report, solve_with_method,
+    AlphaBoundSource, ClarabelSettings, InternalComponent, LoadMethod, LoadOutcome, LoadSolver,
+    ObjectState, grasp_wrench_transform_inverse, internal_force_report, solve_with_method,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
@@ -243,6 +243,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let d = match solver.solve(&problem)? {
         LoadOutcome::Optimal(d) => d.clone(),
         LoadOutcome::Infeasible(reason) => {
+            let reason = reason.clone();
             println!(
                 "\nNo zero-internal-force distribution: {}",
                 s.cell.explain(&reason, solver.reduced())
@@ -375,7 +376,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut full = None;
     for method in LoadMethod::ALL {
-        let report = solve_with_method(&problem, method, &ReferenceQpSettings::default())?;
+        let report = solve_with_method(&problem, method, &ClarabelSettings::default())?;
         if !report.optimal {
             println!("  {:<17} infeasible", method.name());
             continue;

@@ -154,6 +154,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 );
             }
             LoadOutcome::Infeasible(reason) => {
+                let reason = reason.clone();
                 let text = s.cell.explain(&reason, solver.reduced());
                 println!("{t:5.2} {:7.4} infeasible: {text}", centre.z);
             }

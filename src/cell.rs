@@ -660,6 +660,9 @@ impl CooperativeCell {
                     parts.join("; ")
                 )
             }
+            Infeasibility::NoDistribution { backend } => {
+                format!("method `{backend}` found no distribution")
+            }
         }
     }
 }

@@ -31,8 +31,8 @@
 use std::time::Instant;
 
 use loadshare_solver::{
-    GraspMatrix, InternalForceProjector, LoadMethod, LoadOutcome, LoadProblem, LoadSolver,
-    ObjectState, ReferenceQpSettings, SolverError, solve_with_method,
+    ClarabelSettings, GraspMatrix, InternalForceProjector, LoadMethod, LoadOutcome, LoadProblem,
+    LoadSolver, ObjectState, SolverError, solve_with_method,
 };
 use loadshare_world::{
     Body, GraspMeasurement, GraspSpec, Object, RobotSpec, World, WorldBuilder, WorldError,
@@ -565,12 +565,13 @@ fn distribute(
                 out.grip.extend_from_slice(&d.grip_wrenches);
             }
             LoadOutcome::Infeasible(reason) => {
+                let reason = reason.clone();
                 out.infeasible_reason = Some(cell.explain(&reason, solver.reduced()));
             }
         }
         return Ok(());
     }
-    let report = solve_with_method(problem, method, &ReferenceQpSettings::default())?;
+    let report = solve_with_method(problem, method, &ClarabelSettings::default())?;
     fill_from_report(&report, cell, solver, problem, out)
 }
 
@@ -911,7 +912,7 @@ impl<'c> Runner<'c> {
                     let report = solve_with_method(
                         &self.problem,
                         LoadMethod::PseudoInverse,
-                        &ReferenceQpSettings::default(),
+                        &ClarabelSettings::default(),
                     )?;
                     fill_from_report(
                         &report,

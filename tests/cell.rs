@@ -10,8 +10,8 @@ use loadshare::cell::{CellError, CellRobot, CooperativeCell, JointState};
 use loadshare::dynamics::{ExternalWrench, Model, Placement, rnea};
 use loadshare::fixtures::{BoxCell, cuboid_inertia, rot_z, two_ur5_box, two_ur5_panda_box};
 use loadshare::solver::{
-    AlphaBoundSource, Infeasibility, LoadDistribution, LoadOutcome, LoadProblem, LoadSolver,
-    ObjectState, ReferenceQpSettings, TorqueBound, solve_full_clarabel, weighted_pseudo_inverse,
+    AlphaBoundSource, Infeasibility, LoadDistribution, LoadMethod, LoadOutcome, LoadProblem,
+    LoadSolver, ObjectState, SolverSettings, TorqueBound,
 };
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 use proptest::prelude::*;
@@ -156,10 +156,13 @@ fn check_solution(
         }
     }
     // Exact (zero internal force) optimum ≥ full optimum (internal forces allowed, eq. 9).
-    let full = solve_full_clarabel(problem, &ReferenceQpSettings::default()).unwrap();
+    let mut full = LoadSolver::with_method(LoadMethod::ClarabelFull, &SolverSettings::default());
     let full = full
+        .solve(problem)
+        .unwrap()
         .optimal()
-        .expect("eq. 9 is feasible whenever eq. 18 is (it is a relaxation)");
+        .expect("eq. 9 is feasible whenever eq. 18 is (it is a relaxation)")
+        .clone();
     assert!(
         full.cost <= d.cost * (1.0 + 1e-6) + 1e-9,
         "full optimum {} > zero-internal-force optimum {}",
@@ -168,8 +171,9 @@ fn check_solution(
     );
     // The weighted pseudo-inverse is the same objective without torque bounds: its cost is a
     // lower bound of the full optimum, and equal to it when it violates no bound.
-    let pinv = weighted_pseudo_inverse(problem).unwrap();
-    let pc = pinv.distribution.cost;
+    let mut pinv = LoadSolver::with_method(LoadMethod::PseudoInverse, &SolverSettings::default());
+    let pinv = pinv.solve(problem).unwrap().optimal().unwrap().clone();
+    let pc = pinv.cost;
     assert!(
         pc <= full.cost * (1.0 + 1e-6) + 1e-9,
         "pinv {pc} > full {}",
@@ -182,7 +186,12 @@ fn check_solution(
             full.cost
         );
     }
-    assert!(pinv.balance_residual < 1e-9 * (1.0 + f_obj.amax()));
+    let total = pinv
+        .reference_wrenches
+        .iter()
+        .fold(Vector6::zeros(), |acc, h| acc + h);
+    let balance_residual = (total - problem.wrench()).norm();
+    assert!(balance_residual < 1e-9 * (1.0 + f_obj.amax()));
 }
 
 /// At share `alpha` of robot `i` (grip wrench `α R_i⁻¹ F`, r_i from FK), the external-wrench
@@ -408,7 +417,7 @@ fn too_heavy_box_is_infeasible_and_names_the_saturating_joint() {
         .unwrap();
     let mut solver = LoadSolver::new();
     let reason = match solver.solve(&problem).unwrap() {
-        LoadOutcome::Infeasible(r) => r,
+        LoadOutcome::Infeasible(r) => r.clone(),
         LoadOutcome::Optimal(d) => panic!("{mass} kg box should be infeasible, got {:?}", d.alpha),
     };
     let reduced = solver.reduced().clone();
@@ -663,6 +672,7 @@ proptest! {
                 check_solution(&mut cell, &states, &object, &centre, &problem, &d);
             }
             LoadOutcome::Infeasible(r) => {
+                let r = r.clone();
                 let red = solver.reduced();
                 match r {
                     Infeasibility::SumMaxBelowOne { sum, .. } => {

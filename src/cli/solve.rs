@@ -29,9 +29,9 @@
 use std::path::Path;
 
 use loadshare_solver::{
-    ActiveBounds, AlphaBoundSource, Infeasibility, InternalComponent, LoadMethod, LoadProblem,
-    ObjectState, ReducedProblem, ReductionOptions, ReferenceQpSettings, RobotTerms,
-    internal_force_report, restriction_cost, solve_with_method,
+    ActiveBounds, AlphaBoundSource, ClarabelSettings, Infeasibility, InternalComponent, LoadMethod,
+    LoadProblem, ObjectState, ReducedProblem, ReductionOptions, RobotTerms, internal_force_report,
+    restriction_cost, solve_with_method,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use serde::Deserialize;
@@ -271,6 +271,9 @@ fn infeasibility_json(r: &Infeasibility) -> Value {
         Infeasibility::SumMinAboveOne { sum, margin } => {
             json!({"kind": "sum_alpha_min_above_one", "sum": sum, "margin": margin})
         }
+        Infeasibility::NoDistribution { backend } => {
+            json!({"kind": "no_distribution", "backend": backend})
+        }
     };
     json!({"reason": r.to_string(), "detail": detail})
 }
@@ -404,7 +407,7 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
         .map(|k| stiffness_matrix(k, l))
         .transpose()?;
     let method = LoadMethod::from(method);
-    let settings = ReferenceQpSettings::default();
+    let settings = ClarabelSettings::default();
     let report = solve_with_method(&problem, method, &settings)?;
 
     let mut diag = Map::new();

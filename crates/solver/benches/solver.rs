@@ -7,7 +7,7 @@
 //! * `closed_form/l=2`: the two-robot closed form (eq. 19–23) on reduced data, and
 //!   `build+closed_form/l=2` through `LoadSolver`;
 //! * `clarabel_reduced/l=L`, `clarabel_full/l=L` for L = 2, 3 with 6-joint robots, with the
-//!   reference settings ([`ReferenceQpSettings::default`]: tolerances 1e-10, not Clarabel's 1e-8),
+//!   reference settings ([`ClarabelSettings::default`]: tolerances 1e-10, not Clarabel's 1e-8),
 //!   including problem setup (Clarabel has no warm start here); `clarabel_full/l=2` solves the
 //!   same instance as `build+exact/l=2`.
 //!
@@ -110,7 +110,7 @@ fn benches(c: &mut Criterion) {
         })
     });
 
-    let settings = ReferenceQpSettings::default();
+    let settings = ClarabelSettings::default();
     for l in [2usize, 3] {
         // l = 2: the same instance as `build+exact/l=2`, so the two can be compared directly.
         let p = if l == 2 {
@@ -120,14 +120,16 @@ fn benches(c: &mut Criterion) {
         };
         let reduced = ReducedProblem::new(&p, &ReductionOptions::default()).unwrap();
         let mut alpha = vec![0.0; l];
-        let mut cr = ClarabelReducedSolver::default();
+        let mut cr = ClarabelReducedSolver::new(settings);
+        let mut full = ClarabelFullSolver::new(settings);
+        let mut wrenches = vec![Vector6::zeros(); l];
         c.bench_function(&format!("clarabel_reduced/l={l}"), |b| {
             b.iter(|| {
                 black_box(cr.solve_reduced(black_box(&reduced), &mut alpha).unwrap());
             })
         });
         c.bench_function(&format!("clarabel_full/l={l}"), |b| {
-            b.iter(|| black_box(solve_full_clarabel(black_box(&p), &settings).unwrap()))
+            b.iter(|| black_box(full.solve_full(black_box(&p), &mut wrenches).unwrap()))
         });
     }
 }

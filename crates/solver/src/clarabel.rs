@@ -13,9 +13,10 @@ use clarabel::solver::{
 };
 use nalgebra::DMatrix;
 
-/// Settings of the Clarabel reference solves.
+/// Settings of the Clarabel back-ends ([`crate::ClarabelReducedSolver`],
+/// [`crate::ClarabelFullSolver`]) and of the share-QP oracle.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReferenceQpSettings {
+pub struct ClarabelSettings {
     /// Absolute and relative duality-gap and feasibility tolerance (Clarabel's `tol_gap_abs`,
     /// `tol_gap_rel`, `tol_feas`). Default 1e-10, tighter than Clarabel's 1e-8 so that costs can
     /// be compared to 1e-8 relative.
@@ -24,7 +25,7 @@ pub struct ReferenceQpSettings {
     pub max_iter: u32,
 }
 
-impl Default for ReferenceQpSettings {
+impl Default for ClarabelSettings {
     fn default() -> Self {
         Self {
             tolerance: 1e-10,
@@ -33,7 +34,7 @@ impl Default for ReferenceQpSettings {
     }
 }
 
-fn clarabel_settings(s: &ReferenceQpSettings) -> DefaultSettings<f64> {
+fn clarabel_settings(s: &ClarabelSettings) -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .tol_gap_abs(s.tolerance)
@@ -82,7 +83,7 @@ pub(crate) fn run_clarabel(
     a: &DMatrix<f64>,
     b: &[f64],
     n_eq: usize,
-    settings: &ReferenceQpSettings,
+    settings: &ClarabelSettings,
 ) -> Result<ClarabelRun, SolverError> {
     let pc = to_csc(p, true);
     let ac = to_csc(a, false);

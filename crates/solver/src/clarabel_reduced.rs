@@ -1,19 +1,32 @@
 //! Clarabel on the reduced QP (Choi–Lee eq. 18), as a [`ReducedQpSolver`] back-end: an
 //! independent oracle for the exact solver on the same data (a_i, b_i, α_min, α_max).
 
-use crate::clarabel::{ReferenceQpSettings, run_clarabel};
+use crate::backend::{ReducedQpSolver, ReducedStatus};
+use crate::clarabel::{ClarabelSettings, run_clarabel};
 use crate::error::SolverError;
-use crate::reduction::{ReducedProblem, ReducedQpSolver, ReducedStatus};
+use crate::reduction::ReducedProblem;
 use nalgebra::{DMatrix, DVector};
 
 /// Clarabel on the reduced QP (Choi–Lee eq. 18): `min ½ αᵀ(2A)α + Bα` s.t. `ηᵀα = 1`,
-/// `α ≤ α_max`, `−α ≤ −α_min`. A [`ReducedQpSolver`] back-end; allocates (reference only).
+/// `α ≤ α_max`, `−α ≤ −α_min`. A [`ReducedQpSolver`] back-end that also confirms the
+/// reduction's infeasible verdicts ([`ReducedQpSolver::confirms_infeasibility`]); allocates
+/// (reference only).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ClarabelReducedSolver {
     /// Clarabel settings.
-    pub settings: ReferenceQpSettings,
+    pub settings: ClarabelSettings,
     /// Iterations of the last solve.
     pub iterations: u32,
+}
+
+impl ClarabelReducedSolver {
+    /// A back-end with these settings.
+    pub fn new(settings: ClarabelSettings) -> Self {
+        Self {
+            settings,
+            iterations: 0,
+        }
+    }
 }
 
 impl ReducedQpSolver for ClarabelReducedSolver {
@@ -48,5 +61,13 @@ impl ReducedQpSolver for ClarabelReducedSolver {
         Ok(ReducedStatus::Optimal {
             multiplier: Some(-run.z[0]),
         })
+    }
+
+    fn iterations(&self) -> Option<u32> {
+        Some(self.iterations)
+    }
+
+    fn confirms_infeasibility(&self) -> bool {
+        true
     }
 }

@@ -268,13 +268,19 @@ pub enum SolverError {
         /// Iterations used.
         iterations: u32,
     },
-    /// A reduced-QP back-end declared infeasible a problem the exact reduction found feasible.
+    /// A reduced-QP back-end disagrees with the exact reduction on feasibility: it declared
+    /// infeasible a problem the reduction found feasible, or (an oracle that confirms
+    /// infeasibility) solved one the reduction found infeasible.
     #[error(
-        "back-end {backend} reports infeasible a problem whose reduction (eq. 14-17) is feasible"
+        "back-end {backend} {} a problem whose reduction (eq. 14-17) is {}",
+        if *reduction_feasible { "reports infeasible" } else { "finds a distribution for" },
+        if *reduction_feasible { "feasible" } else { "infeasible" }
     )]
     BackendDisagrees {
         /// Back-end name.
         backend: &'static str,
+        /// What the reduction found.
+        reduction_feasible: bool,
     },
 }
 

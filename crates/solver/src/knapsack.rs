@@ -22,8 +22,9 @@
 //! `Σ α = 1` into a free robot. No iteration, no tolerance other than
 //! [`crate::alpha_sum_tolerance`] on the feasibility of the sum.
 
+use crate::backend::{ReducedQpSolver, ReducedStatus};
 use crate::error::SolverError;
-use crate::reduction::{ReducedProblem, ReducedQpSolver, ReducedStatus, alpha_sum_tolerance};
+use crate::reduction::{ReducedProblem, alpha_sum_tolerance};
 
 /// `x` clamped to `[lo, hi]` (`lo ≤ hi`, neither NaN, checked by the caller); never panics.
 /// A NaN `x` gives `lo`, as `x.max(lo).min(hi)` would, and `x` equal to a bound is returned

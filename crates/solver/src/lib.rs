@@ -3,6 +3,7 @@
 //! (Mercorelli). It takes matrices, not URDFs: it does not depend on loadshare-dynamics.
 
 // Load distribution (Choi–Lee).
+pub mod backend;
 pub mod clarabel;
 pub mod clarabel_reduced;
 pub mod error;
@@ -15,9 +16,9 @@ pub mod pseudo_inverse;
 pub mod reduction;
 pub mod report;
 pub mod restriction;
+pub mod resultant_split;
 pub mod share_qp;
 pub mod two_robot;
-pub mod wrench_distribution;
 
 // Grasp and internal forces (Mercorelli).
 pub mod grasp;
@@ -25,6 +26,7 @@ pub mod internal;
 pub mod linearised;
 pub mod subspace;
 
+pub use backend::*;
 pub use clarabel::*;
 pub use clarabel_reduced::*;
 pub use error::*;
@@ -40,7 +42,7 @@ pub use pseudo_inverse::*;
 pub use reduction::*;
 pub use report::*;
 pub use restriction::*;
+pub use resultant_split::*;
 pub use share_qp::*;
 pub use subspace::*;
 pub use two_robot::*;
-pub use wrench_distribution::*;

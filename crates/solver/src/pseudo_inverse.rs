@@ -10,47 +10,43 @@
 //! 1e-12 × the largest dropped), so that redundant or deficient robots (n_i < 6, singular J_i)
 //! still give an optimal (minimum-norm) solution; the KKT residual is checked either way. When all
 //! `V_iᵀQ_iV_i` are invertible and u = 0 this is the textbook
-//! `h_i = W_i⁻¹ (Σ_k W_k⁻¹)⁻¹ F`, `W_i = V_iᵀQ_iV_i`. The result reports which torque bounds it
-//! violates.
+//! `h_i = W_i⁻¹ (Σ_k W_k⁻¹)⁻¹ F`, `W_i = V_iᵀQ_iV_i`. As a [`FullQpSolver`] back-end it
+//! [ignores the bounds](FullQpSolver::respects_bounds): the pipeline lists those it violates.
 
+use crate::backend::{FullQpSolver, FullStatus};
 use crate::error::SolverError;
+use crate::full_qp::full_quadratic;
 use crate::problem::LoadProblem;
-use crate::reduction::TorqueBound;
-use crate::wrench_distribution::{WrenchDistribution, full_quadratic};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector6};
 
-/// A torque bound violated by a distribution.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BoundViolation {
-    /// Robot index.
-    pub robot: usize,
-    /// Joint index.
-    pub joint: usize,
-    /// Which bound.
-    pub bound: TorqueBound,
-    /// The torque τ_ij.
-    pub torque: f64,
-    /// The bound's value.
-    pub limit: f64,
-    /// |τ_ij − limit| (> 0).
-    pub excess: f64,
+/// The weighted pseudo-inverse distribution (module docs), a [`FullQpSolver`] back-end.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PseudoInverseSolver;
+
+impl FullQpSolver for PseudoInverseSolver {
+    fn name(&self) -> &'static str {
+        "pseudo-inverse"
+    }
+
+    fn solve_full(
+        &mut self,
+        problem: &LoadProblem,
+        wrenches: &mut [Vector6<f64>],
+    ) -> Result<FullStatus, SolverError> {
+        let sol = solve_normal_equations(problem)?;
+        for (i, h) in wrenches.iter_mut().enumerate() {
+            *h = Vector6::from_column_slice(&sol.as_slice()[6 * i..6 * i + 6]);
+        }
+        Ok(FullStatus::Optimal)
+    }
+
+    fn respects_bounds(&self) -> bool {
+        false
+    }
 }
 
-/// The pseudo-inverse distribution and its bound violations.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PseudoInverseDistribution {
-    /// The distribution (wrenches, torques, cost, internal split).
-    pub distribution: WrenchDistribution,
-    /// Every violated torque bound (empty if the unconstrained optimum respects eq. 7).
-    pub violations: Vec<BoundViolation>,
-    /// `‖Σ h_i − F‖`, a check on the solve.
-    pub balance_residual: f64,
-}
-
-/// Solve the unbounded weighted problem by its normal equations (module docs).
-pub fn weighted_pseudo_inverse(
-    problem: &LoadProblem,
-) -> Result<PseudoInverseDistribution, SolverError> {
+/// The solution `[x; ν]` of the normal (KKT) equations of the unbounded problem (module docs).
+fn solve_normal_equations(problem: &LoadProblem) -> Result<DVector<f64>, SolverError> {
     let l = problem.num_robots();
     let (p, q, _) = full_quadratic(problem);
     let n = 6 * l;
@@ -97,44 +93,5 @@ pub fn weighted_pseudo_inverse(
             x
         }
     };
-    let distribution = WrenchDistribution::from_stacked(problem, &sol.as_slice()[..n]);
-    let total = distribution
-        .reference_wrenches
-        .iter()
-        .fold(nalgebra::Vector6::zeros(), |acc, h| acc + h);
-    let balance_residual = (total - problem.wrench()).norm();
-    let mut violations = Vec::new();
-    for (i, (r, t)) in problem
-        .robots()
-        .iter()
-        .zip(&distribution.torques)
-        .enumerate()
-    {
-        for j in 0..r.dof() {
-            if t[j] > r.tau_max[j] {
-                violations.push(BoundViolation {
-                    robot: i,
-                    joint: j,
-                    bound: TorqueBound::Max,
-                    torque: t[j],
-                    limit: r.tau_max[j],
-                    excess: t[j] - r.tau_max[j],
-                });
-            } else if t[j] < r.tau_min[j] {
-                violations.push(BoundViolation {
-                    robot: i,
-                    joint: j,
-                    bound: TorqueBound::Min,
-                    torque: t[j],
-                    limit: r.tau_min[j],
-                    excess: r.tau_min[j] - t[j],
-                });
-            }
-        }
-    }
-    Ok(PseudoInverseDistribution {
-        distribution,
-        violations,
-        balance_residual,
-    })
+    Ok(sol)
 }

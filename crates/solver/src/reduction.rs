@@ -172,6 +172,13 @@ pub enum Infeasibility {
         /// `Σ α_i,min − 1` (> 0).
         margin: f64,
     },
+    /// A full-formulation back-end certifies that eq. 9 has no solution: no wrenches `h_i` with
+    /// `Σ h_i = F` keep every joint within its torque bounds, even with internal forces. (Such a
+    /// back-end does not reduce, so it names no bound.)
+    NoDistribution {
+        /// The back-end (e.g. `clarabel-full`).
+        backend: &'static str,
+    },
 }
 
 impl std::fmt::Display for TorqueBound {
@@ -256,6 +263,10 @@ impl std::fmt::Display for Infeasibility {
                 Num(sum),
                 Num(margin)
             ),
+            Infeasibility::NoDistribution { backend } => write!(
+                f,
+                "{backend} found no distribution within the torque bounds (eq. 9)"
+            ),
         }
     }
 }
@@ -307,14 +318,6 @@ impl ReducedProblem {
     /// True if there is no robot (never, for a reduced [`LoadProblem`]).
     pub fn is_empty(&self) -> bool {
         self.a.is_empty()
-    }
-
-    /// `Ok` if eq. 18 is feasible, else the reason.
-    pub fn feasibility(&self) -> Result<(), Infeasibility> {
-        match self.infeasibility {
-            None => Ok(()),
-            Some(r) => Err(r),
-        }
     }
 
     /// The reduced cost `Φ(α) = Σ a_i α_i² + b_i α_i + c_i` (eq. 12).
@@ -569,32 +572,4 @@ impl ReducedProblem {
         }
         Ok(())
     }
-}
-
-/// Outcome of a reduced-QP back-end (Choi–Lee eq. 18).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ReducedStatus {
-    /// Solved; α was written. `multiplier` is the Lagrange multiplier λ of `Σ α = 1`, in the
-    /// convention `2 a_i α_i + b_i − λ ∈ −N_[α_min, α_max](α_i)` (KKT), if the back-end knows it.
-    Optimal {
-        /// λ.
-        multiplier: Option<f64>,
-    },
-    /// The back-end found eq. 18 infeasible.
-    Infeasible,
-}
-
-/// A solver of the reduced QP (Choi–Lee eq. 18): pluggable back-end of [`crate::LoadSolver`].
-pub trait ReducedQpSolver {
-    /// Short name for reports (e.g. "exact", "clarabel-reduced").
-    fn name(&self) -> &'static str;
-
-    /// Solve `min Σ a_i α_i² + b_i α_i  s.t.  Σ α_i = 1, α_min ≤ α ≤ α_max` on `reduced`'s data
-    /// (ignoring [`ReducedProblem::infeasibility`]: the back-end decides for itself), writing the
-    /// minimiser into `alpha` (length l).
-    fn solve_reduced(
-        &mut self,
-        reduced: &ReducedProblem,
-        alpha: &mut [f64],
-    ) -> Result<ReducedStatus, SolverError>;
 }

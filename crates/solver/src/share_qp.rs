@@ -3,7 +3,7 @@
 //! eq. 11, 13 (`τ_min − u ≤ α_i V_i F ≤ τ_max − u`, infinite bounds skipped) and `Σ α = 1`.
 //! It checks the bound derivation of eq. 14–17, including eq. 16.
 
-use crate::clarabel::{ReferenceQpSettings, run_clarabel};
+use crate::clarabel::{ClarabelSettings, run_clarabel};
 use crate::error::SolverError;
 use crate::problem::LoadProblem;
 use crate::reduction::torque_map;
@@ -28,7 +28,7 @@ pub struct ShareQpSolution {
 /// the interval reduction of eq. 14–17 (module docs).
 pub fn solve_share_qp_clarabel(
     problem: &LoadProblem,
-    settings: &ReferenceQpSettings,
+    settings: &ClarabelSettings,
 ) -> Result<ShareQpSolution, SolverError> {
     let l = problem.num_robots();
     let f = problem.wrench();

@@ -16,8 +16,9 @@
 //! minimiser is the left end (slope > 0), the right end (slope < 0), or, for a constant cost,
 //! the midpoint of the range (case [`TwoRobotCase::Linear`]).
 
+use crate::backend::{ReducedQpSolver, ReducedStatus};
 use crate::error::SolverError;
-use crate::reduction::{ReducedProblem, ReducedQpSolver, ReducedStatus, alpha_sum_tolerance};
+use crate::reduction::{ReducedProblem, alpha_sum_tolerance};
 
 /// Which case of eq. 23 / Fig. 2 the optimum is in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -64,6 +64,7 @@ fn infeasibility(robots: Vec<RobotTerms>) -> Infeasibility {
         .solve(&p)
         .unwrap()
         .infeasibility()
+        .cloned()
         .expect("infeasible")
 }
 

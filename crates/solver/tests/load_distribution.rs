@@ -22,6 +22,21 @@ fn symmetric_pair() -> (Vector6<f64>, Vec<RobotTerms>) {
     (f, robots)
 }
 
+/// The distribution of `method` on `p` through the one entry point ([`LoadSolver::with_method`],
+/// default settings), if it finds one.
+fn solve_with(p: &LoadProblem, method: LoadMethod) -> Option<LoadDistribution> {
+    LoadSolver::with_method(method, &SolverSettings::default())
+        .solve(p)
+        .unwrap()
+        .optimal()
+        .cloned()
+}
+
+/// The pseudo-inverse distribution (eq. 9 without bounds), which always exists.
+fn pseudo_inverse(p: &LoadProblem) -> LoadDistribution {
+    solve_with(p, LoadMethod::PseudoInverse).expect("the pseudo-inverse always solves")
+}
+
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
 }
@@ -294,6 +309,7 @@ fn infeasible_bias_outside_bounds_eq16() {
         .solve(&p)
         .unwrap()
         .infeasibility()
+        .cloned()
         .expect("infeasible");
     assert_eq!(
         r,
@@ -316,7 +332,7 @@ fn infeasible_sums_and_empty_interval() {
     robots[0].tau_max[2] = 0.4 * W;
     robots[1].tau_max[2] = 0.4 * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
-    match solver.solve(&p).unwrap().infeasibility() {
+    match solver.solve(&p).unwrap().infeasibility().cloned() {
         Some(Infeasibility::SumMaxBelowOne { sum, margin }) => {
             assert!(close(sum, 0.8, 1e-14) && close(margin, 0.2, 1e-13));
         }
@@ -327,7 +343,7 @@ fn infeasible_sums_and_empty_interval() {
     robots[0].tau_min[2] = 0.6 * W;
     robots[1].tau_min[2] = 0.6 * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
-    match solver.solve(&p).unwrap().infeasibility() {
+    match solver.solve(&p).unwrap().infeasibility().cloned() {
         Some(Infeasibility::SumMinAboveOne { sum, margin }) => {
             assert!(close(sum, 1.2, 1e-14) && close(margin, 0.2, 1e-13));
         }
@@ -338,7 +354,7 @@ fn infeasible_sums_and_empty_interval() {
     robots[1].tau_min[2] = 0.6 * W;
     robots[1].tau_max[3] = 0.5 * D * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
-    match solver.solve(&p).unwrap().infeasibility() {
+    match solver.solve(&p).unwrap().infeasibility().cloned() {
         Some(Infeasibility::EmptyInterval {
             robot,
             alpha_min,
@@ -492,7 +508,7 @@ fn validation_errors_name_robot_and_joint() {
 
 #[test]
 fn eq16_degenerate_joints_agree_with_clarabel() {
-    let settings = ReferenceQpSettings::default();
+    let settings = ClarabelSettings::default();
     // (V F)_0 = f_x = 0: joint 0 of robot 0 carries only its bias u_0.
     for (bias, tau_max, feasible) in [(5.0, 1.0, false), (0.5, 1.0, true)] {
         let (f, mut robots) = symmetric_pair();
@@ -527,17 +543,17 @@ fn eq16_degenerate_joints_agree_with_clarabel() {
 
 #[test]
 fn full_formulation_and_pseudo_inverse_on_the_symmetric_pair() {
-    let settings = ReferenceQpSettings::default();
+    let settings = ClarabelSettings::default();
     let (f, robots) = symmetric_pair();
     let p = LoadProblem::from_wrench(f, robots).unwrap();
     // Unbounded, u = 0: the optimum of eq. 9 minimises Σ ‖R_i⁻¹ h_i‖² s.t. h_1 + h_2 = F. With
     // internal forces allowed it is cheaper than the α-split: the two robots can trade moment
     // about x (an internal wrench) to cancel the r × f terms.
     let cmp = restriction_cost(&p, &settings).unwrap();
-    let pinv = weighted_pseudo_inverse(&p).unwrap();
+    let pinv = pseudo_inverse(&p);
     assert!(pinv.violations.is_empty());
     let full = cmp.full.as_ref().unwrap();
-    assert!(close(full.cost, pinv.distribution.cost, 1e-7));
+    assert!(close(full.cost, pinv.cost, 1e-7));
     // Hand solution: F_i = R_i⁻¹ h_i = [f_i; m_i − r_i × f_i]; by symmetry f_i = F_f / 2 and the
     // moments m_1 + m_2 = 0 with m_i = r_i × f_i make every grip moment zero:
     // Φ = 2 ‖(0, 0, W/2)‖² = W²/2.
@@ -553,9 +569,10 @@ fn full_formulation_and_pseudo_inverse_on_the_symmetric_pair() {
     assert_eq!(cmp0.zero_internal_cost, Some(0.0));
     assert_eq!(cmp0.ratio, Some(1.0));
     // The internal wrench of the full optimum: ±(r_i × f_i) about x, i.e. (0,0,0, ±D W/2, 0, 0).
-    assert!(close(full.split.internal[0][3].abs(), D * W / 2.0, 1e-7));
+    let split = full.resultant_split();
+    assert!(close(split.internal[0][3].abs(), D * W / 2.0, 1e-7));
     assert!(close(
-        full.split.internal_norm,
+        split.internal_norm,
         (2.0f64).sqrt() * D * W / 2.0,
         1e-7
     ));
@@ -565,12 +582,12 @@ fn full_formulation_and_pseudo_inverse_on_the_symmetric_pair() {
         r.tau_max[2] = 0.55 * W;
     }
     let p = LoadProblem::from_wrench(f, robots).unwrap();
-    let pinv = weighted_pseudo_inverse(&p).unwrap();
+    let pinv = pseudo_inverse(&p);
     assert!(pinv.violations.is_empty()); // 0.5 W lift each is within 0.55 W
     let (f, mut robots) = symmetric_pair();
     robots[0].tau_max[2] = 0.3 * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
-    let pinv = weighted_pseudo_inverse(&p).unwrap();
+    let pinv = pseudo_inverse(&p);
     assert_eq!(pinv.violations.len(), 1);
     assert_eq!((pinv.violations[0].robot, pinv.violations[0].joint), (0, 2));
     assert!(close(pinv.violations[0].excess, 0.2 * W, 1e-9));
@@ -578,7 +595,6 @@ fn full_formulation_and_pseudo_inverse_on_the_symmetric_pair() {
 
 #[test]
 fn every_method_by_name() {
-    let settings = ReferenceQpSettings::default();
     for m in LoadMethod::ALL {
         assert_eq!(LoadMethod::from_name(m.name()), Some(m));
     }
@@ -586,20 +602,24 @@ fn every_method_by_name() {
     let (f, mut robots) = symmetric_pair();
     robots[0].tau_max[2] = 0.3 * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
-    let r: Vec<LoadReport> = LoadMethod::ALL
+    let r: Vec<LoadDistribution> = LoadMethod::ALL
         .iter()
-        .map(|&m| solve_with_method(&p, m, &settings).unwrap())
+        .map(|&m| solve_with(&p, m).unwrap_or_else(|| panic!("{} infeasible", m.name())))
         .collect();
-    assert!(r.iter().all(|x| x.optimal && x.wrench[2] == W));
+    assert!(r.iter().all(|x| x.wrench[2] == W));
+    for (d, m) in r.iter().zip(LoadMethod::ALL) {
+        assert_eq!(d.backend, m.name());
+    }
     assert!(close(r[0].alpha[0], 0.3, 1e-14) && close(r[1].alpha[0], 0.3, 1e-8));
-    assert!(close(r[0].cost.unwrap(), r[1].cost.unwrap(), 1e-8));
-    assert!(r[0].internal_norm <= 1e-12 && r[1].internal_norm <= 1e-9);
-    assert!(r[2].cost.unwrap() <= r[0].cost.unwrap());
+    assert!(close(r[0].cost, r[1].cost, 1e-8));
+    let internal_norm = |d: &LoadDistribution| d.resultant_split().internal_norm;
+    assert!(internal_norm(&r[0]) <= 1e-12 && internal_norm(&r[1]) <= 1e-9);
+    assert!(r[2].cost <= r[0].cost);
     assert!(r[2].torques[0][2] <= 0.3 * W + 1e-7);
-    assert!(r[2].internal_norm > 1.0); // the full optimum uses internal moments
-    assert!(r[3].cost.unwrap() <= r[2].cost.unwrap() + 1e-7 && r[3].violations.len() == 1);
+    assert!(internal_norm(&r[2]) > 1.0); // the full optimum uses internal moments
+    assert!(r[3].cost <= r[2].cost + 1e-7 && r[3].violations.len() == 1);
     assert_eq!(r[0].torques.len(), 2);
-    let g0 = Vector6::from_column_slice(&r[0].grip_wrenches[0]);
+    let g0 = r[0].grip_wrenches[0];
     assert!((g0 - Vector6::new(0.0, 0.0, 0.3 * W, -0.3 * D * W, 0.0, 0.0)).norm() < 1e-12);
     // Infeasible: exact and clarabel-reduced say so with the reduction's reason; the full
     // formulation may still be feasible (it has no 0 ≤ α ≤ 1 and allows internal wrenches).
@@ -608,18 +628,26 @@ fn every_method_by_name() {
     robots[1].tau_max[2] = 0.4 * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
     for m in [LoadMethod::Exact, LoadMethod::ClarabelReduced] {
-        let x = solve_with_method(&p, m, &settings).unwrap();
-        assert!(!x.optimal && x.cost.is_none() && x.alpha.is_empty());
-        assert!(matches!(
-            x.infeasibility,
-            Some(Infeasibility::SumMaxBelowOne { .. })
-        ));
+        let mut solver = LoadSolver::with_method(m, &SolverSettings::default());
+        let reason = solver.solve(&p).unwrap().infeasibility().cloned();
+        assert!(
+            matches!(reason, Some(Infeasibility::SumMaxBelowOne { .. })),
+            "{}: {reason:?}",
+            m.name()
+        );
+        // Clarabel confirmed the reduction's verdict on its own.
+        assert_eq!(
+            solver.iterations().is_some(),
+            m == LoadMethod::ClarabelReduced
+        );
     }
     // Lift 0.4 W + 0.4 W < W: no distribution at all can hold the object.
-    assert!(
-        !solve_with_method(&p, LoadMethod::ClarabelFull, &settings)
-            .unwrap()
-            .optimal
+    let mut full = LoadSolver::with_method(LoadMethod::ClarabelFull, &SolverSettings::default());
+    assert_eq!(
+        full.solve(&p).unwrap().infeasibility(),
+        Some(&Infeasibility::NoDistribution {
+            backend: "clarabel-full"
+        })
     );
 }
 
@@ -720,28 +748,31 @@ fn zero_wrench_full_and_pinv_report_no_shares() {
     let (_, mut robots) = symmetric_pair();
     robots[0].bias = DVector::from_vec(vec![1.0, 0.0, 0.0, 0.0, 2.0, 0.0]);
     let p = LoadProblem::from_wrench(Vector6::zeros(), robots.clone()).unwrap();
-    let settings = ReferenceQpSettings::default();
     for method in [LoadMethod::ClarabelFull, LoadMethod::PseudoInverse] {
-        let r = solve_with_method(&p, method, &settings).unwrap();
-        assert!(r.optimal, "{}", method.name());
+        let r = solve_with(&p, method).unwrap_or_else(|| panic!("{}", method.name()));
         assert!(r.alpha.is_empty(), "{}: {:?}", method.name(), r.alpha);
         assert_eq!(r.torques.len(), 2);
         // With no share along F, all of h_i is internal: e_i = h_i, and Σ h_i = F = 0.
-        assert_eq!(r.internal, r.reference_wrenches, "{}", method.name());
+        assert_eq!(
+            r.resultant_split().internal,
+            r.reference_wrenches,
+            "{}",
+            method.name()
+        );
         let sum: f64 = (0..6)
             .map(|k| (r.reference_wrenches[0][k] + r.reference_wrenches[1][k]).abs())
             .sum();
         assert!(sum < 1e-6, "{}: Σ h_i = {sum}", method.name());
     }
     // The zero-internal-force methods keep their α (it weights only the bias terms, eq. 12).
-    let r = solve_with_method(&p, LoadMethod::Exact, &settings).unwrap();
-    assert!(r.optimal && r.alpha.len() == 2);
+    let r = solve_with(&p, LoadMethod::Exact).unwrap();
+    assert!(r.alpha.len() == 2);
     assert!(close(r.alpha.iter().sum::<f64>(), 1.0, 1e-14));
     // Control: with F ≠ 0 the full/pinv methods do report shares along F, summing to 1.
     let (f, _) = symmetric_pair();
     let p = LoadProblem::from_wrench(f, robots).unwrap();
     for method in [LoadMethod::ClarabelFull, LoadMethod::PseudoInverse] {
-        let r = solve_with_method(&p, method, &settings).unwrap();
+        let r = solve_with(&p, method).unwrap();
         assert_eq!(r.alpha.len(), 2, "{}", method.name());
         assert!(
             close(r.alpha.iter().sum::<f64>(), 1.0, 1e-6),

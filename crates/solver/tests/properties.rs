@@ -80,7 +80,7 @@ proptest! {
         let mut alpha = vec![0.0; l];
         let mut clarabel = ClarabelReducedSolver::default();
         let status = clarabel.solve_reduced(&reduced, &mut alpha).unwrap();
-        let share = solve_share_qp_clarabel(&p, &ReferenceQpSettings::default()).unwrap();
+        let share = solve_share_qp_clarabel(&p, &ClarabelSettings::default()).unwrap();
         match exact {
             Some(cost) => {
                 prop_assert!(matches!(status, ReducedStatus::Optimal { .. }), "clarabel: {:?}", status);
@@ -102,21 +102,21 @@ proptest! {
     #[test]
     fn exact_never_beats_full_formulation(seed in any::<u64>(), l in 2usize..=3) {
         let p = random_problem(seed, l);
-        let cmp = restriction_cost(&p, &ReferenceQpSettings::default()).unwrap();
-        let pinv = weighted_pseudo_inverse(&p).unwrap();
-        prop_assert!(pinv.balance_residual <= 1e-9 * (1.0 + p.wrench().norm()));
+        let cmp = restriction_cost(&p, &ClarabelSettings::default()).unwrap();
+        let pinv = solve_with(&p, LoadMethod::PseudoInverse).expect("the pseudo-inverse always solves");
+        prop_assert!(balance_residual(&p, &pinv) <= 1e-9 * (1.0 + p.wrench().norm()));
         match (&cmp.full, cmp.zero_internal_cost) {
             (Some(full), z) => {
                 let total = full.reference_wrenches.iter().fold(nalgebra::Vector6::zeros(), |s, h| s + h);
                 prop_assert!((total - p.wrench()).norm() <= 1e-7 * (1.0 + p.wrench().norm()));
                 torques_within_bounds(&p, &full.torques, 1e-7).map_err(TestCaseError::fail)?;
-                prop_assert!(((full.split.shares.iter().sum::<f64>() - 1.0).abs() <= 1e-6) || p.wrench().norm() == 0.0);
+                prop_assert!(((full.resultant_split().shares.iter().sum::<f64>() - 1.0).abs() <= 1e-6) || p.wrench().norm() == 0.0);
                 if let Some(z) = z {
                     prop_assert!(z >= full.cost - 1e-8 * z.max(1.0), "exact {} < full {}", z, full.cost);
                 }
-                prop_assert!(pinv.distribution.cost <= full.cost + 1e-8 * full.cost.max(1.0));
+                prop_assert!(pinv.cost <= full.cost + 1e-8 * full.cost.max(1.0));
                 if pinv.violations.is_empty() {
-                    prop_assert!(rel_close(pinv.distribution.cost, full.cost, 1e-7));
+                    prop_assert!(rel_close(pinv.cost, full.cost, 1e-7));
                 }
             }
             (None, z) => prop_assert!(z.is_none(), "full infeasible but exact feasible"),
@@ -207,12 +207,9 @@ proptest! {
 #[test]
 fn pseudo_inverse_regression_balances_the_wrench() {
     let p = random_problem(6145234059802286651, 2);
-    let pinv = weighted_pseudo_inverse(&p).unwrap();
-    assert!(
-        pinv.balance_residual <= 1e-9 * (1.0 + p.wrench().norm()),
-        "{}",
-        pinv.balance_residual
-    );
+    let pinv = solve_with(&p, LoadMethod::PseudoInverse).unwrap();
+    let residual = balance_residual(&p, &pinv);
+    assert!(residual <= 1e-9 * (1.0 + p.wrench().norm()), "{residual}");
 }
 
 /// Robots with fewer joints than wrench components (n_i = 2, l = 3): the KKT matrix of the
@@ -231,15 +228,15 @@ fn pseudo_inverse_with_deficient_robots() {
         })
         .collect();
     let p = LoadProblem::from_wrench(Vector6::new(1.0, -2.0, 9.0, 0.3, 0.1, -0.2), robots).unwrap();
-    let pinv = weighted_pseudo_inverse(&p).unwrap();
-    assert!(pinv.balance_residual <= 1e-9, "{}", pinv.balance_residual);
-    let full = solve_full_clarabel(&p, &ReferenceQpSettings::default()).unwrap();
-    let full = full.optimal().expect("unbounded problem is feasible");
+    let pinv = solve_with(&p, LoadMethod::PseudoInverse).unwrap();
+    let residual = balance_residual(&p, &pinv);
+    assert!(residual <= 1e-9, "{residual}");
+    let full = solve_with(&p, LoadMethod::ClarabelFull).expect("unbounded problem is feasible");
     assert!(
-        rel_close(full.cost, pinv.distribution.cost, 1e-6),
+        rel_close(full.cost, pinv.cost, 1e-6),
         "{} vs {}",
         full.cost,
-        pinv.distribution.cost
+        pinv.cost
     );
 }
 

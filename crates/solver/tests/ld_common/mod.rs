@@ -188,3 +188,22 @@ pub fn brute_force_cost(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64]) -> Option<
     }
     best
 }
+
+/// The distribution of `method` on `p` through the one entry point ([`LoadSolver::with_method`],
+/// default settings), if it finds one.
+pub fn solve_with(p: &LoadProblem, method: LoadMethod) -> Option<LoadDistribution> {
+    LoadSolver::with_method(method, &SolverSettings::default())
+        .solve(p)
+        .unwrap()
+        .optimal()
+        .cloned()
+}
+
+/// `‖Σ h_i − F‖`: how far a distribution's reference-point wrenches are from balancing F (eq. 6).
+pub fn balance_residual(p: &LoadProblem, d: &LoadDistribution) -> f64 {
+    let total = d
+        .reference_wrenches
+        .iter()
+        .fold(Vector6::zeros(), |acc, h| acc + h);
+    (total - p.wrench()).norm()
+}
