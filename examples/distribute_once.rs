@@ -260,7 +260,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let a = &d.active[i];
         let describe = |src: &AlphaBoundSource| match src {
             AlphaBoundSource::Share => "the share limit".to_string(),
-            AlphaBoundSource::Joint { joint, bound } => {
+            AlphaBoundSource::Joint { joint, bound, .. } => {
                 format!("{} at {bound}", joint_name(i, *joint))
             }
         };

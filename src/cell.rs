@@ -584,7 +584,9 @@ impl CooperativeCell {
         };
         let source = |i: usize, s: &AlphaBoundSource| match s {
             AlphaBoundSource::Share => "the share limit (eq. 11)".to_string(),
-            AlphaBoundSource::Joint { joint: j, bound } => {
+            AlphaBoundSource::Joint {
+                joint: j, bound, ..
+            } => {
                 let value = self.robots.get(i).and_then(|r| {
                     let v = match bound {
                         TorqueBound::Min => r.tau_min.get(*j),
@@ -619,6 +621,7 @@ impl CooperativeCell {
                 alpha_max,
                 ref lower,
                 ref upper,
+                ..
             } => format!(
                 "robot `{}`: alpha_min = {alpha_min:.4} ({}) > alpha_max = {alpha_max:.4} ({}) (eq. 17)",
                 robot(i),

@@ -427,7 +427,7 @@ fn too_heavy_box_is_infeasible_and_names_the_saturating_joint() {
         "{reason:?}"
     );
     for i in 0..2 {
-        let AlphaBoundSource::Joint { joint, bound } = reduced.upper_source[i] else {
+        let AlphaBoundSource::Joint { joint, bound, .. } = reduced.upper_source[i] else {
             panic!(
                 "robot {i}: alpha_max not set by a joint: {:?}",
                 reduced.upper_source[i]
@@ -680,7 +680,7 @@ proptest! {
                         prop_assert!((red.alpha_max.iter().sum::<f64>() - sum).abs() < 1e-12);
                         let red = red.clone();
                         for i in 0..2 {
-                            if let AlphaBoundSource::Joint { joint, bound } = red.upper_source[i] {
+                            if let AlphaBoundSource::Joint { joint, bound, .. } = red.upper_source[i] {
                                 check_binding(&mut cell, &states, &object, &centre, i, red.alpha_max[i], joint, bound);
                             }
                         }

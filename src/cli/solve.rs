@@ -30,8 +30,8 @@ use std::path::Path;
 
 use loadshare_solver::{
     ActiveBounds, AlphaBoundSource, ClarabelSettings, Infeasibility, InternalComponent, LoadMethod,
-    LoadProblem, ObjectState, ReducedProblem, ReductionOptions, RobotTerms, internal_force_report,
-    restriction_cost, solve_with_method,
+    LoadProblem, ObjectState, ReducedProblem, ReductionOptions, RobotTerms, ShareLimit,
+    internal_force_report, restriction_cost, solve_with_method,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use serde::Deserialize;
@@ -232,7 +232,7 @@ fn vec6(v: &Vector6<f64>) -> [f64; 6] {
 fn source_json(s: &AlphaBoundSource) -> Value {
     match s {
         AlphaBoundSource::Share => json!({"kind": "share"}),
-        AlphaBoundSource::Joint { joint, bound } => {
+        AlphaBoundSource::Joint { joint, bound, .. } => {
             json!({"kind": "joint", "joint": joint, "bound": bound.to_string()})
         }
     }
@@ -245,8 +245,16 @@ fn active_json(a: &ActiveBounds) -> Value {
     })
 }
 
+/// The `"infeasibility"` object: the reason in words ([`Infeasibility`]'s text, robots and
+/// joints by index) and in numbers; for a capacity failure (Σ α_max < 1 or Σ α_min > 1) also
+/// what limits each robot's share (`binding`): the bound of eq. 17 and the joint torque bound
+/// (eq. 14) or share limit (eq. 11) behind it.
 fn infeasibility_json(r: &Infeasibility) -> Value {
-    let detail = match r {
+    let binding = |end: &str, limits: &[ShareLimit]| -> Value {
+        let row = |(i, s): (usize, &ShareLimit)| json!({"robot": i, end: s.alpha, "source": source_json(&s.source)});
+        limits.iter().enumerate().map(row).collect()
+    };
+    let (detail, binding) = match r {
         Infeasibility::BiasOutsideBounds {
             robot,
             joint,
@@ -254,28 +262,49 @@ fn infeasibility_json(r: &Infeasibility) -> Value {
             tau_min,
             tau_max,
             violated,
-        } => json!({"kind": "bias_outside_bounds", "robot": robot, "joint": joint, "u": bias,
-                    "tau_min": tau_min, "tau_max": tau_max, "violated": violated.to_string()}),
+        } => (
+            json!({"kind": "bias_outside_bounds", "robot": robot, "joint": joint, "u": bias,
+                   "tau_min": tau_min, "tau_max": tau_max, "violated": violated.to_string()}),
+            None,
+        ),
         Infeasibility::EmptyInterval {
             robot,
             alpha_min,
             alpha_max,
+            margin,
             lower,
             upper,
-        } => json!({"kind": "empty_interval", "robot": robot, "alpha_min": alpha_min,
-                    "alpha_max": alpha_max, "margin": alpha_min - alpha_max,
-                    "lower": source_json(lower), "upper": source_json(upper)}),
-        Infeasibility::SumMaxBelowOne { sum, margin } => {
-            json!({"kind": "sum_alpha_max_below_one", "sum": sum, "margin": margin})
-        }
-        Infeasibility::SumMinAboveOne { sum, margin } => {
-            json!({"kind": "sum_alpha_min_above_one", "sum": sum, "margin": margin})
-        }
+        } => (
+            json!({"kind": "empty_interval", "robot": robot, "alpha_min": alpha_min,
+                   "alpha_max": alpha_max, "margin": margin,
+                   "lower": source_json(lower), "upper": source_json(upper)}),
+            None,
+        ),
+        Infeasibility::SumMaxBelowOne {
+            sum,
+            margin,
+            limits,
+        } => (
+            json!({"kind": "sum_alpha_max_below_one", "sum": sum, "margin": margin}),
+            Some(binding("alpha_max", limits)),
+        ),
+        Infeasibility::SumMinAboveOne {
+            sum,
+            margin,
+            limits,
+        } => (
+            json!({"kind": "sum_alpha_min_above_one", "sum": sum, "margin": margin}),
+            Some(binding("alpha_min", limits)),
+        ),
         Infeasibility::NoDistribution { backend } => {
-            json!({"kind": "no_distribution", "backend": backend})
+            (json!({"kind": "no_distribution", "backend": backend}), None)
         }
     };
-    json!({"reason": r.to_string(), "detail": detail})
+    let mut why = json!({"reason": r.to_string(), "detail": detail});
+    if let Some(binding) = binding {
+        why["binding"] = binding;
+    }
+    why
 }
 
 fn component_json(c: &InternalComponent) -> Value {
@@ -326,27 +355,6 @@ fn stiffness_matrix(k: &[[f64; 6]], l: usize) -> Result<DMatrix<f64>, CliError> 
         }
     }
     Ok(m)
-}
-
-/// For a capacity failure (Σ α_max < 1 or Σ α_min > 1), what limits each robot's share: the
-/// bound of eq. 17 and the joint torque bound (eq. 14) or share limit (eq. 11) behind it.
-fn binding_json(problem: &LoadProblem, reason: &Infeasibility) -> Result<Option<Value>, CliError> {
-    let upper = match reason {
-        Infeasibility::SumMaxBelowOne { .. } => true,
-        Infeasibility::SumMinAboveOne { .. } => false,
-        _ => return Ok(None),
-    };
-    let r = ReducedProblem::new(problem, &ReductionOptions::default())?;
-    let rows = (0..r.len())
-        .map(|i| {
-            if upper {
-                json!({"robot": i, "alpha_max": r.alpha_max[i], "source": source_json(&r.upper_source[i])})
-            } else {
-                json!({"robot": i, "alpha_min": r.alpha_min[i], "source": source_json(&r.lower_source[i])})
-            }
-        })
-        .collect();
-    Ok(Some(Value::Array(rows)))
 }
 
 /// The reduced problem (Choi–Lee eq. 12–17) as JSON.
@@ -412,11 +420,7 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
 
     let mut diag = Map::new();
     if let Some(reason) = &report.infeasibility {
-        let mut why = infeasibility_json(reason);
-        if let Some(binding) = binding_json(&problem, reason)? {
-            why["binding"] = binding;
-        }
-        diag.insert("infeasibility".into(), why);
+        diag.insert("infeasibility".into(), infeasibility_json(reason));
     } else if !report.optimal {
         diag.insert(
             "infeasibility".into(),

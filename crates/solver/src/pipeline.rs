@@ -18,14 +18,12 @@ use crate::clarabel::ClarabelSettings;
 use crate::clarabel_reduced::ClarabelReducedSolver;
 use crate::error::SolverError;
 use crate::full_qp::ClarabelFullSolver;
+use crate::infeasibility::{AlphaBoundSource, Infeasibility, ShareLimit, TorqueBound};
 use crate::knapsack::KnapsackSolver;
 use crate::method::LoadMethod;
 use crate::problem::LoadProblem;
 use crate::pseudo_inverse::PseudoInverseSolver;
-use crate::reduction::{
-    AlphaBoundSource, Infeasibility, ReducedProblem, ReductionOptions, TorqueBound,
-    reference_to_grip,
-};
+use crate::reduction::{ReducedProblem, ReductionOptions, reference_to_grip};
 use crate::resultant_split::{ResultantSplit, split_along_resultant};
 use nalgebra::{DVector, Vector6};
 
@@ -43,7 +41,7 @@ pub struct SolverSettings {
 pub const ACTIVE_SHARE_TOL: f64 = 1e-12;
 
 /// Which bounds of eq. 17 are active for one robot at the solution.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ActiveBounds {
     /// `Some(source)` if `α_i = α_i,min` (within [`ACTIVE_SHARE_TOL`]): the share limit 0 of
     /// eq. 11, or the joint whose torque bound is tight (eq. 14).
@@ -297,6 +295,8 @@ pub struct LoadSolver {
     alpha: Vec<f64>,
     wrenches: Vec<Vector6<f64>>,
     solution: LoadDistribution,
+    /// The buffer of a sum reason's per-robot list while no reason holds it.
+    spare_limits: Vec<ShareLimit>,
     no_distribution: Option<Infeasibility>,
     iterations: Option<u32>,
 }
@@ -359,6 +359,7 @@ impl LoadSolver {
             alpha: Vec::new(),
             wrenches: Vec::new(),
             solution: LoadDistribution::default(),
+            spare_limits: Vec::new(),
             no_distribution: None,
             iterations: None,
         }
@@ -392,7 +393,8 @@ impl LoadSolver {
         self.iterations = None;
         match &mut self.backend {
             Backend::Reduced(backend) => {
-                self.reduced.reduce(problem, &self.options)?;
+                self.reduced
+                    .reduce_reusing(problem, &self.options, &mut self.spare_limits)?;
                 let reduction_feasible = self.reduced.infeasibility.is_none();
                 if !reduction_feasible && !backend.confirms_infeasibility() {
                     return Ok(LoadOutcome::Infeasible(

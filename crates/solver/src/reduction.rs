@@ -33,7 +33,8 @@
 //! * Eq. 11 (`0 ≤ α_i ≤ 1`) is part of the zero-internal-force strategy, not of feasibility of
 //!   eq. 9; the full formulation ([`crate::reference`]) does not impose it.
 
-use crate::error::{Num, SolverError};
+use crate::error::SolverError;
+use crate::infeasibility::{AlphaBoundSource, Infeasibility, ShareLimit, TorqueBound};
 use crate::problem::LoadProblem;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, MatrixXx6, Vector3, Vector6};
 
@@ -98,175 +99,6 @@ impl Default for ReductionOptions {
     fn default() -> Self {
         Self {
             degeneracy_tol: Self::DEFAULT_DEGENERACY_TOL,
-        }
-    }
-}
-
-/// Which torque bound of a joint (eq. 7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TorqueBound {
-    /// τ_min.
-    Min,
-    /// τ_max.
-    Max,
-}
-
-/// What defines one end of the interval `[α_i,min, α_i,max]` (eq. 17).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AlphaBoundSource {
-    /// The share limit of eq. 11 (0 for α_min, 1 for α_max).
-    Share,
-    /// A joint's torque bound through eq. 14–15: at this end, `τ_ij` equals the named bound.
-    Joint {
-        /// Joint index j.
-        joint: usize,
-        /// Which torque bound of joint j.
-        bound: TorqueBound,
-    },
-}
-
-/// Why the zero-internal-force load distribution (eq. 18) has no solution. An answer, not an
-/// error: the trajectory must be replanned.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Infeasibility {
-    /// Eq. 16 is violated: `(V_iF)_j = 0` (within the degeneracy tolerance), so τ_ij = u_ij for
-    /// every α_i, and `u_ij` lies outside `[τ_min, τ_max]`.
-    BiasOutsideBounds {
-        /// Robot i.
-        robot: usize,
-        /// Joint j.
-        joint: usize,
-        /// `u_ij`.
-        bias: f64,
-        /// `(τ_min)_j`.
-        tau_min: f64,
-        /// `(τ_max)_j`.
-        tau_max: f64,
-        /// Which bound is violated.
-        violated: TorqueBound,
-    },
-    /// `α_i,min > α_i,max` (eq. 17): no share of F is admissible for robot i.
-    EmptyInterval {
-        /// Robot i.
-        robot: usize,
-        /// α_i,min.
-        alpha_min: f64,
-        /// α_i,max.
-        alpha_max: f64,
-        /// What defines α_i,min.
-        lower: AlphaBoundSource,
-        /// What defines α_i,max.
-        upper: AlphaBoundSource,
-    },
-    /// `Σ α_i,max < 1`: even at their largest shares the robots cannot carry F.
-    SumMaxBelowOne {
-        /// Σ α_i,max.
-        sum: f64,
-        /// `1 − Σ α_i,max` (> 0).
-        margin: f64,
-    },
-    /// `Σ α_i,min > 1`: the robots' smallest shares already exceed F.
-    SumMinAboveOne {
-        /// Σ α_i,min.
-        sum: f64,
-        /// `Σ α_i,min − 1` (> 0).
-        margin: f64,
-    },
-    /// A full-formulation back-end certifies that eq. 9 has no solution: no wrenches `h_i` with
-    /// `Σ h_i = F` keep every joint within its torque bounds, even with internal forces. (Such a
-    /// back-end does not reduce, so it names no bound.)
-    NoDistribution {
-        /// The back-end (e.g. `clarabel-full`).
-        backend: &'static str,
-    },
-}
-
-impl std::fmt::Display for TorqueBound {
-    /// `tau_min` or `tau_max`.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            TorqueBound::Min => "tau_min",
-            TorqueBound::Max => "tau_max",
-        })
-    }
-}
-
-/// Words for what sets one end of `[α_i,min, α_i,max]`: `joint 2's tau_max`, or the share limit
-/// of eq. 11 (`alpha >= 0` at the lower end, `alpha <= 1` at the upper end).
-fn fmt_bound_source(
-    f: &mut std::fmt::Formatter<'_>,
-    source: AlphaBoundSource,
-    lower_end: bool,
-) -> std::fmt::Result {
-    match source {
-        AlphaBoundSource::Share if lower_end => f.write_str("the share limit alpha >= 0 (eq. 11)"),
-        AlphaBoundSource::Share => f.write_str("the share limit alpha <= 1 (eq. 11)"),
-        AlphaBoundSource::Joint { joint, bound } => write!(f, "joint {joint}'s {bound}"),
-    }
-}
-
-impl std::fmt::Display for Infeasibility {
-    /// Human-readable reason, naming robot and joint (0-based), e.g.
-    /// `robot 1: its share interval [alpha_min, alpha_max] = [0.7, 0.4] is empty (eq. 17): lower
-    /// end set by joint 2's tau_max, upper end by joint 4's tau_min`.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match *self {
-            Infeasibility::BiasOutsideBounds {
-                robot,
-                joint,
-                bias,
-                tau_min,
-                tau_max,
-                violated,
-            } => {
-                let (side, limit) = match violated {
-                    TorqueBound::Min => ("below", tau_min),
-                    TorqueBound::Max => ("above", tau_max),
-                };
-                let (bias, limit, tau_min, tau_max) =
-                    (Num(bias), Num(limit), Num(tau_min), Num(tau_max));
-                write!(
-                    f,
-                    "robot {robot}, joint {joint}: the load does not reach this joint ((V_i F)_j = 0, eq. 16), \
-                     and its bias torque u = {bias} is {side} {violated} = {limit} \
-                     (allowed [{tau_min}, {tau_max}])"
-                )
-            }
-            Infeasibility::EmptyInterval {
-                robot,
-                alpha_min,
-                alpha_max,
-                lower,
-                upper,
-            } => {
-                let (alpha_min, alpha_max) = (Num(alpha_min), Num(alpha_max));
-                write!(
-                    f,
-                    "robot {robot}: its share interval [alpha_min, alpha_max] = [{alpha_min}, {alpha_max}] \
-                     is empty (eq. 17): lower end set by "
-                )?;
-                fmt_bound_source(f, lower, true)?;
-                f.write_str(", upper end by ")?;
-                fmt_bound_source(f, upper, false)
-            }
-            Infeasibility::SumMaxBelowOne { sum, margin } => write!(
-                f,
-                "the robots cannot carry the load: their largest shares sum to only {} \
-                 (sum of alpha_max < 1 by {}, eq. 18)",
-                Num(sum),
-                Num(margin)
-            ),
-            Infeasibility::SumMinAboveOne { sum, margin } => write!(
-                f,
-                "the robots' smallest admissible shares sum to {}, more than the whole load \
-                 (sum of alpha_min > 1 by {}, eq. 18)",
-                Num(sum),
-                Num(margin)
-            ),
-            Infeasibility::NoDistribution { backend } => write!(
-                f,
-                "{backend} found no distribution within the torque bounds (eq. 9)"
-            ),
         }
     }
 }
@@ -386,10 +218,29 @@ impl ReducedProblem {
         problem: &LoadProblem,
         options: &ReductionOptions,
     ) -> Result<(), SolverError> {
+        self.reduce_reusing(problem, options, &mut Vec::new())
+    }
+
+    /// [`Self::reduce`], taking the per-robot list of a sum reason
+    /// ([`Infeasibility::SumMaxBelowOne`], `SumMinAboveOne`) from `spare` and giving the previous
+    /// reason's list back to it, so that repeated reductions do not allocate.
+    pub(crate) fn reduce_reusing(
+        &mut self,
+        problem: &LoadProblem,
+        options: &ReductionOptions,
+        spare: &mut Vec<ShareLimit>,
+    ) -> Result<(), SolverError> {
         self.resize_for(problem);
         let f = *problem.wrench();
         self.wrench = f;
-        self.infeasibility = None;
+        if let Some(
+            Infeasibility::SumMaxBelowOne { mut limits, .. }
+            | Infeasibility::SumMinAboveOne { mut limits, .. },
+        ) = self.infeasibility.take()
+        {
+            limits.clear();
+            *spare = limits;
+        }
         let tol = options.degeneracy_tol;
         for (i, robot) in problem.robots().iter().enumerate() {
             // g = R_i⁻¹ F (eq. 4), closed form.
@@ -456,6 +307,7 @@ impl ReducedProblem {
                                 hi_src = AlphaBoundSource::Joint {
                                     joint: j,
                                     bound: TorqueBound::Max,
+                                    limit: tmax,
                                 };
                             }
                         }
@@ -466,6 +318,7 @@ impl ReducedProblem {
                                 lo_src = AlphaBoundSource::Joint {
                                     joint: j,
                                     bound: TorqueBound::Min,
+                                    limit: tmin,
                                 };
                             }
                         }
@@ -479,6 +332,7 @@ impl ReducedProblem {
                                 hi_src = AlphaBoundSource::Joint {
                                     joint: j,
                                     bound: TorqueBound::Min,
+                                    limit: tmin,
                                 };
                             }
                         }
@@ -489,6 +343,7 @@ impl ReducedProblem {
                                 lo_src = AlphaBoundSource::Joint {
                                     joint: j,
                                     bound: TorqueBound::Max,
+                                    limit: tmax,
                                 };
                             }
                         }
@@ -521,9 +376,14 @@ impl ReducedProblem {
                 });
             }
             if let Some((joint, violated)) = bias_violation {
+                let limit = match violated {
+                    TorqueBound::Min => robot.tau_min[joint],
+                    TorqueBound::Max => robot.tau_max[joint],
+                };
                 let src = AlphaBoundSource::Joint {
                     joint,
                     bound: violated,
+                    limit,
                 };
                 (lo, hi, lo_src, hi_src) = (1.0, 0.0, src, src);
                 if self.infeasibility.is_none() {
@@ -541,6 +401,7 @@ impl ReducedProblem {
                     robot: i,
                     alpha_min: lo,
                     alpha_max: hi,
+                    margin: lo - hi,
                     lower: lo_src,
                     upper: hi_src,
                 });
@@ -558,15 +419,25 @@ impl ReducedProblem {
             let tol = alpha_sum_tolerance(self.len());
             let smax: f64 = self.alpha_max.iter().sum();
             let smin: f64 = self.alpha_min.iter().sum();
+            // The per-robot ends go into the reused buffer (no allocation once it has grown).
+            let ends = |alpha: &[f64], source: &[AlphaBoundSource], mut limits: Vec<ShareLimit>| {
+                let each = alpha.iter().zip(source);
+                limits.extend(each.map(|(&alpha, &source)| ShareLimit { alpha, source }));
+                limits
+            };
             if smax < 1.0 - tol {
+                let limits = std::mem::take(spare);
                 self.infeasibility = Some(Infeasibility::SumMaxBelowOne {
                     sum: smax,
                     margin: 1.0 - smax,
+                    limits: ends(&self.alpha_max, &self.upper_source, limits),
                 });
             } else if smin > 1.0 + tol {
+                let limits = std::mem::take(spare);
                 self.infeasibility = Some(Infeasibility::SumMinAboveOne {
                     sum: smin,
                     margin: smin - 1.0,
+                    limits: ends(&self.alpha_min, &self.lower_source, limits),
                 });
             }
         }

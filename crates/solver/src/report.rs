@@ -5,10 +5,10 @@
 
 use crate::clarabel::ClarabelSettings;
 use crate::error::SolverError;
+use crate::infeasibility::Infeasibility;
 use crate::method::LoadMethod;
 use crate::pipeline::{ActiveBounds, BoundViolation, LoadOutcome, LoadSolver, SolverSettings};
 use crate::problem::LoadProblem;
-use crate::reduction::Infeasibility;
 use nalgebra::Vector6;
 
 /// A method-independent result in plain arrays (for serialisation by the CLI). World frame,

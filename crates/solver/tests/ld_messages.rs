@@ -1,6 +1,7 @@
 //! The human-readable Display text of the load-distribution errors ([`SolverError`]) and
-//! infeasibility reasons ([`Infeasibility`]): they name robot, joint (and Jacobian row) in words,
-//! and never leak Rust Debug output (`Some(0)`, `Joint { joint: 2, bound: Max }`).
+//! infeasibility reasons ([`Infeasibility`], whole sentences, by index and through [`Names`]):
+//! they name robot, joint (and Jacobian row) in words, and never leak Rust Debug output
+//! (`Some(0)`, `Joint { joint: 2, bound: Max }`).
 //!
 //! Where possible the error is produced by the real validation / reduction path, not built by hand.
 
@@ -184,6 +185,20 @@ fn non_finite_result_prints_robot_index_not_option() {
     assert!(!text.contains("robot"), "{text}");
 }
 
+/// Robot and joint names for `describe`: robot i is `arm{i}`, joint j `j{j}`; `None` beyond two
+/// robots (so the index is printed).
+struct TestNames;
+
+impl Names for TestNames {
+    fn robot(&self, robot: usize) -> Option<&str> {
+        ["arm0", "arm1"].get(robot).copied()
+    }
+    fn joint(&self, robot: usize, joint: usize) -> Option<&str> {
+        let names = ["j0", "j1", "j2", "j3", "j4", "j5"];
+        (robot < 2).then(|| names.get(joint).copied()).flatten()
+    }
+}
+
 #[test]
 fn empty_interval_names_the_joints_and_bounds_in_words() {
     // Robot 0: joint 2's tau_min forces α ≥ 0.7; joint 3 (τ = −α D W) with tau_min = −0.4 D W
@@ -196,22 +211,48 @@ fn empty_interval_names_the_joints_and_bounds_in_words() {
         robot,
         alpha_min,
         alpha_max,
-        ..
+        margin,
+        lower,
+        upper,
     } = reason
     else {
         panic!("expected an empty interval, got {reason:?}");
     };
     assert_eq!(robot, 0);
+    // The reason carries every number of the report: both ends, what sets them (with the
+    // bounds' values), and the margin.
+    assert_eq!(margin, alpha_min - alpha_max);
+    assert_eq!(
+        (lower, upper),
+        (
+            AlphaBoundSource::Joint {
+                joint: 2,
+                bound: TorqueBound::Min,
+                limit: 0.7 * W
+            },
+            AlphaBoundSource::Joint {
+                joint: 3,
+                bound: TorqueBound::Min,
+                limit: -0.4 * D * W
+            }
+        )
+    );
     let text = reason.to_string();
-    assert_contains_all(
-        &text,
-        &[
-            "robot 0",
-            "is empty",
-            "lower end set by joint 2's tau_min",
-            "upper end by joint 3's tau_min",
-            &format!("[{alpha_min}, {alpha_max}]"),
-        ],
+    assert_eq!(
+        text,
+        format!(
+            "robot `#0`: alpha_min = {alpha_min:.4} (joint `#2` at tau_min = {:.2} N·m) > \
+             alpha_max = {alpha_max:.4} (joint `#3` at tau_min = {:.2} N·m) (eq. 17)",
+            0.7 * W,
+            -0.4 * D * W
+        )
+    );
+    assert_contains_all(&text, &["alpha_min = 0.7000", "alpha_max = 0.4000"]);
+    // With names.
+    assert_eq!(
+        reason.describe(&TestNames).to_string(),
+        "robot `arm0`: alpha_min = 0.7000 (joint `j2` at tau_min = 13.73 N·m) > alpha_max = \
+         0.4000 (joint `j3` at tau_min = -3.92 N·m) (eq. 17)"
     );
 
     // An end set by the share limit of eq. 11 is named as such.
@@ -219,22 +260,21 @@ fn empty_interval_names_the_joints_and_bounds_in_words() {
         robot: 1,
         alpha_min: 0.2,
         alpha_max: 0.1,
+        margin: 0.1,
         lower: AlphaBoundSource::Share,
         upper: AlphaBoundSource::Joint {
             joint: 4,
             bound: TorqueBound::Max,
+            limit: 2.5,
         },
     }
     .to_string();
-    assert_contains_all(
-        &text,
-        &[
-            "robot 1",
-            "[0.2, 0.1]",
-            "lower end set by the share limit alpha >= 0 (eq. 11)",
-            "upper end by joint 4's tau_max",
-        ],
+    assert_eq!(
+        text,
+        "robot `#1`: alpha_min = 0.2000 (the share limit (eq. 11)) > alpha_max = 0.1000 \
+         (joint `#4` at tau_max = 2.50 N·m) (eq. 17)"
     );
+    assert_no_debug(&text);
 }
 
 #[test]
@@ -243,17 +283,30 @@ fn bias_outside_bounds_says_which_bound() {
     let (_, mut robots) = pair();
     robots[1].bias[0] = 5.0;
     robots[1].tau_max[0] = 1.0;
-    let text = infeasibility(robots).to_string();
-    assert_contains_all(
-        &text,
-        &["robot 1, joint 0", "u = 5", "above tau_max = 1", "eq. 16"],
+    let reason = infeasibility(robots);
+    let text = reason.to_string();
+    assert_eq!(
+        text,
+        "robot `#1`, joint `#0`: torque 5.0000 N·m is outside [-inf, 1.0000] whatever its \
+         share (tau_max violated, eq. 16)"
+    );
+    assert_no_debug(&text);
+    assert_eq!(
+        reason.describe(&TestNames).to_string(),
+        "robot `arm1`, joint `j0`: torque 5.0000 N·m is outside [-inf, 1.0000] whatever its \
+         share (tau_max violated, eq. 16)"
     );
 
     let (_, mut robots) = pair();
     robots[0].bias[1] = -5.0;
     robots[0].tau_min[1] = -2.0;
     let text = infeasibility(robots).to_string();
-    assert_contains_all(&text, &["robot 0, joint 1", "u = -5", "below tau_min = -2"]);
+    assert_eq!(
+        text,
+        "robot `#0`, joint `#1`: torque -5.0000 N·m is outside [-2.0000, inf] whatever its \
+         share (tau_min violated, eq. 16)"
+    );
+    assert_no_debug(&text);
 }
 
 #[test]
@@ -264,10 +317,44 @@ fn sum_infeasibilities_are_plain_words() {
         r.tau_max[2] = 0.3 * W;
     }
     let reason = infeasibility(robots);
-    assert!(matches!(reason, Infeasibility::SumMaxBelowOne { .. }));
-    assert_contains_all(
-        &reason.to_string(),
-        &["cannot carry", "alpha_max", "eq. 18"],
+    let Infeasibility::SumMaxBelowOne {
+        sum,
+        margin,
+        limits,
+    } = &reason
+    else {
+        panic!("expected Σ α_max < 1, got {reason:?}");
+    };
+    // Every robot's largest share and what sets it travel with the reason.
+    assert_eq!(
+        (*sum, *margin),
+        (limits[0].alpha + limits[1].alpha, 1.0 - sum)
+    );
+    for limit in limits {
+        assert_eq!(
+            limit.source,
+            AlphaBoundSource::Joint {
+                joint: 2,
+                bound: TorqueBound::Max,
+                limit: 0.3 * W
+            }
+        );
+    }
+    let each = "alpha_max = 0.3000 (joint `#2` at tau_max = 5.89 N·m)";
+    let text = reason.to_string();
+    assert_eq!(
+        text,
+        format!(
+            "the robots can carry at most 0.6000 of the load (sum of alpha_max < 1, short by \
+             0.4000): robot `#0` {each}; robot `#1` {each}"
+        )
+    );
+    assert_no_debug(&text);
+    assert!(
+        reason
+            .describe(&TestNames)
+            .to_string()
+            .ends_with("robot `arm0` alpha_max = 0.3000 (joint `j2` at tau_max = 5.89 N·m); robot `arm1` alpha_max = 0.3000 (joint `j2` at tau_max = 5.89 N·m)")
     );
 
     // Each robot must carry at least 0.6 W: Σ α_min = 1.2 > 1.
@@ -277,9 +364,39 @@ fn sum_infeasibilities_are_plain_words() {
     }
     let reason = infeasibility(robots);
     assert!(matches!(reason, Infeasibility::SumMinAboveOne { .. }));
-    assert_contains_all(
-        &reason.to_string(),
-        &["alpha_min", "more than the whole load"],
+    let each = "alpha_min = 0.6000 (joint `#2` at tau_min = 11.77 N·m)";
+    let text = reason.to_string();
+    assert_eq!(
+        text,
+        format!(
+            "the robots' smallest shares add up to 1.2000 > 1 (over by 0.2000): robot `#0` \
+             {each}; robot `#1` {each}"
+        )
+    );
+    assert_no_debug(&text);
+}
+
+#[test]
+fn no_distribution_and_extreme_numbers() {
+    let text = Infeasibility::NoDistribution {
+        backend: "clarabel-full",
+    }
+    .to_string();
+    assert_eq!(text, "method `clarabel-full` found no distribution");
+    // Huge and tiny values are written in scientific notation, never as hundreds of digits.
+    let text = Infeasibility::BiasOutsideBounds {
+        robot: 0,
+        joint: 1,
+        bias: 1e300,
+        tau_min: -2e-7,
+        tau_max: 1.0,
+        violated: TorqueBound::Max,
+    }
+    .to_string();
+    assert_eq!(
+        text,
+        "robot `#0`, joint `#1`: torque 1.0000e300 N·m is outside [-2.0000e-7, 1.0000] \
+         whatever its share (tau_max violated, eq. 16)"
     );
 }
 

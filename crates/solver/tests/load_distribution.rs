@@ -132,7 +132,8 @@ fn tight_bound_on_one_robot() {
         d.active[0].at_max,
         Some(AlphaBoundSource::Joint {
             joint: 2,
-            bound: TorqueBound::Max
+            bound: TorqueBound::Max,
+            limit: 0.3 * W
         })
     );
     assert_eq!(d.active[0].at_min, None);
@@ -333,8 +334,25 @@ fn infeasible_sums_and_empty_interval() {
     robots[1].tau_max[2] = 0.4 * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
     match solver.solve(&p).unwrap().infeasibility().cloned() {
-        Some(Infeasibility::SumMaxBelowOne { sum, margin }) => {
+        Some(Infeasibility::SumMaxBelowOne {
+            sum,
+            margin,
+            limits,
+        }) => {
             assert!(close(sum, 0.8, 1e-14) && close(margin, 0.2, 1e-13));
+            // Each robot's α_max and the joint bound behind it, with its value.
+            for l in &limits {
+                assert!(close(l.alpha, 0.4, 1e-14));
+                assert_eq!(
+                    l.source,
+                    AlphaBoundSource::Joint {
+                        joint: 2,
+                        bound: TorqueBound::Max,
+                        limit: 0.4 * W
+                    }
+                );
+            }
+            assert_eq!(limits.len(), 2);
         }
         other => panic!("{other:?}"),
     }
@@ -344,8 +362,14 @@ fn infeasible_sums_and_empty_interval() {
     robots[1].tau_min[2] = 0.6 * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
     match solver.solve(&p).unwrap().infeasibility().cloned() {
-        Some(Infeasibility::SumMinAboveOne { sum, margin }) => {
+        Some(Infeasibility::SumMinAboveOne {
+            sum,
+            margin,
+            limits,
+        }) => {
             assert!(close(sum, 1.2, 1e-14) && close(margin, 0.2, 1e-13));
+            let alpha: Vec<f64> = limits.iter().map(|l| l.alpha).collect();
+            assert!(close(alpha[0], 0.6, 1e-14) && close(alpha[1], 0.6, 1e-14));
         }
         other => panic!("{other:?}"),
     }
@@ -359,23 +383,27 @@ fn infeasible_sums_and_empty_interval() {
             robot,
             alpha_min,
             alpha_max,
+            margin,
             lower,
             upper,
         }) => {
             assert_eq!(robot, 1);
             assert!(close(alpha_min, 0.6, 1e-14) && close(alpha_max, 0.5, 1e-14));
+            assert_eq!(margin, alpha_min - alpha_max);
             assert_eq!(
                 lower,
                 AlphaBoundSource::Joint {
                     joint: 2,
-                    bound: TorqueBound::Min
+                    bound: TorqueBound::Min,
+                    limit: 0.6 * W
                 }
             );
             assert_eq!(
                 upper,
                 AlphaBoundSource::Joint {
                     joint: 3,
-                    bound: TorqueBound::Max
+                    bound: TorqueBound::Max,
+                    limit: 0.5 * D * W
                 }
             );
         }
