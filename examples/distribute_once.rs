@@ -77,7 +77,7 @@ use loadshare::fixtures::{cuboid_inertia, two_ur5_box};
 use loadshare::plan::{ArmPlanner, ObjectSample};
 use loadshare::solver::{
     AlphaBoundSource, ClarabelSettings, InternalComponent, LoadMethod, LoadOutcome, LoadSolver,
-    ObjectState, grasp_wrench_transform_inverse, internal_force_report, solve_with_method,
+    ObjectState, internal_force_report, solve_with_method, wrench_transfer_inverse,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
@@ -318,7 +318,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .zip(&d.alpha)
         .map(|(r, &a)| {
-            let ri = grasp_wrench_transform_inverse(r);
+            let ri = wrench_transfer_inverse(r);
             let k = ri * ri.transpose() * a;
             DMatrix::from_fn(6, 6, |p, q| k[(p, q)])
         })

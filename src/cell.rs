@@ -664,7 +664,7 @@ impl CooperativeCell {
                 )
             }
             Infeasibility::NoDistribution { backend } => {
-                format!("method `{backend}` found no distribution")
+                format!("method `{backend}` found no distribution within the torque bounds")
             }
         }
     }

@@ -7,7 +7,7 @@ use crate::backend::{FullQpSolver, FullStatus};
 use crate::clarabel::{ClarabelSettings, run_clarabel};
 use crate::error::SolverError;
 use crate::problem::LoadProblem;
-use crate::reduction::torque_map;
+use crate::transfer::torque_map;
 use nalgebra::{DMatrix, DVector, Vector6};
 
 /// The block data of eq. 9: `P = blockdiag(2 V_iᵀ Q_i V_i)`, `q_i = 2 V_iᵀ Q_i u_i` over

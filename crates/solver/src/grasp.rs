@@ -9,7 +9,8 @@
 //! resultant wrench at the reference point by
 //!
 //! ```text
-//!   G F = Σ_i R_i F_i,   R_i = [ I₃ 0 ; S(r_i) I₃ ]      (Choi–Lee eq. 3 and 6)
+//!   G F = Σ_i R_i F_i,   R_i = [ I₃ 0 ; S(r_i) I₃ ]      (Choi–Lee eq. 3 and 6,
+//!                                                      crate::wrench_transfer)
 //! ```
 //!
 //! with S(r) the cross-product matrix, S(r)x = r × x. So for a **rigid grasp** G = [R_1 … R_l]
@@ -29,9 +30,10 @@
 //! [`GraspMatrix::with_tolerance`]. A rigid grasp always has rank 6 (each R_i is invertible),
 //! so it is never indeterminate and ker G has dimension 6(l − 1).
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, Vector3, Vector6};
 
 use crate::subspace::{Subspace, subspace_thin_svd};
+use crate::transfer::wrench_transfer;
 
 // The error type lives in `error` (below `subspace`, which returns it too); re-exported so that
 // `grasp::GraspError` keeps naming it.
@@ -61,25 +63,6 @@ impl GraspContactModel {
     }
 }
 
-/// Cross-product matrix S(r), S(r)x = r × x (Choi–Lee eq. 3).
-pub fn grasp_cross_matrix(r: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0)
-}
-
-/// R_i = [I₃ 0; S(r_i) I₃] (Choi–Lee eq. 3): moves a wrench [f; m] (world frame, N and N·m)
-/// from the grip point to the reference point, h_i = R_i F_i.
-pub fn grasp_wrench_transform(r: &Vector3<f64>) -> Matrix6<f64> {
-    let mut m = Matrix6::identity();
-    m.fixed_view_mut::<3, 3>(3, 0)
-        .copy_from(&grasp_cross_matrix(r));
-    m
-}
-
-/// R_i⁻¹ = [I₃ 0; −S(r_i) I₃] (Choi–Lee eq. 4): F_i = R_i⁻¹ h_i.
-pub fn grasp_wrench_transform_inverse(r: &Vector3<f64>) -> Matrix6<f64> {
-    grasp_wrench_transform(&(-r))
-}
-
 /// The grasp matrix G (6 × n, n = l · wrench_dim) of l contacts, with its SVD-derived
 /// kernel, left kernel and pseudo-inverse. Immutable once built.
 #[derive(Clone, Debug)]
@@ -87,8 +70,6 @@ pub struct GraspMatrix {
     model: GraspContactModel,
     offsets: Vec<Vector3<f64>>,
     g: DMatrix<f64>,
-    tolerance: f64,
-    singular_values: DVector<f64>,
     rank: usize,
     pinv: DMatrix<f64>,
     kernel: DMatrix<f64>,
@@ -142,7 +123,7 @@ impl GraspMatrix {
         let n = w * offsets.len();
         let mut g = DMatrix::zeros(6, n);
         for (i, r) in offsets.iter().enumerate() {
-            let ri = grasp_wrench_transform(r);
+            let ri = wrench_transfer(r);
             g.view_mut((0, w * i), (6, w)).copy_from(&ri.columns(0, w));
         }
         // Thin SVD G = L diag(σ) Rᵀ (one-sided Jacobi, see crate::subspace).
@@ -167,28 +148,11 @@ impl GraspMatrix {
             model,
             offsets: offsets.to_vec(),
             g,
-            tolerance,
-            singular_values: DVector::from_vec(sigma),
             rank,
             pinv,
             kernel,
             left_kernel,
         })
-    }
-
-    /// The contact model.
-    pub fn model(&self) -> GraspContactModel {
-        self.model
-    }
-
-    /// The grip offsets r_i (world frame, m).
-    pub fn offsets(&self) -> &[Vector3<f64>] {
-        &self.offsets
-    }
-
-    /// Number of contacts l.
-    pub fn num_contacts(&self) -> usize {
-        self.offsets.len()
     }
 
     /// Wrench components per contact (6 rigid, 3 point).
@@ -206,16 +170,6 @@ impl GraspMatrix {
         &self.g
     }
 
-    /// The relative rank tolerance used.
-    pub fn tolerance(&self) -> f64 {
-        self.tolerance
-    }
-
-    /// Singular values of G, decreasing.
-    pub fn singular_values(&self) -> &DVector<f64> {
-        &self.singular_values
-    }
-
     /// Numerical rank of G.
     pub fn rank(&self) -> usize {
         self.rank
@@ -231,11 +185,6 @@ impl GraspMatrix {
     /// (Definition 2 and section 3), stacked grip wrenches with zero resultant.
     pub fn kernel_basis(&self) -> &DMatrix<f64> {
         &self.kernel
-    }
-
-    /// ker G as a [`Subspace`].
-    pub fn kernel(&self) -> Subspace {
-        Subspace::span(&self.kernel, 0.5)
     }
 
     /// Orthonormal basis of ker Gᵀ (6 × (6 − rank)): object twists that move no contact.

@@ -16,7 +16,8 @@
 //!   `wrist_1_joint` at tau_min = -26.60 N·m); robot `right` alpha_max = …``;
 //! * [`Infeasibility::SumMinAboveOne`] (eq. 18): ``the robots' smallest shares add up to 1.2000
 //!   > 1 (over by 0.2000): robot `left` alpha_min = 0.6000 (…); …``;
-//! * [`Infeasibility::NoDistribution`] (eq. 9): ``method `clarabel-full` found no distribution``.
+//! * [`Infeasibility::NoDistribution`] (eq. 9): ``method `clarabel-full` found no distribution
+//!   within the torque bounds``.
 
 use std::fmt;
 
@@ -306,7 +307,10 @@ impl<N: Names + ?Sized> fmt::Display for Describe<'_, N> {
                 self.limits(f, "alpha_min", limits)
             }
             Infeasibility::NoDistribution { backend } => {
-                write!(f, "method `{backend}` found no distribution")
+                write!(
+                    f,
+                    "method `{backend}` found no distribution within the torque bounds"
+                )
             }
         }
     }

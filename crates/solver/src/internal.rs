@@ -36,9 +36,10 @@ use nalgebra::{Cholesky, DMatrix, DVector, Dyn, Vector3, Vector6};
 
 use crate::error::GraspError;
 use crate::grasp::{
-    GraspContactModel, GraspMatrix, check_spd, check_stacked, grasp_apply, grasp_wrench_transform,
-    weighted_right_inverse,
+    GraspContactModel, GraspMatrix, check_spd, check_stacked, grasp_apply, weighted_right_inverse,
 };
+use crate::resultant_split::split_along_resultant;
+use crate::transfer::grip_to_reference;
 
 /// Which definition of "internal" a projector implements (module documentation).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -249,9 +250,10 @@ pub struct InternalForceReport {
     pub euclidean: InternalComponent,
     /// Stiffness-weighted definition (I − KGᵀ(GKGᵀ)⁻¹G) F, when a stiffness K was given.
     pub stiffness_weighted: Option<InternalComponent>,
-    /// Choi–Lee's notion (eq. 10): max_i ‖h_i − max(0, h_iᵀF̂) F̂‖ with h_i = R_i F_i and
-    /// F̂ = G F / ‖G F‖ (max_i ‖h_i‖ when G F = 0). Zero iff every h_i is a non-negative
-    /// multiple of the resultant. Euclidean norm of [N; N·m].
+    /// Choi–Lee's notion (eq. 10–11): the largest internal wrench max_i ‖e_i‖ of the split of
+    /// h_i = R_i F_i along the resultant G F ([`split_along_resultant`]): the distance of h_i from
+    /// the non-negative multiples of G F (‖h_i‖ when G F = 0). Zero iff every h_i is a
+    /// non-negative multiple of the resultant. Euclidean norm of [N; N·m].
     pub choi_lee_residual: f64,
 }
 
@@ -297,18 +299,12 @@ pub fn internal_force_report(
         )?)?),
         None => None,
     };
-    let fnorm = resultant.norm();
-    let mut choi_lee_residual: f64 = 0.0;
-    for (r, f) in offsets.iter().zip(grip_wrenches) {
-        let h = grasp_wrench_transform(r) * f;
-        let res = if fnorm > 0.0 {
-            let fh = resultant / fnorm;
-            h - fh * h.dot(&fh).max(0.0)
-        } else {
-            h
-        };
-        choi_lee_residual = choi_lee_residual.max(res.norm());
-    }
+    let h: Vec<Vector6<f64>> = offsets
+        .iter()
+        .zip(grip_wrenches)
+        .map(|(r, f)| grip_to_reference(r, f))
+        .collect();
+    let choi_lee_residual = split_along_resultant(&h, &resultant).largest_internal;
     Ok(InternalForceReport {
         resultant,
         euclidean,

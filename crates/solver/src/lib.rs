@@ -19,6 +19,7 @@ pub mod report;
 pub mod restriction;
 pub mod resultant_split;
 pub mod share_qp;
+pub mod transfer;
 pub mod two_robot;
 
 // Grasp and internal forces (Mercorelli).
@@ -47,4 +48,5 @@ pub use restriction::*;
 pub use resultant_split::*;
 pub use share_qp::*;
 pub use subspace::*;
+pub use transfer::*;
 pub use two_robot::*;

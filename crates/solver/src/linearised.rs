@@ -20,32 +20,23 @@
 //!   δt = C_t x,  C_t = [K J, −K Gᵀ, B J, −B Gᵀ]                              (eq. 8)
 //! ```
 //!
-//! # What is computed, and what holds (checked in tests/mercorelli.rs)
+//! # What is computed, and what holds
+//! The statements; the derivations are in `docs/linearised.md`, and tests/mercorelli.rs checks
+//! each one numerically.
 //! * `min 𝓘(A, im B_τ)` (Krylov, [`Subspace::min_invariant`]) and the reachable contact forces
-//!   **by definition** R_t,τ = C_t · min 𝓘(A, im B_τ) ([`LinearisedModel::reachable_contact_forces`]).
+//!   **by definition**, R_t,τ = C_t · min 𝓘(A, im B_τ)
+//!   ([`LinearisedModel::reachable_contact_forces`]).
 //! * Proposition 2's closed form min 𝓘(K Gᵀ M_o⁻¹ G, im K J)
-//!   ([`LinearisedModel::proposition2_contact_forces`]). It equals the definition when
-//!   B = βK: write a state as [a; b] and s = a + βb, so C_t [a; b] = K Wᵀ s; A maps [a; b] to
-//!   [b; −N s] with N = M⁻¹ W K Wᵀ, and from [0; E], E = M⁻¹[I; 0], the s of the Krylov
-//!   vectors are s₀ = βE, s₁ = E − β²NE, s₂ = −2βNE + β³N²E, …, which span {NᵏE}. Hence
-//!   R_t,τ = span{K Wᵀ Nᵏ E} = span{Xᵏ K J} with X = K Wᵀ M⁻¹ W = K(J M_h⁻¹ Jᵀ + Gᵀ M_o⁻¹ G);
-//!   the J-term maps into im K J, so this is min 𝓘(K Gᵀ M_o⁻¹ G, im K J). Without
-//!   proportionality the definition is in general larger (and still contains the closed form,
-//!   as observed by the property test).
+//!   ([`LinearisedModel::proposition2_contact_forces`]) equals the definition when B = βK;
+//!   without proportionality the definition is in general larger (and contains it).
 //! * R_ii = R_t,τ ∩ ker G (Definition 3, [`LinearisedModel::reachable_internal_forces`]) and
-//!   Theorem 1's im((I − K Gᵀ (G K Gᵀ)⁻¹ G) K J) ([`LinearisedModel::theorem1_internal_forces`]).
-//!   With B = βK and ker Gᵀ = 0 they coincide. The paper's proof step (13) is not valid as
-//!   written (M_o⁻¹ ≠ (G K Gᵀ)⁻¹); the inclusion (9) holds because, with N = G K Gᵀ M_o⁻¹
-//!   invertible, N⁻¹ is a polynomial in N (Cayley–Hamilton), so K Gᵀ (G K Gᵀ)⁻¹ G K J =
-//!   K Gᵀ M_o⁻¹ N⁻¹ G K J lies in the Krylov space. (10) holds because that Krylov space lies
-//!   in im K J + im K Gᵀ and the projector kills im K Gᵀ. **Without** B ∝ K the inclusion (9),
-//!   Theorem-1 subspace ⊆ R_ii, is still observed on every random system (property test),
-//!   but equality fails in general (R_ii can be all of ker G).
-//! * E_ii = (I − K Gᵀ (G K Gᵀ)⁻¹ G) C_t (eq. 15), Q_k (eq. 16), Q_β (eq. 17). E_ii =
-//!   [Q_k 0 Q_β 0] holds when B = βK (then Q_β = β Q_k); in general the third block of E_ii is
-//!   P_K B J ≠ Q_β and the fourth is −P_K B Gᵀ ≠ 0. The paper's closing remark
-//!   "im Q_k = im Q_β when im K = im B" is false in general (K, B SPD always have the same
-//!   image); it is true for B ∝ K.
+//!   Theorem 1's im((I − K Gᵀ (G K Gᵀ)⁻¹ G) K J)
+//!   ([`LinearisedModel::theorem1_internal_forces`]) coincide when B = βK and ker Gᵀ = 0 (the
+//!   paper's proof step (13) is not valid as written; the inclusions (9) and (10) hold for the
+//!   reasons given in the note). Without B ∝ K, (9) is still observed, equality fails in general.
+//! * E_ii = (I − K Gᵀ (G K Gᵀ)⁻¹ G) C_t (eq. 15), Q_k (eq. 16), Q_β (eq. 17): E_ii =
+//!   [Q_k 0 Q_β 0] when B = βK, not in general; "im Q_k = im Q_β when im K = im B" is false in
+//!   general, true for B ∝ K.
 //!
 //! Units: q in rad or m, u in [m; rad], t in [N; N·m], K in [N/m; N·m/rad], B in
 //! [N·s/m; N·m·s/rad], M_h, M_o in kg / kg·m². Everything here allocates; none of it is a
@@ -60,27 +51,6 @@ use crate::subspace::{
     subspace_numerical_rank,
 };
 
-/// Tolerances of the subspace computations (see [`crate::subspace`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LinearisedTolerances {
-    /// Relative rank tolerance of column spans (σ > tol · σ_max).
-    pub rank: f64,
-    /// Krylov deflation tolerance (relative to ‖A‖_F).
-    pub krylov: f64,
-    /// Angle tolerance (sin θ) for intersections.
-    pub angle: f64,
-}
-
-impl Default for LinearisedTolerances {
-    fn default() -> Self {
-        Self {
-            rank: SUBSPACE_RANK_TOLERANCE,
-            krylov: KRYLOV_RANK_TOLERANCE,
-            angle: SUBSPACE_ANGLE_TOLERANCE,
-        }
-    }
-}
-
 /// The linearised manipulation system of Mercorelli eq. 4–8 (immutable once built).
 #[derive(Clone, Debug)]
 pub struct LinearisedModel {
@@ -93,7 +63,6 @@ pub struct LinearisedModel {
     b_tau: DMatrix<f64>,
     b_w: DMatrix<f64>,
     c_t: DMatrix<f64>,
-    tol: LinearisedTolerances,
 }
 
 impl LinearisedModel {
@@ -181,7 +150,6 @@ impl LinearisedModel {
             b_tau,
             b_w,
             c_t,
-            tol: LinearisedTolerances::default(),
         })
     }
 
@@ -195,17 +163,6 @@ impl LinearisedModel {
         m_o: &DMatrix<f64>,
     ) -> Result<Self, GraspError> {
         Self::new(j, grasp.matrix(), k, b, m_h, m_o)
-    }
-
-    /// Same model with other tolerances.
-    pub fn with_tolerances(mut self, tol: LinearisedTolerances) -> Self {
-        self.tol = tol;
-        self
-    }
-
-    /// The tolerances in use.
-    pub fn tolerances(&self) -> LinearisedTolerances {
-        self.tol
     }
 
     /// Number of joints nq.
@@ -277,7 +234,7 @@ impl LinearisedModel {
         a_s.view_mut((nn, 0), (nn, nn)).scale_mut(1.0 / omega);
         let mut b_s = self.b_tau.clone();
         b_s.rows_mut(nn, nn).scale_mut(1.0 / omega);
-        let q_s = Subspace::min_invariant(&a_s, &b_s, self.tol.krylov)?;
+        let q_s = Subspace::min_invariant(&a_s, &b_s, KRYLOV_RANK_TOLERANCE)?;
         Ok((q_s.basis().clone(), omega))
     }
 
@@ -288,30 +245,30 @@ impl LinearisedModel {
         let nn = self.a.nrows() / 2;
         let mut c_s = self.c_t.clone();
         c_s.columns_mut(nn, nn).scale_mut(omega); // C_t T⁻¹
-        Ok(Subspace::span(&(c_s * q_s), self.tol.rank))
+        Ok(Subspace::span(&(c_s * q_s), SUBSPACE_RANK_TOLERANCE))
     }
 
     /// Proposition 2's closed form min 𝓘(K Gᵀ M_o⁻¹ G, im K J) (valid for B ∝ K).
     pub fn proposition2_contact_forces(&self) -> Result<Subspace, GraspError> {
         let op = &self.k * self.g.transpose() * &self.m_o_inv * &self.g;
-        Subspace::min_invariant(&op, &(&self.k * &self.j), self.tol.krylov)
+        Subspace::min_invariant(&op, &(&self.k * &self.j), KRYLOV_RANK_TOLERANCE)
     }
 
-    /// ker G ⊂ ℝ^{nc} (rank tolerance `rank`).
+    /// ker G ⊂ ℝ^{nc} (rank tolerance [`SUBSPACE_RANK_TOLERANCE`]).
     pub fn grasp_kernel(&self) -> Subspace {
-        Subspace::kernel(&self.g, self.tol.rank)
+        Subspace::kernel(&self.g, SUBSPACE_RANK_TOLERANCE)
     }
 
     /// Reachable internal forces by Definition 3: R_t,τ ∩ ker G.
     pub fn reachable_internal_forces(&self) -> Result<Subspace, GraspError> {
         self.reachable_contact_forces()?
-            .intersection(&self.grasp_kernel(), self.tol.angle)
+            .intersection(&self.grasp_kernel(), SUBSPACE_ANGLE_TOLERANCE)
     }
 
     /// The stiffness-weighted projector P_K = I − K Gᵀ (G K Gᵀ)⁻¹ G (nc × nc). Errors if
     /// G K Gᵀ is singular (indeterminate grasp, ker Gᵀ ≠ 0).
     pub fn stiffness_projector(&self) -> Result<DMatrix<f64>, GraspError> {
-        weighted_projector(&self.g, &self.k, self.tol.rank)
+        weighted_projector(&self.g, &self.k, SUBSPACE_RANK_TOLERANCE)
     }
 
     /// Q_k = (I − K Gᵀ (G K Gᵀ)⁻¹ G) K J (eq. 16), nc × nq.
@@ -321,7 +278,7 @@ impl LinearisedModel {
 
     /// Q_β = (I − B Gᵀ (G B Gᵀ)⁻¹ G) B J (eq. 17), nc × nq.
     pub fn q_beta(&self) -> Result<DMatrix<f64>, GraspError> {
-        Ok(weighted_projector(&self.g, &self.b, self.tol.rank)? * &self.b * &self.j)
+        Ok(weighted_projector(&self.g, &self.b, SUBSPACE_RANK_TOLERANCE)? * &self.b * &self.j)
     }
 
     /// E_ii = (I − K Gᵀ (G K Gᵀ)⁻¹ G) C_t (eq. 15), nc × 2N: the regulated internal-force
@@ -332,7 +289,7 @@ impl LinearisedModel {
 
     /// Theorem 1's subspace im((I − K Gᵀ (G K Gᵀ)⁻¹ G) K J) = im Q_k.
     pub fn theorem1_internal_forces(&self) -> Result<Subspace, GraspError> {
-        Ok(Subspace::span(&self.q_k()?, self.tol.rank))
+        Ok(Subspace::span(&self.q_k()?, SUBSPACE_RANK_TOLERANCE))
     }
 }
 

@@ -23,8 +23,9 @@ use crate::knapsack::KnapsackSolver;
 use crate::method::LoadMethod;
 use crate::problem::LoadProblem;
 use crate::pseudo_inverse::PseudoInverseSolver;
-use crate::reduction::{ReducedProblem, ReductionOptions, reference_to_grip};
+use crate::reduction::{ReducedProblem, ReductionOptions};
 use crate::resultant_split::{ResultantSplit, split_along_resultant};
+use crate::transfer::reference_to_grip;
 use nalgebra::{DVector, Vector6};
 
 /// Settings of [`LoadSolver::with_method`]: the reduction's (zero-internal-force methods) and

@@ -13,9 +13,10 @@
 //! world-frame wrenches at robot i's grip point (see [`crate::problem`] for all conventions).
 //!
 //! # Typos and gaps in the paper, and what is implemented instead
-//! * Eq. 3: `R_i = [I 0; S_i I]` with `S_i = [r_i]×`, so `m + r × f` is the moment about the
-//!   reference point. Its inverse is closed form, `R_i⁻¹ = [I 0; −S_i I]`; it is never inverted
-//!   numerically. `V_i F` is computed as `J_iᵀ (R_i⁻¹ F)` without forming `V_i`.
+//! * Eq. 3: `R_i = [I 0; S_i I]` with `S_i = [r_i]×` ([`crate::transfer`]), so `m + r × f` is
+//!   the moment about the reference point. Its inverse is closed form, `R_i⁻¹ = [I 0; −S_i I]`;
+//!   it is never inverted numerically. `V_i F` is computed as `J_iᵀ (R_i⁻¹ F)` without forming
+//!   `V_i`.
 //! * Eq. 12: "a_i is strictly positive" is false when `V_i F = 0` (F = 0, or F in the kernel of
 //!   `V_i`); then `a_i = b_i = 0` and robot i's cost does not depend on α_i. The exact solver
 //!   ([`crate::knapsack`]) handles `a_i = 0`.
@@ -31,50 +32,13 @@
 //! * After eq. 17 the paper says "if α_min ≥ α_max … no solution": equality is feasible (a single
 //!   point); the infeasibility test is the strict `α_i,min > α_i,max`.
 //! * Eq. 11 (`0 ≤ α_i ≤ 1`) is part of the zero-internal-force strategy, not of feasibility of
-//!   eq. 9; the full formulation ([`crate::reference`]) does not impose it.
+//!   eq. 9; the full formulation ([`crate::full_qp`]) does not impose it.
 
 use crate::error::SolverError;
 use crate::infeasibility::{AlphaBoundSource, Infeasibility, ShareLimit, TorqueBound};
 use crate::problem::LoadProblem;
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, MatrixXx6, Vector3, Vector6};
-
-/// `S_i = [r_i]×` (Choi–Lee eq. 3), so that `S_i f = r_i × f`. World frame.
-pub fn offset_cross_matrix(r: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0)
-}
-
-/// `R_i = [I 0; S_i I]` (Choi–Lee eq. 3): maps robot i's grip wrench `F_i` (at the grip point) to
-/// the same wrench at the reference point, `h_i = R_i F_i`. World frame, force first.
-pub fn wrench_transfer(r: &Vector3<f64>) -> Matrix6<f64> {
-    let mut m = Matrix6::identity();
-    m.fixed_view_mut::<3, 3>(3, 0)
-        .copy_from(&offset_cross_matrix(r));
-    m
-}
-
-/// `R_i⁻¹ = [I 0; −S_i I]` (Choi–Lee eq. 4), closed form.
-pub fn wrench_transfer_inverse(r: &Vector3<f64>) -> Matrix6<f64> {
-    wrench_transfer(&-r)
-}
-
-/// `h = R_i F_i` (eq. 3): grip-point wrench to reference-point wrench, `[f; m + r × f]`.
-pub fn grip_to_reference(r: &Vector3<f64>, grip: &Vector6<f64>) -> Vector6<f64> {
-    let f = grip.fixed_rows::<3>(0).into_owned();
-    let m = grip.fixed_rows::<3>(3) + r.cross(&f);
-    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
-}
-
-/// `F_i = R_i⁻¹ h` (eq. 4): reference-point wrench to grip-point wrench, `[f; m − r × f]`.
-pub fn reference_to_grip(r: &Vector3<f64>, h: &Vector6<f64>) -> Vector6<f64> {
-    grip_to_reference(&-r, h)
-}
-
-/// `V_i = J_iᵀ R_i⁻¹` (Choi–Lee eq. 5), n_i × 6: joint torques produced by a reference-point
-/// wrench `h_i` applied by robot i, `τ_i = V_i h_i + u_i`. Allocates; the hot path never forms it.
-pub fn torque_map(jacobian: &DMatrix<f64>, r: &Vector3<f64>) -> MatrixXx6<f64> {
-    let rinv = wrench_transfer_inverse(r);
-    jacobian.transpose() * rinv
-}
+use crate::transfer::reference_to_grip;
+use nalgebra::{DVector, Vector6};
 
 /// Tolerance on Σα (eq. 18) for l robots: `4 · l · ε`. Σα_min is declared above 1 (infeasible)
 /// only beyond it, and likewise Σα_max below 1; within it the bound vector itself is the answer.

@@ -6,7 +6,7 @@
 use crate::clarabel::{ClarabelSettings, run_clarabel};
 use crate::error::SolverError;
 use crate::problem::LoadProblem;
-use crate::reduction::torque_map;
+use crate::transfer::torque_map;
 use nalgebra::{DMatrix, DVector};
 
 /// Zero-internal-force distribution computed by Clarabel before the reduction (see module docs).

@@ -4,7 +4,7 @@
 //! unequal offsets), and the stiffness-weighted part vanishes for K_i = α_i R_i⁻¹ R_i⁻ᵀ.
 
 use loadshare_solver::{
-    LoadProblem, LoadSolver, RobotTerms, grasp_wrench_transform_inverse, internal_force_report,
+    LoadProblem, LoadSolver, RobotTerms, internal_force_report, wrench_transfer_inverse,
 };
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use proptest::prelude::*;
@@ -16,9 +16,9 @@ use rand::{Rng, SeedableRng};
 fn euclidean_oracle(offsets: &[Vector3<f64>], x: &DVector<f64>) -> DVector<f64> {
     let l = offsets.len();
     let mut n = DMatrix::zeros(6 * l, 6 * (l - 1));
-    let r1 = grasp_wrench_transform_inverse(&offsets[0]);
+    let r1 = wrench_transfer_inverse(&offsets[0]);
     for (i, r) in offsets.iter().enumerate().skip(1) {
-        let ri = grasp_wrench_transform_inverse(r);
+        let ri = wrench_transfer_inverse(r);
         for k in 0..6 {
             let c = 6 * (i - 1) + k;
             n.view_mut((0, c), (6, 1)).copy_from(&r1.column(k));
@@ -62,7 +62,7 @@ proptest! {
         if dist.alpha.iter().all(|&a| a > 1e-6) {
             let mut k = DMatrix::zeros(6 * l, 6 * l);
             for (i, (r, a)) in offsets.iter().zip(&dist.alpha).enumerate() {
-                let ri = grasp_wrench_transform_inverse(r);
+                let ri = wrench_transfer_inverse(r);
                 k.view_mut((6 * i, 6 * i), (6, 6)).copy_from(&(ri * ri.transpose() * *a));
             }
             let rep_k = internal_force_report(&offsets, &dist.grip_wrenches, Some(&k)).unwrap();

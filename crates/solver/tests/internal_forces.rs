@@ -4,8 +4,8 @@
 //! that basis, and hand-derived closed forms.
 
 use loadshare_solver::{
-    GraspError, GraspMatrix, InternalForceProjector, InternalMetric, grasp_wrench_transform,
-    grasp_wrench_transform_inverse, internal_force_report,
+    GraspError, GraspMatrix, InternalForceProjector, InternalMetric, internal_force_report,
+    wrench_transfer, wrench_transfer_inverse,
 };
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use proptest::prelude::*;
@@ -48,9 +48,9 @@ fn stack(ws: &[Vector6<f64>]) -> DVector<f64> {
 fn analytic_kernel(offsets: &[Vector3<f64>]) -> DMatrix<f64> {
     let l = offsets.len();
     let mut n = DMatrix::zeros(6 * l, 6 * (l - 1));
-    let r1inv = grasp_wrench_transform_inverse(&offsets[0]);
+    let r1inv = wrench_transfer_inverse(&offsets[0]);
     for (i, ri) in offsets.iter().enumerate().skip(1) {
-        let riinv = grasp_wrench_transform_inverse(ri);
+        let riinv = wrench_transfer_inverse(ri);
         for k in 0..6 {
             let col = 6 * (i - 1) + k;
             n.view_mut((0, col), (6, 1)).copy_from(&r1inv.column(k));
@@ -217,10 +217,10 @@ proptest! {
         let s: f64 = alpha.iter().sum();
         alpha.iter_mut().for_each(|a| *a /= s);
         let f = rand_wrench(&mut rng);
-        let ws: Vec<_> = offsets.iter().zip(&alpha).map(|(r, a)| grasp_wrench_transform_inverse(r) * f * *a).collect();
+        let ws: Vec<_> = offsets.iter().zip(&alpha).map(|(r, a)| wrench_transfer_inverse(r) * f * *a).collect();
         let mut k = DMatrix::zeros(6 * l, 6 * l);
         for (i, (r, a)) in offsets.iter().zip(&alpha).enumerate() {
-            let ri = grasp_wrench_transform_inverse(r);
+            let ri = wrench_transfer_inverse(r);
             k.view_mut((6 * i, 6 * i), (6, 6)).copy_from(&(ri * ri.transpose() * *a));
         }
         let rep = internal_force_report(&offsets, &ws, Some(&k)).unwrap();
@@ -286,7 +286,7 @@ fn hand_example_bar_equal_split() {
     let f = Vector6::new(0.0, 0.0, w, 0.0, 0.0, 0.0);
     let ws: Vec<_> = offsets
         .iter()
-        .map(|r| grasp_wrench_transform_inverse(r) * f * 0.5)
+        .map(|r| wrench_transfer_inverse(r) * f * 0.5)
         .collect();
     assert!((ws[0] - Vector6::new(0.0, 0.0, 15.0, 0.0, -6.0, 0.0)).norm() < 1e-12);
     let rep = internal_force_report(&offsets, &ws, None).unwrap();
@@ -307,11 +307,11 @@ fn hand_example_bar_equal_split() {
     assert!(rep2.euclidean.norm < 1e-10);
     // h_1 = (0,0,15, 0,−a·15... ) : r_1 × (0,0,15) = (0, 15a, 0); its part ⊥ F has norm 15a.
     assert!((rep2.choi_lee_residual - 15.0 * a).abs() < 1e-10);
-    // With grasp_wrench_transform: h_i = R_i F_i sums to F.
+    // With wrench_transfer: h_i = R_i F_i sums to F.
     let h: Vector6<f64> = offsets
         .iter()
         .zip(&mn)
-        .map(|(r, x)| grasp_wrench_transform(r) * x)
+        .map(|(r, x)| wrench_transfer(r) * x)
         .sum();
     assert!((h - f).norm() < 1e-10);
 }

@@ -382,7 +382,10 @@ fn no_distribution_and_extreme_numbers() {
         backend: "clarabel-full",
     }
     .to_string();
-    assert_eq!(text, "method `clarabel-full` found no distribution");
+    assert_eq!(
+        text,
+        "method `clarabel-full` found no distribution within the torque bounds"
+    );
     // Huge and tiny values are written in scientific notation, never as hundreds of digits.
     let text = Infeasibility::BiasOutsideBounds {
         robot: 0,

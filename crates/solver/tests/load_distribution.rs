@@ -828,3 +828,24 @@ fn split_along_tiny_resultant_does_not_underflow() {
     assert_eq!(s.shares, vec![0.0, 0.0]);
     assert_eq!(s.internal, h.to_vec());
 }
+
+#[test]
+fn split_counts_a_negative_share_as_internal() {
+    // h_1 = 2F, h_2 = −F: both parallel to F and summing to F, but robot 2 pushes against the
+    // load and robot 1 carries twice of it: F of robot 1's wrench is cancelled by robot 2's,
+    // the internal force of Choi–Lee eq. 10–11 (α_i ≥ 0). All of h_2 is internal, none of h_1.
+    let f = Vector6::new(1.0, -2.0, 9.0, 0.3, 0.0, -0.5);
+    let s = split_along_resultant(&[f * 2.0, -f], &f);
+    // 1e-15: β_i = h_iᵀF/FᵀF, a few roundings of O(1) numbers.
+    assert!(close(s.shares[0], 2.0, 1e-15) && close(s.shares[1], -1.0, 1e-15));
+    assert!(
+        s.internal[0].norm() <= 1e-14 * f.norm(),
+        "{}",
+        s.internal[0]
+    );
+    assert_eq!(s.internal[1], -f);
+    assert_eq!(s.largest_internal, f.norm());
+    // The internal-force report's Choi–Lee measure is the same one (grip wrenches at r = 0).
+    let rep = internal_force_report(&[Vector3::zeros(); 2], &[f * 2.0, -f], None).unwrap();
+    assert_eq!(rep.choi_lee_residual, f.norm());
+}
