@@ -29,9 +29,9 @@
 use std::path::Path;
 
 use loadshare_solver::{
-    ActiveBounds, AlphaBoundSource, ClarabelSettings, Infeasibility, InternalComponent, LoadMethod,
-    LoadProblem, ObjectState, ReducedProblem, ReductionOptions, RobotTerms, ShareLimit,
-    internal_force_report, restriction_cost, solve_with_method,
+    ActiveBounds, AlphaBoundSource, Infeasibility, InternalComponent, LoadMethod, LoadOutcome,
+    LoadProblem, LoadSolver, ObjectState, ReducedProblem, RobotTerms, ShareLimit, SolverSettings,
+    internal_force_report, restriction_ratio,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use serde::Deserialize;
@@ -358,15 +358,14 @@ fn stiffness_matrix(k: &[[f64; 6]], l: usize) -> Result<DMatrix<f64>, CliError> 
 }
 
 /// The reduced problem (Choi–Lee eq. 12–17) as JSON.
-fn reduced_json(problem: &LoadProblem) -> Result<Value, CliError> {
-    let r = ReducedProblem::new(problem, &ReductionOptions::default())?;
-    Ok(json!({
+fn reduced_json(r: &ReducedProblem) -> Value {
+    json!({
         "a": r.a, "b": r.b, "c": r.c,
         "alpha_min": r.alpha_min, "alpha_max": r.alpha_max,
         "alpha_min_source": r.lower_source.iter().map(source_json).collect::<Vec<_>>(),
         "alpha_max_source": r.upper_source.iter().map(source_json).collect::<Vec<_>>(),
         "degenerate_joints": r.degenerate,
-    }))
+    })
 }
 
 impl From<Method> for LoadMethod {
@@ -415,49 +414,53 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
         .map(|k| stiffness_matrix(k, l))
         .transpose()?;
     let method = LoadMethod::from(method);
-    let settings = ClarabelSettings::default();
-    let report = solve_with_method(&problem, method, &settings)?;
+    // One solve of the chosen method: its reduction (zero-internal-force methods) is the one the
+    // diagnostics print, and an infeasibility carries everything its report needs.
+    let mut solver = LoadSolver::with_method(method, &SolverSettings::default());
+    let outcome = match solver.solve(&problem)? {
+        LoadOutcome::Optimal(d) => Ok(d.clone()),
+        LoadOutcome::Infeasible(reason) => Err(reason.clone()),
+    };
 
     let mut diag = Map::new();
-    if let Some(reason) = &report.infeasibility {
+    if let Err(reason) = &outcome {
         diag.insert("infeasibility".into(), infeasibility_json(reason));
-    } else if !report.optimal {
-        diag.insert(
-            "infeasibility".into(),
-            json!({"reason": format!("{} found no distribution within the torque bounds", method.name())}),
-        );
     }
-    if let Some(m) = report.multiplier {
+    if let Some(m) = outcome.as_ref().ok().and_then(|d| d.multiplier) {
         diag.insert("multiplier".into(), json!(m));
     }
-    if !report.active.is_empty() {
+    if let Ok(d) = &outcome
+        && !d.active.is_empty()
+    {
         diag.insert(
             "active_bounds".into(),
-            report.active.iter().map(active_json).collect(),
+            d.active.iter().map(active_json).collect(),
         );
     }
-    if let Some(it) = report.iterations {
+    if let Some(it) = solver.iterations() {
         diag.insert("iterations".into(), json!(it));
     }
     match method {
         LoadMethod::Exact | LoadMethod::ClarabelReduced => {
-            diag.insert("reduced".into(), reduced_json(&problem)?);
+            diag.insert("reduced".into(), reduced_json(solver.reduced()));
         }
         LoadMethod::ClarabelFull => {
-            let cmp = restriction_cost(&problem, &settings)?;
-            diag.insert("zero_internal_cost".into(), json!(cmp.zero_internal_cost));
-            diag.insert("full_cost".into(), json!(cmp.full_cost));
+            // What the zero-internal-force restriction costs: the exact optimum against this one.
+            let zero_internal_cost = LoadSolver::new().solve(&problem)?.optimal().map(|d| d.cost);
+            let full_cost = outcome.as_ref().ok().map(|d| d.cost);
+            diag.insert("zero_internal_cost".into(), json!(zero_internal_cost));
+            diag.insert("full_cost".into(), json!(full_cost));
             diag.insert(
                 "cost_ratio_zero_internal_over_full".into(),
-                json!(cmp.ratio),
+                json!(restriction_ratio(zero_internal_cost, full_cost)),
             );
         }
         LoadMethod::PseudoInverse => {
+            let violations = outcome.as_ref().map_or(&[][..], |d| &d.violations);
             diag.insert("bounds_ignored".into(), json!(true));
             diag.insert(
                 "bound_violations".into(),
-                report
-                    .violations
+                violations
                     .iter()
                     .map(|v| {
                         json!({"robot": v.robot, "joint": v.joint, "bound": v.bound.to_string(),
@@ -467,42 +470,46 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
             );
         }
     }
-    if !report.optimal {
-        return Ok(json!({
-            "status": "infeasible", "method": method.name(), "alpha": null, "tau": null,
-            "cost": null, "wrench": report.wrench, "reference_wrenches": null,
-            "grip_wrenches": null, "internal": null, "diagnostics": Value::Object(diag),
-        }));
-    }
+    let wrench = vec6(problem.wrench());
+    let d = match outcome {
+        Ok(d) => d,
+        Err(_) => {
+            return Ok(json!({
+                "status": "infeasible", "method": method.name(), "alpha": null, "tau": null,
+                "cost": null, "wrench": wrench, "reference_wrenches": null,
+                "grip_wrenches": null, "internal": null, "diagnostics": Value::Object(diag),
+            }));
+        }
+    };
     if matches!(method, LoadMethod::ClarabelFull | LoadMethod::PseudoInverse) {
         diag.insert(
             "alpha_meaning".into(),
-            json!(if report.alpha.is_empty() {
+            json!(if d.alpha.is_empty() {
                 "F = 0: there is no load to share, so shares along F are undefined (alpha is null)"
             } else {
-                "shares of F along the resultant: h_i = alpha_i F + e_i, e_i the internal wrench"
+                "shares of F along the resultant, alpha_i = h_i.F / F.F (they sum to 1); e_i = h_i - max(alpha_i, 0) F is the internal wrench (Choi-Lee eq. 10-11)"
             }),
         );
     }
-    let alpha = if report.alpha.is_empty() {
+    let alpha = if d.alpha.is_empty() {
         Value::Null
     } else {
-        json!(report.alpha)
+        json!(d.alpha)
     };
-    diag.insert("internal_wrench".into(), json!(report.internal));
-    diag.insert("internal_wrench_norm".into(), json!(report.internal_norm));
-    let grips: Vec<Vector6<f64>> = report
-        .grip_wrenches
-        .iter()
-        .map(|w| Vector6::from_column_slice(w))
-        .collect();
-    let internal = internal_json(&problem, &grips, stiffness.as_ref())?;
+    let split = d.resultant_split();
+    diag.insert(
+        "internal_wrench".into(),
+        json!(split.internal.iter().map(vec6).collect::<Vec<_>>()),
+    );
+    diag.insert("internal_wrench_norm".into(), json!(split.internal_norm));
+    let internal = internal_json(&problem, &d.grip_wrenches, stiffness.as_ref())?;
+    let tau: Vec<&[f64]> = d.torques.iter().map(|t| t.as_slice()).collect();
     Ok(json!({
         "status": "optimal", "method": method.name(),
-        "alpha": alpha, "tau": report.torques, "cost": report.cost,
-        "wrench": report.wrench,
-        "reference_wrenches": report.reference_wrenches,
-        "grip_wrenches": report.grip_wrenches,
+        "alpha": alpha, "tau": tau, "cost": d.cost,
+        "wrench": wrench,
+        "reference_wrenches": d.reference_wrenches.iter().map(vec6).collect::<Vec<_>>(),
+        "grip_wrenches": d.grip_wrenches.iter().map(vec6).collect::<Vec<_>>(),
         "internal": internal,
         "diagnostics": Value::Object(diag),
     }))
