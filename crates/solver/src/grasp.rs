@@ -32,12 +32,9 @@
 
 use nalgebra::{DMatrix, Vector3, Vector6};
 
+use crate::error::GraspError;
 use crate::subspace::{Subspace, subspace_thin_svd};
 use crate::transfer::wrench_transfer;
-
-// The error type lives in `error` (below `subspace`, which returns it too); re-exported so that
-// `grasp::GraspError` keeps naming it.
-pub use crate::error::GraspError;
 
 /// Default relative rank tolerance of G (σ > tol · σ_max counts). Offsets given to about 12
 /// significant digits still decide collinearity correctly with this margin.

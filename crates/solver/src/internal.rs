@@ -25,7 +25,7 @@
 //!   K_i = α_i R_i⁻¹ R_i⁻ᵀ it vanishes for every Choi–Lee split with α_i > 0. The report below
 //!   gives all three measures; tests/internal_forces.rs checks each statement.
 //!
-//! All wrenches are in the world frame, force first, at the grip points (see [`crate::grasp`]).
+//! All wrenches are in the world frame, force first, at the grip points (see the `grasp` module).
 //!
 //! The per-step path is [`InternalForceProjector::project_into`]: the projector is built once
 //! from G (and K) and stores G (6 × n) and Z (n × 6, Z = G⁺ or K Gᵀ (G K Gᵀ)⁻¹), so that

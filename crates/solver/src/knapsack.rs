@@ -8,7 +8,7 @@
 //!
 //! * `a_i > 0`: `α_i(λ) = clamp((λ − b_i) / (2 a_i), α_i,min, α_i,max)` — continuous,
 //!   piecewise linear, with breakpoints `b_i + 2 a_i α_i,min` and `b_i + 2 a_i α_i,max`;
-//! * `a_i = 0` (F = 0 or V_iF = 0, see [`crate::reduction`]): the cost is linear, `α_i(λ)` is a
+//! * `a_i = 0` (F = 0 or V_iF = 0, see the `reduction` module): the cost is linear, `α_i(λ)` is a
 //!   step: `α_i,min` for `λ < b_i`, `α_i,max` for `λ > b_i`, and anything in between at `λ = b_i`
 //!   (both breakpoints equal `b_i`).
 //!

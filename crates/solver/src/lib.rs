@@ -1,52 +1,113 @@
 //! loadshare-solver: the Choi–Lee optimal load distribution for several robots rigidly grasping
 //! one object, reference solvers on Clarabel, and the grasp's internal-force subspaces
 //! (Mercorelli). It takes matrices, not URDFs: it does not depend on loadshare-dynamics.
+//!
+//! # Load distribution (Choi–Lee)
+//! Build a [`LoadProblem`] (the object's wrench F and each robot's Jacobian, offset, bias torque,
+//! bounds and weights, validated once), then solve it with the one entry point:
+//!
+//! ```
+//! # use loadshare_solver::*;
+//! # use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+//! # let robot = |y: f64| RobotTerms::unbounded(DMatrix::identity(6, 6), Vector3::new(0.0, y, 0.0),
+//! #     DVector::zeros(6));
+//! # let problem = LoadProblem::from_wrench(Vector6::new(0.0, 0.0, 19.62, 0.0, 0.0, 0.0),
+//! #     vec![robot(0.5), robot(-0.5)]).unwrap();
+//! let mut solver = LoadSolver::with_method(LoadMethod::ClarabelFull, &SolverSettings::default());
+//! match solver.solve(&problem)? {
+//!     LoadOutcome::Optimal(d) => println!("shares {:?}, cost {}", d.alpha, d.cost),
+//!     LoadOutcome::Infeasible(why) => println!("{why}"), // or why.describe(&names)
+//! }
+//! # Ok::<(), SolverError>(())
+//! ```
+//!
+//! Every method returns the same [`LoadOutcome`]: a [`LoadDistribution`] (shares, torques,
+//! reference and grip wrenches, cost, …) or a typed [`Infeasibility`] that carries every number
+//! of its explanation and renders it, naming robots and joints through [`Names`]. The methods are
+//! back-ends behind two small traits, [`ReducedQpSolver`] (after the reduction to the shares α,
+//! eq. 3–18) and [`FullQpSolver`] (the full formulation, eq. 9).
+//!
+//! # Grasp and internal forces (Mercorelli)
+//! [`GraspMatrix`], the internal-force projectors ([`InternalForceProjector`],
+//! [`internal_force_report`]), the linearised model's reachable subspaces ([`LinearisedModel`])
+//! and the [`Subspace`] algebra they need.
+//!
+//! # Errors
+//! [`SolverError`] (load distribution) and [`GraspError`] (grasp code) name the robot, joint,
+//! contact or input at fault; each message is complete in itself (no error here has a
+//! `source()`).
 
 // Load distribution (Choi–Lee).
-pub mod backend;
-pub mod clarabel;
-pub mod clarabel_reduced;
-pub mod error;
-pub mod full_qp;
-pub mod infeasibility;
-pub mod knapsack;
-pub mod method;
-pub mod pipeline;
-pub mod problem;
-pub mod pseudo_inverse;
-pub mod reduction;
-pub mod report;
-pub mod restriction;
-pub mod resultant_split;
-pub mod share_qp;
-pub mod transfer;
-pub mod two_robot;
+mod backend;
+mod clarabel;
+mod clarabel_reduced;
+mod full_qp;
+mod infeasibility;
+mod knapsack;
+mod method;
+mod pipeline;
+mod problem;
+mod pseudo_inverse;
+mod reduction;
+mod report;
+mod restriction;
+mod resultant_split;
+mod share_qp;
+mod transfer;
+mod two_robot;
 
 // Grasp and internal forces (Mercorelli).
-pub mod grasp;
-pub mod internal;
-pub mod linearised;
-pub mod subspace;
+mod grasp;
+mod internal;
+mod linearised;
+mod subspace;
 
-pub use backend::*;
-pub use clarabel::*;
-pub use clarabel_reduced::*;
-pub use error::*;
-pub use full_qp::*;
-pub use grasp::*;
-pub use infeasibility::*;
-pub use internal::*;
-pub use knapsack::*;
-pub use linearised::*;
-pub use method::*;
-pub use pipeline::*;
-pub use problem::*;
-pub use pseudo_inverse::*;
-pub use reduction::*;
-pub use report::*;
-pub use restriction::*;
-pub use resultant_split::*;
-pub use share_qp::*;
-pub use subspace::*;
-pub use transfer::*;
-pub use two_robot::*;
+mod error;
+
+// The problem.
+pub use problem::{LoadProblem, ObjectState, RobotTerms};
+// The one entry point, its settings and its result.
+pub use clarabel::ClarabelSettings;
+pub use method::LoadMethod;
+pub use pipeline::{
+    ACTIVE_SHARE_TOL, ActiveBounds, BoundViolation, LoadDistribution, LoadOutcome, LoadSolver,
+    SolverSettings,
+};
+pub use reduction::{ReducedProblem, ReductionOptions, alpha_sum_tolerance};
+pub use resultant_split::{ResultantSplit, split_along_resultant};
+// Why there is no distribution, and its text.
+pub use infeasibility::{
+    AlphaBoundSource, Describe, Indices, Infeasibility, Names, ShareLimit, TorqueBound,
+};
+// Back-ends.
+pub use backend::{FullQpSolver, FullStatus, ReducedQpSolver, ReducedStatus};
+pub use clarabel_reduced::ClarabelReducedSolver;
+pub use full_qp::ClarabelFullSolver;
+pub use knapsack::{KnapsackSolver, KnapsackWorkspace, solve_quadratic_knapsack};
+pub use pseudo_inverse::PseudoInverseSolver;
+pub use two_robot::{TwoRobotCase, TwoRobotClosedForm, TwoRobotSolution, two_robot_closed_form};
+// Oracles and comparisons.
+pub use restriction::{RestrictionCost, restriction_cost, restriction_ratio};
+pub use share_qp::{ShareQpSolution, solve_share_qp_clarabel};
+// Moving wrenches between grip and reference points (eq. 3–5).
+pub use transfer::{
+    cross_matrix, grip_to_reference, reference_to_grip, torque_map, wrench_transfer,
+    wrench_transfer_inverse,
+};
+// Transitional, until `loadshare::run` calls `LoadSolver::with_method` itself.
+pub use report::{LoadReport, solve_with_method};
+
+// Grasp and internal forces.
+pub use grasp::{GRASP_RANK_TOLERANCE, GraspContactModel, GraspMatrix};
+pub use internal::{
+    InternalComponent, InternalForceProjector, InternalForceReport, InternalMetric,
+    internal_force_report,
+};
+pub use linearised::LinearisedModel;
+pub use subspace::{
+    KRYLOV_RANK_TOLERANCE, SUBSPACE_ANGLE_TOLERANCE, SUBSPACE_RANK_TOLERANCE, Subspace,
+    subspace_numerical_rank, subspace_thin_svd,
+};
+
+// Errors.
+pub use error::{GraspError, ObjectField, RobotField, SolverError};

@@ -5,7 +5,7 @@
 //! # Model
 //! q ∈ ℝ^{nq} joint positions, u ∈ ℝ^d object pose (d = 6: [position; small rotation] at the
 //! reference point, world frame), t ∈ ℝ^{nc} stacked contact forces **exerted on the object**
-//! (for rigid grasps: our stacked grip wrenches, force first, see [`crate::grasp`]).
+//! (for rigid grasps: our stacked grip wrenches, force first, see the `grasp` module).
 //! Contacts are visco-elastic, t = K (ʰc − ᵒc) + B (ʰċ − ᵒċ) (eq. 1), with ʰċ = J q̇ and
 //! ᵒċ = Gᵀ u̇ (eq. 2), so J (nc × nq) is the contact Jacobian of all arms (world-aligned, at the
 //! contact points, linear rows first per contact) and G (d × nc) is the grasp matrix. The

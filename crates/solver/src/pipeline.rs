@@ -1,7 +1,7 @@
 //! The one entry point of the load distribution, [`LoadSolver`]: solve a [`LoadProblem`] with any
-//! [`LoadMethod`] (or any back-end behind the traits of [`crate::backend`]) and get, whatever the
-//! method, a [`LoadOutcome`]: the optimal [`LoadDistribution`] or the typed
-//! [`Infeasibility`].
+//! [`LoadMethod`] (or any back-end behind the small traits [`ReducedQpSolver`] and
+//! [`FullQpSolver`]) and get, whatever the method, a [`LoadOutcome`]: the optimal
+//! [`LoadDistribution`] or the typed [`Infeasibility`].
 //!
 //! * Zero-internal-force back-ends ([`ReducedQpSolver`]): reduction (Choi–Lee eq. 3–17) → α from
 //!   the back-end (eq. 18) → torques and wrenches (eq. 4, 5, 8, 10). The reduction's exact checks

@@ -10,16 +10,16 @@
 //! (eq. 15) and with `0 ≤ α_i ≤ 1` (eq. 11) into `[α_i,min, α_i,max]` (eq. 17).
 //!
 //! Frames: `F`, `h_i` are world-frame wrenches at the reference point, force first; `F_i` are
-//! world-frame wrenches at robot i's grip point (see [`crate::problem`] for all conventions).
+//! world-frame wrenches at robot i's grip point (see the `problem` module for all conventions).
 //!
 //! # Typos and gaps in the paper, and what is implemented instead
-//! * Eq. 3: `R_i = [I 0; S_i I]` with `S_i = [r_i]×` ([`crate::transfer`]), so `m + r × f` is
+//! * Eq. 3: `R_i = [I 0; S_i I]` with `S_i = [r_i]×` (the `transfer` module), so `m + r × f` is
 //!   the moment about the reference point. Its inverse is closed form, `R_i⁻¹ = [I 0; −S_i I]`;
 //!   it is never inverted numerically. `V_i F` is computed as `J_iᵀ (R_i⁻¹ F)` without forming
 //!   `V_i`.
 //! * Eq. 12: "a_i is strictly positive" is false when `V_i F = 0` (F = 0, or F in the kernel of
 //!   `V_i`); then `a_i = b_i = 0` and robot i's cost does not depend on α_i. The exact solver
-//!   ([`crate::knapsack`]) handles `a_i = 0`.
+//!   (the `knapsack` module) handles `a_i = 0`.
 //! * Eq. 14 is typeset garbled; the intended bounds are, for `w = (V_iF)_j`,
 //!   `UB_j = ((τ_max)_j − u_j)/w, LB_j = ((τ_min)_j − u_j)/w` if `w > 0` and the two bounds swapped
 //!   if `w < 0`.
@@ -32,7 +32,7 @@
 //! * After eq. 17 the paper says "if α_min ≥ α_max … no solution": equality is feasible (a single
 //!   point); the infeasibility test is the strict `α_i,min > α_i,max`.
 //! * Eq. 11 (`0 ≤ α_i ≤ 1`) is part of the zero-internal-force strategy, not of feasibility of
-//!   eq. 9; the full formulation ([`crate::full_qp`]) does not impose it.
+//!   eq. 9; the full formulation (the `full_qp` module) does not impose it.
 
 use crate::error::SolverError;
 use crate::infeasibility::{AlphaBoundSource, Infeasibility, ShareLimit, TorqueBound};

@@ -20,7 +20,7 @@
 //! For `F = 0` the shares along F are undefined: [`ResultantSplit::shares`] holds 0 (so
 //! `e_i = h_i`, all of it internal) and [`crate::LoadDistribution::alpha`] of
 //! `clarabel-full`/`pseudo-inverse` is left empty. (Other definitions — the Euclidean or
-//! stiffness-weighted projectors onto ker G of the grasp matrix — are in [`crate::internal`]; apply
+//! stiffness-weighted projectors onto ker G of the grasp matrix — are in the `internal` module; apply
 //! them to the grip wrenches.)
 
 use nalgebra::Vector6;

@@ -117,7 +117,7 @@ pub fn subspace_numerical_rank(m: &DMatrix<f64>, rel_tol: f64) -> usize {
 
 /// An orthonormal basis of the column span im(`m`) (left singular vectors of the singular
 /// values σ > `rel_tol` · σ_max). Returns an `m.nrows()` × r matrix, r = numerical rank.
-pub fn subspace_orthonormal_basis(m: &DMatrix<f64>, rel_tol: f64) -> DMatrix<f64> {
+fn subspace_orthonormal_basis(m: &DMatrix<f64>, rel_tol: f64) -> DMatrix<f64> {
     let n = m.nrows();
     if m.ncols() == 0 || n == 0 {
         return DMatrix::zeros(n, 0);
