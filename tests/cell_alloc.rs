@@ -3,34 +3,12 @@
 //! the refilled problem) make no heap allocation. Counted with a global allocator; this file
 //! holds a single test so no other test thread allocates concurrently.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use loadshare::cell::JointState;
 use loadshare::fixtures::{cuboid_inertia, two_ur5_panda_box};
 use loadshare::solver::{LoadSolver, ObjectState};
 use nalgebra::Vector3;
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn refilling_terms_and_problem_allocates_nothing() {
@@ -85,7 +63,7 @@ fn refilling_terms_and_problem_allocates_nothing() {
         )
         .unwrap();
     solver.solve(&problem).unwrap();
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = alloc_counter::allocations();
     for _ in 0..10 {
         s.cell
             .terms_into(&states, &s.centre, &g, &mut terms)
@@ -103,7 +81,7 @@ fn refilling_terms_and_problem_allocates_nothing() {
         let out = solver.solve(&problem).unwrap();
         assert!(out.optimal().is_some());
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = alloc_counter::allocations();
     assert_eq!(
         after - before,
         0,

@@ -5,8 +5,6 @@
 //! rotated base, and a Panda); the typed errors; and that the per-tick path allocates nothing
 //! (counted per thread with a global allocator, so parallel tests do not interfere).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::path::PathBuf;
 
 use loadshare::dynamics::{
@@ -21,46 +19,9 @@ use loadshare::plan::{
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
 
 // ---------------------------------------------------------------------------------------------
-// Allocation counting (only on threads that ask for it).
+// Allocation counting (per thread, so parallel tests do not interfere).
 
-struct Counting;
-
-thread_local! {
-    static COUNT: Cell<Option<usize>> = const { Cell::new(None) };
-}
-
-fn note_allocation() {
-    // try_with: never panic inside the allocator (e.g. during thread-local teardown).
-    let _ = COUNT.try_with(|c| {
-        if let Some(n) = c.get() {
-            c.set(Some(n + 1));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note_allocation();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Heap allocations made by `f` on this thread.
-fn allocations_in(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(Some(0)));
-    f();
-    COUNT.with(|c| c.replace(None)).unwrap_or(0)
-}
+use alloc_counter::allocations_in;
 
 // ---------------------------------------------------------------------------------------------
 // Helpers.

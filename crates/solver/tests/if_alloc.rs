@@ -2,8 +2,6 @@
 //! allocator observes zero allocations during `project_into` / `project_grip_wrenches_into`
 //! (this binary has a single test, so no other thread allocates meanwhile).
 
-mod alloc_counter;
-
 use loadshare_solver::{GraspMatrix, InternalForceProjector};
 use nalgebra::{DMatrix, Vector3, Vector6};
 

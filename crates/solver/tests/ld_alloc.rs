@@ -2,8 +2,6 @@
 //! solve, recovery) performs zero heap allocations, also across changing data of the same shape.
 //! Uses a counting global allocator (this test binary only).
 
-mod alloc_counter;
-
 mod ld_common;
 
 use ld_common::random_problem;
