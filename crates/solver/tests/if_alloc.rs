@@ -35,8 +35,11 @@ fn projection_does_not_allocate() {
         assert_eq!(after - before, 0, "{:?} projector allocated", p.metric());
         // And the result is the projection (not a no-op): G·(P F) = 0, P F ≠ F here.
         let res = grasp.resultant(&out).unwrap();
+        // G (P F) = 0 up to rounding: O(10) wrenches through an 18-column projector whose
+        // Z = G⁺ / K Gᵀ(G K Gᵀ)⁻¹ is accurate to ~1e-15 relative; 1e-9 leaves ample margin.
         assert!(res.norm() < 1e-9);
         let moved: f64 = out.iter().zip(&stacked).map(|(a, b)| (a - b).abs()).sum();
+        // Not a no-op: P moves these O(1) wrenches by O(1); 1e-3 only rules out the identity.
         assert!(moved > 1e-3);
         let same: f64 = outw
             .iter()
@@ -44,6 +47,8 @@ fn projection_does_not_allocate() {
             .zip(&out)
             .map(|(a, b)| (a - b).abs())
             .sum();
+        // Both entry points run the same arithmetic in the same order (equal in practice); 1e-12
+        // only allows for a reordered sum over O(10) values.
         assert!(same < 1e-12);
     }
 }

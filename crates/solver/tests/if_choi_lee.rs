@@ -51,14 +51,19 @@ proptest! {
         let outcome = solver.solve(&problem).unwrap();
         let dist = outcome.optimal().expect("unbounded problem is feasible");
         let rep = internal_force_report(&offsets, &dist.grip_wrenches, None).unwrap();
+        // F ∈ [−20, 20]⁶ N, offsets ≤ √3 m: the resultant Σ R_i F_i and the parallelism residual are
+        // sums of a few O(‖F‖) products of exact α-splits; rounding is ~1e-15 ‖F‖, 1e-9 relative is loose.
         prop_assert!((rep.resultant - f).norm() < 1e-9 * (1.0 + f.norm()));
         prop_assert!(rep.choi_lee_residual < 1e-9 * (1.0 + f.norm()));
         let x = DVector::from_iterator(6 * l, dist.grip_wrenches.iter().flat_map(|w| w.iter().cloned()));
         let oracle = euclidean_oracle(&offsets, &x);
         let got = DVector::from_iterator(6 * l, rep.euclidean.per_contact.iter().flat_map(|w| w.iter().cloned()));
+        // Oracle: normal equations NᵀN (condition ≤ ~1e4 for these offsets, so ~1e-12 relative)
+        // against the Jacobi-SVD projector (~1e-15): 1e-9 leaves three orders of margin.
         prop_assert!((&got - &oracle).norm() < 1e-9 * (1.0 + oracle.norm()));
         prop_assert!((rep.euclidean.norm - oracle.norm()).abs() < 1e-9 * (1.0 + oracle.norm()));
         // Stiffness chosen from the solution's own shares: zero internal part when all α_i > 0.
+        // K_i = α_i R_i⁻¹ R_i⁻ᵀ must be safely positive definite: skip shares below 1e-6.
         if dist.alpha.iter().all(|&a| a > 1e-6) {
             let mut k = DMatrix::zeros(6 * l, 6 * l);
             for (i, (r, a)) in offsets.iter().zip(&dist.alpha).enumerate() {
@@ -67,6 +72,8 @@ proptest! {
             }
             let rep_k = internal_force_report(&offsets, &dist.grip_wrenches, Some(&k)).unwrap();
             let sw = rep_k.stiffness_weighted.unwrap();
+            // G K Gᵀ is factored with K scaled by α_i ≥ 1e-6 (condition up to ~1e8 ε-relative error
+            // ~1e-8 of ‖F‖), hence 1e-8 here rather than 1e-9.
             prop_assert!(sw.norm < 1e-8 * (1.0 + f.norm()), "{}", sw.norm);
         }
     }
@@ -89,12 +96,15 @@ fn symmetric_bar_solution() {
     let mut solver = LoadSolver::new();
     let dist = solver.solve(&problem).unwrap().optimal().unwrap().clone();
     assert!(
+        // ½ by symmetry; the exact solver returns it to a few ulps, 1e-9 is loose.
         (dist.alpha[0] - 0.5).abs() < 1e-9,
         "alpha = {:?}",
         dist.alpha
     );
     let rep = internal_force_report(&offsets, &dist.grip_wrenches, None).unwrap();
     let e = &rep.euclidean.per_contact;
+    // Grip wrenches ≤ 15 N, 6 N·m through the Jacobi-SVD projector (~1e-15 relative): 1e-9
+    // absolute is ample.
     assert!((e[0] - Vector6::new(0.0, 0.0, 0.0, 0.0, -a * w / 2.0, 0.0)).norm() < 1e-9);
     assert!((e[1] - Vector6::new(0.0, 0.0, 0.0, 0.0, a * w / 2.0, 0.0)).norm() < 1e-9);
 }

@@ -25,14 +25,22 @@ proptest! {
         prop_assert_eq!(l.shape(), (rows, k));
         prop_assert_eq!(r.shape(), (cols, k));
         prop_assert!(sigma.windows(2).all(|w| w[0] >= w[1]));
+        // (A zero matrix has norm 0: keep the relative bounds below meaningful.)
         let scale = m.norm().max(1e-300);
         let recon = &l * DMatrix::from_diagonal(&DVector::from_vec(sigma.clone())) * r.transpose();
+        // One-sided Jacobi is backward stable to ~c·n·ε‖M‖ (Demmel–Veselić) with n ≤ 13:
+        // 1e-13 ≈ 450 ε.
         prop_assert!((recon - &m).norm() <= 1e-13 * scale);
         let s2: f64 = sigma.iter().map(|s| s * s).sum();
+        // Σσ² = ‖M‖_F² (orthogonal invariance), with the same backward error entering squared.
         prop_assert!((s2 - m.norm_squared()).abs() <= 1e-12 * scale * scale);
+        // Rank cut 1e-9: products of random O(1) factors of size ≤ 13 have σ_min/σ_max ≫ 1e-9,
+        // and their zero singular values come out ~1e-15 relative.
         let rk = subspace_numerical_rank(&m, 1e-9);
         prop_assert_eq!(rk, rank);
         let lr = l.columns(0, rk);
+        // Orthonormal to rounding: each column normalised after the sweeps converge, ‖QᵀQ − I‖ ~
+        // n ε ≈ 3e-15; 1e-12 leaves margin.
         prop_assert!((lr.transpose() * lr - DMatrix::identity(rk, rk)).amax() < 1e-12);
         // For a tall matrix R is a full orthogonal matrix; for a wide one L is.
         if rows >= cols {
@@ -41,8 +49,11 @@ proptest! {
             prop_assert!((l.transpose() * &l - DMatrix::identity(k, k)).amax() < 1e-12);
         }
         // Kernel of m: dimension cols − rank, annihilated by m.
+        // Same rank cut as above.
         let ker = Subspace::kernel(&m, 1e-9);
         prop_assert_eq!(ker.dim(), cols - rank);
+        // M annihilates its kernel up to the backward error (1e-13‖M‖, above) times ‖basis‖_F =
+        // √dim ≤ √13.
         prop_assert!((&m * ker.basis()).norm() <= 1e-12 * scale);
     }
 }

@@ -2,6 +2,13 @@
 //! independent oracles: the direct sum of forces and moments (r × f with nalgebra's cross
 //! product), an analytic basis of ker G for rigid grasps, constrained least squares over
 //! that basis, and hand-derived closed forms.
+//!
+//! Tolerances (reasons beside each): offsets up to 2√3 m and wrench entries up to 10 give G
+//! entries ≤ 3.5 and O(10–100) products; G's bases come from a Jacobi SVD accurate to ~1e-15
+//! relative, so the Euclidean identities hold to ~1e-13 and are checked to 1e-10; the
+//! stiffness-weighted ones involve a Cholesky of G K Gᵀ (K up to 1e3 with blocks of condition up
+//! to ~10), checked to 1e-9 of their scale; oracles that solve normal equations lose a further
+//! ~cond digits, hence 1e-7 for the K⁻¹-weighted one.
 
 use loadshare_solver::{
     GraspError, GraspMatrix, InternalForceProjector, InternalMetric, internal_force_report,
@@ -94,6 +101,7 @@ proptest! {
             m += Vector3::new(w[3], w[4], w[5]) + r.cross(&fi);
         }
         let direct = Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+        // Two summations of the same ≤ 5 products r × f of O(10) numbers: a few ulps.
         prop_assert!((res - direct).norm() <= 1e-12 * (1.0 + direct.norm()));
         prop_assert_eq!(g.rank(), 6);
         prop_assert!(!g.indeterminate());
@@ -102,6 +110,7 @@ proptest! {
         prop_assert_eq!(nb.ncols(), 6 * (l - 1));
         if l >= 2 {
             let gram = nb.transpose() * nb;
+            // Jacobi-SVD basis, orthonormal to ~1e-15; G annihilates it to ~1e-14 ‖G‖: 1e-10 is loose.
             prop_assert!((gram - DMatrix::identity(nb.ncols(), nb.ncols())).amax() < 1e-10);
             prop_assert!((g.matrix() * nb).amax() < 1e-10);
         }
@@ -118,6 +127,7 @@ proptest! {
         let p = InternalForceProjector::euclidean(&g);
         prop_assert_eq!(p.metric(), InternalMetric::Euclidean);
         let pm = p.matrix();
+        // I − G⁺G from the SVD: symmetric, idempotent and exact on im Gᵀ to ~1e-14 (module docs).
         prop_assert!((&pm - pm.transpose()).amax() < 1e-10);
         prop_assert!((&pm * &pm - &pm).amax() < 1e-10);
         prop_assert!((g.matrix() * &pm).amax() < 1e-10);
@@ -125,9 +135,12 @@ proptest! {
         let x = stack(&(0..l).map(|_| rand_wrench(&mut rng)).collect::<Vec<_>>());
         let px = p.project(x.as_slice()).unwrap();
         let oracle = weighted_ls_projection(&analytic_kernel(&offsets), &DMatrix::identity(6 * l, 6 * l), &x);
+        // Oracle: normal equations over the analytic kernel basis (condition ≤ ~1e3 for these
+        // offsets), ~1e-12 relative; 1e-9 leaves margin. Pythagoras: the same three projections.
         prop_assert!(rel_err(&px, &oracle) < 1e-9, "P x {} vs oracle {}", px, oracle);
         let ext = g.pseudo_inverse_matrix() * (g.matrix() * &x);
         prop_assert!((x.norm_squared() - px.norm_squared() - ext.norm_squared()).abs() < 1e-9 * x.norm_squared());
+        // The Euclidean metric norm is ‖·‖ itself, computed the same way: a few ulps.
         prop_assert!((p.metric_norm(px.as_slice()).unwrap() - px.norm()).abs() < 1e-12 * (1.0 + px.norm()));
     }
 
@@ -145,21 +158,29 @@ proptest! {
         prop_assert_eq!(p.metric(), InternalMetric::StiffnessWeighted);
         let pm = p.matrix();
         let scale = pm.amax().max(1.0);
+        // Oblique P_K = I − K Gᵀ(G K Gᵀ)⁻¹G via Cholesky (cond(G K Gᵀ) ≤ ~1e4): ~1e-12 of its scale,
+        // checked to 1e-9 (and relative to ‖K‖ where K multiplies in).
         prop_assert!((&pm * &pm - &pm).amax() < 1e-9 * scale);
         prop_assert!((g.matrix() * &pm).amax() < 1e-9 * scale);
         prop_assert!((&pm * &k * g.matrix().transpose()).amax() < 1e-9 * k.amax() * scale);
         let kinv = k.clone().cholesky().unwrap().inverse();
         let kp = &kinv * &pm;
+        // K⁻¹ P_K symmetric: K⁻¹ from Cholesky, the same conditioning as above (the 1e-12 floor only
+        // guards a zero matrix).
         prop_assert!((&kp - kp.transpose()).amax() < 1e-9 * kp.amax().max(1e-12));
         let x = stack(&(0..l).map(|_| rand_wrench(&mut rng)).collect::<Vec<_>>());
         let px = p.project(x.as_slice()).unwrap();
         let oracle = weighted_ls_projection(&analytic_kernel(&offsets), &kinv, &x);
+        // K⁻¹-weighted normal equations over the kernel basis: cond(NᵀK⁻¹N) up to ~1e5 here, hence
+        // 1e-7 relative.
         prop_assert!(rel_err(&px, &oracle) < 1e-7, "P_K x {} vs oracle {}", px, oracle);
         let energy = px.dot(&(&kinv * &px)).sqrt();
+        // √(xᵀK⁻¹x) by the projector's Cholesky against the explicit K⁻¹: conditioning of K only.
         prop_assert!((p.metric_norm(px.as_slice()).unwrap() - energy).abs() < 1e-9 * (1.0 + energy));
         // K = c I: both definitions agree.
         let c = rng.random_range(0.1..100.0);
         let pc = InternalForceProjector::stiffness_weighted(&g, &(DMatrix::identity(n, n) * c)).unwrap();
+        // K = c I: Cholesky route against the SVD route, entries ≤ 1: 1e-9 absolute.
         prop_assert!((pc.matrix() - InternalForceProjector::euclidean(&g).matrix()).amax() < 1e-9);
     }
 
@@ -179,6 +200,7 @@ proptest! {
         let expect = p.matrix() * &x;
         let mut out = vec![0.0; 6 * l];
         p.project_into(x.as_slice(), &mut out).unwrap();
+        // Allocation-free path vs explicit matrix: the same products summed in another order.
         prop_assert!(rel_err(&DVector::from_vec(out), &expect) < 1e-10);
         let mut outw = vec![Vector6::zeros(); l];
         p.project_grip_wrenches_into(&ws, &mut outw).unwrap();
@@ -199,6 +221,8 @@ proptest! {
         let ws: Vec<_> = alpha.iter().map(|a| f * *a).collect();
         let rep = internal_force_report(&offsets, &ws, None).unwrap();
         let expect: Vec<_> = alpha.iter().map(|a| f * (a - 1.0 / l as f64)).collect();
+        // Zero offsets, closed form ((α_i − 1/l) F)_i: SVD projector accurate to ~1e-14; the
+        // residual and resultant are sums of l ≤ 5 exact α-splits.
         prop_assert!(rel_err(&stack(&rep.euclidean.per_contact), &stack(&expect)) < 1e-10);
         let expect_norm = f.norm() * alpha.iter().map(|a| (a - 1.0 / l as f64).powi(2)).sum::<f64>().sqrt();
         prop_assert!((rep.euclidean.norm - expect_norm).abs() < 1e-10 * (1.0 + expect_norm));
@@ -225,6 +249,8 @@ proptest! {
         }
         let rep = internal_force_report(&offsets, &ws, Some(&k)).unwrap();
         let sw = rep.stiffness_weighted.as_ref().unwrap();
+        // K_i = α_i R_i⁻¹R_i⁻ᵀ with α_i ≥ 0.05/l: Cholesky of G K Gᵀ with condition up to ~1e4, so
+        // ~1e-12 relative; checked to 1e-9 of ‖F‖; the least-squares oracle as in the Euclidean test.
         prop_assert!(sw.norm < 1e-9 * (1.0 + f.norm()), "stiffness-weighted internal {}", sw.norm);
         prop_assert!(rep.choi_lee_residual < 1e-9 * (1.0 + f.norm()));
         let x = stack(&ws);
@@ -249,6 +275,7 @@ proptest! {
         prop_assert_eq!(g.rank(), 6);
         prop_assert!(!g.indeterminate());
         prop_assert_eq!(g.kernel_basis().ncols(), 3 * pts.len() - 6);
+        // Jacobi-SVD kernel basis (as for rigid grasps).
         prop_assert!((g.matrix() * g.kernel_basis()).amax() < 1e-10);
         // Collinear contacts a + t_i u.
         let line: Vec<_> = (0..3 + extra).map(|i| a + u * (i as f64 - 1.3)).collect();
@@ -260,6 +287,8 @@ proptest! {
         // ker Gᵀ = [v; ω] with contact velocities v + ω × r_i = 0 → ω ∥ u, v = −ω × a.
         let w = Vector3::new(lk[(3, 0)], lk[(4, 0)], lk[(5, 0)]);
         let vl = Vector3::new(lk[(0, 0)], lk[(1, 0)], lk[(2, 0)]);
+        // ker Gᵀ of a rank-5 G: a singular vector of a (near-)repeated zero singular value, accurate
+        // to ~ε/gap with the gap to σ_5 ≳ 1e-4 for these lines: 1e-8.
         prop_assert!(w.cross(&u).norm() < 1e-8 * u.norm());
         prop_assert!((vl + w.cross(&a)).norm() < 1e-8);
         let refused = matches!(
@@ -288,6 +317,8 @@ fn hand_example_bar_equal_split() {
         .iter()
         .map(|r| wrench_transfer_inverse(r) * f * 0.5)
         .collect();
+    // Hand example (a = 0.4, w = 30): closed-form transfers, a few roundings of O(10) numbers;
+    // the projector's outputs to the SVD accuracy (1e-10 absolute for entries ≤ 15).
     assert!((ws[0] - Vector6::new(0.0, 0.0, 15.0, 0.0, -6.0, 0.0)).norm() < 1e-12);
     let rep = internal_force_report(&offsets, &ws, None).unwrap();
     assert!((rep.resultant - f).norm() < 1e-12);
@@ -329,6 +360,7 @@ fn stiffness_projector_is_oblique() {
     let p = InternalForceProjector::stiffness_weighted(&g, &k)
         .unwrap()
         .matrix();
+    // Entries are ratios of small integers (1, 10, 11): a few roundings each.
     assert!((&p * &p - &p).amax() < 1e-12);
     assert!((&p - p.transpose()).amax() > 0.1);
     // Pure squeeze along the bar (in ker G) is left unchanged by both projectors.

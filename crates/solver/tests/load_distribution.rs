@@ -1,5 +1,10 @@
 //! Hand-worked unit tests of the Choi–Lee load distribution (problem data, reduction, exact
 //! solver, closed form, infeasibility reports, validation errors).
+//!
+//! Tolerances (each with its reason beside it): hand-worked values come from a few f64
+//! operations on numbers of order 1 (shares, offsets D = 0.5 m) to W ≈ 20 N, so the exact
+//! solver's results match them to a few ulps, relative to `1 + |x|` in [`close`]; Clarabel's
+//! (tolerance 1e-10 of its scaled data, `ClarabelSettings::default`) to about 1e-9 relative.
 
 use loadshare_solver::*;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
@@ -53,6 +58,7 @@ fn required_wrench_eq2_by_hand() {
     let f = object.required_wrench(&Vector3::new(0.0, 0.0, -9.81));
     // force m (p̈ − g) = 2 (1, 0, 9.81); moment Iω̇ + ω × Iω = (0,0,3) + (1,1,0)×(1,2,0) = (0,0,4).
     let expected = Vector6::new(2.0, 0.0, 19.62, 0.0, 0.0, 4.0);
+    // A few products of small integers and 9.81: rounding ~1e-15 of 20.
     assert!((f - expected).norm() < 1e-12, "{f}");
     let p = LoadProblem::new(
         object,
@@ -60,6 +66,7 @@ fn required_wrench_eq2_by_hand() {
         vec![direct_robot(Vector3::zeros())],
     )
     .unwrap();
+    // The same computation, through LoadProblem::new.
     assert!((p.wrench() - expected).norm() < 1e-12);
 }
 
@@ -68,12 +75,15 @@ fn transfer_matrices_eq3_eq4_eq5() {
     let r = Vector3::new(0.3, -0.2, 0.7);
     let rm = wrench_transfer(&r);
     let ri = wrench_transfer_inverse(&r);
+    // R_i R_i⁻¹ = I: each entry is r_k − r_k or a product with 0/1, exact up to one rounding.
     assert!((rm * ri - Matrix6::identity()).norm() < 1e-14);
     let grip = Vector6::new(1.0, 2.0, 3.0, 0.1, 0.2, 0.3);
     let h = grip_to_reference(&r, &grip);
     // moment about the reference point: m + r × f
     let f = Vector3::new(1.0, 2.0, 3.0);
     let m = Vector3::new(0.1, 0.2, 0.3) + r.cross(&f);
+    // Closed form, matrix product and definition: one cross product of O(1) numbers each, ~1
+    // ulp apart.
     assert!((h - Vector6::new(1.0, 2.0, 3.0, m.x, m.y, m.z)).norm() < 1e-14);
     assert!((rm * grip - h).norm() < 1e-14);
     assert!((reference_to_grip(&r, &h) - grip).norm() < 1e-14);
@@ -84,6 +94,8 @@ fn transfer_matrices_eq3_eq4_eq5() {
     let p = LoadProblem::from_wrench(fw, vec![robot]).unwrap();
     let red = ReducedProblem::new(&p, &ReductionOptions::default()).unwrap();
     let v = torque_map(&j, &r);
+    // J (entries ≤ 2) times R⁻¹F (≤ 9): sums of six products of O(10) values in two orders;
+    // 1e-12 ≈ 100 ulps of 40.
     assert!((v * fw - &red.vf[0]).norm() < 1e-12);
 }
 
@@ -94,6 +106,7 @@ fn symmetric_pair_shares_half_each() {
     let mut solver = LoadSolver::new();
     let d = solver.solve(&p).unwrap().optimal().expect("feasible");
     assert!(
+        // ½ by symmetry, one knapsack quotient: a few ulps.
         close(d.alpha[0], 0.5, 1e-14) && close(d.alpha[1], 0.5, 1e-14),
         "{:?}",
         d.alpha
@@ -101,12 +114,15 @@ fn symmetric_pair_shares_half_each() {
     // τ_1 = ½ R_1⁻¹ F = ½ [0, 0, W, −D W, 0, 0]; τ_2 = ½ [0, 0, W, D W, 0, 0].
     let t1 = DVector::from_vec(vec![0.0, 0.0, W / 2.0, -D * W / 2.0, 0.0, 0.0]);
     let t2 = DVector::from_vec(vec![0.0, 0.0, W / 2.0, D * W / 2.0, 0.0, 0.0]);
+    // τ = α (V F) + u with V F of O(W): ~1 ulp of 20 per entry.
     assert!((&d.torques[0] - t1).norm() < 1e-12);
     assert!((&d.torques[1] - t2).norm() < 1e-12);
     // a_i = W² (1 + D²), Φ = a/4 + a/4.
     let a = W * W * (1.0 + D * D);
+    // Φ and λ ~ W² ≈ 500: sums of a few squares, a few ulps relative (1e-13 ≈ 500 ε).
     assert!(close(d.cost, a / 2.0, 1e-13));
     assert!(close(d.multiplier.unwrap(), a, 1e-13)); // λ = 2 a α
+    // h_i = α F and F_i = α R_i⁻¹ F: one product per entry of O(W) numbers.
     assert!((d.reference_wrenches[0] - f / 2.0).norm() < 1e-12);
     assert!(
         (d.grip_wrenches[1] - Vector6::new(0.0, 0.0, W / 2.0, D * W / 2.0, 0.0, 0.0)).norm()
@@ -123,10 +139,12 @@ fn tight_bound_on_one_robot() {
     let mut solver = LoadSolver::new();
     let d = solver.solve(&p).unwrap().optimal().expect("feasible");
     assert!(
+        // α_max = 0.3 W / W (eq. 14), one quotient; the other share is 1 − 0.3: a few ulps.
         close(d.alpha[0], 0.3, 1e-14) && close(d.alpha[1], 0.7, 1e-14),
         "{:?}",
         d.alpha
     );
+    // At its bound: τ = α·W with α = 0.3 W / W, rounding twice.
     assert!(close(d.torques[0][2], 0.3 * W, 1e-14));
     assert_eq!(
         d.active[0].at_max,
@@ -139,6 +157,7 @@ fn tight_bound_on_one_robot() {
     assert_eq!(d.active[0].at_min, None);
     assert_eq!(d.active[1], ActiveBounds::default());
     let a = W * W * (1.0 + D * D);
+    // Φ and λ ~ W² as above.
     assert!(close(d.multiplier.unwrap(), 2.0 * a * 0.7, 1e-13));
     assert!(close(d.cost, a * (0.09 + 0.49), 1e-13));
 }
@@ -155,6 +174,8 @@ fn closed_form_agrees_on_the_hand_cases() {
         let a0 = exact.solve(&p).unwrap().optimal().unwrap().alpha.clone();
         let mut cf = LoadSolver::with_backend(TwoRobotClosedForm);
         let a1 = cf.solve(&p).unwrap().optimal().unwrap().alpha.clone();
+        // Closed form (eq. 23) and knapsack: the same clamped quotient in another order, a few
+        // ulps; and the hand value likewise.
         assert!(close(a0[0], a1[0], 1e-14) && close(a0[1], a1[1], 1e-14));
         let expected = tight.map_or(0.5, |t: f64| t.min(0.5));
         assert!(close(a0[1], expected, 1e-14), "{a0:?}");
@@ -175,6 +196,8 @@ fn knapsack_hand_cases() {
         &mut x,
     )
     .unwrap();
+    // Knapsack hand cases: exact rational answers (3/4, 1/4, 2/3, …) reached by one quotient
+    // and the residual pass, so within 1e-15 of 1 + |x| (~4 ulps).
     assert!(close(x[0], 0.75, 1e-15) && close(x[1], 0.25, 1e-15) && close(lam, 1.5, 1e-15));
     // Linear robot 0 (a = 0, b = ½) and quadratic robot 1: φ = ½α0 + (1−α0)² → α0 = ¾, λ = ½.
     let lam = solve_quadratic_knapsack(
@@ -187,6 +210,7 @@ fn knapsack_hand_cases() {
     )
     .unwrap();
     assert!(
+        // Exact rational answer, as above.
         close(x[0], 0.75, 1e-15) && close(x[1], 0.25, 1e-15) && close(lam, 0.5, 1e-15),
         "{x:?} {lam}"
     );
@@ -200,6 +224,7 @@ fn knapsack_hand_cases() {
         &mut x,
     )
     .unwrap();
+    // Exact rational answer, as above.
     assert!(close(x[0], 2.0 / 3.0, 1e-15) && close(x[1], 1.0 / 3.0, 1e-15) && lam == 0.0);
     // Linear costs with different slopes: the cheaper robot takes all it can.
     let lam = solve_quadratic_knapsack(
@@ -212,6 +237,7 @@ fn knapsack_hand_cases() {
     )
     .unwrap();
     assert!(
+        // Exact rational answer, as above.
         close(x[0], 0.6, 1e-15) && close(x[1], 0.4, 1e-15) && lam == 2.0,
         "{x:?} {lam}"
     );
@@ -248,6 +274,7 @@ fn knapsack_hand_cases() {
         &mut x,
     )
     .unwrap();
+    // λ at or below both lower breakpoints (0.5 and 3.0), up to one rounding.
     assert!(x == [0.25, 0.75] && lam <= 0.5 + 1e-15 && lam <= 3.0);
 }
 
@@ -259,6 +286,8 @@ fn zero_wrench_splits_evenly_and_keeps_bias() {
     let mut solver = LoadSolver::new();
     let d = solver.solve(&p).unwrap().optimal().unwrap();
     assert_eq!(solver_red_degenerate(&p), vec![6, 6]);
+    // F = 0: α = ½ from the width-proportional split of the step robots, Φ = 1 + 4: both a
+    // single rounding away.
     assert!(close(d.alpha[0], 0.5, 1e-15));
     assert!(close(d.cost, 5.0, 1e-15));
     assert_eq!(d.torques[0][4], 2.0);
@@ -294,6 +323,7 @@ fn robots_with_different_joint_counts() {
     let mut solver = LoadSolver::new();
     let d = solver.solve(&p).unwrap().optimal().unwrap();
     // Both see |V F| = W√(1 + D²) per unit share: symmetric again.
+    // Symmetric again: one knapsack quotient, a few ulps; τ = −α D W likewise.
     assert!(close(d.alpha[0], 0.5, 1e-14));
     assert_eq!(d.torques[0].len(), 3);
     assert!(close(d.torques[0][1], -D * W / 2.0, 1e-14));
@@ -339,9 +369,12 @@ fn infeasible_sums_and_empty_interval() {
             margin,
             limits,
         }) => {
+            // Sums of two bound quotients (a few ulps); a margin 1 − Σ loses the leading digit, hence
+            // 1e-13.
             assert!(close(sum, 0.8, 1e-14) && close(margin, 0.2, 1e-13));
             // Each robot's α_max and the joint bound behind it, with its value.
             for l in &limits {
+                // One quotient 0.4 W / W.
                 assert!(close(l.alpha, 0.4, 1e-14));
                 assert_eq!(
                     l.source,
@@ -367,6 +400,7 @@ fn infeasible_sums_and_empty_interval() {
             margin,
             limits,
         }) => {
+            // As for Σ α_max above.
             assert!(close(sum, 1.2, 1e-14) && close(margin, 0.2, 1e-13));
             let alpha: Vec<f64> = limits.iter().map(|l| l.alpha).collect();
             assert!(close(alpha[0], 0.6, 1e-14) && close(alpha[1], 0.6, 1e-14));
@@ -388,6 +422,7 @@ fn infeasible_sums_and_empty_interval() {
             upper,
         }) => {
             assert_eq!(robot, 1);
+            // Two bound quotients (0.6 W / W, 0.5 D W / D W).
             assert!(close(alpha_min, 0.6, 1e-14) && close(alpha_max, 0.5, 1e-14));
             assert_eq!(margin, alpha_min - alpha_max);
             assert_eq!(
@@ -560,6 +595,8 @@ fn eq16_degenerate_joints_agree_with_clarabel() {
             .unwrap();
         assert_eq!(status == ReducedStatus::Infeasible, !feasible);
         if let Some((cost, a)) = exact {
+            // Exact: α_0 at its bound 1 − 0.4 (one rounding); Clarabel's share QP: ~1e-9 relative in
+            // cost (module docs), so 1e-8; the hand cost is a few roundings of W² terms.
             assert!(close(a[0], 0.6, 1e-14), "{a:?}");
             assert!(close(cost, share.cost, 1e-8), "{cost} vs {}", share.cost);
             // u_0 = 0.5 adds 0.5² to the Choi–Lee cost (the degenerate joint carries no load).
@@ -581,12 +618,15 @@ fn full_formulation_and_pseudo_inverse_on_the_symmetric_pair() {
     let pinv = pseudo_inverse(&p);
     assert!(pinv.violations.is_empty());
     let full = cmp.full.as_ref().unwrap();
+    // Clarabel's full optimum (tolerance 1e-10 of data scaled by W² ≈ 400 in the cost): ~1e-8
+    // relative; 1e-7 for the full-formulation quantities below (costs, ratio, internal moments).
     assert!(close(full.cost, pinv.cost, 1e-7));
     // Hand solution: F_i = R_i⁻¹ h_i = [f_i; m_i − r_i × f_i]; by symmetry f_i = F_f / 2 and the
     // moments m_1 + m_2 = 0 with m_i = r_i × f_i make every grip moment zero:
     // Φ = 2 ‖(0, 0, W/2)‖² = W²/2.
     assert!(close(full.cost, W * W / 2.0, 1e-7), "{}", full.cost);
     let z = cmp.zero_internal_cost.unwrap();
+    // Exact zero-internal optimum: a few roundings of W² terms.
     assert!(close(z, W * W * (1.0 + D * D) / 2.0, 1e-13));
     assert!(close(cmp.ratio.unwrap(), 1.0 + D * D, 1e-7));
     // Nothing to carry and no bias: both optima cost 0, and 0/0 is defined as 1 (the
@@ -618,6 +658,7 @@ fn full_formulation_and_pseudo_inverse_on_the_symmetric_pair() {
     let pinv = pseudo_inverse(&p);
     assert_eq!(pinv.violations.len(), 1);
     assert_eq!((pinv.violations[0].robot, pinv.violations[0].joint), (0, 2));
+    // Pseudo-inverse: an LU solve of the KKT system, residual checked to 1e-9 relative.
     assert!(close(pinv.violations[0].excess, 0.2 * W, 1e-9));
 }
 
@@ -638,16 +679,24 @@ fn every_method_by_name() {
     for (d, m) in r.iter().zip(LoadMethod::ALL) {
         assert_eq!(d.backend, m.name());
     }
+    // exact: one quotient (a few ulps); clarabel-reduced: its tolerance 1e-10 gives ~1e-9
+    // relative in shares and cost.
     assert!(close(r[0].alpha[0], 0.3, 1e-14) && close(r[1].alpha[0], 0.3, 1e-8));
     assert!(close(r[0].cost, r[1].cost, 1e-8));
     let internal_norm = |d: &LoadDistribution| d.resultant_split().internal_norm;
+    // An α-split has no internal wrench: rounding of β_i = h_iᵀF/FᵀF times ‖F‖ ≈ 20
+    // (exact), and Clarabel's α in h_i = α_i F (clarabel-reduced).
     assert!(internal_norm(&r[0]) <= 1e-12 && internal_norm(&r[1]) <= 1e-9);
     assert!(r[2].cost <= r[0].cost);
+    // Clarabel respects a bound to its feasibility tolerance in scaled data (1e-7 N here).
     assert!(r[2].torques[0][2] <= 0.3 * W + 1e-7);
     assert!(internal_norm(&r[2]) > 1.0); // the full optimum uses internal moments
+    // The unbounded pseudo-inverse is a lower bound of the full optimum, up to Clarabel's cost
+    // accuracy (~1e-9 relative of Φ ≈ 500).
     assert!(r[3].cost <= r[2].cost + 1e-7 && r[3].violations.len() == 1);
     assert_eq!(r[0].torques.len(), 2);
     let g0 = r[0].grip_wrenches[0];
+    // F_0 = α R_0⁻¹ F, one product per entry of O(W) numbers.
     assert!((g0 - Vector6::new(0.0, 0.0, 0.3 * W, -0.3 * D * W, 0.0, 0.0)).norm() < 1e-12);
     // Infeasible: exact and clarabel-reduced say so with the reduction's reason; the full
     // formulation may still be feasible (it has no 0 ≤ α ≤ 1 and allows internal wrenches).
@@ -790,11 +839,14 @@ fn zero_wrench_full_and_pinv_report_no_shares() {
         let sum: f64 = (0..6)
             .map(|k| (r.reference_wrenches[0][k] + r.reference_wrenches[1][k]).abs())
             .sum();
+        // F = 0, so Σ h_i = 0 to the methods' balance accuracy: the pseudo-inverse's KKT residual
+        // (1e-9 relative), Clarabel's feasibility tolerance in its scaling (bias torques ~2 N·m).
         assert!(sum < 1e-6, "{}: Σ h_i = {sum}", method.name());
     }
     // The zero-internal-force methods keep their α (it weights only the bias terms, eq. 12).
     let r = solve_with(&p, LoadMethod::Exact).unwrap();
     assert!(r.alpha.len() == 2);
+    // Σα = 1 to the residual pass (a few ulps).
     assert!(close(r.alpha.iter().sum::<f64>(), 1.0, 1e-14));
     // Control: with F ≠ 0 the full/pinv methods do report shares along F, summing to 1.
     let (f, _) = symmetric_pair();
@@ -803,6 +855,8 @@ fn zero_wrench_full_and_pinv_report_no_shares() {
         let r = solve_with(&p, method).unwrap();
         assert_eq!(r.alpha.len(), 2, "{}", method.name());
         assert!(
+            // Σβ_i = (Σh_i)ᵀF/FᵀF = 1 to the balance accuracy of Clarabel and the pseudo-inverse
+            // (as above).
             close(r.alpha.iter().sum::<f64>(), 1.0, 1e-6),
             "{:?}",
             r.alpha
@@ -817,10 +871,12 @@ fn split_along_tiny_resultant_does_not_underflow() {
     let h = [f * 0.3, f * 0.7];
     let s = split_along_resultant(&h, &f);
     assert!(
+        // β from the scaled F (F/max|F|): a few roundings of O(1) numbers, no underflow.
         close(s.shares[0], 0.3, 1e-15) && close(s.shares[1], 0.7, 1e-15),
         "{:?}",
         s.shares
     );
+    // e_i ~ ε · ‖h_i‖ ≈ 1e-16 · 1e-170.
     assert!(s.internal_norm <= 1e-185, "{}", s.internal_norm);
     // F = 0 exactly: shares stay 0 (documented), e_i = h_i.
     let h = [Vector6::repeat(1.0), Vector6::repeat(-1.0)];
@@ -839,6 +895,7 @@ fn split_counts_a_negative_share_as_internal() {
     // 1e-15: β_i = h_iᵀF/FᵀF, a few roundings of O(1) numbers.
     assert!(close(s.shares[0], 2.0, 1e-15) && close(s.shares[1], -1.0, 1e-15));
     assert!(
+        // h_1 − β_1 F with β_1 = 2 up to a few ulps: ~1e-15 of ‖F‖.
         s.internal[0].norm() <= 1e-14 * f.norm(),
         "{}",
         s.internal[0]

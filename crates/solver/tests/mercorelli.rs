@@ -8,6 +8,10 @@ use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+// Subspace equality/inclusion: sin of the largest principal angle. The Krylov bases come
+// from up to 2N = 30 orthogonalised powers of A (‖A‖ up to 1e12 before balancing), which loses
+// ~cond digits; 1e-6 is the crate's default (SUBSPACE_ANGLE_TOLERANCE), far below the angle
+// of any direction that does not belong (O(1) for generic systems).
 const ANGLE_TOL: f64 = 1e-6;
 
 fn cfg() -> ProptestConfig {
@@ -71,8 +75,11 @@ fn assert_invariant(a: &DMatrix<f64>, b: &DMatrix<f64>, s: &Subspace) {
     let q = s.basis();
     let aq = a * q;
     let gap = (&aq - q * (q.transpose() * &aq)).norm() / a.norm();
+    // ‖A Q − Q QᵀA Q‖/‖A‖: the Krylov deflation tolerance is 1e-9 relative to ‖A‖_F
+    // (KRYLOV_RANK_TOLERANCE), so the residual of invariance is of that order: 1e-8.
     assert!(gap < 1e-8, "not A-invariant: {gap}");
     let gb = (b - q * (q.transpose() * b)).norm() / b.norm();
+    // im B is the Krylov space's first block, orthonormalised directly: rounding only.
     assert!(gb < 1e-10, "im B not contained: {gb}");
 }
 
@@ -93,6 +100,7 @@ proptest! {
         let b = &s.k * beta;
         let m = LinearisedModel::from_grasp(&s.grasp, &s.j, &s.k, &b, &s.m_h, &s.m_o).unwrap();
         let got_beta = m.damping_ratio().unwrap();
+        // β by least squares from B = βK exactly (one product per entry): a few ulps; 1e-9 is loose.
         prop_assert!((got_beta - beta).abs() < 1e-9 * beta);
         let mi = m.min_invariant_subspace().unwrap();
         assert_invariant(m.a(), m.b_tau(), &mi);
@@ -116,6 +124,8 @@ proptest! {
             rt.dim(), p2.dim(), rt.largest_principal_angle(&p2).unwrap_or(f64::NAN));
         let qk = m.q_k().unwrap();
         let qb = m.q_beta().unwrap();
+        // Q_β = β Q_k and E_ii's blocks: the same projector products with K scaled by β, each via
+        // a Cholesky of G K Gᵀ (condition ≤ ~1e4): ~1e-12 relative, checked to 1e-9.
         prop_assert!((&qb - &qk * beta).amax() < 1e-9 * (1.0 + qk.amax()));
         let e = m.e_ii().unwrap();
         let (nq, d) = (m.num_joints(), m.object_dim());
@@ -188,6 +198,9 @@ proptest! {
             m.columns_mut(a.ncols(), b.ncols()).copy_from(b);
             m
         };
+        // Spans of random O(1) columns (generic, well conditioned): rank cut 1e-9 as the crate's
+        // default; intersections and equalities to 1e-7 in sin θ (principal angles of random
+        // subspaces in ℝ^{≤11} are computed to ~1e-14; 1e-7 only separates "equal" from "not").
         let sxy = Subspace::span(&cat(&x, &y), 1e-9);
         let sxz = Subspace::span(&cat(&x, &z), 1e-9);
         let sx = Subspace::span(&x, 1e-9);
@@ -198,6 +211,7 @@ proptest! {
         let both = cat(sxy.basis(), sxz.basis());
         let (l, sig, r) = subspace_thin_svd(&both);
         let recon = &l * DMatrix::from_diagonal(&DVector::from_vec(sig)) * r.transpose();
+        // Jacobi SVD backward error ~c·n·ε with n ≤ 8 columns of unit norm.
         prop_assert!((recon - &both).amax() < 1e-13);
         prop_assert!((r.transpose() * &r - DMatrix::identity(r.ncols(), r.ncols())).amax() < 1e-13);
         let sum = sxy.sum(&sxz, 1e-9).unwrap();
@@ -218,6 +232,8 @@ proptest! {
         let a1 = Subspace::span(&DMatrix::from_columns(&[e1]), 1e-9);
         let a2 = Subspace::span(&DMatrix::from_columns(&[r]), 1e-9);
         let ang = a1.principal_angles(&a2).unwrap();
+        // Small angles from sines, large from cosines (Knyazev–Argentati): ~1e-16 absolute plus
+        // a relative error of a few ulps of θ; 1e-12 + 1e-10 θ leaves margin down to θ = 1e-5.
         prop_assert!((ang[0] - theta).abs() < 1e-12 + 1e-10 * theta);
     }
 }
@@ -256,6 +272,8 @@ fn hand_example_two_pushers_on_a_bar() {
     assert_eq!(m.b_w().shape(), (16, 6));
     assert_eq!(m.c_t().shape(), (12, 16));
     // B_τ's lower block is M_h⁻¹ in the δq̇ rows (rows 8..10).
+    // Hand example: M_h⁻¹, M_o⁻¹ of diagonal matrices by Cholesky, one rounding each (1/0.3 ≈ 3.3,
+    // hence 1e-12 there; a 1-ulp error of 1/3 is ~6e-17).
     assert!((m.b_tau()[(8, 0)] - 0.5).abs() < 1e-15 && (m.b_tau()[(9, 1)] - 0.2).abs() < 1e-15);
     // B_w: M_o⁻¹ in the δu̇ rows (rows 10..16).
     assert!(
@@ -266,6 +284,8 @@ fn hand_example_two_pushers_on_a_bar() {
     // u̇ (6)]; row 8 is q̈1 = (−k1 (q1 − u_x) − βk1 (q̇1 − u̇_x) + τ1)/m1 with m1 = 2, and row 10
     // is ü_x = (k1 (q1 − u_x) + k2 (q2 − u_x) + damping)/m, m = 3.
     let am = m.a();
+    // A's entries: k/m with k up to 3000 and m = 2, 3, through a Cholesky solve: a few ulps of
+    // 1e3 (1e-9 absolute is loose); exact zeros stay zeros up to 1e-12 (rounded products with 0).
     assert!((am[(0, 8)] - 1.0).abs() < 1e-15 && am[(0, 0)].abs() < 1e-15);
     assert!((am[(8, 0)] + k1 / 2.0).abs() < 1e-9);
     assert!((am[(8, 2)] - k1 / 2.0).abs() < 1e-9);
@@ -275,6 +295,7 @@ fn hand_example_two_pushers_on_a_bar() {
     assert!((am[(10, 1)] - k2 / 3.0).abs() < 1e-9);
     assert!(am[(8, 1)].abs() < 1e-12 && am[(11, 2)].abs() < 1e-12);
     let ct = m.c_t();
+    // C_t = [K J, −K Gᵀ, B J, −B Gᵀ]: products of k ~ 1e3 with entries 0, ±1, ±a: exact or 1 ulp.
     assert!((ct[(0, 0)] - k1).abs() < 1e-12 && (ct[(0, 2)] + k1).abs() < 1e-12);
     assert!((ct[(0, 8)] - beta * k1).abs() < 1e-12 && (ct[(0, 10)] + beta * k1).abs() < 1e-12);
     assert!((ct[(6, 1)] - k2).abs() < 1e-12 && (ct[(6, 2)] + k2).abs() < 1e-12);
@@ -291,6 +312,8 @@ fn hand_example_two_pushers_on_a_bar() {
     expect_rt[(0, 0)] = 1.0;
     expect_rt[(6, 1)] = 1.0;
     assert!(
+        // Hand example subspaces: spans of exact 0/±1 vectors against Krylov/intersection results of
+        // a 16-state system with well-separated modes: 1e-9 in sin θ.
         rt.approx_eq(&Subspace::span(&expect_rt, 1e-9), 1e-9)
             .unwrap()
     );
@@ -309,12 +332,14 @@ fn hand_example_two_pushers_on_a_bar() {
     assert!(t1.approx_eq(&squeeze, 1e-9).unwrap());
     let qk = m.q_k().unwrap();
     let ks = k1 * k2 / (k1 + k2);
+    // k_1 k_2 / (k_1 + k_2) = 1200: exact up to one rounding.
     assert!((ks - 1200.0).abs() < 1e-12);
     let mut expect_qk = DMatrix::zeros(12, 2);
     expect_qk[(0, 0)] = ks;
     expect_qk[(6, 0)] = -ks;
     expect_qk[(0, 1)] = -ks;
     expect_qk[(6, 1)] = ks;
+    // Q_k entries ±1200 through a Cholesky of G K Gᵀ (condition ~10): ~1e-13 absolute; 1e-9.
     assert!((&qk - &expect_qk).amax() < 1e-9, "Q_k = {qk}");
     assert!((m.q_beta().unwrap() - &expect_qk * beta).amax() < 1e-9);
 }
@@ -332,6 +357,8 @@ fn theorem1_equality_fails_without_proportional_damping() {
         let rii = m.reachable_internal_forces().unwrap();
         let t1 = m.theorem1_internal_forces().unwrap();
         let qb = Subspace::span(&m.q_beta().unwrap(), 1e-9);
+        // A counterexample must be clear, not a rounding effect: im Q_k and im Q_β differ by more
+        // than 1e-3 in sin θ.
         if rii.dim() > t1.dim() && !t1.approx_eq(&qb, 1e-3).unwrap() {
             found = true;
             break;
@@ -452,6 +479,7 @@ fn typed_errors() {
     assert!(matches!(e, GraspError::InvalidTolerance { .. }));
     // Subspace ambient mismatch is an error, not a panic.
     assert!(matches!(
+        // (Any tolerance: the ambient dimensions differ.)
         Subspace::full(3).intersection(&Subspace::full(4), 1e-9),
         Err(GraspError::AmbientMismatch { left: 3, right: 4 })
     ));

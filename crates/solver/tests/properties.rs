@@ -54,17 +54,26 @@ proptest! {
         if let LoadOutcome::Optimal(d) = outcome {
             let d = d.clone();
             let r = solver.reduced();
+            // Σα = 1 to the solver's residual pass (a few ulps for l ≤ 6; eq. 18's own tolerance is
+            // 4 l ε ≈ 5e-15).
             prop_assert!((d.alpha.iter().sum::<f64>() - 1.0).abs() <= 1e-12);
             for i in 0..l {
                 prop_assert!(d.alpha[i] >= r.alpha_min[i] && d.alpha[i] <= r.alpha_max[i]);
                 prop_assert!(d.alpha[i] >= 0.0 && d.alpha[i] <= 1.0);
+                // h_i = α_i F is one product per component: 1 ulp of ‖F‖ (≤ 35 N here).
                 prop_assert!((d.reference_wrenches[i] - p.wrench() * d.alpha[i]).norm() <= 1e-12 * (1.0 + p.wrench().norm()));
                 let h = grip_to_reference(&p.robots()[i].offset, &d.grip_wrenches[i]);
+                // R_i (α R_i⁻¹ F) = α F: two closed-form cross products with offsets ≤ 0.9 m, rounding
+                // ~1e-15 relative; 1e-10 is loose.
                 prop_assert!((h - d.reference_wrenches[i]).norm() <= 1e-10 * (1.0 + h.norm()));
             }
+            // τ = α V F + u exactly at a bound when that bound is active: one rounding of α (eq. 14's
+            // quotient) times |V F| ≤ ~20, relative to |τ| + |u|.
             torques_within_bounds(&p, &d.torques, 1e-9).map_err(TestCaseError::fail)?;
             let kkt = kkt_violation(&r.a, &r.b, &r.alpha_min, &r.alpha_max, &d.alpha, d.multiplier.unwrap());
             prop_assert!(kkt.is_none(), "{:?}", kkt);
+            // eq. 8 from the torques vs eq. 12 from (a, b, c): the same quantity summed two ways; the
+            // expanded form loses ~cond digits when a α² + b α + c cancels, 1e-10 covers it.
             prop_assert!(rel_close(d.cost, r.cost(&d.alpha), 1e-10), "{} vs {}", d.cost, r.cost(&d.alpha));
         }
     }
@@ -85,6 +94,8 @@ proptest! {
             Some(cost) => {
                 prop_assert!(matches!(status, ReducedStatus::Optimal { .. }), "clarabel: {:?}", status);
                 let cc = reduced.cost(&alpha);
+                // Clarabel stops at gap/feasibility tolerance 1e-10 (ClarabelSettings::default); the cost
+                // inherits ~1e-9 relative: 1e-8 (the module doc's figure).
                 prop_assert!(rel_close(cost, cc, 1e-8), "exact {} clarabel {}", cost, cc);
                 prop_assert!(!share.infeasible);
                 prop_assert!(rel_close(cost, share.cost, 1e-8), "exact {} share-qp {}", cost, share.cost);
@@ -104,13 +115,20 @@ proptest! {
         let p = random_problem(seed, l);
         let cmp = restriction_cost(&p, &ClarabelSettings::default()).unwrap();
         let pinv = solve_with(&p, LoadMethod::PseudoInverse).expect("the pseudo-inverse always solves");
+        // The pseudo-inverse checks its KKT residual to 1e-9 relative before returning (module
+        // pseudo_inverse), so Σ h_i = F to that order.
         prop_assert!(balance_residual(&p, &pinv) <= 1e-9 * (1.0 + p.wrench().norm()));
         match (&cmp.full, cmp.zero_internal_cost) {
             (Some(full), z) => {
                 let total = full.reference_wrenches.iter().fold(nalgebra::Vector6::zeros(), |s, h| s + h);
+                // Clarabel enforces Σ h_i = F to its feasibility tolerance (1e-10) in its own scaling
+                // of the data; 1e-7 relative to ‖F‖ allows for that scaling.
                 prop_assert!((total - p.wrench()).norm() <= 1e-7 * (1.0 + p.wrench().norm()));
                 torques_within_bounds(&p, &full.torques, 1e-7).map_err(TestCaseError::fail)?;
                 prop_assert!(((full.resultant_split().shares.iter().sum::<f64>() - 1.0).abs() <= 1e-6) || p.wrench().norm() == 0.0);
+                // Costs: Clarabel's optimum within ~1e-9 relative of the true one (gap 1e-10), so the
+                // orderings hold to 1e-8 relative; pinv = full (no violated bound) to 1e-7 (two independent
+                // solves, one of them Clarabel's).
                 if let Some(z) = z {
                     prop_assert!(z >= full.cost - 1e-8 * z.max(1.0), "exact {} < full {}", z, full.cost);
                 }
@@ -135,6 +153,8 @@ proptest! {
         let c = cf.solve(&p).unwrap().optimal().cloned();
         prop_assert_eq!(e.is_some(), c.is_some());
         if let (Some(e), Some(c)) = (e, c) {
+            // Closed form (eq. 23) and knapsack compute the same clamped quotient in a different order:
+            // a few ulps of O(1) shares, 1e-12 leaves margin; costs likewise.
             prop_assert!((e.alpha[0] - c.alpha[0]).abs() <= 1e-12, "{:?} vs {:?}", e.alpha, c.alpha);
             prop_assert!(rel_close(e.cost, c.cost, 1e-12));
         }
@@ -146,6 +166,7 @@ proptest! {
         prop_assert_eq!(lam.is_some(), cfs.is_some());
         if let (Some(lam), Some(s)) = (lam, cfs) {
             let cost = |y: &[f64]| (0..2).map(|i| (a[i] * y[i] + b[i]) * y[i]).sum::<f64>();
+            // Same optimum by two exact algorithms (rounding only, as above).
             prop_assert!(rel_close(cost(&x), cost(&s.alpha), 1e-12), "{:?} vs {:?}", x, s.alpha);
             if a[0] + a[1] > 0.0 {
                 prop_assert!((x[0] - s.alpha[0]).abs() <= 1e-12);
@@ -167,6 +188,7 @@ proptest! {
         prop_assert_eq!(lam.is_some(), brute.is_some());
         if let (Some(lam), Some(best)) = (lam, brute) {
             let cost: f64 = (0..l).map(|i| (a[i] * x[i] + b[i]) * x[i]).sum();
+            // Brute force evaluates λ by its own closed form (a different summation): 1e-10 relative.
             prop_assert!(rel_close(cost, best, 1e-10), "knapsack {} brute {}", cost, best);
             prop_assert!(kkt_violation(&a, &b, &lo, &hi, &x, lam).is_none());
         }
@@ -195,6 +217,7 @@ proptest! {
                 let solved = matches!(status, ReducedStatus::Optimal { .. });
                 prop_assert!(solved, "clarabel: {:?}", status);
                 prop_assert!(kkt_violation(&a, &b, &lo, &hi, &x, lam).is_none(), "{:?}", kkt_violation(&a, &b, &lo, &hi, &x, lam));
+                // Clarabel's 1e-10 tolerance gives ~1e-9 relative in cost (as above).
                 prop_assert!(rel_close(reduced.cost(&x), reduced.cost(&y), 1e-8), "{} vs {}", reduced.cost(&x), reduced.cost(&y));
             }
             None => prop_assert_eq!(status, ReducedStatus::Infeasible),
@@ -209,6 +232,7 @@ fn pseudo_inverse_regression_balances_the_wrench() {
     let p = random_problem(6145234059802286651, 2);
     let pinv = solve_with(&p, LoadMethod::PseudoInverse).unwrap();
     let residual = balance_residual(&p, &pinv);
+    // The pseudo-inverse's own KKT residual check (1e-9 relative); the regression was 0.33 N.
     assert!(residual <= 1e-9 * (1.0 + p.wrench().norm()), "{residual}");
 }
 
@@ -230,9 +254,12 @@ fn pseudo_inverse_with_deficient_robots() {
     let p = LoadProblem::from_wrench(Vector6::new(1.0, -2.0, 9.0, 0.3, 0.1, -0.2), robots).unwrap();
     let pinv = solve_with(&p, LoadMethod::PseudoInverse).unwrap();
     let residual = balance_residual(&p, &pinv);
+    // Eigen fallback, checked against its KKT residual to 1e-9 relative (‖F‖ ≈ 9 N).
     assert!(residual <= 1e-9, "{residual}");
     let full = solve_with(&p, LoadMethod::ClarabelFull).expect("unbounded problem is feasible");
     assert!(
+        // Without bounds both solve the same QP; P is singular here (flat directions of equal
+        // cost), where an interior-point optimum is least accurate: 1e-6 relative.
         rel_close(full.cost, pinv.cost, 1e-6),
         "{} vs {}",
         full.cost,

@@ -107,16 +107,22 @@ pub fn kkt_violation(
     lambda: f64,
 ) -> Option<String> {
     let sum: f64 = alpha.iter().sum();
+    // Σα = 1 after the solver's residual pass: a few ulps for l ≤ 12 (the feasibility tolerance
+    // of eq. 18 is 4 l ε ≈ 1e-14); 1e-12 leaves margin.
     if (sum - 1.0).abs() > 1e-12 {
         return Some(format!("sum alpha = {sum}"));
     }
     for i in 0..a.len() {
         let x = alpha[i];
+        // The solver clamps every α into its interval: only the rounding of a clamp (~1 ulp of O(1)).
         if x < lo[i] - 1e-15 || x > hi[i] + 1e-15 {
             return Some(format!("alpha[{i}] = {x} outside [{}, {}]", lo[i], hi[i]));
         }
         let g = 2.0 * a[i] * x + b[i] - lambda;
+        // KKT gradient 2 a α + b − λ: 1e-9 relative to its terms, generous for the exact solvers
+        // (knapsack, closed form: rounding ~1e-15) this checks.
         let scale = 1e-9 * (1.0 + lambda.abs() + b[i].abs() + 2.0 * a[i]);
+        // "At a bound" within 1e-12 in share units: the same scale as ACTIVE_SHARE_TOL.
         let at_lo = x <= lo[i] + 1e-12;
         let at_hi = x >= hi[i] - 1e-12;
         let ok = match (at_lo, at_hi) {
@@ -166,6 +172,7 @@ pub fn brute_force_cost(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64]) -> Option<
         if !valid {
             continue;
         }
+        // No free robot: the fixed shares must sum to 1 themselves (to rounding, as above).
         if ws == 0.0 && rest.abs() > 1e-12 {
             continue;
         }
@@ -176,6 +183,7 @@ pub fn brute_force_cost(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64]) -> Option<
                 1 => hi[i],
                 _ => (lambda - b[i]) * 0.5 / a[i],
             };
+            // A free robot's stationary point must lie in its interval, up to the rounding of λ.
             if alpha[i] < lo[i] - 1e-12 || alpha[i] > hi[i] + 1e-12 {
                 valid = false;
             }
