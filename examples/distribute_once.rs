@@ -80,8 +80,8 @@ use fixtures::{cuboid_inertia, two_ur5_box};
 use loadshare::cell::JointState;
 use loadshare::plan::{ArmPlanner, ObjectSample};
 use loadshare::solver::{
-    AlphaBoundSource, InternalComponent, LoadMethod, LoadOutcome, LoadSolver, ObjectState,
-    ReferenceQpSettings, grasp_wrench_transform_inverse, internal_force_report, solve_with_method,
+    AlphaBoundSource, ClarabelSettings, InternalComponent, LoadMethod, LoadOutcome, LoadSolver,
+    ObjectState, internal_force_report, solve_with_method, wrench_transfer_inverse,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
@@ -238,9 +238,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let d = match solver.solve(&problem)? {
         LoadOutcome::Optimal(d) => d.clone(),
         LoadOutcome::Infeasible(reason) => {
+            let reason = reason.clone();
             println!(
                 "\nNo zero-internal-force distribution: {}",
-                s.cell.explain(&reason, solver.reduced())
+                reason.describe(&s.cell)
             );
             return Ok(());
         }
@@ -254,7 +255,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let a = &d.active[i];
         let describe = |src: &AlphaBoundSource| match src {
             AlphaBoundSource::Share => "the share limit".to_string(),
-            AlphaBoundSource::Joint { joint, bound } => {
+            AlphaBoundSource::Joint { joint, bound, .. } => {
                 format!("{} at {bound}", joint_name(i, *joint))
             }
         };
@@ -313,7 +314,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .zip(&d.alpha)
         .map(|(r, &a)| {
-            let ri = grasp_wrench_transform_inverse(r);
+            let ri = wrench_transfer_inverse(r);
             let k = ri * ri.transpose() * a;
             DMatrix::from_fn(6, 6, |p, q| k[(p, q)])
         })
@@ -371,7 +372,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut full = None;
     for method in LoadMethod::ALL {
-        let report = solve_with_method(&problem, method, &ReferenceQpSettings::default())?;
+        let report = solve_with_method(&problem, method, &ClarabelSettings::default())?;
         if !report.optimal {
             println!("  {:<17} infeasible", method.name());
             continue;

@@ -28,7 +28,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         s.status.name(),
         s.ticks
     );
-    if let RunStatus::Infeasible { reason, .. } | RunStatus::Diverged { reason, .. } = &out.status {
+    if let RunStatus::Infeasible { text: reason, .. } | RunStatus::Diverged { reason, .. } =
+        &out.status
+    {
         println!("  stop: {reason}");
     }
     println!(

@@ -160,7 +160,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 );
             }
             LoadOutcome::Infeasible(reason) => {
-                let text = s.cell.explain(&reason, solver.reduced());
+                let reason = reason.clone();
+                let text = reason.describe(&s.cell).to_string();
                 println!("{t:5.2} {:7.4} infeasible: {text}", centre.z);
             }
         }

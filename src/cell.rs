@@ -51,10 +51,7 @@ use loadshare_dynamics::{
     Data, DimensionError, ExternalWrench, Model, Placement, ReferenceFrame, forward_kinematics,
     frame_jacobian, frame_placement, rnea,
 };
-use loadshare_solver::{
-    AlphaBoundSource, Infeasibility, LoadProblem, ObjectState, ReducedProblem, RobotTerms,
-    SolverError, TorqueBound,
-};
+use loadshare_solver::{LoadProblem, Names, ObjectState, RobotTerms, SolverError};
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use thiserror::Error;
 
@@ -494,101 +491,16 @@ impl CooperativeCell {
         problem.set_object(object, *gravity_world)?;
         Ok(())
     }
+}
 
-    /// A human-readable explanation of an infeasible instant that names robots and joints by
-    /// name: for `BiasOutsideBounds` and `EmptyInterval` the joint(s) at fault; for the sums
-    /// (`SumMaxBelowOne`, `SumMinAboveOne`) every robot's binding bound, read from the solver's
-    /// reduced problem (`LoadSolver::reduced`, eq. 17).
-    pub fn explain(&self, reason: &Infeasibility, reduced: &ReducedProblem) -> String {
-        let robot = |i: usize| {
-            self.robots
-                .get(i)
-                .map_or_else(|| format!("#{i}"), |r| r.name.clone())
-        };
-        let joint = |i: usize, j: usize| {
-            self.robots
-                .get(i)
-                .and_then(|r| r.model.joints.get(j))
-                .map_or_else(|| format!("#{j}"), |jt| jt.name.clone())
-        };
-        let source = |i: usize, s: &AlphaBoundSource| match s {
-            AlphaBoundSource::Share => "the share limit (eq. 11)".to_string(),
-            AlphaBoundSource::Joint { joint: j, bound } => {
-                let value = self.robots.get(i).and_then(|r| {
-                    let v = match bound {
-                        TorqueBound::Min => r.tau_min.get(*j),
-                        TorqueBound::Max => r.tau_max.get(*j),
-                    };
-                    v.copied()
-                });
-                match value {
-                    Some(v) => format!("joint `{}` at {} = {v:.2} N·m", joint(i, *j), bound),
-                    None => format!("joint `{}` at {}", joint(i, *j), bound),
-                }
-            }
-        };
-        match *reason {
-            Infeasibility::BiasOutsideBounds {
-                robot: i,
-                joint: j,
-                bias,
-                tau_min,
-                tau_max,
-                violated,
-            } => format!(
-                "robot `{}`, joint `{}`: torque {bias:.4} N·m is outside [{tau_min:.4}, \
-                 {tau_max:.4}] whatever its share ({} violated, eq. 16)",
-                robot(i),
-                joint(i, j),
-                violated
-            ),
-            Infeasibility::EmptyInterval {
-                robot: i,
-                alpha_min,
-                alpha_max,
-                ref lower,
-                ref upper,
-            } => format!(
-                "robot `{}`: alpha_min = {alpha_min:.4} ({}) > alpha_max = {alpha_max:.4} ({}) (eq. 17)",
-                robot(i),
-                source(i, lower),
-                source(i, upper)
-            ),
-            Infeasibility::SumMaxBelowOne { sum, .. } => {
-                let parts: Vec<String> = (0..reduced.alpha_max.len().min(self.robots.len()))
-                    .map(|i| {
-                        format!(
-                            "robot `{}` alpha_max = {:.4} ({})",
-                            robot(i),
-                            reduced.alpha_max[i],
-                            source(i, &reduced.upper_source[i])
-                        )
-                    })
-                    .collect();
-                format!(
-                    "the robots can carry at most {sum:.4} of the load (sum of alpha_max < 1, \
-                     short by {:.4}): {}",
-                    1.0 - sum,
-                    parts.join("; ")
-                )
-            }
-            Infeasibility::SumMinAboveOne { sum, .. } => {
-                let parts: Vec<String> = (0..reduced.alpha_min.len().min(self.robots.len()))
-                    .map(|i| {
-                        format!(
-                            "robot `{}` alpha_min = {:.4} ({})",
-                            robot(i),
-                            reduced.alpha_min[i],
-                            source(i, &reduced.lower_source[i])
-                        )
-                    })
-                    .collect();
-                format!(
-                    "the robots' smallest shares add up to {sum:.4} > 1 (over by {:.4}): {}",
-                    sum - 1.0,
-                    parts.join("; ")
-                )
-            }
-        }
+/// Robots and joints named for the solver's diagnostics (`Infeasibility::describe`).
+impl Names for CooperativeCell {
+    fn robot(&self, robot: usize) -> Option<&str> {
+        self.robots.get(robot).map(|r| r.name.as_str())
+    }
+
+    fn joint(&self, robot: usize, joint: usize) -> Option<&str> {
+        let model = &self.robots.get(robot)?.model;
+        model.joints.get(joint).map(|j| j.name.as_str())
     }
 }

@@ -207,7 +207,12 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
     m.insert("status".into(), json!(s.status.name()));
     match &s.status {
         RunStatus::Completed => {}
-        RunStatus::Infeasible { tick, time, reason }
+        RunStatus::Infeasible {
+            tick,
+            time,
+            text: reason,
+            ..
+        }
         | RunStatus::Diverged { tick, time, reason } => {
             m.insert(
                 "stop".into(),

@@ -5,6 +5,7 @@
 //! recorded simulated state and of the planned state it is compared with. Frames: world,
 //! SI units. Grip wrenches: robot on object, world axes, at the grip point (Choi–Lee eq. 1–4).
 
+use loadshare_solver::Infeasibility;
 use loadshare_world::Body;
 use nalgebra::{Vector3, Vector6};
 
@@ -20,8 +21,11 @@ pub enum RunStatus {
         tick: usize,
         /// Time at the start of the tick (s).
         time: f64,
-        /// The solver's diagnostic, robots and joints named.
-        reason: String,
+        /// The solver's diagnostic (typed: which robot, joint and bound, with the numbers).
+        reason: Infeasibility,
+        /// `reason` in words, robots and joints named (`Infeasibility::describe` with the
+        /// cell's names, rendered once when the run stopped), with the torque margin's note.
+        text: String,
     },
     /// The simulation diverged at tick `tick`.
     Diverged {

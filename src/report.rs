@@ -336,7 +336,12 @@ fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
     html.push_str("<table class=\"summary\"><thead><tr><th>figure and meaning</th><th>value</th></tr></thead><tbody>\n");
     let status = match &s.status {
         RunStatus::Completed => "<span class=\"ok\">completed</span>".to_string(),
-        RunStatus::Infeasible { tick, time, reason }
+        RunStatus::Infeasible {
+            tick,
+            time,
+            text: reason,
+            ..
+        }
         | RunStatus::Diverged { tick, time, reason } => {
             format!(
                 "<span class=\"bad\">{}</span> at tick {tick} (t = {} s): {}",

@@ -32,8 +32,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use loadshare_solver::{
-    GraspError, GraspMatrix, InternalForceProjector, LoadMethod, LoadOutcome, LoadProblem, LoadSolver,
-    ObjectState, ReferenceQpSettings, SolverError, solve_with_method,
+    GraspError, GraspMatrix, Infeasibility, InternalForceProjector, LoadMethod, LoadOutcome,
+    LoadProblem, LoadSolver, ObjectState, SolverError, SolverSettings,
 };
 use loadshare_world::{
     GraspHandle, GraspSpec, Object, RobotHandle, RobotSpec, World, WorldBuilder, WorldError,
@@ -159,72 +159,35 @@ impl InternalProjectors {
 
 /// The distribution of one tick, whatever the method.
 struct TickDistribution {
-    infeasible_reason: Option<String>,
+    /// Why the tick is infeasible, if it is.
+    infeasible: Option<Infeasibility>,
     alpha: Vec<f64>,
     torques: Vec<DVector<f64>>,
     grip: Vec<Vector6<f64>>,
 }
 
+/// Solves `problem` with `solver` (the solver's one entry point, whatever the method) into
+/// `out`. A method that gives no share (`clarabel-full`: internal forces allowed) leaves NaN
+/// shares, which the records keep as "no share".
 fn distribute(
-    method: LoadMethod,
     solver: &mut LoadSolver,
-    cell: &CooperativeCell,
     problem: &LoadProblem,
     out: &mut TickDistribution,
 ) -> Result<(), SolverError> {
-    out.infeasible_reason = None;
-    if method == LoadMethod::Exact {
-        match solver.solve(problem)? {
-            LoadOutcome::Optimal(d) => {
-                out.alpha.clear();
-                out.alpha.extend_from_slice(&d.alpha);
-                for (dst, src) in out.torques.iter_mut().zip(&d.torques) {
-                    dst.copy_from(src);
-                }
-                out.grip.clear();
-                out.grip.extend_from_slice(&d.grip_wrenches);
+    out.infeasible = None;
+    match solver.solve(problem)? {
+        LoadOutcome::Optimal(d) => {
+            out.alpha.clear();
+            out.alpha.extend_from_slice(&d.alpha);
+            out.alpha.resize(problem.num_robots(), f64::NAN);
+            for (dst, src) in out.torques.iter_mut().zip(&d.torques) {
+                dst.copy_from(src);
             }
-            LoadOutcome::Infeasible(reason) => {
-                out.infeasible_reason = Some(cell.explain(&reason, solver.reduced()));
-            }
+            out.grip.clear();
+            out.grip.extend_from_slice(&d.grip_wrenches);
         }
-        return Ok(());
+        LoadOutcome::Infeasible(reason) => out.infeasible = Some(reason.clone()),
     }
-    let report = solve_with_method(problem, method, &ReferenceQpSettings::default())?;
-    fill_from_report(&report, cell, solver, problem, out)
-}
-
-fn fill_from_report(
-    report: &loadshare_solver::LoadReport,
-    cell: &CooperativeCell,
-    solver: &mut LoadSolver,
-    problem: &LoadProblem,
-    out: &mut TickDistribution,
-) -> Result<(), SolverError> {
-    if !report.optimal {
-        out.infeasible_reason = Some(match &report.infeasibility {
-            Some(reason) => {
-                // The exact reduction names the binding bounds.
-                let _ = solver.solve(problem)?;
-                cell.explain(reason, solver.reduced())
-            }
-            None => format!("method `{}` found no distribution", report.method.name()),
-        });
-        return Ok(());
-    }
-    out.alpha.clear();
-    out.alpha.extend_from_slice(&report.alpha);
-    out.alpha.resize(problem.num_robots(), f64::NAN);
-    for (dst, src) in out.torques.iter_mut().zip(&report.torques) {
-        dst.copy_from_slice(src);
-    }
-    out.grip.clear();
-    out.grip.extend(
-        report
-            .grip_wrenches
-            .iter()
-            .map(|w| Vector6::from_row_slice(w)),
-    );
     Ok(())
 }
 
@@ -239,7 +202,10 @@ pub struct Runner<'c> {
     cell: CooperativeCell,
     problem: LoadProblem,
     scratch: Vec<loadshare_solver::RobotTerms>,
+    /// The scenario's method.
     solver: LoadSolver,
+    /// The weighted pseudo-inverse that bridges infeasible ticks ([`OnInfeasible::PseudoInverse`]).
+    bridge: LoadSolver,
     dist: TickDistribution,
     projectors: InternalProjectors,
     world: World,
@@ -305,7 +271,7 @@ impl<'c> Runner<'c> {
         )?;
         drop(states);
         let dist = TickDistribution {
-            infeasible_reason: None,
+            infeasible: None,
             alpha: vec![0.0; l],
             torques: spec.arms().iter().map(|a| DVector::zeros(a.dof())).collect(),
             grip: vec![Vector6::zeros(); l],
@@ -390,7 +356,8 @@ impl<'c> Runner<'c> {
             cell,
             problem,
             scratch: Vec::new(),
-            solver: LoadSolver::new(),
+            solver: LoadSolver::with_method(spec.method(), &SolverSettings::default()),
+            bridge: LoadSolver::with_method(LoadMethod::PseudoInverse, &SolverSettings::default()),
             dist,
             projectors,
             world,
@@ -504,51 +471,35 @@ impl<'c> Runner<'c> {
                 slice,
             )?;
         }
-        distribute(
-            spec.method(),
-            &mut self.solver,
-            &self.cell,
-            &self.problem,
-            &mut self.dist,
-        )?;
+        distribute(&mut self.solver, &self.problem, &mut self.dist)?;
         let mut infeasible = false;
-        if let Some(mut reason) = self.dist.infeasible_reason.take() {
-            if spec.torque_margin() > 0.0 {
-                reason.push_str(&format!(
-                    " [the plan's bounds are {:.0} % of each actuator limit: the rest is left \
-                     to the feedback]",
-                    100.0 * (1.0 - spec.torque_margin())
-                ));
-            }
+        if let Some(reason) = self.dist.infeasible.take() {
+            let stop = |reason: Infeasibility| {
+                let mut text = reason.describe(&self.cell).to_string();
+                if spec.torque_margin() > 0.0 {
+                    text.push_str(&format!(
+                        " [the plan's bounds are {:.0} % of each actuator limit: the rest is left \
+                         to the feedback]",
+                        100.0 * (1.0 - spec.torque_margin())
+                    ));
+                }
+                RunStatus::Infeasible {
+                    tick: k,
+                    time: t,
+                    reason,
+                    text,
+                }
+            };
             match spec.on_infeasible() {
                 OnInfeasible::Stop => {
-                    self.status = Some(RunStatus::Infeasible {
-                        tick: k,
-                        time: t,
-                        reason,
-                    });
+                    self.status = Some(stop(reason));
                     return Ok(());
                 }
                 OnInfeasible::PseudoInverse => {
                     infeasible = true;
-                    let report = solve_with_method(
-                        &self.problem,
-                        LoadMethod::PseudoInverse,
-                        &ReferenceQpSettings::default(),
-                    )?;
-                    fill_from_report(
-                        &report,
-                        &self.cell,
-                        &mut self.solver,
-                        &self.problem,
-                        &mut self.dist,
-                    )?;
-                    if let Some(reason) = self.dist.infeasible_reason.take() {
-                        self.status = Some(RunStatus::Infeasible {
-                            tick: k,
-                            time: t,
-                            reason,
-                        });
+                    distribute(&mut self.bridge, &self.problem, &mut self.dist)?;
+                    if let Some(reason) = self.dist.infeasible.take() {
+                        self.status = Some(stop(reason));
                         return Ok(());
                     }
                 }

@@ -14,8 +14,8 @@ use loadshare::cell::{CellError, CellRobot, CooperativeCell, JointState};
 use loadshare::dynamics::{Data, ExternalWrench, Geometry, Model, Placement, rnea};
 use loadshare::scenario::{ArmBuilder, CellBuilder, SpecError, Waypoint};
 use loadshare::solver::{
-    AlphaBoundSource, Infeasibility, LoadDistribution, LoadOutcome, LoadProblem, LoadSolver,
-    ObjectState, ReferenceQpSettings, TorqueBound, solve_full_clarabel, weighted_pseudo_inverse,
+    AlphaBoundSource, Infeasibility, LoadDistribution, LoadMethod, LoadOutcome, LoadProblem,
+    LoadSolver, ObjectState, SolverSettings, TorqueBound,
 };
 use loadshare::world::ObjectMass;
 use nalgebra::{DVector, Matrix3, Vector3, Vector6};
@@ -167,12 +167,15 @@ fn check_solution(
         }
     }
     // Exact (zero internal force) optimum ≥ full optimum (internal forces allowed, eq. 9), up
-    // to Clarabel's duality-gap tolerance (1e-10 in `ReferenceQpSettings::default`): slack
+    // to Clarabel's duality-gap tolerance (1e-10 in `ClarabelSettings::default`): slack
     // 1e-6 relative + 1e-9 absolute (measured: the full optimum is 48–91 % cheaper here).
-    let full = solve_full_clarabel(problem, &ReferenceQpSettings::default()).unwrap();
+    let mut full = LoadSolver::with_method(LoadMethod::ClarabelFull, &SolverSettings::default());
     let full = full
+        .solve(problem)
+        .unwrap()
         .optimal()
-        .expect("eq. 9 is feasible whenever eq. 18 is (it is a relaxation)");
+        .expect("eq. 9 is feasible whenever eq. 18 is (it is a relaxation)")
+        .clone();
     assert!(
         full.cost <= d.cost * (1.0 + 1e-6) + 1e-9,
         "full optimum {} > zero-internal-force optimum {}",
@@ -182,8 +185,9 @@ fn check_solution(
     // The weighted pseudo-inverse is the same objective without torque bounds: its cost is a
     // lower bound of the full optimum, and equal to it when it violates no bound; both up to
     // Clarabel's tolerance as above (measured ≤ 8.5e-16 relative apart when equal).
-    let pinv = weighted_pseudo_inverse(problem).unwrap();
-    let pc = pinv.distribution.cost;
+    let mut pinv = LoadSolver::with_method(LoadMethod::PseudoInverse, &SolverSettings::default());
+    let pinv = pinv.solve(problem).unwrap().optimal().unwrap().clone();
+    let pc = pinv.cost;
     assert!(
         pc <= full.cost * (1.0 + 1e-6) + 1e-9,
         "pinv {pc} > full {}",
@@ -198,7 +202,12 @@ fn check_solution(
     }
     // A least-squares solve meeting G F_stack = F exactly in exact arithmetic: measured
     // residual ≤ 7.3e-16 relative.
-    assert!(pinv.balance_residual < 1e-9 * (1.0 + f_obj.amax()));
+    let total = pinv
+        .reference_wrenches
+        .iter()
+        .fold(Vector6::zeros(), |acc, h| acc + h);
+    let balance_residual = (total - problem.wrench()).norm();
+    assert!(balance_residual < 1e-9 * (1.0 + f_obj.amax()));
 }
 
 /// At share `alpha` of robot `i` (grip wrench `α R_i⁻¹ F`, r_i from FK), the external-wrench
@@ -500,17 +509,17 @@ fn too_heavy_box_is_infeasible_and_names_the_saturating_joint() {
         .unwrap();
     let mut solver = LoadSolver::new();
     let reason = match solver.solve(&problem).unwrap() {
-        LoadOutcome::Infeasible(r) => r,
+        LoadOutcome::Infeasible(r) => r.clone(),
         LoadOutcome::Optimal(d) => panic!("{mass} kg box should be infeasible, got {:?}", d.alpha),
     };
     let reduced = solver.reduced().clone();
-    let text = s.cell.explain(&reason, &reduced);
+    let text = reason.describe(&s.cell).to_string();
     assert!(
         matches!(reason, Infeasibility::SumMaxBelowOne { .. }),
         "{reason:?}"
     );
     for i in 0..2 {
-        let AlphaBoundSource::Joint { joint, bound } = reduced.upper_source[i] else {
+        let AlphaBoundSource::Joint { joint, bound, .. } = reduced.upper_source[i] else {
             panic!(
                 "robot {i}: alpha_max not set by a joint: {:?}",
                 reduced.upper_source[i]
@@ -792,6 +801,7 @@ proptest! {
                 check_solution(&cell, &states, &object, &centre, &problem, &d);
             }
             LoadOutcome::Infeasible(r) => {
+                let r = r.clone();
                 let red = solver.reduced();
                 match r {
                     Infeasibility::SumMaxBelowOne { sum, .. } => {
@@ -800,7 +810,7 @@ proptest! {
                         prop_assert!((red.alpha_max.iter().sum::<f64>() - sum).abs() < 1e-12);
                         let red = red.clone();
                         for i in 0..2 {
-                            if let AlphaBoundSource::Joint { joint, bound } = red.upper_source[i] {
+                            if let AlphaBoundSource::Joint { joint, bound, .. } = red.upper_source[i] {
                                 check_binding(&cell, &states, &object, &centre, i, red.alpha_max[i], joint, bound);
                             }
                         }
@@ -809,7 +819,7 @@ proptest! {
                         prop_assert!(alpha_min > alpha_max);
                         prop_assert_eq!(red.alpha_min[robot], alpha_min);
                     }
-                    other => prop_assert!(!cell.explain(&other, red).is_empty()),
+                    other => prop_assert!(!other.describe(&cell).to_string().is_empty()),
                 }
             }
         }

@@ -166,7 +166,12 @@ fn too_heavy_stops_with_robot_joint_and_time() {
     let config = scenario("too_heavy");
     let out = run(&config, |_, _| {}).unwrap();
     match &out.status {
-        RunStatus::Infeasible { tick, time, reason } => {
+        RunStatus::Infeasible {
+            tick,
+            time,
+            text: reason,
+            ..
+        } => {
             assert_eq!(*tick, 0);
             assert_eq!(*time, 0.0);
             assert!(

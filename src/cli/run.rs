@@ -81,7 +81,9 @@ pub fn run(
             summary.infeasible_ticks, summary.ticks
         ))),
         RunStatus::Completed => Ok(()),
-        RunStatus::Infeasible { tick, time, reason } => Err(CliError::Stopped(format!(
+        RunStatus::Infeasible {
+            tick, time, text: reason, ..
+        } => Err(CliError::Stopped(format!(
             "infeasible at tick {tick} (t = {time:.3} s): {reason}"
         ))),
         RunStatus::Diverged { tick, time, reason } => Err(CliError::Stopped(format!(

@@ -10,15 +10,16 @@
 //! (eq. 15) and with `0 ≤ α_i ≤ 1` (eq. 11) into `[α_i,min, α_i,max]` (eq. 17).
 //!
 //! Frames: `F`, `h_i` are world-frame wrenches at the reference point, force first; `F_i` are
-//! world-frame wrenches at robot i's grip point (see [`crate::problem`] for all conventions).
+//! world-frame wrenches at robot i's grip point (see the `problem` module for all conventions).
 //!
 //! # Typos and gaps in the paper, and what is implemented instead
-//! * Eq. 3: `R_i = [I 0; S_i I]` with `S_i = [r_i]×`, so `m + r × f` is the moment about the
-//!   reference point. Its inverse is closed form, `R_i⁻¹ = [I 0; −S_i I]`; it is never inverted
-//!   numerically. `V_i F` is computed as `J_iᵀ (R_i⁻¹ F)` without forming `V_i`.
+//! * Eq. 3: `R_i = [I 0; S_i I]` with `S_i = [r_i]×` (the `transfer` module), so `m + r × f` is
+//!   the moment about the reference point. Its inverse is closed form, `R_i⁻¹ = [I 0; −S_i I]`;
+//!   it is never inverted numerically. `V_i F` is computed as `J_iᵀ (R_i⁻¹ F)` without forming
+//!   `V_i`.
 //! * Eq. 12: "a_i is strictly positive" is false when `V_i F = 0` (F = 0, or F in the kernel of
 //!   `V_i`); then `a_i = b_i = 0` and robot i's cost does not depend on α_i. The exact solver
-//!   ([`crate::knapsack`]) handles `a_i = 0`.
+//!   (the `knapsack` module) handles `a_i = 0`.
 //! * Eq. 14 is typeset garbled; the intended bounds are, for `w = (V_iF)_j`,
 //!   `UB_j = ((τ_max)_j − u_j)/w, LB_j = ((τ_min)_j − u_j)/w` if `w > 0` and the two bounds swapped
 //!   if `w < 0`.
@@ -31,49 +32,13 @@
 //! * After eq. 17 the paper says "if α_min ≥ α_max … no solution": equality is feasible (a single
 //!   point); the infeasibility test is the strict `α_i,min > α_i,max`.
 //! * Eq. 11 (`0 ≤ α_i ≤ 1`) is part of the zero-internal-force strategy, not of feasibility of
-//!   eq. 9; the full formulation ([`crate::reference`]) does not impose it.
+//!   eq. 9; the full formulation (the `full_qp` module) does not impose it.
 
-use crate::error::{Num, SolverError};
+use crate::error::SolverError;
+use crate::infeasibility::{AlphaBoundSource, Infeasibility, ShareLimit, TorqueBound};
 use crate::problem::LoadProblem;
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, MatrixXx6, Vector3, Vector6};
-
-/// `S_i = [r_i]×` (Choi–Lee eq. 3), so that `S_i f = r_i × f`. World frame.
-pub fn offset_cross_matrix(r: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0)
-}
-
-/// `R_i = [I 0; S_i I]` (Choi–Lee eq. 3): maps robot i's grip wrench `F_i` (at the grip point) to
-/// the same wrench at the reference point, `h_i = R_i F_i`. World frame, force first.
-pub fn wrench_transfer(r: &Vector3<f64>) -> Matrix6<f64> {
-    let mut m = Matrix6::identity();
-    m.fixed_view_mut::<3, 3>(3, 0)
-        .copy_from(&offset_cross_matrix(r));
-    m
-}
-
-/// `R_i⁻¹ = [I 0; −S_i I]` (Choi–Lee eq. 4), closed form.
-pub fn wrench_transfer_inverse(r: &Vector3<f64>) -> Matrix6<f64> {
-    wrench_transfer(&-r)
-}
-
-/// `h = R_i F_i` (eq. 3): grip-point wrench to reference-point wrench, `[f; m + r × f]`.
-pub fn grip_to_reference(r: &Vector3<f64>, grip: &Vector6<f64>) -> Vector6<f64> {
-    let f = grip.fixed_rows::<3>(0).into_owned();
-    let m = grip.fixed_rows::<3>(3) + r.cross(&f);
-    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
-}
-
-/// `F_i = R_i⁻¹ h` (eq. 4): reference-point wrench to grip-point wrench, `[f; m − r × f]`.
-pub fn reference_to_grip(r: &Vector3<f64>, h: &Vector6<f64>) -> Vector6<f64> {
-    grip_to_reference(&-r, h)
-}
-
-/// `V_i = J_iᵀ R_i⁻¹` (Choi–Lee eq. 5), n_i × 6: joint torques produced by a reference-point
-/// wrench `h_i` applied by robot i, `τ_i = V_i h_i + u_i`. Allocates; the hot path never forms it.
-pub fn torque_map(jacobian: &DMatrix<f64>, r: &Vector3<f64>) -> MatrixXx6<f64> {
-    let rinv = wrench_transfer_inverse(r);
-    jacobian.transpose() * rinv
-}
+use crate::transfer::reference_to_grip;
+use nalgebra::{DVector, Vector6};
 
 /// Tolerance on Σα (eq. 18) for l robots: `4 · l · ε`. Σα_min is declared above 1 (infeasible)
 /// only beyond it, and likewise Σα_max below 1; within it the bound vector itself is the answer.
@@ -98,164 +63,6 @@ impl Default for ReductionOptions {
     fn default() -> Self {
         Self {
             degeneracy_tol: Self::DEFAULT_DEGENERACY_TOL,
-        }
-    }
-}
-
-/// Which torque bound of a joint (eq. 7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TorqueBound {
-    /// τ_min.
-    Min,
-    /// τ_max.
-    Max,
-}
-
-/// What defines one end of the interval `[α_i,min, α_i,max]` (eq. 17).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AlphaBoundSource {
-    /// The share limit of eq. 11 (0 for α_min, 1 for α_max).
-    Share,
-    /// A joint's torque bound through eq. 14–15: at this end, `τ_ij` equals the named bound.
-    Joint {
-        /// Joint index j.
-        joint: usize,
-        /// Which torque bound of joint j.
-        bound: TorqueBound,
-    },
-}
-
-/// Why the zero-internal-force load distribution (eq. 18) has no solution. An answer, not an
-/// error: the trajectory must be replanned.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Infeasibility {
-    /// Eq. 16 is violated: `(V_iF)_j = 0` (within the degeneracy tolerance), so τ_ij = u_ij for
-    /// every α_i, and `u_ij` lies outside `[τ_min, τ_max]`.
-    BiasOutsideBounds {
-        /// Robot i.
-        robot: usize,
-        /// Joint j.
-        joint: usize,
-        /// `u_ij`.
-        bias: f64,
-        /// `(τ_min)_j`.
-        tau_min: f64,
-        /// `(τ_max)_j`.
-        tau_max: f64,
-        /// Which bound is violated.
-        violated: TorqueBound,
-    },
-    /// `α_i,min > α_i,max` (eq. 17): no share of F is admissible for robot i.
-    EmptyInterval {
-        /// Robot i.
-        robot: usize,
-        /// α_i,min.
-        alpha_min: f64,
-        /// α_i,max.
-        alpha_max: f64,
-        /// What defines α_i,min.
-        lower: AlphaBoundSource,
-        /// What defines α_i,max.
-        upper: AlphaBoundSource,
-    },
-    /// `Σ α_i,max < 1`: even at their largest shares the robots cannot carry F.
-    SumMaxBelowOne {
-        /// Σ α_i,max.
-        sum: f64,
-        /// `1 − Σ α_i,max` (> 0).
-        margin: f64,
-    },
-    /// `Σ α_i,min > 1`: the robots' smallest shares already exceed F.
-    SumMinAboveOne {
-        /// Σ α_i,min.
-        sum: f64,
-        /// `Σ α_i,min − 1` (> 0).
-        margin: f64,
-    },
-}
-
-impl std::fmt::Display for TorqueBound {
-    /// `tau_min` or `tau_max`.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            TorqueBound::Min => "tau_min",
-            TorqueBound::Max => "tau_max",
-        })
-    }
-}
-
-/// Words for what sets one end of `[α_i,min, α_i,max]`: `joint 2's tau_max`, or the share limit
-/// of eq. 11 (`alpha >= 0` at the lower end, `alpha <= 1` at the upper end).
-fn fmt_bound_source(
-    f: &mut std::fmt::Formatter<'_>,
-    source: AlphaBoundSource,
-    lower_end: bool,
-) -> std::fmt::Result {
-    match source {
-        AlphaBoundSource::Share if lower_end => f.write_str("the share limit alpha >= 0 (eq. 11)"),
-        AlphaBoundSource::Share => f.write_str("the share limit alpha <= 1 (eq. 11)"),
-        AlphaBoundSource::Joint { joint, bound } => write!(f, "joint {joint}'s {bound}"),
-    }
-}
-
-impl std::fmt::Display for Infeasibility {
-    /// Human-readable reason, naming robot and joint (0-based), e.g.
-    /// `robot 1: its share interval [alpha_min, alpha_max] = [0.7, 0.4] is empty (eq. 17): lower
-    /// end set by joint 2's tau_max, upper end by joint 4's tau_min`.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match *self {
-            Infeasibility::BiasOutsideBounds {
-                robot,
-                joint,
-                bias,
-                tau_min,
-                tau_max,
-                violated,
-            } => {
-                let (side, limit) = match violated {
-                    TorqueBound::Min => ("below", tau_min),
-                    TorqueBound::Max => ("above", tau_max),
-                };
-                let (bias, limit, tau_min, tau_max) =
-                    (Num(bias), Num(limit), Num(tau_min), Num(tau_max));
-                write!(
-                    f,
-                    "robot {robot}, joint {joint}: the load does not reach this joint ((V_i F)_j = 0, eq. 16), \
-                     and its bias torque u = {bias} is {side} {violated} = {limit} \
-                     (allowed [{tau_min}, {tau_max}])"
-                )
-            }
-            Infeasibility::EmptyInterval {
-                robot,
-                alpha_min,
-                alpha_max,
-                lower,
-                upper,
-            } => {
-                let (alpha_min, alpha_max) = (Num(alpha_min), Num(alpha_max));
-                write!(
-                    f,
-                    "robot {robot}: its share interval [alpha_min, alpha_max] = [{alpha_min}, {alpha_max}] \
-                     is empty (eq. 17): lower end set by "
-                )?;
-                fmt_bound_source(f, lower, true)?;
-                f.write_str(", upper end by ")?;
-                fmt_bound_source(f, upper, false)
-            }
-            Infeasibility::SumMaxBelowOne { sum, margin } => write!(
-                f,
-                "the robots cannot carry the load: their largest shares sum to only {} \
-                 (sum of alpha_max < 1 by {}, eq. 18)",
-                Num(sum),
-                Num(margin)
-            ),
-            Infeasibility::SumMinAboveOne { sum, margin } => write!(
-                f,
-                "the robots' smallest admissible shares sum to {}, more than the whole load \
-                 (sum of alpha_min > 1 by {}, eq. 18)",
-                Num(sum),
-                Num(margin)
-            ),
         }
     }
 }
@@ -307,14 +114,6 @@ impl ReducedProblem {
     /// True if there is no robot (never, for a reduced [`LoadProblem`]).
     pub fn is_empty(&self) -> bool {
         self.a.is_empty()
-    }
-
-    /// `Ok` if eq. 18 is feasible, else the reason.
-    pub fn feasibility(&self) -> Result<(), Infeasibility> {
-        match self.infeasibility {
-            None => Ok(()),
-            Some(r) => Err(r),
-        }
     }
 
     /// The reduced cost `Φ(α) = Σ a_i α_i² + b_i α_i + c_i` (eq. 12).
@@ -383,10 +182,29 @@ impl ReducedProblem {
         problem: &LoadProblem,
         options: &ReductionOptions,
     ) -> Result<(), SolverError> {
+        self.reduce_reusing(problem, options, &mut Vec::new())
+    }
+
+    /// [`Self::reduce`], taking the per-robot list of a sum reason
+    /// ([`Infeasibility::SumMaxBelowOne`], `SumMinAboveOne`) from `spare` and giving the previous
+    /// reason's list back to it, so that repeated reductions do not allocate.
+    pub(crate) fn reduce_reusing(
+        &mut self,
+        problem: &LoadProblem,
+        options: &ReductionOptions,
+        spare: &mut Vec<ShareLimit>,
+    ) -> Result<(), SolverError> {
         self.resize_for(problem);
         let f = *problem.wrench();
         self.wrench = f;
-        self.infeasibility = None;
+        if let Some(
+            Infeasibility::SumMaxBelowOne { mut limits, .. }
+            | Infeasibility::SumMinAboveOne { mut limits, .. },
+        ) = self.infeasibility.take()
+        {
+            limits.clear();
+            *spare = limits;
+        }
         let tol = options.degeneracy_tol;
         for (i, robot) in problem.robots().iter().enumerate() {
             // g = R_i⁻¹ F (eq. 4), closed form.
@@ -453,6 +271,7 @@ impl ReducedProblem {
                                 hi_src = AlphaBoundSource::Joint {
                                     joint: j,
                                     bound: TorqueBound::Max,
+                                    limit: tmax,
                                 };
                             }
                         }
@@ -463,6 +282,7 @@ impl ReducedProblem {
                                 lo_src = AlphaBoundSource::Joint {
                                     joint: j,
                                     bound: TorqueBound::Min,
+                                    limit: tmin,
                                 };
                             }
                         }
@@ -476,6 +296,7 @@ impl ReducedProblem {
                                 hi_src = AlphaBoundSource::Joint {
                                     joint: j,
                                     bound: TorqueBound::Min,
+                                    limit: tmin,
                                 };
                             }
                         }
@@ -486,6 +307,7 @@ impl ReducedProblem {
                                 lo_src = AlphaBoundSource::Joint {
                                     joint: j,
                                     bound: TorqueBound::Max,
+                                    limit: tmax,
                                 };
                             }
                         }
@@ -518,9 +340,14 @@ impl ReducedProblem {
                 });
             }
             if let Some((joint, violated)) = bias_violation {
+                let limit = match violated {
+                    TorqueBound::Min => robot.tau_min[joint],
+                    TorqueBound::Max => robot.tau_max[joint],
+                };
                 let src = AlphaBoundSource::Joint {
                     joint,
                     bound: violated,
+                    limit,
                 };
                 (lo, hi, lo_src, hi_src) = (1.0, 0.0, src, src);
                 if self.infeasibility.is_none() {
@@ -538,6 +365,7 @@ impl ReducedProblem {
                     robot: i,
                     alpha_min: lo,
                     alpha_max: hi,
+                    margin: lo - hi,
                     lower: lo_src,
                     upper: hi_src,
                 });
@@ -555,46 +383,28 @@ impl ReducedProblem {
             let tol = alpha_sum_tolerance(self.len());
             let smax: f64 = self.alpha_max.iter().sum();
             let smin: f64 = self.alpha_min.iter().sum();
+            // The per-robot ends go into the reused buffer (no allocation once it has grown).
+            let ends = |alpha: &[f64], source: &[AlphaBoundSource], mut limits: Vec<ShareLimit>| {
+                let each = alpha.iter().zip(source);
+                limits.extend(each.map(|(&alpha, &source)| ShareLimit { alpha, source }));
+                limits
+            };
             if smax < 1.0 - tol {
+                let limits = std::mem::take(spare);
                 self.infeasibility = Some(Infeasibility::SumMaxBelowOne {
                     sum: smax,
                     margin: 1.0 - smax,
+                    limits: ends(&self.alpha_max, &self.upper_source, limits),
                 });
             } else if smin > 1.0 + tol {
+                let limits = std::mem::take(spare);
                 self.infeasibility = Some(Infeasibility::SumMinAboveOne {
                     sum: smin,
                     margin: smin - 1.0,
+                    limits: ends(&self.alpha_min, &self.lower_source, limits),
                 });
             }
         }
         Ok(())
     }
-}
-
-/// Outcome of a reduced-QP back-end (Choi–Lee eq. 18).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ReducedStatus {
-    /// Solved; α was written. `multiplier` is the Lagrange multiplier λ of `Σ α = 1`, in the
-    /// convention `2 a_i α_i + b_i − λ ∈ −N_[α_min, α_max](α_i)` (KKT), if the back-end knows it.
-    Optimal {
-        /// λ.
-        multiplier: Option<f64>,
-    },
-    /// The back-end found eq. 18 infeasible.
-    Infeasible,
-}
-
-/// A solver of the reduced QP (Choi–Lee eq. 18): pluggable back-end of [`crate::LoadSolver`].
-pub trait ReducedQpSolver {
-    /// Short name for reports (e.g. "exact", "clarabel-reduced").
-    fn name(&self) -> &'static str;
-
-    /// Solve `min Σ a_i α_i² + b_i α_i  s.t.  Σ α_i = 1, α_min ≤ α ≤ α_max` on `reduced`'s data
-    /// (ignoring [`ReducedProblem::infeasibility`]: the back-end decides for itself), writing the
-    /// minimiser into `alpha` (length l).
-    fn solve_reduced(
-        &mut self,
-        reduced: &ReducedProblem,
-        alpha: &mut [f64],
-    ) -> Result<ReducedStatus, SolverError>;
 }
