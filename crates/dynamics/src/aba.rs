@@ -10,11 +10,11 @@
 //!    `a_i = a' + S_i q̈_i`.
 
 use crate::data::{Data, DimensionError, check_dims};
-use crate::model::Model;
-use crate::spatial::{
-    ArticulatedInertia, Motion, articulated_times_subspace, body_apply, joint_local_placement,
-    joint_motion, joint_project,
+use crate::joint::{
+    articulated_times_subspace, joint_local_placement, joint_motion, joint_project,
 };
+use crate::model::Model;
+use crate::spatial::{ArticulatedInertia, Motion};
 use nalgebra::{DVector, Vector3};
 
 /// Forward dynamics q̈ (rad/s², m/s²) into `data.qdd`, from `q`, `qd`, the joint torques `tau`
@@ -45,7 +45,7 @@ pub fn aba<'a>(
         };
         data.bias_acc[i] = v.cross(&vj);
         let body = &model.bodies[i];
-        data.bias_forces[i] = v.cross_force(&body_apply(body, &v));
+        data.bias_forces[i] = v.cross_force(&body.apply(&v));
         data.articulated[i] = ArticulatedInertia::from_inertia(body);
         data.velocities[i] = v;
         data.local_placements[i] = li;

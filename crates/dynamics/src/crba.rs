@@ -9,10 +9,9 @@
 //! Unlike Pinocchio's `crba` (upper triangle only), the **full symmetric** matrix is filled.
 
 use crate::data::{Data, DimensionError, check_dims};
+use crate::joint::{joint_local_placement, joint_world_placement, world_subspace};
 use crate::model::Model;
-use crate::spatial::{
-    SpatialInertia, joint_local_placement, joint_world_placement, world_subspace,
-};
+use crate::spatial::SpatialInertia;
 use nalgebra::DMatrix;
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose

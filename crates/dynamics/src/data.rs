@@ -6,7 +6,8 @@
 //! made for a model with as many joints) and returns a [`DimensionError`] rather than panicking —
 //! a handful of integer comparisons, not measurable next to the algorithms.
 
-use crate::model::{Model, Placement};
+use crate::model::Model;
+use crate::placement::Placement;
 use crate::spatial::{ArticulatedInertia, Force, Motion, SpatialInertia};
 use nalgebra::{DMatrix, DVector, Matrix6};
 use thiserror::Error;

@@ -14,8 +14,9 @@
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::jacobian::{ReferenceFrame, frame_jacobian};
 use crate::kinematics::frame_placement;
-use crate::model::{Model, Placement};
-use crate::spatial::{log3, skew};
+use crate::model::Model;
+use crate::placement::Placement;
+use crate::so3::{log3, skew};
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 use thiserror::Error;
 

@@ -11,8 +11,9 @@
 //! with `ReferenceFrame::Local` both blocks are rotated into the frame's own axes, `Rᵀ`.
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
+use crate::joint::{Axis, JointType};
 use crate::kinematics::{frame_world_placement, support_chain, support_kinematics};
-use crate::model::{Axis, JointType, Model};
+use crate::model::Model;
 use nalgebra::{DMatrix, Vector3};
 
 /// The axes in which a frame Jacobian (or a wrench, twist, acceleration) is expressed.

@@ -4,8 +4,9 @@
 //! transform of `spatial.rs`), visiting joints in model order (parents first).
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
-use crate::model::{Model, Placement};
-use crate::spatial::{joint_local_placement, joint_world_placement};
+use crate::joint::{joint_local_placement, joint_world_placement};
+use crate::model::Model;
+use crate::placement::Placement;
 
 /// Forward kinematics: fills `data.joint_placements` (world placement of every joint frame,
 /// m and rotation matrices) for the configuration `q`

@@ -6,7 +6,10 @@
 
 // Model and its construction.
 pub mod error;
+pub mod inertia;
+pub mod joint;
 pub mod model;
+pub mod placement;
 pub mod reduce;
 pub mod urdf;
 
@@ -21,6 +24,7 @@ pub mod ik;
 pub mod jacobian;
 pub mod kinematics;
 pub mod rnea;
+pub mod so3;
 pub mod spatial;
 
 pub use aba::*;
@@ -31,10 +35,13 @@ pub use diffkin::*;
 pub use drift::*;
 pub use error::*;
 pub use ik::*;
+pub use inertia::*;
 pub use jacobian::*;
+pub use joint::*;
 pub use kinematics::*;
 pub use model::*;
-pub use reduce::*;
+pub use placement::*;
 pub use rnea::*;
+pub use so3::*;
 pub use spatial::*;
 pub use urdf::*;

@@ -22,172 +22,12 @@
 
 use std::path::PathBuf;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
-/// A rigid transform `x_parent = rotation * x_child + translation`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Placement {
-    /// Rotation of the child frame's axes in the parent frame (columns = child axes).
-    pub rotation: Matrix3<f64>,
-    /// Origin of the child frame in the parent frame (m).
-    pub translation: Vector3<f64>,
-}
-
-impl Placement {
-    /// The identity placement.
-    pub fn identity() -> Self {
-        Self {
-            rotation: Matrix3::identity(),
-            translation: Vector3::zeros(),
-        }
-    }
-
-    /// Composition `self * other` (apply `other` first, then `self`).
-    pub fn compose(&self, other: &Placement) -> Placement {
-        Placement {
-            rotation: self.rotation * other.rotation,
-            translation: self.rotation * other.translation + self.translation,
-        }
-    }
-
-    /// How far this is from a rigid transform: `max(‖RᵀR − 1‖_max, |det R − 1|)`, `+∞` when
-    /// an entry of the rotation or the translation is not finite. Compare with
-    /// [`RIGID_TOLERANCE`].
-    pub fn rigid_deviation(&self) -> f64 {
-        let r = &self.rotation;
-        if !r
-            .iter()
-            .chain(self.translation.iter())
-            .all(|x| x.is_finite())
-        {
-            return f64::INFINITY;
-        }
-        rotation_deviation(r)
-    }
-
-    /// The inverse transform.
-    pub fn inverse(&self) -> Placement {
-        let rt = self.rotation.transpose();
-        Placement {
-            rotation: rt,
-            translation: -(rt * self.translation),
-        }
-    }
-}
-
-/// Largest deviation of a matrix from a rotation: `max(‖RᵀR − 1‖_max, |det R − 1|)`.
-pub fn rotation_deviation(r: &Matrix3<f64>) -> f64 {
-    (r.transpose() * r - Matrix3::identity())
-        .amax()
-        .max((r.determinant() - 1.0).abs())
-}
-
-/// Accepted [`Placement::rigid_deviation`] of a placement given by a user (a base, a grip, a
-/// waypoint). A matrix computed in floating point (products of rotations, a parsed file) is off
-/// by a few 1e-16; one written with few digits (0.7071 for √½) by ~1e-5 and would make a
-/// grasped object non-rigid. 1e-9 accepts the first and rejects the second.
-pub const RIGID_TOLERANCE: f64 = 1e-9;
-
-/// What the URDF said a moving joint is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum JointType {
-    /// Revolute with position limits.
-    Revolute,
-    /// Revolute without position limits (one angle in `q`).
-    Continuous,
-    /// Translation along the axis.
-    Prismatic,
-}
-
-/// The joint axis in the joint frame, specialised when it is a coordinate axis (most URDF
-/// joints turn about ±x, ±y or ±z; the algorithms use this to skip work).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Axis {
-    /// +x
-    X,
-    /// +y
-    Y,
-    /// +z
-    Z,
-    /// Any other unit vector (including -x, -y, -z), normalised.
-    Other(Vector3<f64>),
-}
-
-impl Axis {
-    /// The unit axis as a vector (joint frame).
-    pub fn vector(&self) -> Vector3<f64> {
-        match self {
-            Axis::X => Vector3::x(),
-            Axis::Y => Vector3::y(),
-            Axis::Z => Vector3::z(),
-            Axis::Other(v) => *v,
-        }
-    }
-}
-
-/// Position, velocity and effort limits of one joint. A bound that the URDF does not give is
-/// infinite (`f64::INFINITY` / `f64::NEG_INFINITY`), never zero.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JointLimits {
-    /// Lower position bound (rad or m); `-inf` for continuous joints.
-    pub lower: f64,
-    /// Upper position bound (rad or m); `+inf` for continuous joints.
-    pub upper: f64,
-    /// Velocity bound (rad/s or m/s), `+inf` when absent.
-    pub velocity: f64,
-    /// Effort bound (N·m or N), `+inf` when absent.
-    pub effort: f64,
-}
-
-/// One moving joint (one degree of freedom).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Joint {
-    /// URDF joint name.
-    pub name: String,
-    /// URDF type.
-    pub joint_type: JointType,
-    /// Index of the parent moving joint, `None` if the joint's parent link is welded to the world.
-    pub parent: Option<usize>,
-    /// Placement of this joint's frame (at `q = 0`) in the parent joint's frame (or in the world
-    /// frame when `parent` is `None`). Fixed joints between the two are folded in.
-    pub placement: Placement,
-    /// Unit joint axis in the joint frame.
-    pub axis: Axis,
-    /// Limits (infinite where absent).
-    pub limits: JointLimits,
-    /// URDF `<dynamics damping>` (stored, not used by RNEA/CRBA/ABA, as in Pinocchio).
-    pub damping: f64,
-    /// URDF `<dynamics friction>` (stored, not used by RNEA/CRBA/ABA).
-    pub friction: f64,
-    /// Name of the URDF child link of this joint.
-    pub child_link: String,
-    /// If the URDF joint had a `<mimic>` tag: the joint it mimics. It is loaded as an independent
-    /// joint regardless (Pinocchio's default).
-    pub mimic_of: Option<String>,
-}
-
-/// Rigid-body inertia: mass, centre of mass and rotational inertia about the centre of mass,
-/// all expressed in the frame of the joint that carries the body.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Inertia {
-    /// Mass (kg), ≥ 0.
-    pub mass: f64,
-    /// Centre of mass (m), in the carrying joint's frame.
-    pub com: Vector3<f64>,
-    /// Rotational inertia about the centre of mass (kg·m²), axes of the carrying joint's frame.
-    pub inertia: Matrix3<f64>,
-}
-
-impl Inertia {
-    /// A massless body.
-    pub fn zero() -> Self {
-        Self {
-            mass: 0.0,
-            com: Vector3::zeros(),
-            inertia: Matrix3::zeros(),
-        }
-    }
-}
+use crate::error::{ModelError, did_you_mean};
+use crate::inertia::Inertia;
+use crate::joint::Joint;
+use crate::placement::Placement;
 
 /// What a frame was in the URDF.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -352,4 +192,38 @@ impl Model {
     pub fn total_mass(&self) -> f64 {
         self.moving_mass() + self.universe_inertia.mass
     }
+
+    /// Index of the frame called `name` (see [`Model::frame_index`] for the link-first rule),
+    /// or [`ModelError::UnknownFrame`].
+    pub fn find_frame(&self, name: &str) -> Result<usize, ModelError> {
+        self.frame_index(name)
+            .ok_or_else(|| ModelError::UnknownFrame {
+                robot: self.name.clone(),
+                name: name.to_string(),
+                hint: did_you_mean(name, self.frames.iter().map(|f| f.name.as_str())),
+            })
+    }
+
+    /// Index of the moving joint called `name`, or [`ModelError::UnknownJoint`] (a fixed
+    /// joint is not a joint of the model: it is a frame).
+    pub fn find_joint(&self, name: &str) -> Result<usize, ModelError> {
+        self.joint_index(name)
+            .ok_or_else(|| ModelError::UnknownJoint {
+                robot: self.name.clone(),
+                name: name.to_string(),
+                hint: did_you_mean(name, self.joints.iter().map(|j| j.name.as_str())),
+            })
+    }
+}
+
+/// `subtree_end[i]` for joints in depth-first order with `parent[i] < i`.
+pub(crate) fn compute_subtree_end(joints: &[Joint]) -> Vec<usize> {
+    let n = joints.len();
+    let mut end: Vec<usize> = (1..=n).collect();
+    for i in (0..n).rev() {
+        if let Some(p) = joints[i].parent {
+            end[p] = end[p].max(end[i]);
+        }
+    }
+    end
 }

@@ -20,9 +20,9 @@
 //!   rebuilt. A [`Diagnostic`] records each locked joint and its value.
 
 use crate::error::ModelError;
-use crate::model::{Collision, Diagnostic, Frame, FrameKind, Joint, Model, Placement};
-use crate::spatial::joint_local_placement;
-use crate::urdf::{add_body, compute_subtree_end, transform_inertia};
+use crate::joint::{Joint, joint_local_placement};
+use crate::model::{Collision, Diagnostic, Frame, FrameKind, Model, compute_subtree_end};
+use crate::placement::Placement;
 
 impl Model {
     /// A new model with the joints named in `locked` frozen at the given values (rad or m,
@@ -86,10 +86,10 @@ impl Model {
                 Some(q) => {
                     // `placement · J(q)`, the joint frame at `q` in its old parent's frame.
                     let x = x_parent.compose(&joint_local_placement(j, q));
-                    let body = transform_inertia(&x, &self.bodies[i]);
+                    let body = self.bodies[i].transformed(&x);
                     match carrier {
-                        Some(k) => add_body(&mut bodies[k], &body),
-                        None => add_body(&mut universe, &body),
+                        Some(k) => bodies[k].merge(&body),
+                        None => universe.merge(&body),
                     }
                     attach.push((carrier, x));
                 }
@@ -169,9 +169,4 @@ fn rehome(
         }
         None => (None, *placement),
     }
-}
-
-/// Free-function form of [`Model::reduced`], named after Pinocchio's `buildReducedModel`.
-pub fn build_reduced_model(model: &Model, locked: &[(&str, f64)]) -> Result<Model, ModelError> {
-    model.reduced(locked)
 }

@@ -11,10 +11,9 @@
 //! (N·m for revolute, N for prismatic joints).
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
+use crate::joint::{joint_local_placement, joint_motion, joint_project};
 use crate::model::Model;
-use crate::spatial::{
-    Force, Motion, body_apply, joint_local_placement, joint_motion, joint_project,
-};
+use crate::spatial::{Force, Motion};
 use nalgebra::{DVector, Vector3, Vector6};
 
 /// A wrench that **the robot applies to its environment** (e.g. to the grasped object) at a
@@ -121,9 +120,9 @@ pub(crate) fn rnea_core(
             a += joint_motion(j, qdd[i]);
         }
         let body = &model.bodies[i];
-        let mut f = body_apply(body, &a);
+        let mut f = body.apply(&a);
         if qd.is_some() {
-            f += v.cross_force(&body_apply(body, &v));
+            f += v.cross_force(&body.apply(&v));
         }
         data.forces[i] = f;
         data.velocities[i] = v;

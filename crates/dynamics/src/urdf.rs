@@ -134,11 +134,13 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use xml::{Element, Xml};
 
-use crate::error::{ModelError, did_you_mean};
+use crate::error::ModelError;
+use crate::inertia::Inertia;
+use crate::joint::{Axis, Joint, JointLimits, JointType};
 use crate::model::{
-    Axis, Collision, Diagnostic, Frame, FrameKind, Geometry, Inertia, Joint, JointLimits,
-    JointType, Link, Model, Placement,
+    Collision, Diagnostic, Frame, FrameKind, Geometry, Link, Model, compute_subtree_end,
 };
+use crate::placement::Placement;
 
 /// Largest length (m) the loader accepts in `<origin xyz>` and geometry dimensions.
 pub const MAX_LENGTH: f64 = 1e6;
@@ -260,28 +262,6 @@ impl Model {
     /// Loads a fixed-base model from URDF text, resolving relative mesh paths against `dir`.
     pub fn from_urdf_str_in(urdf: &str, dir: impl AsRef<Path>) -> Result<Model, ModelError> {
         load_urdf(urdf, Some(dir.as_ref()))
-    }
-
-    /// Index of the frame called `name` (see [`Model::frame_index`] for the link-first rule),
-    /// or [`ModelError::UnknownFrame`].
-    pub fn find_frame(&self, name: &str) -> Result<usize, ModelError> {
-        self.frame_index(name)
-            .ok_or_else(|| ModelError::UnknownFrame {
-                robot: self.name.clone(),
-                name: name.to_string(),
-                hint: did_you_mean(name, self.frames.iter().map(|f| f.name.as_str())),
-            })
-    }
-
-    /// Index of the moving joint called `name`, or [`ModelError::UnknownJoint`] (a fixed
-    /// joint is not a joint of the model: it is a frame).
-    pub fn find_joint(&self, name: &str) -> Result<usize, ModelError> {
-        self.joint_index(name)
-            .ok_or_else(|| ModelError::UnknownJoint {
-                robot: self.name.clone(),
-                name: name.to_string(),
-                hint: did_you_mean(name, self.joints.iter().map(|j| j.name.as_str())),
-            })
     }
 }
 
@@ -1179,29 +1159,6 @@ fn pose_to_placement(pose: &urdf_rs::Pose) -> Placement {
     }
 }
 
-/// The inertia `body` (expressed in frame B) expressed in frame A, where `x_a = placement * x_b`.
-pub(crate) fn transform_inertia(placement: &Placement, body: &Inertia) -> Inertia {
-    let r = &placement.rotation;
-    Inertia {
-        mass: body.mass,
-        com: r * body.com + placement.translation,
-        inertia: r * body.inertia * r.transpose(),
-    }
-}
-
-/// Adds `b` to `a` (both in the same frame): combined mass, centre of mass, and rotational
-/// inertia about the combined centre of mass (parallel-axis theorem), written as Pinocchio's
-/// `Inertia::operator+=`: `I = Ia + Ib + (ma mb / m) (|d|² E − d dᵀ)`, `d = ca − cb`.
-pub(crate) fn add_inertia(a: &mut Inertia, b: &Inertia) {
-    let m = a.mass + b.mass;
-    let m_inv = 1.0 / m.max(f64::EPSILON);
-    let d = a.com - b.com;
-    a.com = a.com * (a.mass * m_inv) + b.com * (b.mass * m_inv);
-    let k = a.mass * b.mass * m_inv;
-    a.inertia += b.inertia + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * k;
-    a.mass = m;
-}
-
 /// Validates and converts a link's `<inertial>` into its inertia in link frame.
 fn link_inertia(
     link: &urdf_rs::Link,
@@ -1249,14 +1206,12 @@ fn link_inertia(
         });
     }
     let origin = pose_to_placement(&i.origin);
-    Ok(transform_inertia(
-        &origin,
-        &Inertia {
-            mass,
-            com: Vector3::zeros(),
-            inertia: tensor,
-        },
-    ))
+    Ok(Inertia {
+        mass,
+        com: Vector3::zeros(),
+        inertia: tensor,
+    }
+    .transformed(&origin))
 }
 
 fn joint_axis(joint: &urdf_rs::Joint) -> Result<Axis, ModelError> {
@@ -1426,7 +1381,7 @@ fn build(
     let mut carrier: Vec<Option<(Option<usize>, Placement)>> = vec![None; robot.links.len()];
     carrier[root] = Some((None, Placement::identity()));
     let root_inertia = link_inertia(&robot.links[root], options, &mut diagnostics)?;
-    add_body(&mut universe, &root_inertia);
+    universe.merge(&root_inertia);
     let mut links: Vec<Link> = Vec::with_capacity(robot.links.len());
     links.push(Link {
         name: robot.links[root].name.clone(),
@@ -1458,10 +1413,10 @@ fn build(
         let child_name = robot.links[c].name.clone();
         if j.joint_type == urdf_rs::JointType::Fixed {
             carrier[c] = Some((parent_carrier, origin));
-            let body = transform_inertia(&origin, &inertia);
+            let body = inertia.transformed(&origin);
             match parent_carrier {
-                Some(k) => add_body(&mut bodies[k], &body),
-                None => add_body(&mut universe, &body),
+                Some(k) => bodies[k].merge(&body),
+                None => universe.merge(&body),
             }
             frames.push(Frame {
                 name: j.name.clone(),
@@ -1619,13 +1574,6 @@ fn push_collisions(
     Ok(())
 }
 
-/// Adds a body unless it is exactly massless and inertialess (which would only add rounding).
-pub(crate) fn add_body(to: &mut Inertia, body: &Inertia) {
-    if body.mass != 0.0 || body.inertia != Matrix3::zeros() {
-        add_inertia(to, body);
-    }
-}
-
 /// Follows parent joints from link `start` (which is not connected to the root) until a link
 /// repeats: that joint is on a cycle.
 fn find_cycle(
@@ -1653,16 +1601,4 @@ fn find_cycle(
         seen[link] = true;
         link = joint_links[j].0;
     }
-}
-
-/// `subtree_end[i]` for joints in depth-first order with `parent[i] < i`.
-pub(crate) fn compute_subtree_end(joints: &[Joint]) -> Vec<usize> {
-    let n = joints.len();
-    let mut end: Vec<usize> = (1..=n).collect();
-    for i in (0..n).rev() {
-        if let Some(p) = joints[i].parent {
-            end[p] = end[p].max(end[i]);
-        }
-    }
-    end
 }

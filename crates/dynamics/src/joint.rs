@@ -1,0 +1,222 @@
+//! Joints: what a moving joint is ([`Joint`], [`JointType`], [`Axis`], [`JointLimits`]) and its
+//! model, specialised by type and axis — the joint transform `J(q)` (Featherstone Table 4.1:
+//! rotation `Rot(axis, q)` or translation `axis · q`), the motion subspace `S` (`(0, a)`
+//! revolute, `(a, 0)` prismatic, linear first) and its uses in the algorithms.
+
+use crate::placement::Placement;
+use crate::so3::{axis_rotation, sin_cos};
+use crate::spatial::{ArticulatedInertia, Force, Motion};
+use nalgebra::{Matrix3, Vector3};
+
+/// What the URDF said a moving joint is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointType {
+    /// Revolute with position limits.
+    Revolute,
+    /// Revolute without position limits (one angle in `q`).
+    Continuous,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+/// The joint axis in the joint frame, specialised when it is a coordinate axis (most URDF
+/// joints turn about ±x, ±y or ±z; the algorithms use this to skip work).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Axis {
+    /// +x
+    X,
+    /// +y
+    Y,
+    /// +z
+    Z,
+    /// Any other unit vector (including -x, -y, -z), normalised.
+    Other(Vector3<f64>),
+}
+
+impl Axis {
+    /// The unit axis as a vector (joint frame).
+    pub fn vector(&self) -> Vector3<f64> {
+        match self {
+            Axis::X => Vector3::x(),
+            Axis::Y => Vector3::y(),
+            Axis::Z => Vector3::z(),
+            Axis::Other(v) => *v,
+        }
+    }
+}
+
+/// Position, velocity and effort limits of one joint. A bound that the URDF does not give is
+/// infinite (`f64::INFINITY` / `f64::NEG_INFINITY`), never zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lower position bound (rad or m); `-inf` for continuous joints.
+    pub lower: f64,
+    /// Upper position bound (rad or m); `+inf` for continuous joints.
+    pub upper: f64,
+    /// Velocity bound (rad/s or m/s), `+inf` when absent.
+    pub velocity: f64,
+    /// Effort bound (N·m or N), `+inf` when absent.
+    pub effort: f64,
+}
+
+/// One moving joint (one degree of freedom).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    /// URDF joint name.
+    pub name: String,
+    /// URDF type.
+    pub joint_type: JointType,
+    /// Index of the parent moving joint, `None` if the joint's parent link is welded to the world.
+    pub parent: Option<usize>,
+    /// Placement of this joint's frame (at `q = 0`) in the parent joint's frame (or in the world
+    /// frame when `parent` is `None`). Fixed joints between the two are folded in.
+    pub placement: Placement,
+    /// Unit joint axis in the joint frame.
+    pub axis: Axis,
+    /// Limits (infinite where absent).
+    pub limits: JointLimits,
+    /// URDF `<dynamics damping>` (stored, not used by RNEA/CRBA/ABA, as in Pinocchio).
+    pub damping: f64,
+    /// URDF `<dynamics friction>` (stored, not used by RNEA/CRBA/ABA).
+    pub friction: f64,
+    /// Name of the URDF child link of this joint.
+    pub child_link: String,
+    /// If the URDF joint had a `<mimic>` tag: the joint it mimics. It is loaded as an independent
+    /// joint regardless (Pinocchio's default).
+    pub mimic_of: Option<String>,
+}
+
+/// Placement of joint `j`'s frame in its parent frame at position `q`:
+/// `placement · J(q)` with `J(q)` the rotation `Rot(axis, q)` (revolute/continuous) or the
+/// translation `axis · q` (prismatic). Coordinate axes take two-column shortcuts.
+#[inline(always)]
+pub(crate) fn joint_local_placement(j: &Joint, q: f64) -> Placement {
+    let pl = &j.placement;
+    match j.joint_type {
+        JointType::Prismatic => Placement {
+            rotation: pl.rotation,
+            translation: pl.translation + pl.rotation * (j.axis.vector() * q),
+        },
+        JointType::Revolute | JointType::Continuous => {
+            let (s, c) = sin_cos(q);
+            Placement {
+                rotation: rotate_about_axis(&pl.rotation, &j.axis, s, c),
+                translation: pl.translation,
+            }
+        }
+    }
+}
+
+/// World placement of joint `j`'s frame, `parent · placement · J(q)`, computed as
+/// `(R_parent R_placement) Rot(axis, q)` so that an identity placement rotation (most URDF
+/// joints) skips a 3×3 product and the joint rotation touches two columns only.
+#[inline(always)]
+pub(crate) fn joint_world_placement(j: &Joint, parent: &Placement, q: f64) -> Placement {
+    let pl = &j.placement;
+    let base = if pl.rotation == Matrix3::identity() {
+        parent.rotation
+    } else {
+        parent.rotation * pl.rotation
+    };
+    let translation = parent.rotation * pl.translation + parent.translation;
+    match j.joint_type {
+        JointType::Prismatic => Placement {
+            translation: translation + base * (j.axis.vector() * q),
+            rotation: base,
+        },
+        JointType::Revolute | JointType::Continuous => {
+            let (s, c) = sin_cos(q);
+            Placement {
+                rotation: rotate_about_axis(&base, &j.axis, s, c),
+                translation,
+            }
+        }
+    }
+}
+
+/// `r · Rot(axis, angle)` given `(sin, cos)` of the angle; coordinate axes mix two columns.
+#[inline(always)]
+fn rotate_about_axis(r: &Matrix3<f64>, axis: &Axis, s: f64, c: f64) -> Matrix3<f64> {
+    match axis {
+        Axis::X => {
+            let c1 = r.column(1);
+            let c2 = r.column(2);
+            let n1 = c1 * c + c2 * s;
+            let n2 = c2 * c - c1 * s;
+            Matrix3::from_columns(&[r.column(0).into_owned(), n1, n2])
+        }
+        Axis::Y => {
+            let c0 = r.column(0);
+            let c2 = r.column(2);
+            let n0 = c0 * c - c2 * s;
+            let n2 = c0 * s + c2 * c;
+            Matrix3::from_columns(&[n0, r.column(1).into_owned(), n2])
+        }
+        Axis::Z => {
+            let c0 = r.column(0);
+            let c1 = r.column(1);
+            let n0 = c0 * c + c1 * s;
+            let n1 = c1 * c - c0 * s;
+            Matrix3::from_columns(&[n0, n1, r.column(2).into_owned()])
+        }
+        Axis::Other(a) => r * axis_rotation(a, s, c),
+    }
+}
+
+/// The joint motion `S q̇` in the joint frame (`S = (0, a)` revolute, `(a, 0)` prismatic).
+#[inline(always)]
+pub(crate) fn joint_motion(j: &Joint, qd: f64) -> Motion {
+    let a = j.axis.vector() * qd;
+    match j.joint_type {
+        JointType::Prismatic => Motion::new(a, Vector3::zeros()),
+        _ => Motion::new(Vector3::zeros(), a),
+    }
+}
+
+/// `Sᵀ f` for the joint's motion subspace in the joint frame (one component for x/y/z axes).
+#[inline(always)]
+pub(crate) fn joint_project(j: &Joint, f: &Force) -> f64 {
+    let v = match j.joint_type {
+        JointType::Prismatic => &f.linear,
+        _ => &f.angular,
+    };
+    match j.axis {
+        Axis::X => v.x,
+        Axis::Y => v.y,
+        Axis::Z => v.z,
+        Axis::Other(a) => a.dot(v),
+    }
+}
+
+/// `I S` (a force-like 6-vector) for an articulated inertia `I` and the joint's subspace `S`.
+#[inline(always)]
+pub(crate) fn articulated_times_subspace(j: &Joint, ia: &ArticulatedInertia) -> Force {
+    match j.joint_type {
+        JointType::Prismatic => {
+            let a = j.axis.vector();
+            Force::new(ia.a * a, ia.b.tr_mul(&a))
+        }
+        _ => match j.axis {
+            Axis::X => Force::new(ia.b.column(0).into_owned(), ia.c.column(0).into_owned()),
+            Axis::Y => Force::new(ia.b.column(1).into_owned(), ia.c.column(1).into_owned()),
+            Axis::Z => Force::new(ia.b.column(2).into_owned(), ia.c.column(2).into_owned()),
+            Axis::Other(a) => Force::new(ia.b * a, ia.c * a),
+        },
+    }
+}
+
+/// The joint's motion subspace column `S` expressed in world coordinates (at the world origin)
+/// given the joint's world placement `x`: revolute `(p × R a, R a)`, prismatic `(R a, 0)`.
+#[inline(always)]
+pub(crate) fn world_subspace(j: &Joint, x: &Placement) -> Motion {
+    let ra = match j.axis {
+        Axis::X => x.rotation.column(0).into_owned(),
+        Axis::Y => x.rotation.column(1).into_owned(),
+        Axis::Z => x.rotation.column(2).into_owned(),
+        Axis::Other(a) => x.rotation * a,
+    };
+    match j.joint_type {
+        JointType::Prismatic => Motion::new(ra, Vector3::zeros()),
+        _ => Motion::new(x.translation.cross(&ra), ra),
+    }
+}

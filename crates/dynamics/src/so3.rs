@@ -1,0 +1,169 @@
+//! Scalar and SO(3) helpers: a fast `(sin, cos)`, the skew matrix, Rodrigues' formula, the
+//! SO(3) exponential and logarithm, and how far a matrix is from a rotation.
+
+use nalgebra::{Matrix3, Vector3};
+
+/// The skew-symmetric matrix `[a]` with `[a] b = a × b`.
+#[inline(always)]
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// Largest deviation of a matrix from a rotation: `max(‖RᵀR − 1‖_max, |det R − 1|)`.
+pub fn rotation_deviation(r: &Matrix3<f64>) -> f64 {
+    (r.transpose() * r - Matrix3::identity())
+        .amax()
+        .max((r.determinant() - 1.0).abs())
+}
+
+/// `(sin x, cos x)` in pure Rust (fdlibm's kernels, Cody–Waite reduction by π/2 in three
+/// 33-bit parts), accurate to ~1 ulp for |x| < 2²⁰; larger or non-finite arguments fall back to
+/// `f64::sin_cos`. Why not `f64::sin_cos`: glibc's `sincos` (its FMA/AVX variant) costs
+/// ~50 ns per call here when called from SSE2 code (a third of CRBA's time on a UR5), this
+/// inlines to ~20 multiply-adds.
+#[inline(always)]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
+    const PIO2_1: f64 = 1.5707963267341256;
+    const PIO2_2: f64 = 6.077100506303966e-11;
+    const PIO2_3: f64 = 2.0222662487111665e-21;
+    const PIO2_3T: f64 = 8.4784276603689e-32;
+    // Also catches NaN and ±∞ (`is_finite` alone would not bound |n|).
+    if x.is_nan() || x.abs() >= 1_048_576.0 {
+        return x.sin_cos();
+    }
+    // Round to nearest by the 1.5·2⁵² trick (`f64::round` is a libm call without SSE4.1).
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let n = (x * FRAC_2_PI + SHIFTER) - SHIFTER;
+    // n·PIO2_k is exact (|n| < 2²⁰, each part has 33 significant bits).
+    let r = (((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_3) - n * PIO2_3T;
+    let z = r * r;
+    // fdlibm __kernel_sin / __kernel_cos on [−π/4, π/4].
+    const S1: f64 = -0.16666666666666632;
+    const S2: f64 = 0.00833333333332249;
+    const S3: f64 = -0.0001984126982985795;
+    const S4: f64 = 2.7557313707070068e-06;
+    const S5: f64 = -2.5050760253406863e-08;
+    const S6: f64 = 1.58969099521155e-10;
+    const C1: f64 = 0.0416666666666666;
+    const C2: f64 = -0.001388888888887411;
+    const C3: f64 = 2.480158728947673e-05;
+    const C4: f64 = -2.7557314351390663e-07;
+    const C5: f64 = 2.087572321298175e-09;
+    const C6: f64 = -1.1359647557788195e-11;
+    let ps = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+    let sin_r = r + (z * r) * (S1 + z * ps);
+    let pc = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let cos_r = w + (((1.0 - w) - hz) + z * pc);
+    // Quadrant k: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s). Random angles make a
+    // `match` here mispredict; selects and sign tables compile without branches.
+    const SIN_SIGN: [f64; 4] = [1.0, 1.0, -1.0, -1.0];
+    const COS_SIGN: [f64; 4] = [1.0, -1.0, -1.0, 1.0];
+    let k = ((n as i64) & 3) as usize;
+    let swap = k & 1 == 1;
+    let a = if swap { cos_r } else { sin_r };
+    let b = if swap { sin_r } else { cos_r };
+    (a * SIN_SIGN[k], b * COS_SIGN[k])
+}
+
+/// Rodrigues' formula `1 + sin q [a] + (1 − cos q) [a]²` for a unit axis `a`.
+#[inline]
+pub(crate) fn axis_rotation(a: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+    let k = skew(a);
+    Matrix3::identity() + k * s + (k * k) * (1.0 - c)
+}
+
+/// The rotation matrix `exp([φ]) = 1 + (sin θ/θ) [φ] + ((1 − cos θ)/θ²) [φ]²`, `θ = |φ|`
+/// (Rodrigues' formula; the SO(3) exponential, inverse of
+/// [`log3`] for `θ ≤ π`). `(1 − cos θ)/θ²` is computed as
+/// `½ (sin(θ/2)/(θ/2))²`, which has no cancellation for small θ.
+pub fn exp3(phi: &Vector3<f64>) -> Matrix3<f64> {
+    let theta = phi.norm();
+    if theta == 0.0 {
+        return Matrix3::identity();
+    }
+    let half = 0.5 * theta;
+    let sinc_half = half.sin() / half;
+    let k = skew(phi);
+    Matrix3::identity() + k * (theta.sin() / theta) + (k * k) * (0.5 * sinc_half * sinc_half)
+}
+
+/// The rotation vector `θ a` of a rotation matrix (SO(3) logarithm, `|θ| ≤ π`), through the
+/// unit quaternion `(w, v)` with `w ≥ 0`: `θ a = 2 atan2(|v|, w) v / |v|`, which stays accurate
+/// near 0 and near π (unlike `acos((tr R − 1)/2)`).
+pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(*r),
+    );
+    let (mut w, mut v) = (q.w, q.imag());
+    if w < 0.0 {
+        w = -w;
+        v = -v;
+    }
+    let s = v.norm();
+    if s < 1e-300 {
+        return Vector3::zeros();
+    }
+    v * (2.0 * s.atan2(w) / s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sin_cos_matches_libm() {
+        let mut worst: f64 = 0.0;
+        let mut x = -1000.0f64;
+        while x < 1000.0 {
+            for y in [x, x * 1e-3, x * 1e-9, x * 1e3] {
+                let (s, c) = sin_cos(y);
+                let (s0, c0) = y.sin_cos();
+                worst = worst.max((s - s0).abs()).max((c - c0).abs());
+            }
+            x += 0.000_913_7;
+        }
+        // A few ulps of 1: the kernels are fdlibm's, only the reduction differs.
+        assert!(worst < 4.0 * f64::EPSILON, "worst {worst:e}");
+        for k in -40..40 {
+            // Near multiples of π/2 the small result keeps its relative accuracy.
+            let y = k as f64 * std::f64::consts::FRAC_PI_2;
+            let (s, c) = sin_cos(y);
+            let (s0, c0) = y.sin_cos();
+            assert!(
+                (s - s0).abs() <= 4.0 * f64::EPSILON * s0.abs(),
+                "{k}: {s:e} {s0:e}"
+            );
+            assert!(
+                (c - c0).abs() <= 4.0 * f64::EPSILON * c0.abs(),
+                "{k}: {c:e} {c0:e}"
+            );
+        }
+        assert!(sin_cos(f64::NAN).0.is_nan());
+        assert_eq!(sin_cos(1e300), 1e300f64.sin_cos());
+    }
+
+    #[test]
+    fn log3_inverts_exp() {
+        for (k, w) in [
+            Vector3::new(0.3, -0.2, 0.1),
+            Vector3::new(1e-9, 2e-9, -1e-9),
+            Vector3::new(0.0, 0.0, 3.1),
+            Vector3::new(-1.0, 2.0, 0.5).normalize() * (std::f64::consts::PI - 1e-7),
+            Vector3::new(2.0, -1.0, 0.0),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let r = *nalgebra::Rotation3::from_scaled_axis(*w).matrix();
+            let got = log3(&r);
+            assert!(
+                (got - w).norm() <= 1e-9 * w.norm().max(1e-9),
+                "{k}: {got} vs {w}"
+            );
+        }
+        assert_eq!(log3(&Matrix3::identity()), Vector3::zeros());
+    }
+}
