@@ -978,7 +978,7 @@ fn jacobian_derivative(
     // ṗ = Σ over the chain of the linear Jacobian columns times q̇.
     let mut p_dot = Vector3::zeros();
     for &k in chain {
-        let x = &data.joint_placements[k];
+        let x = &data.world_from_joint[k];
         let a = x.rotation * model.joints[k].axis.vector();
         p_dot += match model.joints[k].joint_type {
             JointType::Prismatic => a * qd[k],
@@ -991,7 +991,7 @@ fn jacobian_derivative(
     let mut w = Vector3::zeros();
     let mut previous: Option<(Vector3<f64>, Vector3<f64>)> = None;
     for &k in chain {
-        let x = &data.joint_placements[k];
+        let x = &data.world_from_joint[k];
         let joint = &model.joints[k];
         let a = x.rotation * joint.axis.vector();
         let o = x.translation;

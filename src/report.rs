@@ -232,7 +232,7 @@ fn replay_json(config: &RunConfig, out: &RunOutput) -> Result<(String, ReplayNot
             let m = match col.parent_joint {
                 Some(j) => rc
                     .base
-                    .compose(&data[i].joint_placements[j])
+                    .compose(&data[i].world_from_joint[j])
                     .compose(&col.placement),
                 None => rc.base.compose(&col.placement),
             };

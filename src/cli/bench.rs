@@ -176,7 +176,7 @@ pub fn measure(
     };
     let mut fk = |i: usize, d: &mut Data| {
         let _ = forward_kinematics(model, d, black_box(&s.q[i]));
-        d.joint_placements[0].translation.x
+        d.world_from_joint[0].translation.x
     };
     let mut jac = |i: usize, d: &mut Data| {
         frame_jacobian(

@@ -40,46 +40,46 @@ pub fn aba<'a>(
         let li = joint_local_placement(j, q[i]);
         let vj = joint_motion(j, qd[i]);
         let v = match j.parent {
-            Some(p) => li.act_inv_motion(&data.velocities[p]) + vj,
+            Some(p) => li.act_inv_motion(&data.velocity_in_joint[p]) + vj,
             None => vj,
         };
-        data.bias_acc[i] = v.cross(&vj);
+        data.bias_acceleration_in_joint[i] = v.cross(&vj);
         let body = &model.bodies[i];
-        data.bias_forces[i] = v.cross_force(&body.apply(&v));
-        data.articulated[i] = ArticulatedInertia::from_inertia(body);
-        data.velocities[i] = v;
-        data.local_placements[i] = li;
+        data.bias_force_in_joint[i] = v.cross_force(&body.apply(&v));
+        data.articulated_in_joint[i] = ArticulatedInertia::from_inertia(body);
+        data.velocity_in_joint[i] = v;
+        data.parent_from_joint[i] = li;
     }
     for i in (0..n).rev() {
         let j = &model.joints[i];
-        let u = articulated_times_subspace(j, &data.articulated[i]);
+        let u = articulated_times_subspace(j, &data.articulated_in_joint[i]);
         let inv_d = 1.0 / joint_project(j, &u);
-        let ui = tau[i] - joint_project(j, &data.bias_forces[i]);
-        data.aba_u[i] = u;
+        let ui = tau[i] - joint_project(j, &data.bias_force_in_joint[i]);
+        data.aba_u_in_joint[i] = u;
         data.aba_inv_d[i] = inv_d;
         data.aba_tau[i] = ui;
         if let Some(p) = j.parent {
-            let mut ia = data.articulated[i];
+            let mut ia = data.articulated_in_joint[i];
             ia.sub_rank_one(&u, inv_d);
-            let pa = data.bias_forces[i] + ia.apply(&data.bias_acc[i]) + u * (ui * inv_d);
-            let li = &data.local_placements[i];
+            let pa = data.bias_force_in_joint[i] + ia.apply(&data.bias_acceleration_in_joint[i]) + u * (ui * inv_d);
+            let li = &data.parent_from_joint[i];
             let t = ia.transformed(li);
-            data.articulated[p] += t;
+            data.articulated_in_joint[p] += t;
             let fp = li.act_force(&pa);
-            data.bias_forces[p] += fp;
+            data.bias_force_in_joint[p] += fp;
         }
     }
     let a0 = Motion::new(-gravity, Vector3::zeros());
     for i in 0..n {
         let j = &model.joints[i];
-        let li = &data.local_placements[i];
+        let li = &data.parent_from_joint[i];
         let a = match j.parent {
-            Some(p) => li.act_inv_motion(&data.accelerations[p]),
+            Some(p) => li.act_inv_motion(&data.acceleration_in_joint[p]),
             None => li.act_inv_motion(&a0),
-        } + data.bias_acc[i];
-        let qddi = (data.aba_tau[i] - a.dot(&data.aba_u[i])) * data.aba_inv_d[i];
+        } + data.bias_acceleration_in_joint[i];
+        let qddi = (data.aba_tau[i] - a.dot(&data.aba_u_in_joint[i])) * data.aba_inv_d[i];
         data.qdd[i] = qddi;
-        data.accelerations[i] = a + joint_motion(j, qddi);
+        data.acceleration_in_joint[i] = a + joint_motion(j, qddi);
     }
     Ok(&data.qdd)
 }

@@ -22,7 +22,8 @@ use crate::spatial::{Force, Motion, SpatialInertia};
 use nalgebra::{DMatrix, Matrix6};
 
 /// Coriolis matrix `C(q, q̇)` (N·m·s/rad, …) into `data.coriolis`, such that `C(q, q̇) q̇` is
-/// `H(q, q̇)` of Choi–Lee eq. 1 and `Ḋ − 2C` is skew-symmetric. Fills `data.joint_placements`.
+/// `H(q, q̇)` of Choi–Lee eq. 1 and `Ḋ − 2C` is skew-symmetric. Fills `data.world_from_joint` and
+/// `data.velocity_in_world`.
 pub fn coriolis_matrix<'a>(
     model: &Model,
     data: &'a mut Data,
@@ -34,35 +35,34 @@ pub fn coriolis_matrix<'a>(
     // Placements (a serial chain of 3×3 products) first; the per-body work is independent
     // and pipelines in the following loops.
     for (i, j) in model.joints.iter().enumerate() {
-        data.joint_placements[i] = match j.parent {
-            Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
+        data.world_from_joint[i] = match j.parent {
+            Some(p) => joint_world_placement(j, &data.world_from_joint[p], q[i]),
             None => joint_local_placement(j, q[i]),
         };
     }
     for (i, j) in model.joints.iter().enumerate() {
-        let s = world_subspace(j, &data.joint_placements[i]);
-        // World-frame velocities are stored in `velocities` for the duration of this call.
+        let s = world_subspace(j, &data.world_from_joint[i]);
         let vp = match j.parent {
-            Some(p) => data.velocities[p],
+            Some(p) => data.velocity_in_world[p],
             None => Motion::zero(),
         };
-        data.velocities[i] = vp + s * qd[i];
-        data.world_subspace[i] = s;
+        data.velocity_in_world[i] = vp + s * qd[i];
+        data.subspace_in_world[i] = s;
     }
     for i in 0..n {
-        let v = data.velocities[i];
-        data.world_subspace_dot[i] = v.cross(&data.world_subspace[i]);
-        let y = SpatialInertia::from_inertia_placed(&model.bodies[i], &data.joint_placements[i]);
-        data.coriolis_b[i] = body_b(&y, &v);
-        data.composite[i] = y;
+        let v = data.velocity_in_world[i];
+        data.subspace_dot_in_world[i] = v.cross(&data.subspace_in_world[i]);
+        let y = SpatialInertia::from_inertia_placed(&model.bodies[i], &data.world_from_joint[i]);
+        data.coriolis_b_in_world[i] = body_b(&y, &v);
+        data.composite_in_world[i] = y;
     }
     let c = data.coriolis.as_mut_slice();
     c.fill(0.0);
     for i in (0..n).rev() {
-        let yc = data.composite[i];
-        let bc = data.coriolis_b[i];
-        let s = data.world_subspace[i];
-        let sd = data.world_subspace_dot[i];
+        let yc = data.composite_in_world[i];
+        let bc = data.coriolis_b_in_world[i];
+        let s = data.subspace_in_world[i];
+        let sd = data.subspace_dot_in_world[i];
         let fi = yc.apply(&sd) + Force::from_vector(&(bc * s.to_vector()));
         let g1 = yc.apply(&s);
         let g2 = Force::from_vector(&(bc.tr_mul(&s.to_vector())));
@@ -70,14 +70,14 @@ pub fn coriolis_matrix<'a>(
         c[i * n + i] = s.dot(&fi);
         let mut k = model.joints[i].parent;
         while let Some(jdx) = k {
-            c[i * n + jdx] = data.world_subspace[jdx].dot(&fi);
+            c[i * n + jdx] = data.subspace_in_world[jdx].dot(&fi);
             c[jdx * n + i] =
-                data.world_subspace_dot[jdx].dot(&g1) + data.world_subspace[jdx].dot(&g2);
+                data.subspace_dot_in_world[jdx].dot(&g1) + data.subspace_in_world[jdx].dot(&g2);
             k = model.joints[jdx].parent;
         }
         if let Some(p) = model.joints[i].parent {
-            data.composite[p] += yc;
-            data.coriolis_b[p] += bc;
+            data.composite_in_world[p] += yc;
+            data.coriolis_b_in_world[p] += bc;
         }
     }
     Ok(&data.coriolis)

@@ -15,7 +15,7 @@ use crate::spatial::SpatialInertia;
 use nalgebra::DMatrix;
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
-/// every joint moves some mass) into `data.mass_matrix`. Also fills `data.joint_placements`.
+/// every joint moves some mass) into `data.mass_matrix`. Also fills `data.world_from_joint`.
 /// The zero entries (joint pairs in different branches) come from `model.subtree_end`.
 pub fn crba<'a>(
     model: &Model,
@@ -27,15 +27,15 @@ pub fn crba<'a>(
     // Two passes: the placement recursion is a serial chain of 3×3 products; the inertias
     // and subspace columns are independent per joint, so they pipeline in their own loop.
     for (i, j) in model.joints.iter().enumerate() {
-        data.joint_placements[i] = match j.parent {
-            Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
+        data.world_from_joint[i] = match j.parent {
+            Some(p) => joint_world_placement(j, &data.world_from_joint[p], q[i]),
             None => joint_local_placement(j, q[i]),
         };
     }
     for (i, j) in model.joints.iter().enumerate() {
-        let x = &data.joint_placements[i];
-        data.world_subspace[i] = world_subspace(j, x);
-        data.composite[i] = SpatialInertia::from_inertia_placed(&model.bodies[i], x);
+        let x = &data.world_from_joint[i];
+        data.subspace_in_world[i] = world_subspace(j, x);
+        data.composite_in_world[i] = SpatialInertia::from_inertia_placed(&model.bodies[i], x);
     }
     let m = data.mass_matrix.as_mut_slice();
     for i in (0..n).rev() {
@@ -46,17 +46,17 @@ pub fn crba<'a>(
             m[i * n + jdx] = 0.0;
             m[jdx * n + i] = 0.0;
         }
-        let yc = data.composite[i];
-        let f = yc.apply(&data.world_subspace[i]);
+        let yc = data.composite_in_world[i];
+        let f = yc.apply(&data.subspace_in_world[i]);
         let mut k = Some(i);
         while let Some(jdx) = k {
-            let d = data.world_subspace[jdx].dot(&f);
+            let d = data.subspace_in_world[jdx].dot(&f);
             m[i * n + jdx] = d;
             m[jdx * n + i] = d;
             k = model.joints[jdx].parent;
         }
         if let Some(p) = model.joints[i].parent {
-            data.composite[p] += yc;
+            data.composite_in_world[p] += yc;
         }
     }
     Ok(&data.mass_matrix)

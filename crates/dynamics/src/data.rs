@@ -59,18 +59,21 @@ pub struct Data {
     /// World placement of every joint frame (`oMi`): filled by `forward_kinematics`, CRBA and
     /// the Coriolis matrix (all joints), by `frame_jacobian`/`frame_jdot_qd` (only the joints
     /// supporting the frame) and by RNEA only when external wrenches are given.
-    pub joint_placements: Vec<Placement>,
+    pub world_from_joint: Vec<Placement>,
     /// Placement of each joint frame in its parent joint frame at the current `q` (`liMi`):
     /// filled by RNEA, ABA and `frame_jdot_qd` (supporting joints).
-    pub local_placements: Vec<Placement>,
-    /// Spatial velocity of each joint frame, in that frame (RNEA, ABA, drift; after
-    /// `coriolis_matrix`: in world coordinates at the world origin).
-    pub velocities: Vec<Motion>,
+    pub parent_from_joint: Vec<Placement>,
+    /// Spatial velocity of each joint frame, in that frame (Pinocchio's `v`): filled by RNEA,
+    /// ABA and `frame_jdot_qd` (supporting joints).
+    pub velocity_in_joint: Vec<Motion>,
+    /// Spatial velocity of each joint frame in world coordinates at the world origin
+    /// (Pinocchio's `ov`): filled by `coriolis_matrix`.
+    pub velocity_in_world: Vec<Motion>,
     /// Spatial acceleration of each joint frame, in that frame (RNEA: including the fictitious
     /// gravity acceleration `−g` of the base; ABA idem; drift: without gravity).
-    pub accelerations: Vec<Motion>,
+    pub acceleration_in_joint: Vec<Motion>,
     /// RNEA: wrench transmitted through each joint from its parent, in the joint frame.
-    pub forces: Vec<Force>,
+    pub force_in_joint: Vec<Force>,
     /// RNEA output τ (N·m or N).
     pub tau: DVector<f64>,
     /// `gravity` output G(q).
@@ -85,17 +88,18 @@ pub struct Data {
     pub jacobian: DMatrix<f64>,
     /// ABA output q̈.
     pub qdd: DVector<f64>,
-    // --- internal buffers ---
-    pub(crate) composite: Vec<SpatialInertia>,
-    pub(crate) world_subspace: Vec<Motion>,
-    pub(crate) world_subspace_dot: Vec<Motion>,
-    pub(crate) articulated: Vec<ArticulatedInertia>,
-    pub(crate) bias_forces: Vec<Force>,
-    pub(crate) bias_acc: Vec<Motion>,
-    pub(crate) aba_u: Vec<Force>,
+    // --- internal buffers (the frame in the name: world coordinates at the world origin, or
+    // the joint's own frame) ---
+    pub(crate) composite_in_world: Vec<SpatialInertia>,
+    pub(crate) subspace_in_world: Vec<Motion>,
+    pub(crate) subspace_dot_in_world: Vec<Motion>,
+    pub(crate) articulated_in_joint: Vec<ArticulatedInertia>,
+    pub(crate) bias_force_in_joint: Vec<Force>,
+    pub(crate) bias_acceleration_in_joint: Vec<Motion>,
+    pub(crate) aba_u_in_joint: Vec<Force>,
     pub(crate) aba_inv_d: Vec<f64>,
     pub(crate) aba_tau: Vec<f64>,
-    pub(crate) coriolis_b: Vec<Matrix6<f64>>,
+    pub(crate) coriolis_b_in_world: Vec<Matrix6<f64>>,
     /// Joints supporting a frame, leaf first (capacity n, never reallocated).
     pub(crate) support: Vec<usize>,
 }
@@ -106,11 +110,12 @@ impl Data {
         let n = model.nv();
         Self {
             nv: n,
-            joint_placements: vec![Placement::identity(); n],
-            local_placements: vec![Placement::identity(); n],
-            velocities: vec![Motion::zero(); n],
-            accelerations: vec![Motion::zero(); n],
-            forces: vec![Force::zero(); n],
+            world_from_joint: vec![Placement::identity(); n],
+            parent_from_joint: vec![Placement::identity(); n],
+            velocity_in_joint: vec![Motion::zero(); n],
+            velocity_in_world: vec![Motion::zero(); n],
+            acceleration_in_joint: vec![Motion::zero(); n],
+            force_in_joint: vec![Force::zero(); n],
             tau: DVector::zeros(n),
             gravity_torque: DVector::zeros(n),
             nonlinear_effects: DVector::zeros(n),
@@ -118,10 +123,10 @@ impl Data {
             coriolis: DMatrix::zeros(n, n),
             jacobian: DMatrix::zeros(6, n),
             qdd: DVector::zeros(n),
-            composite: vec![SpatialInertia::zero(); n],
-            world_subspace: vec![Motion::zero(); n],
-            world_subspace_dot: vec![Motion::zero(); n],
-            articulated: vec![
+            composite_in_world: vec![SpatialInertia::zero(); n],
+            subspace_in_world: vec![Motion::zero(); n],
+            subspace_dot_in_world: vec![Motion::zero(); n],
+            articulated_in_joint: vec![
                 ArticulatedInertia {
                     a: Default::default(),
                     b: Default::default(),
@@ -129,12 +134,12 @@ impl Data {
                 };
                 n
             ],
-            bias_forces: vec![Force::zero(); n],
-            bias_acc: vec![Motion::zero(); n],
-            aba_u: vec![Force::zero(); n],
+            bias_force_in_joint: vec![Force::zero(); n],
+            bias_acceleration_in_joint: vec![Motion::zero(); n],
+            aba_u_in_joint: vec![Force::zero(); n],
             aba_inv_d: vec![0.0; n],
             aba_tau: vec![0.0; n],
-            coriolis_b: vec![Matrix6::zeros(); n],
+            coriolis_b_in_world: vec![Matrix6::zeros(); n],
             support: Vec::with_capacity(n),
         }
     }

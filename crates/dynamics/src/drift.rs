@@ -33,26 +33,26 @@ pub fn frame_jdot_qd(
         let i = data.support[s];
         let j = &model.joints[i];
         let li = joint_local_placement(j, q[i]);
-        data.local_placements[i] = li;
+        data.parent_from_joint[i] = li;
         let vj = joint_motion(j, qd[i]);
         let (v, a) = match j.parent {
             Some(p) => {
-                let v = li.act_inv_motion(&data.velocities[p]) + vj;
-                (v, li.act_inv_motion(&data.accelerations[p]) + v.cross(&vj))
+                let v = li.act_inv_motion(&data.velocity_in_joint[p]) + vj;
+                (v, li.act_inv_motion(&data.acceleration_in_joint[p]) + v.cross(&vj))
             }
             None => (vj, Motion::zero()),
         };
-        data.velocities[i] = v;
-        data.accelerations[i] = a;
+        data.velocity_in_joint[i] = v;
+        data.acceleration_in_joint[i] = a;
     }
     let fr = &model.frames[frame];
     let Some(i) = fr.parent_joint else {
         return Ok(Vector6::zeros());
     };
-    let vf = fr.placement.act_inv_motion(&data.velocities[i]);
-    let af = fr.placement.act_inv_motion(&data.accelerations[i]);
+    let vf = fr.placement.act_inv_motion(&data.velocity_in_joint[i]);
+    let af = fr.placement.act_inv_motion(&data.acceleration_in_joint[i]);
     let lin = af.linear + vf.angular.cross(&vf.linear);
-    let r = data.joint_placements[i].rotation * fr.placement.rotation;
+    let r = data.world_from_joint[i].rotation * fr.placement.rotation;
     let lw = r * lin;
     let aw = r * af.angular;
     Ok(Vector6::new(lw.x, lw.y, lw.z, aw.x, aw.y, aw.z))

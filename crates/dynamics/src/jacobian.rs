@@ -29,7 +29,7 @@ pub enum ReferenceFrame {
 /// Forward kinematics of the joints supporting `frame` from `q`, then its Jacobian into
 /// `data.jacobian` (6 × n, linear rows first). `point_offset` (m) is a point given in the
 /// *frame's own axes* relative to the frame origin (`None`: the origin). Only the supporting
-/// joints' placements in `data.joint_placements` are updated.
+/// joints' placements in `data.world_from_joint` are updated.
 pub fn frame_jacobian<'a>(
     model: &Model,
     data: &'a mut Data,
@@ -61,7 +61,7 @@ pub fn frame_jacobian_from_fk<'a>(
     Ok(&data.jacobian)
 }
 
-/// Fill `data.jacobian` from `data.support` and `data.joint_placements`.
+/// Fill `data.jacobian` from `data.support` and `data.world_from_joint`.
 fn fill_jacobian(
     model: &Model,
     data: &mut Data,
@@ -78,7 +78,7 @@ fn fill_jacobian(
     jac.fill(0.0);
     for &k in &data.support {
         let j = &model.joints[k];
-        let x = &data.joint_placements[k];
+        let x = &data.world_from_joint[k];
         let a = match j.axis {
             Axis::X => x.rotation.column(0).into_owned(),
             Axis::Y => x.rotation.column(1).into_owned(),

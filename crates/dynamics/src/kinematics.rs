@@ -8,14 +8,14 @@ use crate::joint::{joint_local_placement, joint_world_placement};
 use crate::model::Model;
 use crate::placement::Placement;
 
-/// Forward kinematics: fills `data.joint_placements` (world placement of every joint frame,
+/// Forward kinematics: fills `data.world_from_joint` (world placement of every joint frame,
 /// m and rotation matrices) for the configuration `q`
 /// (rad or m, model joint order).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DimensionError> {
     check_dims(model, data, &[("q", q.len())])?;
     for (i, j) in model.joints.iter().enumerate() {
-        data.joint_placements[i] = match j.parent {
-            Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
+        data.world_from_joint[i] = match j.parent {
+            Some(p) => joint_world_placement(j, &data.world_from_joint[p], q[i]),
             None => joint_local_placement(j, q[i]),
         };
     }
@@ -34,12 +34,12 @@ pub fn frame_placement(
     Ok(frame_world_placement(model, data, frame))
 }
 
-/// `oMf` from `data.joint_placements` (frame index already checked).
+/// `oMf` from `data.world_from_joint` (frame index already checked).
 #[inline]
 pub(crate) fn frame_world_placement(model: &Model, data: &Data, frame: usize) -> Placement {
     let f = &model.frames[frame];
     match f.parent_joint {
-        Some(i) => data.joint_placements[i].compose(&f.placement),
+        Some(i) => data.world_from_joint[i].compose(&f.placement),
         None => f.placement,
     }
 }
@@ -52,8 +52,8 @@ pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], fram
     for s in (0..data.support.len()).rev() {
         let i = data.support[s];
         let j = &model.joints[i];
-        data.joint_placements[i] = match j.parent {
-            Some(p) => joint_world_placement(j, &data.joint_placements[p], q[i]),
+        data.world_from_joint[i] = match j.parent {
+            Some(p) => joint_world_placement(j, &data.world_from_joint[p], q[i]),
             None => joint_local_placement(j, q[i]),
         };
     }

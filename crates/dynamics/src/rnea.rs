@@ -35,7 +35,7 @@ pub struct ExternalWrench {
 /// `q` (rad, m), `qd` (rad/s, m/s), `qdd` (rad/s², m/s²) in model joint order; `gravity` the
 /// gravitational acceleration in the world frame (m/s², e.g. `(0, 0, −9.81)`); `external` the
 /// wrenches the robot applies to the environment (see [`ExternalWrench`]).
-/// `data.joint_placements` is updated only when `external` is not empty.
+/// `data.world_from_joint` is updated only when `external` is not empty.
 pub fn rnea<'a>(
     model: &Model,
     data: &'a mut Data,
@@ -103,8 +103,8 @@ pub(crate) fn rnea_core(
         let li = joint_local_placement(j, q[i]);
         let (v_parent, a_parent) = match j.parent {
             Some(p) => (
-                li.act_inv_motion(&data.velocities[p]),
-                li.act_inv_motion(&data.accelerations[p]),
+                li.act_inv_motion(&data.velocity_in_joint[p]),
+                li.act_inv_motion(&data.acceleration_in_joint[p]),
             ),
             None => (Motion::zero(), li.act_inv_motion(&a0)),
         };
@@ -124,21 +124,21 @@ pub(crate) fn rnea_core(
         if qd.is_some() {
             f += v.cross_force(&body.apply(&v));
         }
-        data.forces[i] = f;
-        data.velocities[i] = v;
-        data.accelerations[i] = a;
+        data.force_in_joint[i] = f;
+        data.velocity_in_joint[i] = v;
+        data.acceleration_in_joint[i] = a;
         if world {
-            data.joint_placements[i] = match j.parent {
-                Some(p) => data.joint_placements[p].compose(&li),
+            data.world_from_joint[i] = match j.parent {
+                Some(p) => data.world_from_joint[p].compose(&li),
                 None => li,
             };
         }
-        data.local_placements[i] = li;
+        data.parent_from_joint[i] = li;
     }
     for w in external {
         let fr = &model.frames[w.frame];
         let Some(i) = fr.parent_joint else { continue };
-        let x = &data.joint_placements[i];
+        let x = &data.world_from_joint[i];
         let pf = x.act_point(&fr.placement.translation);
         let force = Vector3::new(w.wrench[0], w.wrench[1], w.wrench[2]);
         let moment = Vector3::new(w.wrench[3], w.wrench[4], w.wrench[5]);
@@ -148,15 +148,15 @@ pub(crate) fn rnea_core(
             x.rotation
                 .tr_mul(&(moment + (pf - x.translation).cross(&force))),
         );
-        data.forces[i] += local;
+        data.force_in_joint[i] += local;
     }
     for i in (0..n).rev() {
         let j = &model.joints[i];
-        let f = data.forces[i];
+        let f = data.force_in_joint[i];
         data.tau[i] = joint_project(j, &f);
         if let Some(p) = j.parent {
-            let fp = data.local_placements[i].act_force(&f);
-            data.forces[p] += fp;
+            let fp = data.parent_from_joint[i].act_force(&f);
+            data.force_in_joint[p] += fp;
         }
     }
 }

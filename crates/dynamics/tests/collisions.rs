@@ -29,7 +29,7 @@ fn origin(xyz: [f64; 3], rpy: [f64; 3]) -> Placement {
 /// World pose of a collision shape after `forward_kinematics`: `oM_joint · placement`.
 fn world_pose(data: &Data, c: &Collision) -> Placement {
     match c.parent_joint {
-        Some(i) => data.joint_placements[i].compose(&c.placement),
+        Some(i) => data.world_from_joint[i].compose(&c.placement),
         None => c.placement,
     }
 }

@@ -234,7 +234,7 @@ fn energies(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], g: &Vector3<f
         .bodies
         .iter()
         .enumerate()
-        .map(|(i, b)| -b.mass * g.dot(&data.joint_placements[i].act_point(&b.com)))
+        .map(|(i, b)| -b.mass * g.dot(&data.world_from_joint[i].act_point(&b.com)))
         .sum();
     (ke, pe)
 }

@@ -676,7 +676,7 @@ impl World {
         let mut handles = Vec::with_capacity(n);
         for (i, joint) in model.joints.iter().enumerate() {
             let b = &model.bodies[i];
-            let pose = base.compose(&data.joint_placements[i]);
+            let pose = base.compose(&data.world_from_joint[i]);
             let h = dynamic_body(bodies, &pose, b.mass, &b.com, &b.inertia);
             handles.push(h);
             let parent = match joint.parent {
