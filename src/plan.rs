@@ -79,7 +79,7 @@ pub use crate::scenario::Waypoint;
 use loadshare_dynamics::{
     Data, DiffKinError, DimensionError, IkError, IkSettings, JointType, Model, Placement,
     RIGID_TOLERANCE, ReferenceFrame, clamp_to_limits, exp3, frame_jacobian, frame_jdot_qd,
-    frame_placement, inverse_kinematics, log3, pose_error, smallest_singular_value,
+    frame_placement, inverse_kinematics, jacobian_gram, log3, pose_error, smallest_singular_value,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 use thiserror::Error;
@@ -609,12 +609,7 @@ impl ArmPlanner {
                 })
                 .collect(),
         };
-        let mut chain = Vec::with_capacity(n);
-        let mut k = model.frames[frame].parent_joint;
-        while let Some(i) = k {
-            chain.push(i);
-            k = model.joints[i].parent;
-        }
+        let mut chain: Vec<usize> = model.support(frame).collect();
         chain.reverse();
         Ok(Self {
             name,
@@ -870,7 +865,7 @@ impl ArmPlanner {
     fn differential(&mut self, motion: &GripMotion, t: f64) -> Result<(), PlanError> {
         let n = self.model.nv();
         let j = &self.data.jacobian;
-        let gram = gram(j);
+        let gram = jacobian_gram(j, None);
         // σ_min(J) ≥ threshold ⇔ J Jᵀ − threshold² 1 is positive semi-definite: one 6 × 6
         // Cholesky (~0.1 µs) instead of the eigen-decomposition of `smallest_singular_value`
         // (~1.5 µs), which is run only when the factorisation fails, to decide the borderline
@@ -1042,7 +1037,7 @@ fn min_norm_solve(j: &DMatrix<f64>, b: &Vector6<f64>, out: &mut DVector<f64>) ->
             None => false,
         };
     }
-    let Some(ch) = gram(j).cholesky() else {
+    let Some(ch) = jacobian_gram(j, None).cholesky() else {
         return false;
     };
     let y = ch.solve(b);
@@ -1050,16 +1045,6 @@ fn min_norm_solve(j: &DMatrix<f64>, b: &Vector6<f64>, out: &mut DVector<f64>) ->
         out[c] = j.fixed_view::<6, 1>(0, c).dot(&y);
     }
     true
-}
-
-/// `J Jᵀ` of a 6 × n matrix (6 × 6, no allocation).
-fn gram(j: &DMatrix<f64>) -> Matrix6<f64> {
-    let mut a = Matrix6::<f64>::zeros();
-    for c in 0..j.ncols() {
-        let col = j.fixed_view::<6, 1>(0, c);
-        a += col * col.transpose();
-    }
-    a
 }
 
 /// The object's trajectory and the planners of the arms holding it: one call per tick samples

@@ -61,7 +61,9 @@ pub fn aba<'a>(
         if let Some(p) = j.parent {
             let mut ia = data.articulated_in_joint[i];
             ia.sub_rank_one(&u, inv_d);
-            let pa = data.bias_force_in_joint[i] + ia.apply(&data.bias_acceleration_in_joint[i]) + u * (ui * inv_d);
+            let pa = data.bias_force_in_joint[i]
+                + ia.apply(&data.bias_acceleration_in_joint[i])
+                + u * (ui * inv_d);
             let li = &data.parent_from_joint[i];
             let t = ia.transformed(li);
             data.articulated_in_joint[p] += t;

@@ -68,12 +68,10 @@ pub fn coriolis_matrix<'a>(
         let g2 = Force::from_vector(&(bc.tr_mul(&s.to_vector())));
         // Column i: C_ji for ancestors j ⪯ i.
         c[i * n + i] = s.dot(&fi);
-        let mut k = model.joints[i].parent;
-        while let Some(jdx) = k {
+        for jdx in model.joint_support(i).skip(1) {
             c[i * n + jdx] = data.subspace_in_world[jdx].dot(&fi);
             c[jdx * n + i] =
                 data.subspace_dot_in_world[jdx].dot(&g1) + data.subspace_in_world[jdx].dot(&g2);
-            k = model.joints[jdx].parent;
         }
         if let Some(p) = model.joints[i].parent {
             data.composite_in_world[p] += yc;

@@ -17,7 +17,7 @@
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::drift::frame_jdot_qd;
-use crate::jacobian::{ReferenceFrame, frame_jacobian};
+use crate::jacobian::{ReferenceFrame, frame_jacobian, jacobian_gram};
 use crate::model::Model;
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use thiserror::Error;
@@ -62,9 +62,7 @@ pub fn smallest_singular_value(jacobian: &DMatrix<f64>) -> f64 {
     if jacobian.ncols() < jacobian.nrows() || jacobian.nrows() != 6 {
         return 0.0;
     }
-    let j = jacobian;
-    let gram = Matrix6::from_fn(|r, c| j.row(r).dot(&j.row(c)));
-    let lambda = gram.symmetric_eigenvalues().min();
+    let lambda = jacobian_gram(jacobian, None).symmetric_eigenvalues().min();
     lambda.max(0.0).sqrt()
 }
 
@@ -179,12 +177,7 @@ fn solve(
             return Ok(DVector::from_column_slice(x.as_slice()));
         }
     }
-    let mut a = Matrix6::<f64>::zeros();
-    for c in 0..n {
-        let col = j.fixed_view::<6, 1>(0, c);
-        a += col * col.transpose() * inv_w[c];
-    }
-    let y = a
+    let y = jacobian_gram(j, Some(inv_w.as_slice()))
         .cholesky()
         .map(|ch| ch.solve(b))
         .ok_or_else(|| DiffKinError::Singular {

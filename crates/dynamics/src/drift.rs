@@ -38,7 +38,10 @@ pub fn frame_jdot_qd(
         let (v, a) = match j.parent {
             Some(p) => {
                 let v = li.act_inv_motion(&data.velocity_in_joint[p]) + vj;
-                (v, li.act_inv_motion(&data.acceleration_in_joint[p]) + v.cross(&vj))
+                (
+                    v,
+                    li.act_inv_motion(&data.acceleration_in_joint[p]) + v.cross(&vj),
+                )
             }
             None => (vj, Motion::zero()),
         };

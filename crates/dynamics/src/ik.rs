@@ -12,7 +12,7 @@
 //! and report [`IkError::NotConverged`].
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
-use crate::jacobian::{ReferenceFrame, frame_jacobian};
+use crate::jacobian::{ReferenceFrame, frame_jacobian, jacobian_gram};
 use crate::kinematics::frame_placement;
 use crate::model::Model;
 use crate::placement::Placement;
@@ -115,11 +115,7 @@ pub fn inverse_kinematics(
         // Error Jacobian at q (left in data.jacobian by current_error).
         let j = &data.jacobian;
         // (J_e J_eᵀ + λ² 1) y = e, then Δq = J_eᵀ y (6×6 system: no allocation).
-        let mut a = Matrix6::<f64>::zeros();
-        for c in 0..n {
-            let col = j.fixed_view::<6, 1>(0, c);
-            a += col * col.transpose();
-        }
+        let mut a = jacobian_gram(j, None);
         for d in 0..6 {
             a[(d, d)] += lambda2.max(1e-300);
         }

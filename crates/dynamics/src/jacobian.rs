@@ -14,7 +14,7 @@ use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::joint::{Axis, JointType};
 use crate::kinematics::{frame_world_placement, support_chain, support_kinematics};
 use crate::model::Model;
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Matrix6, Vector3};
 
 /// The axes in which a frame Jacobian (or a wrench, twist, acceleration) is expressed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -100,5 +100,53 @@ fn fill_jacobian(
         col[3] = ang.x;
         col[4] = ang.y;
         col[5] = ang.z;
+    }
+}
+
+/// The Gram matrix `J W⁻¹ Jᵀ = Σ_c w⁻¹_c J_c J_cᵀ` (6 × 6, no allocation) of a 6 × n Jacobian
+/// with columns `J_c`, `inv_weights` the diagonal of `W⁻¹` (`None`: all ones, `J Jᵀ`). It is the
+/// matrix of the weighted pseudo-inverse `J⁺ = W⁻¹ Jᵀ (J W⁻¹ Jᵀ)⁻¹` (Nakamura 1991 §4.3), of the
+/// damped least-squares step (`J Jᵀ + λ² 1`, Buss 2004 eq. 11), of `σ_min(J)² = λ_min(J Jᵀ)`,
+/// and of the least-squares wrench `(J Jᵀ) F = J b`. Summed column by column in column order,
+/// so every caller gets the same bits. A matrix without 6 rows, or `inv_weights` of the wrong
+/// length, gives NaN.
+pub fn jacobian_gram(jacobian: &DMatrix<f64>, inv_weights: Option<&[f64]>) -> Matrix6<f64> {
+    let n = jacobian.ncols();
+    if jacobian.nrows() != 6 || inv_weights.is_some_and(|w| w.len() != n) {
+        return Matrix6::from_element(f64::NAN);
+    }
+    let mut a = Matrix6::<f64>::zeros();
+    for c in 0..n {
+        let col = jacobian.fixed_view::<6, 1>(0, c);
+        match inv_weights {
+            Some(w) => a += col * col.transpose() * w[c],
+            None => a += col * col.transpose(),
+        }
+    }
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gram_is_bitwise_the_row_dot_products() {
+        // The Gram matrix the world crate and `smallest_singular_value` formed as row dot
+        // products: the same sums in the same order, so the same bits (n = 6, 7, 9 columns:
+        // nalgebra's unrolled dot only differs from sequential sums for 8+ rows, not columns).
+        for n in [6usize, 7, 9] {
+            let j = DMatrix::from_fn(6, n, |r, c| ((r * 7 + c * 3) as f64 * 0.37).sin() * 1.3);
+            let rows = Matrix6::from_fn(|r, c| j.row(r).dot(&j.row(c)));
+            let g = jacobian_gram(&j, None);
+            assert!(
+                g.iter()
+                    .zip(rows.iter())
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+            let w = vec![1.0; n];
+            assert_eq!(jacobian_gram(&j, Some(&w)), g);
+        }
+        assert!(jacobian_gram(&DMatrix::zeros(5, 6), None)[(0, 0)].is_nan());
     }
 }

@@ -64,9 +64,5 @@ pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], fram
 #[inline]
 pub(crate) fn support_chain(model: &Model, data: &mut Data, frame: usize) {
     data.support.clear();
-    let mut k = model.frames[frame].parent_joint;
-    while let Some(i) = k {
-        data.support.push(i);
-        k = model.joints[i].parent;
-    }
+    data.support.extend(model.support(frame));
 }

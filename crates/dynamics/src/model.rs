@@ -177,6 +177,27 @@ impl Model {
             .or_else(|| self.frames.iter().position(|f| f.name == name))
     }
 
+    /// The moving joints supporting frame `frame` (the joints whose motion moves it), leaf
+    /// first: the joint carrying the frame, its parent, …, up to a joint hanging from the world
+    /// (Pinocchio's `supports`). Empty for a frame welded to the world. Panics if `frame` is
+    /// not a frame index of this model.
+    pub fn support(&self, frame: usize) -> Support<'_> {
+        Support {
+            joints: &self.joints,
+            next: self.frames[frame].parent_joint,
+        }
+    }
+
+    /// Joint `joint` and its ancestors, leaf first (the joints supporting joint `joint`'s
+    /// frame). Panics if `joint >= self.nv()`.
+    pub fn joint_support(&self, joint: usize) -> Support<'_> {
+        assert!(joint < self.joints.len(), "joint index out of range");
+        Support {
+            joints: &self.joints,
+            next: Some(joint),
+        }
+    }
+
     /// Joint names in model order.
     pub fn joint_names(&self) -> impl Iterator<Item = &str> {
         self.joints.iter().map(|j| j.name.as_str())
@@ -213,6 +234,25 @@ impl Model {
                 name: name.to_string(),
                 hint: did_you_mean(name, self.joints.iter().map(|j| j.name.as_str())),
             })
+    }
+}
+
+/// The joints supporting a frame or a joint, leaf first ([`Model::support`],
+/// [`Model::joint_support`]): the one walk up the tree through [`Joint::parent`].
+#[derive(Clone, Debug)]
+pub struct Support<'a> {
+    joints: &'a [Joint],
+    next: Option<usize>,
+}
+
+impl Iterator for Support<'_> {
+    type Item = usize;
+
+    #[inline]
+    fn next(&mut self) -> Option<usize> {
+        let i = self.next?;
+        self.next = self.joints[i].parent;
+        Some(i)
     }
 }
 
