@@ -1,5 +1,5 @@
 //! Tests of the `loadshare` binary (run as a subprocess): `inspect` and `dynamics` against the
-//! Pinocchio goldens in `tests/data/*.json`, `bench`'s output shape, and `solve` on the
+//! Pinocchio goldens in `crates/dynamics/tests/data/*.json`, `bench`'s output shape, and `solve` on the
 //! generated scenario files in `assets/scenarios/` (see `examples/make_problem.rs`), including
 //! bad inputs (non-zero exit, the element at fault named on stderr, never a panic).
 //!
@@ -49,7 +49,8 @@ fn assert_fails_naming(out: &Output, needles: &[&str]) {
 }
 
 fn golden(name: &str) -> Value {
-    let text = std::fs::read_to_string(root().join("tests/data").join(name)).unwrap();
+    // The dynamics crate's goldens (crates/dynamics/tests/data), read here to check the CLI.
+    let text = std::fs::read_to_string(root().join("crates/dynamics/tests/data").join(name)).unwrap();
     serde_json::from_str(&text).unwrap()
 }
 

@@ -1,6 +1,6 @@
 //! loadshare-dynamics against Pinocchio 4.1.0, an independent implementation.
 //!
-//! The golden files `tests/data/*.json` were written by `tools/pinocchio_reference.py` (see
+//! The golden files `crates/dynamics/tests/data/*.json` (this crate's `tests/data/`) were written by `tools/pinocchio_reference.py` (see
 //! `tools/README.md` for how to regenerate them and for the exact conventions). For each robot
 //! this test loads the same URDF with loadshare-dynamics (locking the same joints), checks the
 //! joint names and order, joint types, axes and limits (`null` = infinite), the masses and the
@@ -108,7 +108,9 @@ fn repo_root() -> PathBuf {
 }
 
 fn read_golden(file: &str) -> Golden {
-    let path = repo_root().join("tests/data").join(file);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(file);
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("cannot read golden {}: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("bad golden {}: {e}", path.display()))
