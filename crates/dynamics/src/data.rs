@@ -6,6 +6,7 @@
 //! made for a model with as many joints) and returns a [`DimensionError`] rather than panicking —
 //! a handful of integer comparisons, not measurable next to the algorithms.
 
+use crate::crba::CompactInertia;
 use crate::model::Model;
 use crate::placement::Placement;
 use crate::spatial::{ArticulatedInertia, Force, Motion, SpatialInertia};
@@ -91,6 +92,8 @@ pub struct Data {
     // --- internal buffers (the frame in the name: world coordinates at the world origin, or
     // the joint's own frame) ---
     pub(crate) composite_in_world: Vec<SpatialInertia>,
+    pub(crate) crba_composite_in_world: Vec<CompactInertia>,
+    pub(crate) sin_cos: Vec<(f64, f64)>,
     pub(crate) subspace_in_world: Vec<Motion>,
     pub(crate) subspace_dot_in_world: Vec<Motion>,
     pub(crate) articulated_in_joint: Vec<ArticulatedInertia>,
@@ -124,6 +127,8 @@ impl Data {
             jacobian: DMatrix::zeros(6, n),
             qdd: DVector::zeros(n),
             composite_in_world: vec![SpatialInertia::zero(); n],
+            crba_composite_in_world: vec![CompactInertia::default(); n],
+            sin_cos: vec![(0.0, 1.0); n],
             subspace_in_world: vec![Motion::zero(); n],
             subspace_dot_in_world: vec![Motion::zero(); n],
             articulated_in_joint: vec![

@@ -91,19 +91,32 @@ pub struct Joint {
 /// translation `axis · q` (prismatic). Coordinate axes take two-column shortcuts.
 #[inline(always)]
 pub(crate) fn joint_local_placement(j: &Joint, q: f64) -> Placement {
+    let (s, c) = joint_sin_cos(j, q);
+    joint_local_placement_sc(j, q, s, c)
+}
+
+/// `(sin q, cos q)` for a revolute or continuous joint, `(0, 1)` (unused) for a prismatic one.
+#[inline(always)]
+pub(crate) fn joint_sin_cos(j: &Joint, q: f64) -> (f64, f64) {
+    match j.joint_type {
+        JointType::Prismatic => (0.0, 1.0),
+        JointType::Revolute | JointType::Continuous => sin_cos(q),
+    }
+}
+
+/// [`joint_local_placement`] with `(s, c) = joint_sin_cos(j, q)` given.
+#[inline(always)]
+pub(crate) fn joint_local_placement_sc(j: &Joint, q: f64, s: f64, c: f64) -> Placement {
     let pl = &j.placement;
     match j.joint_type {
         JointType::Prismatic => Placement {
             rotation: pl.rotation,
             translation: pl.translation + pl.rotation * (j.axis.vector() * q),
         },
-        JointType::Revolute | JointType::Continuous => {
-            let (s, c) = sin_cos(q);
-            Placement {
-                rotation: rotate_about_axis(&pl.rotation, &j.axis, s, c),
-                translation: pl.translation,
-            }
-        }
+        JointType::Revolute | JointType::Continuous => Placement {
+            rotation: rotate_about_axis(&pl.rotation, &j.axis, s, c),
+            translation: pl.translation,
+        },
     }
 }
 
@@ -112,6 +125,20 @@ pub(crate) fn joint_local_placement(j: &Joint, q: f64) -> Placement {
 /// joints) skips a 3×3 product and the joint rotation touches two columns only.
 #[inline(always)]
 pub(crate) fn joint_world_placement(j: &Joint, parent: &Placement, q: f64) -> Placement {
+    let (s, c) = joint_sin_cos(j, q);
+    joint_world_placement_sc(j, parent, q, s, c)
+}
+
+/// [`joint_world_placement`] with `(s, c) = joint_sin_cos(j, q)` given (so that the sines and
+/// cosines of all joints can be computed in one independent pass, off the placement chain).
+#[inline(always)]
+pub(crate) fn joint_world_placement_sc(
+    j: &Joint,
+    parent: &Placement,
+    q: f64,
+    s: f64,
+    c: f64,
+) -> Placement {
     let pl = &j.placement;
     let base = if pl.rotation == Matrix3::identity() {
         parent.rotation
@@ -124,13 +151,10 @@ pub(crate) fn joint_world_placement(j: &Joint, parent: &Placement, q: f64) -> Pl
             translation: translation + base * (j.axis.vector() * q),
             rotation: base,
         },
-        JointType::Revolute | JointType::Continuous => {
-            let (s, c) = sin_cos(q);
-            Placement {
-                rotation: rotate_about_axis(&base, &j.axis, s, c),
-                translation,
-            }
-        }
+        JointType::Revolute | JointType::Continuous => Placement {
+            rotation: rotate_about_axis(&base, &j.axis, s, c),
+            translation,
+        },
     }
 }
 
