@@ -7,26 +7,28 @@
 use std::path::PathBuf;
 
 /// Why a [`crate::Model`] could not be built, or a name could not be found in it.
+///
+/// Display rule: every message is complete — it includes its cause (the I/O error, the error
+/// inside the file) — so [`std::error::Error::source`] is `None` for every variant and a
+/// caller prints the message alone. [`ModelError::cause`] gives the error inside a file.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ModelError {
     /// The URDF file could not be read.
-    #[error("cannot read URDF file {}: {source}", path.display())]
+    #[error("cannot read URDF file {}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
+        /// The I/O error (in the message; not a `source()`).
+        error: std::io::Error,
     },
-    /// Any other error, found while loading this file (`source` says what and where).
-    #[error("in URDF file {}: {source}", path.display())]
+    /// Any other error, found while loading this file (`error` says what and where).
+    #[error("in URDF file {}: {error}", path.display())]
     InFile {
         /// The file.
         path: PathBuf,
-        /// The error in the file's contents.
-        #[source]
-        source: Box<ModelError>,
+        /// The error in the file's contents (in the message; not a `source()`).
+        error: Box<ModelError>,
     },
     /// The URDF text is larger than [`crate::UrdfLimits::max_bytes`].
     #[error("URDF is {found} bytes, more than the limit of {limit} bytes (UrdfLimits::max_bytes)")]
@@ -314,7 +316,7 @@ impl ModelError {
     /// The error without its file wrapper ([`ModelError::InFile`]): what went wrong.
     pub fn cause(&self) -> &ModelError {
         match self {
-            ModelError::InFile { source, .. } => source.cause(),
+            ModelError::InFile { error, .. } => error.cause(),
             other => other,
         }
     }

@@ -3,45 +3,59 @@
 //! The terms of each arm's equation of motion `D(q) q̈ + H(q, q̇) + G(q) + Jᵀ F = τ`
 //! (Choi–Lee eq. 1), computed Pinocchio-style: an immutable [`Model`] built once and a reusable
 //! [`Data`] workspace that every algorithm writes into without allocating.
+//!
+//! The modules are private: this list is the API. Layers, lowest first (a module imports only
+//! from the layers below it):
+//! 1. `so3` (scalar and SO(3) helpers), `spatial` (motions, forces, spatial inertias),
+//!    `placement` (rigid transforms), `inertia` (body inertias), `joint` (joint models);
+//! 2. `error`, `model` (the immutable robot), `urdf` (loading it), `reduce` (locking joints);
+//! 3. `data` (the workspace), then one algorithm per module: `kinematics`, `jacobian`, `drift`,
+//!    `rnea`, `crba`, `aba`, `coriolis`, `ik`, `diffkin`.
 
 // Model and its construction.
-pub mod error;
-pub mod inertia;
-pub mod joint;
-pub mod model;
-pub mod placement;
-pub mod reduce;
-pub mod urdf;
+mod error;
+mod inertia;
+mod joint;
+mod model;
+mod placement;
+mod reduce;
+mod so3;
+mod spatial;
+mod urdf;
 
 // Algorithms (one per module).
-pub mod aba;
-pub mod coriolis;
-pub mod crba;
-pub mod data;
-pub mod diffkin;
-pub mod drift;
-pub mod ik;
-pub mod jacobian;
-pub mod kinematics;
-pub mod rnea;
-pub mod so3;
-pub mod spatial;
+mod aba;
+mod coriolis;
+mod crba;
+mod data;
+mod diffkin;
+mod drift;
+mod ik;
+mod jacobian;
+mod kinematics;
+mod rnea;
 
-pub use aba::*;
-pub use coriolis::*;
-pub use crba::*;
-pub use data::*;
-pub use diffkin::*;
-pub use drift::*;
-pub use error::*;
-pub use ik::*;
-pub use inertia::*;
-pub use jacobian::*;
-pub use joint::*;
-pub use kinematics::*;
-pub use model::*;
-pub use placement::*;
-pub use rnea::*;
-pub use so3::*;
-pub use spatial::*;
-pub use urdf::*;
+pub use aba::aba;
+pub use coriolis::coriolis_matrix;
+pub use crba::crba;
+pub use data::{Data, DimensionError};
+pub use diffkin::{
+    DiffKinError, joint_acceleration_from_frame_acceleration, joint_velocity_from_twist,
+    smallest_singular_value,
+};
+pub use drift::frame_jdot_qd;
+pub use error::{ModelError, Num, Nums};
+pub use ik::{IkError, IkSettings, clamp_to_limits, inverse_kinematics, pose_error};
+pub use inertia::Inertia;
+pub use jacobian::{ReferenceFrame, frame_jacobian, frame_jacobian_from_fk, jacobian_gram};
+pub use joint::{Axis, Joint, JointLimits, JointType};
+pub use kinematics::{forward_kinematics, frame_placement};
+pub use model::{Collision, Diagnostic, Frame, FrameKind, Geometry, Link, Model, Support};
+pub use placement::{Placement, RIGID_TOLERANCE};
+pub use rnea::{ExternalWrench, gravity, nonlinear, rnea};
+pub use so3::{exp3, log3, rotation_deviation, skew};
+pub use spatial::{Force, Motion};
+pub use urdf::{
+    INERTIA_REL_TOL, MAX_INERTIA, MAX_LENGTH, MAX_MASS, UrdfLimits, UrdfOptions,
+    urdf_rpy_to_rotation,
+};

@@ -257,12 +257,6 @@ impl SpatialInertia {
             angular: self.rotational * m.angular + self.first_moment.cross(&m.linear),
         }
     }
-
-    /// Kinetic energy `½ mᵀ I m` (J) of the body moving with `m`.
-    #[inline]
-    pub fn kinetic_energy(&self, m: &Motion) -> f64 {
-        0.5 * m.dot(&self.apply(m))
-    }
 }
 
 impl AddAssign for SpatialInertia {

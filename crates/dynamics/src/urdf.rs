@@ -222,12 +222,12 @@ impl Model {
         let path = path.as_ref();
         let in_file = |e: ModelError| ModelError::InFile {
             path: path.to_path_buf(),
-            source: Box::new(e),
+            error: Box::new(e),
         };
         let text = read_limited(path, options.limits.max_bytes).map_err(|e| match e {
-            ReadError::Io(source) => ModelError::Io {
+            ReadError::Io(error) => ModelError::Io {
                 path: path.to_path_buf(),
-                source,
+                error,
             },
             ReadError::TooLarge(found) => in_file(ModelError::TooLarge {
                 limit: options.limits.max_bytes,
