@@ -270,12 +270,6 @@ pub enum ModelError {
         /// The attribute text.
         value: String,
     },
-    /// urdf-rs rejected the document for a reason the loader's own checks did not catch.
-    #[error("URDF rejected by urdf-rs: {message}")]
-    Urdf {
-        /// urdf-rs's message.
-        message: String,
-    },
     /// No moving joint of this name.
     #[error("robot \"{robot}\" has no moving joint \"{name}\"{hint}")]
     UnknownJoint {

@@ -1,9 +1,9 @@
 //! Loading a [`Model`] from a URDF file or string ([`Model::from_urdf_file`],
 //! [`Model::from_urdf_str`]).
 //!
-//! The document is read with RustyXML (the XML parser urdf-rs itself uses) for the checks and
-//! facts urdf-rs cannot give (which elements and attributes are *present*), then handed to
-//! urdf-rs 0.10 for the typed parse. The result agrees with Pinocchio's URDF parser
+//! The document is parsed once, with RustyXML: the tree is validated and trimmed (every number,
+//! name and required element checked, urdfdom's defaults and first-element rules applied), and
+//! the model is built from that tree. The result agrees with Pinocchio's URDF parser
 //! (`pinocchio.buildModelFromUrdf`, fixed base, mimic tags ignored) on joint order, joint
 //! placements, body inertias and frame placements; `tests/urdf_loading.rs` checks this against
 //! Pinocchio 4.1 output to 1e-12.
@@ -25,7 +25,8 @@
 //! - **Joint motion.** Revolute/continuous: rotation by `q[i]` (rad) about the axis
 //!   (right-hand rule); prismatic: translation by `q[i]` (m) along it.
 //! - **URDF rotations.** `rpy = (r, p, y)` are fixed-axis X-Y-Z angles:
-//!   `R = Rz(y) · Ry(p) · Rx(r)`. URDF ≥ 1.1 `quat_xyzw` is accepted (converted by urdf-rs).
+//!   `R = Rz(y) · Ry(p) · Rx(r)`. URDF ≥ 1.1 `quat_xyzw` is accepted (converted to rpy as urdfdom's `getRPY`; ignored
+//!   before 1.1, as urdfdom).
 //! - **Inertials.** A link's `<inertial><origin xyz rpy>` places the centre of mass at `xyz`
 //!   and gives the axes in which `<inertia>` is written: the tensor about the centre of mass in
 //!   link axes is `R I Rᵀ`. A link without `<inertial>` is massless. Negative mass, a tensor
@@ -48,7 +49,7 @@
 //! - **Limits.** Position limits of revolute and prismatic joints come from `<limit lower
 //!   upper>`; continuous joints have `(-inf, +inf)` whatever `<limit>` says. A bound the URDF
 //!   does not give is infinite, never zero: a joint without `<limit>` has infinite velocity and
-//!   effort bounds (like Pinocchio; urdf-rs would say 0), and so do `<limit>` elements missing
+//!   effort bounds (like Pinocchio), and so do `<limit>` elements missing
 //!   the `velocity` or `effort` attribute. Exception, as in urdfdom: in URDF < 1.2 a `<limit>`
 //!   without `lower`/`upper` means 0 for the missing bound (a diagnostic says so); in URDF
 //!   ≥ 1.2 it means unbounded. A revolute or prismatic joint without `<limit>` (urdfdom rejects
@@ -294,9 +295,7 @@ pub fn load_urdf_with(
     }
     let mut diagnostics = Vec::new();
     let raw = preprocess(&mut root, base_dir, &mut diagnostics)?;
-    let robot = urdf_rs::read_from_string(&root.to_string()).map_err(|e| ModelError::Urdf {
-        message: e.to_string(),
-    })?;
+    let robot = read_robot(&root)?;
     build(&robot, &raw, diagnostics, options)
 }
 
@@ -470,10 +469,11 @@ fn scan(text: &str, limits: &UrdfLimits) -> Result<(), ModelError> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Raw XML pass: validation of every number, presence facts, clean-up for urdf-rs.
+// Raw XML pass: validation of every number, presence facts, urdfdom's defaults.
 // ---------------------------------------------------------------------------------------------
 
-/// What the XML says that urdf-rs's structs cannot tell apart.
+/// Facts of the raw document the typed reading does not carry: `<limit>` presence and the
+/// resolved mesh files.
 #[derive(Debug)]
 struct RawDoc {
     robot: String,
@@ -483,8 +483,7 @@ struct RawDoc {
 
 #[derive(Debug)]
 struct RawLink {
-    name: String,
-    /// The `<collision>`s left in the document for urdf-rs, in file order.
+    /// The `<collision>`s left in the tree for the typed reading, in file order.
     collisions: Vec<RawCollision>,
 }
 
@@ -496,7 +495,6 @@ struct RawCollision {
 
 #[derive(Debug)]
 struct RawJoint {
-    name: String,
     /// `<limit>` present.
     has_limit: bool,
 }
@@ -604,7 +602,7 @@ fn check_numbers(elem: &Element, path: &str) -> Result<(), ModelError> {
 
 /// Whether `name` is an XML name (`NameStartChar NameChar*`, with every non-ASCII character
 /// accepted). RustyXML accepts some malformed names (`a="1"0b="2"` reads as attribute `0b`)
-/// that urdf-rs's second parser (xml-rs) then rejects with a message naming no element.
+/// that a stricter parser would reject: they are errors here, naming the element.
 fn is_xml_name(name: &str) -> bool {
     let mut chars = name.chars();
     let start = |c: char| c.is_ascii_alphabetic() || c == '_' || c == ':' || !c.is_ascii();
@@ -688,8 +686,8 @@ fn attr_f64(elem: &Element, name: &str) -> Option<f64> {
     attr(elem, name).and_then(|v| v.trim().parse().ok())
 }
 
-/// Keeps only the first child element called `name` (urdfdom reads the first one; urdf-rs
-/// would reject duplicates), with a diagnostic if any was dropped.
+/// Keeps only the first child element called `name` (urdfdom reads the first one; a strict
+/// reader would reject duplicates), with a diagnostic if any was dropped.
 fn keep_first(elem: &mut Element, name: &str, owner: &str, diags: &mut Vec<Diagnostic>) {
     let mut seen = false;
     let mut dropped = 0;
@@ -714,7 +712,7 @@ fn keep_first(elem: &mut Element, name: &str, owner: &str, diags: &mut Vec<Diagn
 }
 
 /// The URDF version `(major, minor)` of `<robot version>`; missing or malformed is 1.0
-/// (as urdfdom and urdf-rs).
+/// (as urdfdom).
 fn urdf_version(root: &Element) -> (u32, u32) {
     attr(root, "version")
         .and_then(|v| {
@@ -725,7 +723,7 @@ fn urdf_version(root: &Element) -> (u32, u32) {
 }
 
 /// Validates the raw document, records presence facts, reports meshes, and rewrites the
-/// document into one urdf-rs accepts with the intended meaning (geometry removed, absent
+/// tree into what the typed reading ([`read_robot`]) takes, with the intended meaning (geometry removed, absent
 /// velocity/effort bounds written as `inf`, unused elements removed).
 fn preprocess(
     root: &mut Element,
@@ -738,7 +736,7 @@ fn preprocess(
     let mut joints = Vec::new();
     let mut n_links = 0usize;
     let mut n_joints = 0usize;
-    // Only <link> and <joint> matter for dynamics (urdf-rs also reads <material>).
+    // Only <link> and <joint> matter for dynamics.
     root.children.retain(|c| match c {
         Xml::ElementNode(e) => e.name == "link" || e.name == "joint",
         _ => false,
@@ -753,7 +751,7 @@ fn preprocess(
             })?;
             let name = name.to_string();
             let collisions = preprocess_link(e, &name, base_dir, diags)?;
-            links.push(RawLink { name, collisions });
+            links.push(RawLink { collisions });
         } else {
             n_joints += 1;
             let name = attr(e, "name").ok_or_else(|| ModelError::Missing {
@@ -771,7 +769,7 @@ fn preprocess(
     })
 }
 
-/// Validates a `<link>` and leaves only what urdf-rs should read: `<inertial>` and the
+/// Validates a `<link>` and leaves only what [`read_link`] reads: `<inertial>` and the
 /// supported `<collision>`s (visuals are reported, not kept). Returns what the loader learnt
 /// about each kept collision, in order.
 fn preprocess_link(
@@ -862,7 +860,7 @@ fn preprocess_link(
 }
 
 /// Validates one `<collision>` of link `link` (numbers already checked by [`check_numbers`])
-/// and trims it to what urdf-rs reads: the first `<origin>`, the first `<geometry>` and in it
+/// and trims it to what [`read_link`] reads: the first `<origin>`, the first `<geometry>` and in it
 /// the first element (the shape), as urdfdom does. `Ok(None)`: an unsupported shape, skipped
 /// with a diagnostic (the caller drops the element).
 fn preprocess_collision(
@@ -1023,7 +1021,7 @@ fn preprocess_joint(
             joint_type: jtype,
         });
     }
-    // Only what the dynamics uses (urdf-rs is strict about <calibration>/<safety_controller>).
+    // Only what the dynamics uses.
     e.children.retain(|c| match c {
         Xml::ElementNode(g) => matches!(
             &*g.name,
@@ -1066,8 +1064,7 @@ fn preprocess_joint(
     }
     let has_limit = child(e, "limit").is_some();
     if let Some(limit) = child_mut(e, "limit") {
-        // URDF 1.2 acceleration/deceleration/jerk bounds are not used (and urdf-rs would
-        // reject some values with an unlocated message).
+        // URDF 1.2 acceleration/deceleration/jerk bounds are not used.
         for unused in ["acceleration", "deceleration", "jerk"] {
             limit.remove_attribute(unused, None);
         }
@@ -1124,14 +1121,319 @@ fn preprocess_joint(
             ),
         });
     }
-    Ok(RawJoint {
-        name: name.to_string(),
-        has_limit,
+    Ok(RawJoint { has_limit })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Typed reading of the validated tree (the one parse: no second XML parser).
+// ---------------------------------------------------------------------------------------------
+
+/// An `<origin>`: `xyz` (m) and `rpy` (rad), zero when absent.
+#[derive(Clone, Copy, Debug, Default)]
+struct Pose {
+    xyz: [f64; 3],
+    rpy: [f64; 3],
+}
+
+/// A `<link>` as the loader uses it: `<inertial>` (massless when absent) and the supported
+/// `<collision>`s left by [`preprocess_link`], in file order.
+#[derive(Debug)]
+struct UrdfLink {
+    name: String,
+    inertial: UrdfInertial,
+    collision: Vec<UrdfCollision>,
+}
+
+/// `<inertial>`: origin, `<mass value>` (kg), `<inertia>` `[ixx, ixy, ixz, iyy, iyz, izz]`.
+#[derive(Debug, Default)]
+struct UrdfInertial {
+    origin: Pose,
+    mass: f64,
+    inertia: [f64; 6],
+}
+
+#[derive(Debug)]
+struct UrdfCollision {
+    name: Option<String>,
+    origin: Pose,
+    geometry: UrdfGeometry,
+}
+
+#[derive(Debug)]
+enum UrdfGeometry {
+    Box {
+        size: [f64; 3],
+    },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
+    Mesh {
+        filename: String,
+        scale: Option<[f64; 3]>,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum UrdfJointType {
+    Fixed,
+    Revolute,
+    Continuous,
+    Prismatic,
+}
+
+/// `<limit>` as written, urdfdom's defaults for what is absent (see [`read_joint`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct UrdfLimit {
+    lower: f64,
+    upper: f64,
+    velocity: f64,
+    effort: f64,
+}
+
+#[derive(Debug)]
+struct UrdfJoint {
+    name: String,
+    joint_type: UrdfJointType,
+    origin: Pose,
+    parent: String,
+    child: String,
+    axis: [f64; 3],
+    limit: UrdfLimit,
+    /// `<dynamics>` `(damping, friction)`, 0 for an absent attribute.
+    dynamics: Option<(f64, f64)>,
+    /// `<mimic joint>`.
+    mimic: Option<String>,
+}
+
+#[derive(Debug)]
+struct UrdfRobot {
+    name: String,
+    links: Vec<UrdfLink>,
+    joints: Vec<UrdfJoint>,
+}
+
+/// `n` numbers of an attribute already validated by [`check_numbers`] (`None` when absent).
+fn attr_numbers<const N: usize>(elem: &Element, name: &str) -> Option<[f64; N]> {
+    let mut out = [0.0; N];
+    let mut k = 0;
+    for v in attr(elem, name)?
+        .split_whitespace()
+        .filter_map(|s| s.parse::<f64>().ok())
+    {
+        *out.get_mut(k)? = v;
+        k += 1;
+    }
+    (k == N).then_some(out)
+}
+
+/// Roll, pitch, yaw of a quaternion `(x, y, z, w)` (normalised first; zero is the identity),
+/// urdfdom_headers' `Rotation::getRPY`, with its ±0.99999 pitch cut-off.
+fn quaternion_to_rpy([x, y, z, w]: [f64; 4]) -> [f64; 3] {
+    let norm = (x * x + y * y + z * z + w * w).sqrt();
+    let [x, y, z, w] = if norm > 0.0 {
+        [x / norm, y / norm, z / norm, w / norm]
+    } else {
+        [0.0, 0.0, 0.0, 1.0]
+    };
+    let sin_pitch = -2.0 * (x * z - w * y);
+    if sin_pitch <= -0.99999 {
+        [0.0, -std::f64::consts::FRAC_PI_2, 2.0 * x.atan2(-y)]
+    } else if sin_pitch >= 0.99999 {
+        [0.0, std::f64::consts::FRAC_PI_2, 2.0 * (-x).atan2(y)]
+    } else {
+        let (sqx, sqy, sqz, sqw) = (x * x, y * y, z * z, w * w);
+        [
+            (2.0 * (y * z + w * x)).atan2(sqw - sqx - sqy + sqz),
+            sin_pitch.asin(),
+            (2.0 * (x * y + w * z)).atan2(sqw + sqx - sqy - sqz),
+        ]
+    }
+}
+
+/// The `<origin>` child of `elem` (the first, kept by [`preprocess`]); URDF ≥ 1.1
+/// `quat_xyzw` gives the rpy (both together were refused by [`check_quat_rpy`]); before 1.1
+/// it is ignored, as urdfdom does.
+fn read_origin(elem: &Element, v11: bool) -> Pose {
+    let Some(o) = child(elem, "origin") else {
+        return Pose::default();
+    };
+    let rpy = match attr_numbers::<4>(o, "quat_xyzw") {
+        Some(quat) if v11 => quaternion_to_rpy(quat),
+        _ => attr_numbers(o, "rpy").unwrap_or_default(),
+    };
+    Pose {
+        xyz: attr_numbers(o, "xyz").unwrap_or_default(),
+        rpy,
+    }
+}
+
+/// A required attribute (its presence checked by [`preprocess`]).
+fn required(elem: &Element, name: &str, path: &str) -> Result<String, ModelError> {
+    attr(elem, name)
+        .map(str::to_string)
+        .ok_or_else(|| ModelError::Missing {
+            element: path.to_string(),
+            what: format!("attribute {name}"),
+        })
+}
+
+fn read_link(e: &Element, v11: bool) -> Result<UrdfLink, ModelError> {
+    let name = required(e, "name", "<link>")?;
+    let path = format!("link \"{name}\"");
+    let inertial = match child(e, "inertial") {
+        None => UrdfInertial::default(),
+        Some(i) => {
+            let mass = child(i, "mass")
+                .and_then(|m| attr_f64(m, "value"))
+                .ok_or_else(|| ModelError::Missing {
+                    element: format!("{path} <inertial>"),
+                    what: "<mass value=...>".to_string(),
+                })?;
+            let mut inertia = [0.0; 6];
+            if let Some(t) = child(i, "inertia") {
+                for (k, a) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+                    .iter()
+                    .enumerate()
+                {
+                    inertia[k] = attr_f64(t, a).unwrap_or(0.0);
+                }
+            }
+            UrdfInertial {
+                origin: read_origin(i, v11),
+                mass,
+                inertia,
+            }
+        }
+    };
+    let mut collision = Vec::new();
+    for c in child_elements(e).filter(|c| c.name == "collision") {
+        let missing = |what: &str| ModelError::Missing {
+            element: format!("{path} <collision> <geometry>"),
+            what: what.to_string(),
+        };
+        let shape = child(c, "geometry")
+            .and_then(|g| child_elements(g).next())
+            .ok_or_else(|| missing("a shape (<box>, <cylinder>, <sphere> or <mesh>)"))?;
+        let number = |a: &str| attr_f64(shape, a).ok_or_else(|| missing(a));
+        let geometry = match &*shape.name {
+            "box" => UrdfGeometry::Box {
+                size: attr_numbers(shape, "size").ok_or_else(|| missing("size"))?,
+            },
+            "cylinder" => UrdfGeometry::Cylinder {
+                radius: number("radius")?,
+                length: number("length")?,
+            },
+            "sphere" => UrdfGeometry::Sphere {
+                radius: number("radius")?,
+            },
+            "mesh" => UrdfGeometry::Mesh {
+                filename: required(shape, "filename", &format!("{path} <collision> <mesh>"))?,
+                scale: attr_numbers(shape, "scale"),
+            },
+            // `preprocess_collision` keeps only the four shapes above.
+            _ => return Err(missing("a shape (<box>, <cylinder>, <sphere> or <mesh>)")),
+        };
+        collision.push(UrdfCollision {
+            name: attr(c, "name").map(str::to_string),
+            origin: read_origin(c, v11),
+            geometry,
+        });
+    }
+    Ok(UrdfLink {
+        name,
+        inertial,
+        collision,
+    })
+}
+
+/// A `<joint>` after [`preprocess_joint`]. `<limit>` bounds that are absent: `lower`/`upper`
+/// 0 before URDF 1.2 and ∓∞ from 1.2 (urdfdom); `velocity`/`effort` ∞ (written by
+/// `preprocess_joint`). `<axis>` defaults to `1 0 0`.
+fn read_joint(e: &Element, v11: bool, v12: bool) -> Result<UrdfJoint, ModelError> {
+    let name = required(e, "name", "<joint>")?;
+    let path = format!("joint \"{name}\"");
+    let joint_type = match attr(e, "type") {
+        Some("fixed") => UrdfJointType::Fixed,
+        Some("revolute") => UrdfJointType::Revolute,
+        Some("continuous") => UrdfJointType::Continuous,
+        Some("prismatic") => UrdfJointType::Prismatic,
+        other => {
+            return Err(ModelError::UnsupportedJointType {
+                joint: name,
+                joint_type: other.unwrap_or("").to_string(),
+            });
+        }
+    };
+    let link = |role: &str| {
+        child(e, role)
+            .and_then(|l| attr(l, "link"))
+            .map(str::to_string)
+            .ok_or_else(|| ModelError::Missing {
+                element: path.clone(),
+                what: format!("<{role} link=...>"),
+            })
+    };
+    let limit = child(e, "limit").map_or_else(UrdfLimit::default, |l| {
+        let (lo, hi) = if v12 {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (0.0, 0.0)
+        };
+        UrdfLimit {
+            lower: attr_f64(l, "lower").unwrap_or(lo),
+            upper: attr_f64(l, "upper").unwrap_or(hi),
+            velocity: attr_f64(l, "velocity").unwrap_or(f64::INFINITY),
+            effort: attr_f64(l, "effort").unwrap_or(f64::INFINITY),
+        }
+    });
+    Ok(UrdfJoint {
+        joint_type,
+        origin: read_origin(e, v11),
+        parent: link("parent")?,
+        child: link("child")?,
+        axis: child(e, "axis")
+            .and_then(|a| attr_numbers(a, "xyz"))
+            .unwrap_or([1.0, 0.0, 0.0]),
+        limit,
+        dynamics: child(e, "dynamics").map(|d| {
+            (
+                attr_f64(d, "damping").unwrap_or(0.0),
+                attr_f64(d, "friction").unwrap_or(0.0),
+            )
+        }),
+        mimic: child(e, "mimic")
+            .and_then(|m| attr(m, "joint"))
+            .map(str::to_string),
+        name,
+    })
+}
+
+/// The typed robot from the tree [`preprocess`] validated and trimmed.
+fn read_robot(root: &Element) -> Result<UrdfRobot, ModelError> {
+    let version = urdf_version(root);
+    let (v11, v12) = (version >= (1, 1), version >= (1, 2));
+    let mut links = Vec::new();
+    let mut joints = Vec::new();
+    for e in child_elements(root) {
+        match &*e.name {
+            "link" => links.push(read_link(e, v11)?),
+            "joint" => joints.push(read_joint(e, v11, v12)?),
+            _ => {}
+        }
+    }
+    Ok(UrdfRobot {
+        name: attr(root, "name").unwrap_or("").to_string(),
+        links,
+        joints,
     })
 }
 
 // ---------------------------------------------------------------------------------------------
-// Model construction from urdf-rs's structs.
+// Model construction from the typed robot.
 // ---------------------------------------------------------------------------------------------
 
 /// `R = Rz(y) Ry(p) Rx(r)` (URDF fixed-axis roll-pitch-yaw).
@@ -1152,37 +1454,35 @@ pub fn urdf_rpy_to_rotation(rpy: [f64; 3]) -> Matrix3<f64> {
     )
 }
 
-fn pose_to_placement(pose: &urdf_rs::Pose) -> Placement {
+fn pose_to_placement(pose: &Pose) -> Placement {
     Placement {
-        rotation: urdf_rpy_to_rotation(*pose.rpy),
-        translation: Vector3::from(*pose.xyz),
+        rotation: urdf_rpy_to_rotation(pose.rpy),
+        translation: Vector3::from(pose.xyz),
     }
 }
 
 /// Validates and converts a link's `<inertial>` into its inertia in link frame.
 fn link_inertia(
-    link: &urdf_rs::Link,
+    link: &UrdfLink,
     options: &UrdfOptions,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Result<Inertia, ModelError> {
     let i = &link.inertial;
-    let mass = i.mass.value;
+    let mass = i.mass;
     if mass < 0.0 {
         return Err(ModelError::NegativeMass {
             link: link.name.clone(),
             mass,
         });
     }
-    let t = &i.inertia;
-    let tensor = Matrix3::new(
-        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-    );
+    let [ixx, ixy, ixz, iyy, iyz, izz] = i.inertia;
+    let tensor = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
     let mut moments = SymmetricEigen::new(tensor).eigenvalues;
     moments
         .as_mut_slice()
         .sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
     let moments = [moments[0], moments[1], moments[2]];
-    let tol = INERTIA_REL_TOL * (t.ixx.abs() + t.iyy.abs() + t.izz.abs());
+    let tol = INERTIA_REL_TOL * (ixx.abs() + iyy.abs() + izz.abs());
     let invalid = if moments[0] < -tol {
         Some(ModelError::InertiaNotPositive {
             link: link.name.clone(),
@@ -1214,8 +1514,8 @@ fn link_inertia(
     .transformed(&origin))
 }
 
-fn joint_axis(joint: &urdf_rs::Joint) -> Result<Axis, ModelError> {
-    let v = Vector3::from(*joint.axis.xyz);
+fn joint_axis(joint: &UrdfJoint) -> Result<Axis, ModelError> {
+    let v = Vector3::from(joint.axis);
     let n = v.norm();
     if n == 0.0 || !n.is_finite() {
         return Err(ModelError::ZeroAxis {
@@ -1234,7 +1534,7 @@ fn joint_axis(joint: &urdf_rs::Joint) -> Result<Axis, ModelError> {
     })
 }
 
-fn joint_limits(joint: &urdf_rs::Joint, jt: JointType, has_limit: bool) -> JointLimits {
+fn joint_limits(joint: &UrdfJoint, jt: JointType, has_limit: bool) -> JointLimits {
     let l = &joint.limit;
     let (mut lower, mut upper, velocity, effort) = if has_limit {
         (l.lower, l.upper, l.velocity, l.effort)
@@ -1258,9 +1558,9 @@ fn joint_limits(joint: &urdf_rs::Joint, jt: JointType, has_limit: bool) -> Joint
     }
 }
 
-/// Builds the model from urdf-rs's structs and the raw facts.
+/// Builds the model from the typed robot and the raw facts.
 fn build(
-    robot: &urdf_rs::Robot,
+    robot: &UrdfRobot,
     raw: &RawDoc,
     mut diagnostics: Vec<Diagnostic>,
     options: &UrdfOptions,
@@ -1270,23 +1570,6 @@ fn build(
     } else {
         robot.name.clone()
     };
-    if robot.links.len() != raw.links.len()
-        || robot.joints.len() != raw.joints.len()
-        || robot
-            .links
-            .iter()
-            .zip(&raw.links)
-            .any(|(a, b)| a.name != b.name || a.collision.len() != b.collisions.len())
-        || robot
-            .joints
-            .iter()
-            .zip(&raw.joints)
-            .any(|(a, b)| a.name != b.name)
-    {
-        return Err(ModelError::Urdf {
-            message: "urdf-rs read a different set of links/joints than the XML has".into(),
-        });
-    }
     if robot.links.is_empty() {
         return Err(ModelError::NoLinks { robot: robot_name });
     }
@@ -1315,22 +1598,22 @@ fn build(
     let mut joint_links = Vec::with_capacity(robot.joints.len());
     for (ji, j) in robot.joints.iter().enumerate() {
         let p = *link_ix
-            .get(j.parent.link.as_str())
+            .get(j.parent.as_str())
             .ok_or_else(|| ModelError::UnknownLink {
                 joint: j.name.clone(),
                 role: "parent",
-                link: j.parent.link.clone(),
+                link: j.parent.clone(),
             })?;
         let c = *link_ix
-            .get(j.child.link.as_str())
+            .get(j.child.as_str())
             .ok_or_else(|| ModelError::UnknownLink {
                 joint: j.name.clone(),
                 role: "child",
-                link: j.child.link.clone(),
+                link: j.child.clone(),
             })?;
         if let Some(first) = parent_joint[c] {
             return Err(ModelError::MultipleParents {
-                link: j.child.link.clone(),
+                link: j.child.clone(),
                 first: robot.joints[first].name.clone(),
                 second: j.name.clone(),
             });
@@ -1339,13 +1622,13 @@ fn build(
         children[p].push(ji);
         joint_links.push((p, c));
         if let Some(m) = &j.mimic
-            && !joint_names.contains_key(m.joint.as_str())
+            && !joint_names.contains_key(m.as_str())
         {
             // Real files have these (example-robot-data's alex_psyonic_hands); the tag is
             // ignored anyway, so this is not an error.
             diagnostics.push(Diagnostic {
                 element: j.name.clone(),
-                message: format!("<mimic joint=\"{}\"> names no joint of this URDF", m.joint),
+                message: format!("<mimic joint=\"{m}\"> names no joint of this URDF"),
             });
         }
     }
@@ -1411,7 +1694,7 @@ fn build(
         let origin = parent_placement.compose(&pose_to_placement(&j.origin));
         let inertia = link_inertia(&robot.links[c], options, &mut diagnostics)?;
         let child_name = robot.links[c].name.clone();
-        if j.joint_type == urdf_rs::JointType::Fixed {
+        if j.joint_type == UrdfJointType::Fixed {
             carrier[c] = Some((parent_carrier, origin));
             let body = inertia.transformed(&origin);
             match parent_carrier {
@@ -1444,24 +1727,15 @@ fn build(
             )?;
         } else {
             let jt = match j.joint_type {
-                urdf_rs::JointType::Revolute => JointType::Revolute,
-                urdf_rs::JointType::Continuous => JointType::Continuous,
-                urdf_rs::JointType::Prismatic => JointType::Prismatic,
-                _ => {
-                    return Err(ModelError::UnsupportedJointType {
-                        joint: j.name.clone(),
-                        joint_type: format!("{:?}", j.joint_type).to_lowercase(),
-                    });
-                }
+                UrdfJointType::Revolute => JointType::Revolute,
+                UrdfJointType::Continuous => JointType::Continuous,
+                UrdfJointType::Prismatic | UrdfJointType::Fixed => JointType::Prismatic,
             };
             let axis = joint_axis(j)?;
             let limits = joint_limits(j, jt, raw.joints[ji].has_limit);
             let index = joints.len();
-            let (damping, friction) = j
-                .dynamics
-                .as_ref()
-                .map_or((0.0, 0.0), |d| (d.damping, d.friction));
-            let mimic_of = j.mimic.as_ref().map(|m| m.joint.clone());
+            let (damping, friction) = j.dynamics.unwrap_or((0.0, 0.0));
+            let mimic_of = j.mimic.clone();
             if let Some(m) = &mimic_of {
                 diagnostics.push(Diagnostic {
                     element: j.name.clone(),
@@ -1537,31 +1811,23 @@ fn build(
 /// [`Frame`]: each shape at `link_placement · origin`.
 fn push_collisions(
     out: &mut Vec<Collision>,
-    link: &urdf_rs::Link,
+    link: &UrdfLink,
     raw: &RawLink,
     parent_joint: Option<usize>,
     link_placement: &Placement,
 ) -> Result<(), ModelError> {
     for (c, r) in link.collision.iter().zip(&raw.collisions) {
         let geometry = match &c.geometry {
-            urdf_rs::Geometry::Box { size } => Geometry::Box {
-                size: Vector3::from(size.0),
+            UrdfGeometry::Box { size } => Geometry::Box {
+                size: Vector3::from(*size),
             },
-            &urdf_rs::Geometry::Cylinder { radius, length } => {
-                Geometry::Cylinder { radius, length }
-            }
-            &urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere { radius },
-            urdf_rs::Geometry::Mesh { filename, scale } => Geometry::Mesh {
+            &UrdfGeometry::Cylinder { radius, length } => Geometry::Cylinder { radius, length },
+            &UrdfGeometry::Sphere { radius } => Geometry::Sphere { radius },
+            UrdfGeometry::Mesh { filename, scale } => Geometry::Mesh {
                 filename: filename.clone(),
-                scale: scale.map_or_else(|| Vector3::repeat(1.0), |s| Vector3::from(s.0)),
+                scale: scale.map_or_else(|| Vector3::repeat(1.0), Vector3::from),
                 resolved: r.resolved.clone(),
             },
-            urdf_rs::Geometry::Capsule { .. } => {
-                // `preprocess_collision` removes capsules; reaching here is a loader bug.
-                return Err(ModelError::Urdf {
-                    message: format!("link \"{}\": unexpected <capsule> collision", link.name),
-                });
-            }
         };
         out.push(Collision {
             link: link.name.clone(),
@@ -1577,7 +1843,7 @@ fn push_collisions(
 /// Follows parent joints from link `start` (which is not connected to the root) until a link
 /// repeats: that joint is on a cycle.
 fn find_cycle(
-    robot: &urdf_rs::Robot,
+    robot: &UrdfRobot,
     parent_joint: &[Option<usize>],
     joint_links: &[(usize, usize)],
     start: usize,
