@@ -15,7 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         || std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/urdf/ur5.urdf"),
         std::path::PathBuf::from,
     );
-    let model = Model::from_urdf_file(&path)?;
+    let model = Model::from_urdf_file(&path, &Default::default())?;
     let mut data = Data::new(&model);
     println!(
         "robot `{}`: {} joints, total mass {} kg",

@@ -210,7 +210,7 @@ fn show(
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let arm = Model::from_urdf_file(root.join("assets/urdf/planar_3r.urdf"))?;
+    let arm = Model::from_urdf_file(root.join("assets/urdf/planar_3r.urdf"), &Default::default())?;
     let (base_x, half_gap, height) = (2.0, 0.25, 1.0);
     let dims = Vector3::new(2.0 * half_gap, 0.2, 0.2);
     let mass = 2.0;

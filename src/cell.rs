@@ -31,7 +31,7 @@
 //! use loadshare::solver::{LoadSolver, ObjectState};
 //! use nalgebra::{Matrix3, Vector3};
 //!
-//! let ur5 = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/urdf/ur5.urdf"))?;
+//! let ur5 = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/urdf/ur5.urdf"), &Default::default())?;
 //! let left = Placement { rotation: Matrix3::identity(), translation: Vector3::new(-0.6, 0.0, 0.0) };
 //! let right = Placement {
 //!     rotation: Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0), // Rz(π)

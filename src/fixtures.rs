@@ -118,7 +118,7 @@ pub fn two_ur5_box(
     depth: f64,
     height: f64,
 ) -> Result<BoxCell, ScenarioError> {
-    let model = Model::from_urdf_file(ur5_urdf)?;
+    let model = Model::from_urdf_file(ur5_urdf, &Default::default())?;
     let base_a = Placement {
         rotation: Matrix3::identity(),
         translation: Vector3::new(-separation / 2.0, 0.0, 0.0),
@@ -159,7 +159,7 @@ pub fn two_ur5_panda_box(
     panda_distance: f64,
 ) -> Result<BoxCell, ScenarioError> {
     let mut cell = two_ur5_box(ur5_urdf, separation, gap, depth, height)?;
-    let panda = Model::from_urdf_file(panda_urdf)?
+    let panda = Model::from_urdf_file(panda_urdf, &Default::default())?
         .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])?;
     let base = Placement {
         rotation: rot_z(std::f64::consts::FRAC_PI_2),

@@ -528,7 +528,7 @@ fn load_model(
                 );
             }
             let path = std::fs::canonicalize(&path).unwrap_or(path);
-            let model = Model::from_urdf_file(&path)
+            let model = Model::from_urdf_file(&path, &Default::default())
                 .or_else(|e| ctx.err(key, urdf.span(), format!("{}: {e}", path.display())))?;
             Ok((model, Some(path)))
         }
@@ -544,8 +544,8 @@ fn load_model(
                     format!("`{name}` is not an embedded URDF"),
                 );
             };
-            let model =
-                Model::from_urdf_str(text).or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
+            let model = Model::from_urdf_str(text, &Default::default())
+                .or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
             Ok((model, None))
         }
     }

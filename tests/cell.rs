@@ -460,7 +460,7 @@ fn too_heavy_box_is_infeasible_and_names_the_saturating_joint() {
 
 #[test]
 fn bridge_errors_name_the_robot() {
-    let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
     let err = CellRobot::new(
         "left",
         model.clone(),
@@ -771,7 +771,7 @@ thread_local! {
 /// equal to blockdiag(R, R) times the base-frame one.
 #[test]
 fn missing_effort_limits_are_infinite_bounds() {
-    let model = Model::from_urdf_file(urdf("dual_arm_torso.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("dual_arm_torso.urdf"), &Default::default()).unwrap();
     let unbounded: Vec<usize> = (0..model.nv())
         .filter(|&j| model.joints[j].limits.effort.is_infinite())
         .collect();

@@ -50,7 +50,8 @@ fn assert_fails_naming(out: &Output, needles: &[&str]) {
 
 fn golden(name: &str) -> Value {
     // The dynamics crate's goldens (crates/dynamics/tests/data), read here to check the CLI.
-    let text = std::fs::read_to_string(root().join("crates/dynamics/tests/data").join(name)).unwrap();
+    let text =
+        std::fs::read_to_string(root().join("crates/dynamics/tests/data").join(name)).unwrap();
     serde_json::from_str(&text).unwrap()
 }
 

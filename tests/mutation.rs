@@ -349,7 +349,8 @@ fn states3() -> String {
 
 /// The frame and a zero-states file for a URDF seed (its last link; one state of its DoF).
 fn urdf_context(seed: &str, dir: &Path) -> (String, String) {
-    let model = loadshare::dynamics::Model::from_urdf_file(root().join(seed)).unwrap();
+    let model =
+        loadshare::dynamics::Model::from_urdf_file(root().join(seed), &Default::default()).unwrap();
     let frame = model.links.last().unwrap().name.clone();
     let z = vec![0.0; model.nv()];
     let states = serde_json::json!({"states": [{"q": z, "qd": z, "qdd": z}]});

@@ -134,7 +134,7 @@ fn forward_grip_rotation() -> Matrix3<f64> {
 }
 
 fn ur5_arm(name: &str, side: f64) -> ArmPlanner {
-    let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
     let turn = if side < 0.0 {
         0.0
     } else {
@@ -162,7 +162,7 @@ fn ur5_arm(name: &str, side: f64) -> ArmPlanner {
 }
 
 fn panda_arm() -> ArmPlanner {
-    let model = Model::from_urdf_file(urdf("panda.urdf"))
+    let model = Model::from_urdf_file(urdf("panda.urdf"), &Default::default())
         .unwrap()
         .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
         .unwrap();
@@ -655,7 +655,7 @@ fn start_picks_the_seeded_branch_and_default_seed_is_range_midpoint() {
     // of the drift at q̇ = 0 (exactly 0).
     assert_eq!(s.qd, DVector::zeros(6));
     assert_eq!(s.qdd, DVector::zeros(6));
-    let panda = Model::from_urdf_file(urdf("panda.urdf"))
+    let panda = Model::from_urdf_file(urdf("panda.urdf"), &Default::default())
         .unwrap()
         .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
         .unwrap();
@@ -763,7 +763,7 @@ fn unreachable_pose_names_robot_and_time() {
 
 #[test]
 fn singular_configuration_names_robot_and_time() {
-    let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
     let tool = model.frame_index("tool0").unwrap();
     // wrist_2 = 0 aligns the wrist_1 and wrist_3 axes: σ_min(J) = 0.
     let q = [0.3, -1.0, 1.2, -0.4, 0.0, 0.7];
@@ -814,7 +814,7 @@ fn singular_configuration_names_robot_and_time() {
 
 #[test]
 fn construction_and_call_errors_are_typed() {
-    let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
     let id = Placement::identity();
     match ArmPlanner::new("a", model.clone(), id, "no_such_frame", id, None) {
         Err(PlanError::UnknownFrame { robot, frame, .. }) => {

@@ -16,8 +16,8 @@ pub const DEFAULT_FRAME: &str = "tool0";
 /// position limits (Pinocchio's `buildReducedModel` convention).
 pub fn load(urdf: Option<&Path>, lock: &[String]) -> Result<Model, CliError> {
     let model = match urdf {
-        Some(path) => Model::from_urdf_file(path)?,
-        None => Model::from_urdf_str(DEFAULT_URDF)?,
+        Some(path) => Model::from_urdf_file(path, &Default::default())?,
+        None => Model::from_urdf_str(DEFAULT_URDF, &Default::default())?,
     };
     if lock.is_empty() {
         return Ok(model);

@@ -27,7 +27,7 @@ pub fn waypoint(t: f64, xyz: [f64; 3], yaw: f64) -> Waypoint {
 /// Two UR5-class arms facing each other across a 0.3 × 0.2 × 0.2 m, 3 kg box: lift 10 cm
 /// and turn 0.3 rad about z in 1.5 s, hold 0.5 s.
 pub fn two_ur5(duration: f64) -> RunConfig {
-    let ur5 = Model::from_urdf_file(asset("ur5.urdf")).unwrap();
+    let ur5 = Model::from_urdf_file(asset("ur5.urdf"), &Default::default()).unwrap();
     let left_grip = Placement {
         // tool x = object +z, tool y = object −y, tool z = object +x (into the box).
         rotation: Matrix3::new(0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 1.0, 0.0, 0.0),

@@ -75,7 +75,7 @@ fn asset(env: &str, default: &str) -> String {
 }
 
 fn bench_robot(c: &mut Criterion, robot: &str, path: &str, frame_name: &str, lock: &[&str]) {
-    let model = match Model::from_urdf_file(path).and_then(|m| {
+    let model = match Model::from_urdf_file(path, &Default::default()).and_then(|m| {
         if lock.is_empty() {
             Ok(m)
         } else {

@@ -34,7 +34,7 @@
 //!   errors; both checks allow a relative tolerance of [`INERTIA_REL_TOL`] × trace (CAD
 //!   exports print few digits; thin rods and flat plates sit exactly on the bound). Many
 //!   published URDFs fail these checks (Pinocchio does not check): load them with
-//!   [`UrdfOptions::strict_inertia`] off ([`Model::from_urdf_file_with`]) to get a diagnostic
+//!   [`UrdfOptions::strict_inertia`] off to get a diagnostic
 //!   instead.
 //! - **Fixed joints are merged.** The child link's inertia is added to the body of the nearest
 //!   moving ancestor joint, or to [`Model::universe_inertia`] when the link is welded to the
@@ -102,7 +102,7 @@
 //!
 //! # Example
 //! ```
-//! use loadshare_dynamics::{Axis, FrameKind, Model};
+//! use loadshare_dynamics::{Axis, FrameKind, Model, UrdfOptions};
 //!
 //! let urdf = r#"<robot name="arm">
 //!   <link name="base"/>
@@ -115,7 +115,7 @@
 //!   <joint name="flange" type="fixed"><parent link="upper"/><child link="tool"/>
 //!     <origin xyz="0 0 0.4"/></joint>
 //! </robot>"#;
-//! let model = Model::from_urdf_str(urdf)?;
+//! let model = Model::from_urdf_str(urdf, &UrdfOptions::default())?;
 //! assert_eq!(model.nv(), 1); // the fixed joint is not a degree of freedom
 //! assert_eq!(model.joints[0].axis, Axis::Y);
 //! assert_eq!(model.joints[0].limits.effort, f64::INFINITY); // no <limit>: unbounded
@@ -181,8 +181,9 @@ impl Default for UrdfLimits {
 /// `-INERTIA_REL_TOL · trace`, and `a + b >= c - INERTIA_REL_TOL · trace`.
 pub const INERTIA_REL_TOL: f64 = 1e-6;
 
-/// Options of the URDF loader. `UrdfOptions::default()` is what [`Model::from_urdf_file`] and
-/// [`Model::from_urdf_str`] use.
+/// Options of the URDF loader ([`Model::from_urdf_file`], [`Model::from_urdf_str`]);
+/// `UrdfOptions::default()`: strict inertia checks, default limits, meshes resolved against
+/// the file's directory (none for text).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct UrdfOptions {
     /// `true` (default): an inertia tensor with a negative principal moment or violating the
@@ -194,6 +195,11 @@ pub struct UrdfOptions {
     pub strict_inertia: bool,
     /// Size limits (see [`UrdfLimits`]).
     pub limits: UrdfLimits,
+    /// The directory relative mesh paths resolve against. `None` (default): the URDF file's
+    /// directory for [`Model::from_urdf_file`]; for [`Model::from_urdf_str`], relative mesh
+    /// paths are not resolved (a diagnostic says so). (`package://` directories will go here
+    /// too.)
+    pub mesh_dir: Option<PathBuf>,
 }
 
 impl Default for UrdfOptions {
@@ -201,22 +207,19 @@ impl Default for UrdfOptions {
         Self {
             strict_inertia: true,
             limits: UrdfLimits::default(),
+            mesh_dir: None,
         }
     }
 }
 
 impl Model {
     /// Loads a fixed-base model from a URDF file (see the [module docs](crate::urdf) for the
-    /// conventions). Relative mesh paths are resolved against the file's directory.
+    /// conventions). Relative mesh paths are resolved against `options.mesh_dir`, by default
+    /// the file's directory.
     ///
     /// Errors name the file ([`ModelError::Io`] or [`ModelError::InFile`]; use
     /// [`ModelError::cause`] for the underlying error).
-    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
-        Self::from_urdf_file_with(path, &UrdfOptions::default())
-    }
-
-    /// [`Model::from_urdf_file`] with options.
-    pub fn from_urdf_file_with(
+    pub fn from_urdf_file(
         path: impl AsRef<Path>,
         options: &UrdfOptions,
     ) -> Result<Model, ModelError> {
@@ -235,49 +238,29 @@ impl Model {
                 found,
             }),
         })?;
-        let dir = path.parent().map(|d| {
-            if d.as_os_str().is_empty() {
-                Path::new(".")
-            } else {
-                d
-            }
-        });
-        load_urdf_with(&text, dir, options).map_err(in_file)
+        let dir = match &options.mesh_dir {
+            Some(d) => Some(d.as_path()),
+            None => path.parent().map(|d| {
+                if d.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    d
+                }
+            }),
+        };
+        load(&text, dir, options).map_err(in_file)
     }
 
-    /// [`Model::from_urdf_str_in`] with options (`dir = None`: no base directory).
-    pub fn from_urdf_str_with(
-        urdf: &str,
-        dir: Option<&Path>,
-        options: &UrdfOptions,
-    ) -> Result<Model, ModelError> {
-        load_urdf_with(urdf, dir, options)
-    }
-
-    /// Loads a fixed-base model from URDF text. Relative mesh paths cannot be resolved (a
-    /// diagnostic says so); use [`Model::from_urdf_str_in`] to give a base directory.
-    pub fn from_urdf_str(urdf: &str) -> Result<Model, ModelError> {
-        load_urdf(urdf, None)
-    }
-
-    /// Loads a fixed-base model from URDF text, resolving relative mesh paths against `dir`.
-    pub fn from_urdf_str_in(urdf: &str, dir: impl AsRef<Path>) -> Result<Model, ModelError> {
-        load_urdf(urdf, Some(dir.as_ref()))
+    /// Loads a fixed-base model from URDF text (see the [module docs](crate::urdf)). Relative
+    /// mesh paths are resolved against `options.mesh_dir` (by default not at all: a diagnostic
+    /// says so).
+    pub fn from_urdf_str(urdf: &str, options: &UrdfOptions) -> Result<Model, ModelError> {
+        load(urdf, options.mesh_dir.as_deref(), options)
     }
 }
 
-/// Loads URDF text; `base_dir` resolves relative mesh paths.
-/// Same as [`Model::from_urdf_str`] / [`Model::from_urdf_str_in`].
-pub fn load_urdf(urdf: &str, base_dir: Option<&Path>) -> Result<Model, ModelError> {
-    load_urdf_with(urdf, base_dir, &UrdfOptions::default())
-}
-
-/// [`load_urdf`] with options.
-pub fn load_urdf_with(
-    urdf: &str,
-    base_dir: Option<&Path>,
-    options: &UrdfOptions,
-) -> Result<Model, ModelError> {
+/// The loader: `base_dir` resolves relative mesh paths.
+fn load(urdf: &str, base_dir: Option<&Path>, options: &UrdfOptions) -> Result<Model, ModelError> {
     scan(urdf, &options.limits)?;
     let mut root: Element = urdf
         .parse()

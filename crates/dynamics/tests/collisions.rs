@@ -14,7 +14,8 @@ fn asset_path(name: &str) -> String {
 }
 
 fn asset(name: &str) -> Model {
-    Model::from_urdf_file(asset_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+    Model::from_urdf_file(asset_path(name), &Default::default())
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// A URDF `<origin xyz rpy>` written out independently of the loader (nalgebra's
@@ -363,7 +364,7 @@ fn with_collision(collision: &str) -> String {
 }
 
 fn err(urdf: &str) -> ModelError {
-    match Model::from_urdf_str(urdf) {
+    match Model::from_urdf_str(urdf, &Default::default()) {
         Ok(m) => panic!("expected an error, loaded {:?}", m.collisions),
         Err(e) => e,
     }
@@ -435,7 +436,7 @@ fn missing_geometry_is_a_typed_error_naming_the_link() {
 #[test]
 fn unsupported_shapes_are_skipped_with_a_diagnostic() {
     let urdf = with_collision(r#"<geometry><capsule radius="0.1" length="1"/></geometry>"#);
-    let m = Model::from_urdf_str(&urdf).unwrap();
+    let m = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
     assert!(m.collisions.is_empty());
     assert!(
         m.diagnostics
@@ -450,7 +451,7 @@ fn first_shape_origin_and_name_are_read() {
         r#"<origin xyz="1 2 3"/><geometry><sphere radius="0.5"/><box size="1 1 1"/></geometry>"#,
     )
     .replace("<collision>", r#"<collision name="bumper">"#);
-    let m = Model::from_urdf_str(&urdf).unwrap();
+    let m = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
     assert_eq!(m.collisions.len(), 1);
     let c = &m.collisions[0];
     assert_eq!(c.name.as_deref(), Some("bumper"));
@@ -471,7 +472,7 @@ fn unresolvable_mesh_loads_unresolved_with_the_diagnostic() {
     let urdf = with_collision(
         r#"<geometry><mesh filename="package://arm/meshes/b.stl" scale="0.001 0.001 0.001"/></geometry>"#,
     );
-    let m = Model::from_urdf_str(&urdf).unwrap();
+    let m = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
     assert_eq!(
         m.collisions[0].geometry,
         Geometry::Mesh {
@@ -490,7 +491,7 @@ fn unresolvable_mesh_loads_unresolved_with_the_diagnostic() {
     assert!(diags[0].message.contains("package://"));
     // Without scale: 1 1 1.
     let urdf = with_collision(r#"<geometry><mesh filename="meshes/b.stl"/></geometry>"#);
-    let m = Model::from_urdf_str(&urdf).unwrap();
+    let m = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
     assert!(matches!(&m.collisions[0].geometry,
         Geometry::Mesh { scale, resolved: None, .. } if *scale == Vector3::repeat(1.0)));
 }
@@ -502,7 +503,7 @@ fn mesh_found_on_disk_is_resolved() {
     std::fs::write(dir.join("meshes/b.stl"), b"solid x\nendsolid x\n").unwrap();
     let urdf = with_collision(r#"<geometry><mesh filename="meshes/b.stl"/></geometry>"#);
     std::fs::write(dir.join("r.urdf"), &urdf).unwrap();
-    let m = Model::from_urdf_file(dir.join("r.urdf"));
+    let m = Model::from_urdf_file(dir.join("r.urdf"), &Default::default());
     std::fs::remove_dir_all(&dir).unwrap();
     let m = m.unwrap();
     assert!(matches!(&m.collisions[0].geometry,
@@ -518,7 +519,7 @@ fn package_mesh_collisions_of_a_published_urdf_load() {
         "{}/tests/fixtures/panda_erd.urdf",
         env!("CARGO_MANIFEST_DIR")
     );
-    let m = Model::from_urdf_file(&path).unwrap();
+    let m = Model::from_urdf_file(&path, &Default::default()).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert_eq!(m.collisions.len(), text.matches("<collision>").count());
     let meshes = m

@@ -70,14 +70,14 @@ fn two_r() -> Model {
   <link name="tip"/>
 </robot>"#
     );
-    Model::from_urdf_str(&urdf).expect("2R arm")
+    Model::from_urdf_str(&urdf, &Default::default()).expect("2R arm")
 }
 
 fn asset(name: &str) -> Model {
-    Model::from_urdf_file(format!(
-        "{}/../../assets/urdf/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    ))
+    Model::from_urdf_file(
+        format!("{}/../../assets/urdf/{name}", env!("CARGO_MANIFEST_DIR")),
+        &Default::default(),
+    )
     .expect("asset loads")
 }
 

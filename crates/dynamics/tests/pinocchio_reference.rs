@@ -232,7 +232,7 @@ impl Checker {
 
 fn load_model(g: &Golden) -> Model {
     let path = repo_root().join(&g.urdf);
-    let model = Model::from_urdf_file(&path)
+    let model = Model::from_urdf_file(&path, &Default::default())
         .unwrap_or_else(|e| panic!("{}: cannot load {}: {e}", g.robot, path.display()));
     if g.locked_joints.is_empty() {
         return model;

@@ -166,8 +166,11 @@ fn build_model(specs: &[JointSpec]) -> Model {
     }
     // Start from a loaded one-link model so that fields this test does not care about (and
     // fields added later) keep valid values, then install the random tree.
-    let mut model = Model::from_urdf_str(r#"<robot name="random"><link name="base"/></robot>"#)
-        .expect("one-link URDF");
+    let mut model = Model::from_urdf_str(
+        r#"<robot name="random"><link name="base"/></robot>"#,
+        &Default::default(),
+    )
+    .expect("one-link URDF");
     model.joints = joints;
     model.bodies = bodies;
     model.universe_inertia = Inertia::zero();

@@ -11,7 +11,7 @@ use reference::{case, compare_model, fixture};
 use serde_json::Value;
 
 fn load(name: &str) -> Model {
-    Model::from_urdf_file(fixture(name)).unwrap()
+    Model::from_urdf_file(fixture(name), &Default::default()).unwrap()
 }
 
 fn locks(c: &Value) -> Vec<(String, f64)> {

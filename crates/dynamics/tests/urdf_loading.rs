@@ -10,11 +10,12 @@ use proptest::prelude::*;
 use reference::{case, compare_model, fixture};
 
 fn load(name: &str) -> Model {
-    Model::from_urdf_file(fixture(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+    Model::from_urdf_file(fixture(name), &Default::default())
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 fn err(urdf: &str) -> ModelError {
-    match Model::from_urdf_str(urdf) {
+    match Model::from_urdf_str(urdf, &Default::default()) {
         Ok(m) => panic!("expected an error, loaded {} joints", m.nv()),
         Err(e) => e,
     }
@@ -62,7 +63,7 @@ fn project_assets_match_pinocchio() {
     for name in ["asset_ur5", "asset_planar_3r", "asset_dual_arm_torso"] {
         let c = case(&r, name);
         let path = fixture(c["urdf"].as_str().unwrap());
-        let m = Model::from_urdf_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        let m = Model::from_urdf_file(&path, &Default::default()).unwrap_or_else(|e| panic!("{e}"));
         compare_model(&m, c);
         assert!(
             m.diagnostics.is_empty(),
@@ -208,8 +209,11 @@ fn limits_semantics() {
 
 #[test]
 fn limit_without_effort_or_velocity_is_unbounded() {
-    let m =
-        Model::from_urdf_str(&one_joint("revolute", r#"<limit lower="-1" upper="2"/>"#)).unwrap();
+    let m = Model::from_urdf_str(
+        &one_joint("revolute", r#"<limit lower="-1" upper="2"/>"#),
+        &Default::default(),
+    )
+    .unwrap();
     let l = m.joints[0].limits;
     assert_eq!((l.lower, l.upper), (-1.0, 2.0));
     assert_eq!((l.effort, l.velocity), (f64::INFINITY, f64::INFINITY));
@@ -217,7 +221,7 @@ fn limit_without_effort_or_velocity_is_unbounded() {
 
 #[test]
 fn revolute_without_limit_loads_unbounded_with_diagnostic() {
-    let m = Model::from_urdf_str(&one_joint("revolute", "")).unwrap();
+    let m = Model::from_urdf_str(&one_joint("revolute", ""), &Default::default()).unwrap();
     let l = m.joints[0].limits;
     assert_eq!(
         (l.lower, l.upper, l.effort, l.velocity),
@@ -241,7 +245,7 @@ fn missing_lower_upper_follow_the_urdf_version() {
         "prismatic",
         r#"<limit upper="0.5" effort="3" velocity="1"/>"#,
     );
-    let m = Model::from_urdf_str(&urdf).unwrap();
+    let m = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
     assert_eq!(
         (m.joints[0].limits.lower, m.joints[0].limits.upper),
         (0.0, 0.5)
@@ -251,8 +255,11 @@ fn missing_lower_upper_follow_the_urdf_version() {
             .iter()
             .any(|d| d.element == "j" && d.message.contains("lower"))
     );
-    let m =
-        Model::from_urdf_str(&urdf.replace(r#"name="r""#, r#"name="r" version="1.2""#)).unwrap();
+    let m = Model::from_urdf_str(
+        &urdf.replace(r#"name="r""#, r#"name="r" version="1.2""#),
+        &Default::default(),
+    )
+    .unwrap();
     assert_eq!(m.joints[0].limits.lower, f64::NEG_INFINITY);
 }
 
@@ -299,7 +306,7 @@ fn relative_meshes_resolve_against_the_file_directory() {
         <link name="b"><collision><geometry><mesh filename="meshes/absent.stl" scale="1 1 1"/></geometry></collision></link>
         <joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint></robot>"#;
     std::fs::write(dir.join("r.urdf"), urdf).unwrap();
-    let m = Model::from_urdf_file(dir.join("r.urdf")).unwrap();
+    let m = Model::from_urdf_file(dir.join("r.urdf"), &Default::default()).unwrap();
     let meshes: Vec<_> = m
         .diagnostics
         .iter()
@@ -309,7 +316,7 @@ fn relative_meshes_resolve_against_the_file_directory() {
     assert_eq!(meshes[0].element, "b");
     assert!(meshes[0].message.contains("absent.stl"));
     // From a string there is no directory: both are unresolved.
-    let m = Model::from_urdf_str(urdf).unwrap();
+    let m = Model::from_urdf_str(urdf, &Default::default()).unwrap();
     assert_eq!(
         m.diagnostics
             .iter()
@@ -318,7 +325,14 @@ fn relative_meshes_resolve_against_the_file_directory() {
         2
     );
     // ... unless one is given.
-    let m = Model::from_urdf_str_in(urdf, &dir).unwrap();
+    let m = Model::from_urdf_str(
+        urdf,
+        &loadshare_dynamics::UrdfOptions {
+            mesh_dir: Some(std::path::PathBuf::from(&dir)),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(
         m.diagnostics
             .iter()
@@ -390,10 +404,13 @@ fn rpy(r: f64, p: f64, y: f64) -> Matrix3<f64> {
 #[test]
 fn inertial_rpy_rotates_the_tensor() {
     // yaw 90°: the tensor written in inertial axes has ixx=1, iyy=2; in link axes x and y swap.
-    let m = Model::from_urdf_str(&with_inertial(
-        r#"<origin xyz="0.1 0.2 0.3" rpy="0 0 1.5707963267948966"/><mass value="2"/>
+    let m = Model::from_urdf_str(
+        &with_inertial(
+            r#"<origin xyz="0.1 0.2 0.3" rpy="0 0 1.5707963267948966"/><mass value="2"/>
            <inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="2.5"/>"#,
-    ))
+        ),
+        &Default::default(),
+    )
     .unwrap();
     let b = &m.bodies[0];
     assert_eq!(b.mass, 2.0);
@@ -404,11 +421,14 @@ fn inertial_rpy_rotates_the_tensor() {
 
 #[test]
 fn missing_inertial_is_massless_and_missing_inertia_is_a_point_mass() {
-    let m = Model::from_urdf_str(&one_joint("continuous", "")).unwrap();
+    let m = Model::from_urdf_str(&one_joint("continuous", ""), &Default::default()).unwrap();
     assert_eq!(m.bodies[0].mass, 0.0);
     assert_eq!(m.bodies[0].inertia, Matrix3::zeros());
-    let m =
-        Model::from_urdf_str(&with_inertial(r#"<origin xyz="0 0 1"/><mass value="3"/>"#)).unwrap();
+    let m = Model::from_urdf_str(
+        &with_inertial(r#"<origin xyz="0 0 1"/><mass value="3"/>"#),
+        &Default::default(),
+    )
+    .unwrap();
     assert_eq!(m.bodies[0].mass, 3.0);
     assert_eq!(m.bodies[0].inertia, Matrix3::zeros());
     assert!(
@@ -417,9 +437,10 @@ fn missing_inertial_is_massless_and_missing_inertia_is_a_point_mass() {
             .any(|d| d.element == "b" && d.message.contains("point mass"))
     );
     // <inertia> with only the diagonal: off-diagonal terms 0, with a diagnostic
-    let m = Model::from_urdf_str(&with_inertial(
-        r#"<mass value="3"/><inertia ixx="1" iyy="2" izz="2.5"/>"#,
-    ))
+    let m = Model::from_urdf_str(
+        &with_inertial(r#"<mass value="3"/><inertia ixx="1" iyy="2" izz="2.5"/>"#),
+        &Default::default(),
+    )
     .unwrap();
     assert_eq!(
         m.bodies[0].inertia,
@@ -435,9 +456,12 @@ fn missing_inertial_is_massless_and_missing_inertia_is_a_point_mass() {
 #[test]
 fn inertia_exactly_on_the_triangle_bound_loads() {
     // A thin disc: ixx + iyy == izz.
-    let m = Model::from_urdf_str(&with_inertial(
-        r#"<mass value="1"/><inertia ixx="0.25" ixy="0" ixz="0" iyy="0.25" iyz="0" izz="0.5"/>"#,
-    ));
+    let m = Model::from_urdf_str(
+        &with_inertial(
+            r#"<mass value="1"/><inertia ixx="0.25" ixy="0" ixz="0" iyy="0.25" iyz="0" izz="0.5"/>"#,
+        ),
+        &Default::default(),
+    );
     assert!(m.is_ok());
 }
 
@@ -476,7 +500,7 @@ proptest! {
             <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>{}{}{}</robot>"#,
             link("c0", 0), link("c1", 1), link("c2", 2), link("c3", 3),
             fixed("f0", "c0", "c1", 0), fixed("f1", "c1", "c2", 1), fixed("f2", "c0", "c3", 2));
-        let m = Model::from_urdf_str(&urdf).unwrap();
+        let m = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
         prop_assert_eq!(m.nv(), 1);
         // Placement of each link in the joint frame.
         let pose = |k: usize| { let (x, r) = origins[k]; (rpy(r[0], r[1], r[2]), Vector3::from(x)) };
@@ -518,7 +542,7 @@ proptest! {
         bytes[p] = byte;
         bytes.truncate(cut.max(1) % bytes.len() + 1);
         let s = String::from_utf8_lossy(&bytes);
-        let _ = Model::from_urdf_str(&s);
+        let _ = Model::from_urdf_str(&s, &Default::default());
     }
 }
 
@@ -526,7 +550,7 @@ proptest! {
 
 #[test]
 fn error_io_names_the_file() {
-    let e = Model::from_urdf_file("/nonexistent/robot.urdf").unwrap_err();
+    let e = Model::from_urdf_file("/nonexistent/robot.urdf", &Default::default()).unwrap_err();
     assert!(matches!(e, ModelError::Io { .. }));
     assert!(e.to_string().contains("/nonexistent/robot.urdf"));
 }
@@ -535,7 +559,7 @@ fn error_io_names_the_file() {
 fn error_in_file_names_the_file_and_the_element() {
     let path = std::env::temp_dir().join(format!("loadshare-bad-{}.urdf", std::process::id()));
     std::fs::write(&path, one_joint("floating", "")).unwrap();
-    let e = Model::from_urdf_file(&path).unwrap_err();
+    let e = Model::from_urdf_file(&path, &Default::default()).unwrap_err();
     std::fs::remove_file(&path).unwrap();
     assert!(matches!(e, ModelError::InFile { .. }));
     assert!(matches!(e.cause(), ModelError::UnsupportedJointType { joint, .. } if joint == "j"));
@@ -670,7 +694,7 @@ fn urdf_1_1_quaternion_origins() {
         &format!(r#"<origin xyz="1 0 0" quat_xyzw="0 0 {h} {h}"/>"#),
     )
     .replace(r#"name="r""#, r#"name="r" version="1.1""#);
-    let m = Model::from_urdf_str(&urdf).unwrap();
+    let m = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
     let expected = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
     assert!((m.joints[0].placement.rotation - expected).norm() < 1e-12);
     let both = urdf.replace("quat_xyzw", r#"rpy="0 0 0" quat_xyzw"#);
@@ -784,7 +808,13 @@ fn error_zero_axis() {
         );
     }
     // a fixed joint's axis is irrelevant
-    assert!(Model::from_urdf_str(&one_joint("fixed", r#"<axis xyz="0 0 0"/>"#)).is_ok());
+    assert!(
+        Model::from_urdf_str(
+            &one_joint("fixed", r#"<axis xyz="0 0 0"/>"#),
+            &Default::default()
+        )
+        .is_ok()
+    );
 }
 
 #[test]
@@ -801,10 +831,13 @@ fn error_lower_above_upper() {
         );
     }
     // continuous joints ignore lower/upper
-    let m = Model::from_urdf_str(&one_joint(
-        "continuous",
-        r#"<limit lower="1" upper="-1" effort="1" velocity="1"/>"#,
-    ))
+    let m = Model::from_urdf_str(
+        &one_joint(
+            "continuous",
+            r#"<limit lower="1" upper="-1" effort="1" velocity="1"/>"#,
+        ),
+        &Default::default(),
+    )
     .unwrap();
     assert_eq!(m.joints[0].limits.upper, f64::INFINITY);
 }
@@ -832,7 +865,11 @@ fn error_negative_effort_or_velocity() {
 #[test]
 fn mimic_of_unknown_joint_is_only_a_diagnostic() {
     // Pinocchio loads such files (example-robot-data's alex_psyonic_hands.urdf has them).
-    let m = Model::from_urdf_str(&one_joint("continuous", r#"<mimic joint="nope"/>"#)).unwrap();
+    let m = Model::from_urdf_str(
+        &one_joint("continuous", r#"<mimic joint="nope"/>"#),
+        &Default::default(),
+    )
+    .unwrap();
     assert_eq!(m.joints[0].mimic_of.as_deref(), Some("nope"));
     assert!(
         m.diagnostics
@@ -874,7 +911,7 @@ fn lenient_inertia_loads_with_a_diagnostic() {
         strict_inertia: false,
         ..UrdfOptions::default()
     };
-    let m = Model::from_urdf_str_with(&urdf, None, &lenient).unwrap();
+    let m = Model::from_urdf_str(&urdf, &lenient).unwrap();
     assert_eq!(m.bodies[0].inertia[(2, 2)], 3e-6);
     assert!(
         m.diagnostics
@@ -884,7 +921,7 @@ fn lenient_inertia_loads_with_a_diagnostic() {
     // negative mass stays an error
     let urdf = with_inertial(r#"<mass value="-1"/>"#);
     assert!(matches!(
-        Model::from_urdf_str_with(&urdf, None, &lenient).unwrap_err(),
+        Model::from_urdf_str(&urdf, &lenient).unwrap_err(),
         ModelError::NegativeMass { .. }
     ));
 }
@@ -904,7 +941,7 @@ fn error_inertia_triangle_inequality() {
             r#"<mass value="1"/><inertia ixx="0.25" ixy="0" ixz="0" iyy="0.25" iyz="0" izz="{izz}"/>"#
         ))
     };
-    assert!(Model::from_urdf_str(&on(0.5 * (1.0 + 0.5e-6))).is_ok());
+    assert!(Model::from_urdf_str(&on(0.5 * (1.0 + 0.5e-6)), &Default::default()).is_ok());
     assert!(matches!(
         err(&on(0.5 * (1.0 + 3e-6))),
         ModelError::InertiaTriangle { .. }
@@ -928,7 +965,7 @@ fn example_robot_data_sweep() {
     for c in r["cases"].as_array().unwrap() {
         let name = c["name"].as_str().unwrap();
         let file = c["urdf"].as_str().unwrap();
-        let mut result = Model::from_urdf_file(file);
+        let mut result = Model::from_urdf_file(file, &Default::default());
         if let Err(e) = &result
             && matches!(
                 e.cause(),
@@ -940,7 +977,7 @@ fn example_robot_data_sweep() {
                 strict_inertia: false,
                 ..UrdfOptions::default()
             };
-            result = Model::from_urdf_file_with(file, &lenient);
+            result = Model::from_urdf_file(file, &lenient);
         }
         if let Some(pin_err) = c.get("pinocchio_error") {
             println!(
@@ -987,6 +1024,7 @@ fn single_link_robot_has_no_degree_of_freedom() {
     let m = Model::from_urdf_str(
         r#"<robot name="r"><link name="a"><inertial><mass value="2"/>
            <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"#,
+        &Default::default(),
     )
     .unwrap();
     assert_eq!((m.nv(), m.frames.len(), m.root_link.as_str()), (0, 1, "a"));
@@ -1017,7 +1055,7 @@ fn nested(levels: usize) -> String {
 fn depth_limit_is_exact_and_checked_before_parsing() {
     let max = UrdfLimits::default().max_depth;
     assert_eq!(max, 32);
-    assert!(Model::from_urdf_str(&nested(max - 1)).is_ok());
+    assert!(Model::from_urdf_str(&nested(max - 1), &Default::default()).is_ok());
     match err(&nested(max)) {
         ModelError::TooDeep {
             limit,
@@ -1035,7 +1073,7 @@ fn depth_limit_is_exact_and_checked_before_parsing() {
         "<c>".repeat(100),
         "<d/>".repeat(100)
     );
-    match Model::from_urdf_str(&tricky) {
+    match Model::from_urdf_str(&tricky, &Default::default()) {
         Ok(m) => assert_eq!(m.root_link, "base"),
         // RustyXML may refuse the DOCTYPE or `<` in an attribute value; what must not happen
         // is a depth error.
@@ -1049,13 +1087,13 @@ fn depth_limit_is_exact_and_checked_before_parsing() {
         max_depth: 100,
         ..UrdfLimits::default()
     });
-    assert!(Model::from_urdf_str_with(&nested(max), None, &deep).is_ok());
+    assert!(Model::from_urdf_str(&nested(max), &deep).is_ok());
 }
 
 #[test]
 fn size_node_and_joint_limits_name_the_limit_and_the_value() {
     let urdf = one_joint("continuous", "");
-    let small = |limits: UrdfLimits| Model::from_urdf_str_with(&urdf, None, &with_limits(limits));
+    let small = |limits: UrdfLimits| Model::from_urdf_str(&urdf, &with_limits(limits));
     let d = UrdfLimits::default();
     assert!(small(d).is_ok());
     match small(UrdfLimits {
@@ -1096,9 +1134,8 @@ fn size_node_and_joint_limits_name_the_limit_and_the_value() {
             .collect::<String>()
     );
     assert!(matches!(
-        Model::from_urdf_str_with(
+        Model::from_urdf_str(
             &links,
-            None,
             &with_limits(UrdfLimits {
                 max_joints: 10,
                 ..d
@@ -1120,7 +1157,7 @@ fn file_size_is_checked_before_reading() {
         max_bytes: 10,
         ..UrdfLimits::default()
     });
-    let e = Model::from_urdf_file_with(&path, &options).unwrap_err();
+    let e = Model::from_urdf_file(&path, &options).unwrap_err();
     std::fs::remove_file(&path).unwrap();
     assert!(
         matches!(e.cause(), ModelError::TooLarge { limit: 10, .. }),
@@ -1190,7 +1227,7 @@ fn magnitude_bounds_name_the_element_and_attribute() {
         r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#,
         r#"<limit lower="-1e16" upper="1e16" effort="1e30" velocity="1e30"/>"#,
     );
-    let m = Model::from_urdf_str(&at_bound).unwrap();
+    let m = Model::from_urdf_str(&at_bound, &Default::default()).unwrap();
     assert_eq!(
         (m.joints[0].limits.lower, m.joints[0].limits.effort),
         (-1e16, 1e30)

@@ -17,11 +17,11 @@ fn asset(name: &str) -> String {
 }
 
 fn ur5() -> Model {
-    Model::from_urdf_file(asset("ur5.urdf")).unwrap()
+    Model::from_urdf_file(asset("ur5.urdf"), &Default::default()).unwrap()
 }
 
 fn panda() -> Model {
-    Model::from_urdf_file(asset("panda.urdf"))
+    Model::from_urdf_file(asset("panda.urdf"), &Default::default())
         .unwrap()
         .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
         .unwrap()
@@ -522,7 +522,14 @@ fn stl_collision_meshes_collide_and_missing_meshes_are_diagnosed() {
       <joint name="tag_joint" type="fixed"><parent link="bob"/><child link="tag"/>
         <origin xyz="0.1 0 0"/></joint>
     </robot>"#;
-    let model = Model::from_urdf_str_in(urdf, &dir).unwrap();
+    let model = Model::from_urdf_str(
+        urdf,
+        &loadshare_dynamics::UrdfOptions {
+            mesh_dir: Some(std::path::PathBuf::from(&dir)),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let mut world = one_arm(model, &[0.0], WorldSettings::default());
     assert_eq!(world.diagnostics().len(), 1, "{:?}", world.diagnostics());
     assert!(world.diagnostics()[0].contains("missing.stl"));
