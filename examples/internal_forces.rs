@@ -237,6 +237,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let arm = Arc::new(Model::from_urdf_file(
         root.join("assets/urdf/planar_3r.urdf"),
+        &Default::default(),
     )?);
     let (base_x, half_gap, height) = (2.0, 0.25, 1.0);
     let dims = Vector3::new(2.0 * half_gap, 0.2, 0.2);

@@ -70,7 +70,7 @@ use crate::scenario::{ArmSpec, CellSpec, Waypoint, Waypoints};
 use loadshare_dynamics::{
     Data, DiffKinError, DimensionError, IkError, IkSettings, JointType, Model, Placement,
     ReferenceFrame, clamp_to_limits, exp3, frame_jacobian, frame_jdot_qd, frame_placement,
-    inverse_kinematics, log3, pose_error, smallest_singular_value,
+    inverse_kinematics, jacobian_gram, log3, pose_error, smallest_singular_value,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 use thiserror::Error;
@@ -451,7 +451,8 @@ impl ArmPlanner {
     pub fn new(arm: &ArmSpec) -> Self {
         let model = Arc::clone(arm.model());
         let n = model.nv();
-        let chain = support_chain(&model, arm.grip_frame());
+        let mut chain: Vec<usize> = model.support(arm.grip_frame()).collect();
+        chain.reverse(); // root first
         Self {
             name: arm.name().to_string(),
             data: Data::new(&model),
@@ -706,7 +707,7 @@ impl ArmPlanner {
     fn differential(&mut self, motion: &GripMotion, t: f64) -> Result<(), PlanError> {
         let n = self.model.nv();
         let j = &self.data.jacobian;
-        let gram = gram(j);
+        let gram = jacobian_gram(j, None);
         // σ_min(J) ≥ threshold ⇔ J Jᵀ − threshold² 1 is positive semi-definite: one 6 × 6
         // Cholesky (~0.1 µs) instead of the eigen-decomposition of `smallest_singular_value`
         // (~1.5 µs), which is run only when the factorisation fails, to decide the borderline
@@ -798,18 +799,6 @@ impl ArmPlanner {
     }
 }
 
-/// The joints supporting frame `frame`, root first.
-fn support_chain(model: &Model, frame: usize) -> Vec<usize> {
-    let mut chain = Vec::with_capacity(model.nv());
-    let mut k = model.frames[frame].parent_joint;
-    while let Some(i) = k {
-        chain.push(i);
-        k = model.joints[i].parent;
-    }
-    chain.reverse();
-    chain
-}
-
 /// `J̇` (6 × n, world-aligned at the frame origin, linear rows first) of frame `frame` at
 /// velocity `qd`, from the supporting joints' placements of the last `frame_jacobian` (or
 /// `frame_jdot_qd`) at the same `q`; `chain` lists those joints root first. Columns of joints
@@ -826,7 +815,7 @@ fn jacobian_derivative(
     // ṗ = Σ over the chain of the linear Jacobian columns times q̇.
     let mut p_dot = Vector3::zeros();
     for &k in chain {
-        let x = &data.joint_placements[k];
+        let x = &data.world_from_joint[k];
         let a = x.rotation * model.joints[k].axis.vector();
         p_dot += match model.joints[k].joint_type {
             JointType::Prismatic => a * qd[k],
@@ -839,7 +828,7 @@ fn jacobian_derivative(
     let mut w = Vector3::zeros();
     let mut previous: Option<(Vector3<f64>, Vector3<f64>)> = None;
     for &k in chain {
-        let x = &data.joint_placements[k];
+        let x = &data.world_from_joint[k];
         let joint = &model.joints[k];
         let a = x.rotation * joint.axis.vector();
         let o = x.translation;
@@ -890,7 +879,7 @@ fn min_norm_solve(j: &DMatrix<f64>, b: &Vector6<f64>, out: &mut DVector<f64>) ->
             None => false,
         };
     }
-    let Some(ch) = gram(j).cholesky() else {
+    let Some(ch) = jacobian_gram(j, None).cholesky() else {
         return false;
     };
     let y = ch.solve(b);
@@ -900,15 +889,6 @@ fn min_norm_solve(j: &DMatrix<f64>, b: &Vector6<f64>, out: &mut DVector<f64>) ->
     true
 }
 
-/// `J Jᵀ` of a 6 × n matrix (6 × 6, no allocation).
-fn gram(j: &DMatrix<f64>) -> Matrix6<f64> {
-    let mut a = Matrix6::<f64>::zeros();
-    for c in 0..j.ncols() {
-        let col = j.fixed_view::<6, 1>(0, c);
-        a += col * col.transpose();
-    }
-    a
-}
 
 /// One arm's planned joint trajectory at every tick `k = 0..=ticks`: `q`, `q̇`, `q̈` (model
 /// joint order; rad, m, s) flattened tick-major.

@@ -593,7 +593,7 @@ fn second_robot_error(model: &Model, arm: ArmBuilder) -> SpecError {
 /// with the key at fault; the bridge's own errors (joint states) name the robot.
 #[test]
 fn bridge_errors_name_the_robot() {
-    let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
     let unknown = || {
         ArmBuilder::new(
             "left",
@@ -916,7 +916,7 @@ thread_local! {
 /// equal to blockdiag(R, R) times the base-frame one.
 #[test]
 fn missing_effort_limits_are_infinite_bounds() {
-    let model = Model::from_urdf_file(urdf("dual_arm_torso.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("dual_arm_torso.urdf"), &Default::default()).unwrap();
     let unbounded: Vec<usize> = (0..model.nv())
         .filter(|&j| model.joints[j].limits.effort.is_infinite())
         .collect();

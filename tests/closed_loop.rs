@@ -206,7 +206,7 @@ fn bad_input_is_a_typed_error() {
         .arm(ArmBuilder::new(
             "right",
             std::sync::Arc::new(
-                loadshare::dynamics::Model::from_urdf_file(two_ur5::asset("ur5.urdf")).unwrap(),
+                loadshare::dynamics::Model::from_urdf_file(two_ur5::asset("ur5.urdf"), &Default::default()).unwrap(),
             ),
             "no_such_frame",
             *right.clone().build().unwrap().grip_in_object(),

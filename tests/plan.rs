@@ -106,7 +106,7 @@ fn forward_grip_rotation() -> Matrix3<f64> {
 }
 
 fn ur5_builder(name: &str, side: f64) -> ArmBuilder {
-    let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
     let turn = if side < 0.0 {
         0.0
     } else {
@@ -143,7 +143,7 @@ fn panda_builder() -> ArmBuilder {
     };
     ArmBuilder::new(
         "panda",
-        Model::from_urdf_file(urdf("panda.urdf")).unwrap(),
+        Model::from_urdf_file(urdf("panda.urdf"), &Default::default()).unwrap(),
         "panda_hand_tcp",
         grip,
     )
@@ -710,7 +710,7 @@ fn start_picks_the_seeded_branch_and_default_seed_is_range_midpoint() {
     // starts from it.
     let spec = ArmBuilder::new(
         "p",
-        Model::from_urdf_file(urdf("panda.urdf")).unwrap(),
+        Model::from_urdf_file(urdf("panda.urdf"), &Default::default()).unwrap(),
         "panda_hand_tcp",
         Placement::identity(),
     )
@@ -824,7 +824,7 @@ fn unreachable_pose_names_robot_and_time() {
 
 #[test]
 fn singular_configuration_names_robot_and_time() {
-    let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
     let tool = model.frame_index("tool0").unwrap();
     // wrist_2 = 0 aligns the wrist_1 and wrist_3 axes: σ_min(J) = 0.
     let q = [0.3, -1.0, 1.2, -0.4, 0.0, 0.7];
@@ -871,7 +871,7 @@ fn singular_configuration_names_robot_and_time() {
 
 #[test]
 fn construction_and_call_errors_are_typed() {
-    let model = Model::from_urdf_file(urdf("ur5.urdf")).unwrap();
+    let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
     let id = Placement::identity();
     let arm = |frame: &str| ArmBuilder::new("a", model.clone(), frame, id);
     let squashed = Placement {

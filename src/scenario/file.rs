@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use loadshare_dynamics::{Geometry, Model, Placement, urdf_rpy_to_rotation};
+use loadshare_dynamics::{Geometry, Model, Placement, UrdfOptions, urdf_rpy_to_rotation};
 use loadshare_solver::LoadMethod;
 use loadshare_world::ObjectMass;
 use nalgebra::Vector3;
@@ -301,8 +301,9 @@ fn load_model(
                 );
             }
             let path = std::fs::canonicalize(&path).unwrap_or(path);
-            let model = Model::from_urdf_file(&path)
-                .or_else(|e| ctx.err(key, urdf.span(), format!("{}: {e}", path.display())))?;
+            // The loader's errors name the file themselves.
+            let model = Model::from_urdf_file(&path, &UrdfOptions::default())
+                .or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
             Ok((model, Some(path)))
         }
         UrdfSource::Embedded => {
@@ -318,7 +319,8 @@ fn load_model(
                 );
             };
             let model =
-                Model::from_urdf_str(text).or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
+                Model::from_urdf_str(text, &UrdfOptions::default())
+                    .or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
             Ok((model, None))
         }
     }

@@ -139,7 +139,7 @@ pub fn two_ur5_box(
     depth: f64,
     height: f64,
 ) -> Result<BoxCell, FixtureError> {
-    let model = Arc::new(Model::from_urdf_file(ur5_urdf)?);
+    let model = Arc::new(Model::from_urdf_file(ur5_urdf, &Default::default())?);
     let turn = rot_z(std::f64::consts::PI);
     let a = ArmBuilder::new(
         "ur5_a",
@@ -209,7 +209,7 @@ pub fn two_ur5_panda_box(
     let turn = rot_z(std::f64::consts::FRAC_PI_2);
     let p = ArmBuilder::new(
         "panda",
-        Model::from_urdf_file(panda_urdf)?,
+        Model::from_urdf_file(panda_urdf, &Default::default())?,
         "panda_hand_tcp",
         Placement {
             rotation: turn * forward_grip_rotation(),

@@ -28,7 +28,7 @@ pub fn waypoint(t: f64, xyz: [f64; 3], yaw: f64) -> Waypoint {
 
 /// The left UR5 of the two-UR5 cell: base at (−0.6, 0, 0), gripping the box's −x face.
 pub fn left_arm() -> ArmBuilder {
-    let ur5 = Arc::new(Model::from_urdf_file(asset("ur5.urdf")).unwrap());
+    let ur5 = Arc::new(Model::from_urdf_file(asset("ur5.urdf"), &Default::default()).unwrap());
     let grip = Placement {
         // tool x = object +z, tool y = object −y, tool z = object +x (into the box).
         rotation: Matrix3::new(0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 1.0, 0.0, 0.0),
@@ -44,7 +44,7 @@ pub fn left_arm() -> ArmBuilder {
 
 /// [`left_arm`] under another name (same base, grip and seed).
 pub fn left_arm_named(name: &str) -> ArmBuilder {
-    let ur5 = Arc::new(Model::from_urdf_file(asset("ur5.urdf")).unwrap());
+    let ur5 = Arc::new(Model::from_urdf_file(asset("ur5.urdf"), &Default::default()).unwrap());
     let left = left_arm().build().unwrap();
     ArmBuilder::new(name, ur5, "tool0", *left.grip_in_object())
         .base(*left.base())
@@ -53,7 +53,7 @@ pub fn left_arm_named(name: &str) -> ArmBuilder {
 
 /// The right UR5: base at (0.6, 0, 0) turned by π about z, gripping the box's +x face.
 pub fn right_arm() -> ArmBuilder {
-    let ur5 = Arc::new(Model::from_urdf_file(asset("ur5.urdf")).unwrap());
+    let ur5 = Arc::new(Model::from_urdf_file(asset("ur5.urdf"), &Default::default()).unwrap());
     let grip = Placement {
         // tool x = object +z, tool y = object +y, tool z = object −x.
         rotation: Matrix3::new(0.0, 0.0, -1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0),

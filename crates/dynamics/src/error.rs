@@ -9,26 +9,28 @@ use std::path::PathBuf;
 pub use loadshare_numfmt::{Num, Nums};
 
 /// Why a [`crate::Model`] could not be built, or a name could not be found in it.
+///
+/// Display rule: every message is complete — it includes its cause (the I/O error, the error
+/// inside the file) — so [`std::error::Error::source`] is `None` for every variant and a
+/// caller prints the message alone. [`ModelError::cause`] gives the error inside a file.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ModelError {
     /// The URDF file could not be read.
-    #[error("cannot read URDF file {}: {source}", path.display())]
+    #[error("cannot read URDF file {}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
+        /// The I/O error (in the message; not a `source()`).
+        error: std::io::Error,
     },
-    /// Any other error, found while loading this file (`source` says what and where).
-    #[error("in URDF file {}: {source}", path.display())]
+    /// Any other error, found while loading this file (`error` says what and where).
+    #[error("in URDF file {}: {error}", path.display())]
     InFile {
         /// The file.
         path: PathBuf,
-        /// The error in the file's contents.
-        #[source]
-        source: Box<ModelError>,
+        /// The error in the file's contents (in the message; not a `source()`).
+        error: Box<ModelError>,
     },
     /// The URDF text is larger than [`crate::UrdfLimits::max_bytes`].
     #[error("URDF is {found} bytes, more than the limit of {limit} bytes (UrdfLimits::max_bytes)")]
@@ -270,12 +272,6 @@ pub enum ModelError {
         /// The attribute text.
         value: String,
     },
-    /// urdf-rs rejected the document for a reason the loader's own checks did not catch.
-    #[error("URDF rejected by urdf-rs: {message}")]
-    Urdf {
-        /// urdf-rs's message.
-        message: String,
-    },
     /// No moving joint of this name.
     #[error("robot \"{robot}\" has no moving joint \"{name}\"{hint}")]
     UnknownJoint {
@@ -316,7 +312,7 @@ impl ModelError {
     /// The error without its file wrapper ([`ModelError::InFile`]): what went wrong.
     pub fn cause(&self) -> &ModelError {
         match self {
-            ModelError::InFile { source, .. } => source.cause(),
+            ModelError::InFile { error, .. } => error.cause(),
             other => other,
         }
     }

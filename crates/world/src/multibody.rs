@@ -161,7 +161,7 @@ impl SimRobot {
         let mut handles = Vec::with_capacity(n);
         for (i, joint) in model.joints.iter().enumerate() {
             let b = &model.bodies[i];
-            let world_from_joint = base.compose(&data.joint_placements[i]);
+            let world_from_joint = base.compose(&data.world_from_joint[i]);
             let h = dynamic_body(bodies, &world_from_joint, b.mass, &b.com, &b.inertia);
             handles.push(h);
             let parent = joint.parent.map_or(base_body, |p| handles[p]);

@@ -3,7 +3,7 @@
 
 use loadshare_dynamics::{
     Data, ExternalWrench, Geometry, Model, Placement, crba, forward_kinematics, frame_placement,
-    gravity, rnea,
+    UrdfOptions, gravity, rnea,
 };
 use std::sync::Arc;
 
@@ -19,12 +19,12 @@ fn asset(name: &str) -> String {
 }
 
 fn ur5() -> Arc<Model> {
-    Arc::new(Model::from_urdf_file(asset("ur5.urdf")).unwrap())
+    Arc::new(Model::from_urdf_file(asset("ur5.urdf"), &Default::default()).unwrap())
 }
 
 fn panda() -> Arc<Model> {
     Arc::new(
-        Model::from_urdf_file(asset("panda.urdf"))
+        Model::from_urdf_file(asset("panda.urdf"), &Default::default())
             .unwrap()
             .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
             .unwrap(),
@@ -612,7 +612,11 @@ fn stl_collision_meshes_collide_and_missing_meshes_are_diagnosed() {
       <joint name="tag_joint" type="fixed"><parent link="bob"/><child link="tag"/>
         <origin xyz="0.1 0 0"/></joint>
     </robot>"#;
-    let model = Arc::new(Model::from_urdf_str_in(urdf, &dir).unwrap());
+    let options = UrdfOptions {
+        mesh_dir: Some(dir.clone()),
+        ..UrdfOptions::default()
+    };
+    let model = Arc::new(Model::from_urdf_str(urdf, &options).unwrap());
     let (mut world, _) = one_arm(model, &[0.0], WorldSettings::default());
     assert_eq!(world.diagnostics().len(), 1, "{:?}", world.diagnostics());
     assert!(world.diagnostics()[0].contains("missing.stl"));
