@@ -55,8 +55,8 @@
 //! ```
 
 use loadshare_dynamics::{
-    Data, DimensionError, ExternalWrench, Model, Placement, RIGID_TOLERANCE, ReferenceFrame,
-    forward_kinematics, frame_jacobian, frame_placement, rnea,
+    Data, DimensionError, ExternalWrench, FrameId, Model, Placement, RIGID_TOLERANCE,
+    ReferenceFrame, forward_kinematics, frame_jacobian, frame_placement, rnea,
 };
 use loadshare_solver::{
     AlphaBoundSource, Infeasibility, LoadProblem, ObjectState, ReducedProblem, RobotTerms,
@@ -175,7 +175,7 @@ pub struct CellRobot {
     /// World ← base placement (`x_world = rotation · x_base + translation`, m).
     pub base: Placement,
     /// Index of the grip frame in `model.frames`.
-    pub grip_frame: usize,
+    pub grip_frame: FrameId,
     /// Lower torque bounds (N·m or N), default `−effort` (−∞ where the URDF gives none).
     pub tau_min: DVector<f64>,
     /// Upper torque bounds (N·m or N), default `+effort` (+∞ where the URDF gives none).
@@ -201,7 +201,7 @@ impl CellRobot {
         grip_frame: &str,
     ) -> Result<Self, CellError> {
         let name = name.into();
-        let Some(frame) = model.frame_index(grip_frame) else {
+        let Some(frame) = model.frame_id(grip_frame) else {
             return Err(CellError::UnknownFrame {
                 robot: name,
                 frame: grip_frame.to_string(),

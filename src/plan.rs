@@ -77,7 +77,7 @@
 
 pub use crate::scenario::Waypoint;
 use loadshare_dynamics::{
-    Data, DiffKinError, DimensionError, IkError, IkSettings, JointType, Model, Placement,
+    Data, DiffKinError, DimensionError, FrameId, IkError, IkSettings, JointType, Model, Placement,
     RIGID_TOLERANCE, ReferenceFrame, clamp_to_limits, exp3, frame_jacobian, frame_jdot_qd,
     frame_placement, inverse_kinematics, jacobian_gram, log3, pose_error, smallest_singular_value,
 };
@@ -527,7 +527,7 @@ pub struct ArmPlanner {
     model: Model,
     data: Data,
     base: Placement,
-    grip_frame: usize,
+    grip_frame: FrameId,
     grip_in_object: Placement,
     seed: Vec<f64>,
     settings: ArmSettings,
@@ -561,7 +561,7 @@ impl ArmPlanner {
         seed: Option<Vec<f64>>,
     ) -> Result<Self, PlanError> {
         let name = name.into();
-        let Some(frame) = model.frame_index(grip_frame) else {
+        let Some(frame) = model.frame_id(grip_frame) else {
             return Err(PlanError::UnknownFrame {
                 robot: name,
                 frame: grip_frame.to_string(),
@@ -673,8 +673,8 @@ impl ArmPlanner {
         &self.base
     }
 
-    /// Index of the grip frame in `model().frames`.
-    pub fn grip_frame(&self) -> usize {
+    /// The grip frame (`model().frames[grip_frame()]`).
+    pub fn grip_frame(&self) -> FrameId {
         self.grip_frame
     }
 
@@ -964,7 +964,7 @@ impl ArmPlanner {
 fn jacobian_derivative(
     model: &Model,
     data: &Data,
-    frame: usize,
+    frame: FrameId,
     chain: &[usize],
     qd: &[f64],
     out: &mut DMatrix<f64>,

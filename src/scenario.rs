@@ -756,7 +756,7 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<RunConfig
             );
         }
         let frame = r.grip_frame.get_ref();
-        if model.frame_index(frame).is_none() {
+        if model.frame_id(frame).is_none() {
             return ctx.err(
                 key("grip_frame"),
                 r.grip_frame.span(),

@@ -672,7 +672,7 @@ fn start_picks_the_seeded_branch_and_default_seed_is_range_midpoint() {
         assert_eq!(p.seed()[k], 0.5 * (j.limits.lower + j.limits.upper));
     }
     assert_eq!(p.name(), "p");
-    assert_eq!(p.grip_frame(), panda.frame_index("panda_hand_tcp").unwrap());
+    assert_eq!(p.grip_frame(), panda.frame_id("panda_hand_tcp").unwrap());
     assert_eq!(p.state(), None);
 }
 
@@ -764,7 +764,7 @@ fn unreachable_pose_names_robot_and_time() {
 #[test]
 fn singular_configuration_names_robot_and_time() {
     let model = Model::from_urdf_file(urdf("ur5.urdf"), &Default::default()).unwrap();
-    let tool = model.frame_index("tool0").unwrap();
+    let tool = model.frame_id("tool0").unwrap();
     // wrist_2 = 0 aligns the wrist_1 and wrist_3 axes: σ_min(J) = 0.
     let q = [0.3, -1.0, 1.2, -0.4, 0.0, 0.7];
     let mut data = Data::new(&model);

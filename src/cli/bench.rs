@@ -21,8 +21,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use loadshare_dynamics::{
-    Data, Model, ReferenceFrame, aba, coriolis_matrix, crba, forward_kinematics, frame_jacobian,
-    rnea,
+    Data, FrameId, Model, ReferenceFrame, aba, coriolis_matrix, crba, forward_kinematics,
+    frame_jacobian, rnea,
 };
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng, rngs::StdRng};
@@ -123,7 +123,7 @@ pub const ALGORITHMS: [&str; 6] = ["fk", "jacobian", "rnea", "crba", "aba", "cor
 /// Times every algorithm; returns `(name, stats)` in [`ALGORITHMS`] order.
 pub fn measure(
     model: &Model,
-    frame: usize,
+    frame: FrameId,
     opts: &BenchOptions,
 ) -> Result<Vec<(&'static str, Stats)>, CliError> {
     if opts.n == 0 || opts.reps == 0 {

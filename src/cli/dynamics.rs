@@ -15,8 +15,8 @@
 use std::path::Path;
 
 use loadshare_dynamics::{
-    Data, Model, ReferenceFrame, crba, frame_jacobian, frame_jdot_qd, frame_placement, gravity,
-    nonlinear, rnea,
+    Data, FrameId, Model, ReferenceFrame, crba, frame_jacobian, frame_jdot_qd, frame_placement,
+    gravity, nonlinear, rnea,
 };
 use nalgebra::{DMatrix, Vector3};
 use serde::Deserialize;
@@ -89,7 +89,7 @@ fn numbers_per_state(n: usize) -> usize {
 fn state_json(
     model: &Model,
     data: &mut Data,
-    frame: usize,
+    frame: FrameId,
     g: &Vector3<f64>,
     (q, qd, qdd): (&[f64], &[f64], &[f64]),
 ) -> Result<Value, CliError> {

@@ -26,8 +26,12 @@ pub fn load(urdf: Option<&Path>, lock: &[String]) -> Result<Model, CliError> {
     Ok(model.reduced_at_zero(&names)?)
 }
 
-/// The frame index for `--frame` (required for a URDF file, `tool0` for the default robot).
-pub fn frame(model: &Model, urdf: Option<&Path>, frame: Option<&str>) -> Result<usize, CliError> {
+/// The frame for `--frame` (required for a URDF file, `tool0` for the default robot).
+pub fn frame(
+    model: &Model,
+    urdf: Option<&Path>,
+    frame: Option<&str>,
+) -> Result<loadshare_dynamics::FrameId, CliError> {
     match (frame, urdf) {
         (Some(name), _) => Ok(model.find_frame(name)?),
         (None, None) => Ok(model.find_frame(DEFAULT_FRAME)?),

@@ -86,7 +86,7 @@ fn bench_robot(c: &mut Criterion, robot: &str, path: &str, frame_name: &str, loc
         // A bench that silently loses its robot would hide a regression: fail loudly.
         Err(e) => panic!("bench {robot}: cannot load the model: {e}"),
     };
-    let Some(frame) = model.frame_index(frame_name) else {
+    let Some(frame) = model.frame_id(frame_name) else {
         panic!("bench {robot}: no frame {frame_name}");
     };
     let g = Vector3::new(0.0, 0.0, -9.81);

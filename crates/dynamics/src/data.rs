@@ -7,7 +7,7 @@
 //! a handful of integer comparisons, not measurable next to the algorithms.
 
 use crate::crba::CompactInertia;
-use crate::model::Model;
+use crate::model::{FrameId, Model};
 use crate::placement::Placement;
 use crate::spatial::{ArticulatedInertia, Force, Motion, SpatialInertia};
 use nalgebra::{DMatrix, DVector, Matrix6};
@@ -185,10 +185,10 @@ pub(crate) fn check_dims(
 
 /// Check a frame index.
 #[inline]
-pub(crate) fn check_frame(model: &Model, frame: usize) -> Result<(), DimensionError> {
-    if frame >= model.frames.len() {
+pub(crate) fn check_frame(model: &Model, frame: FrameId) -> Result<(), DimensionError> {
+    if frame.index() >= model.frames.len() {
         return Err(DimensionError::Frame {
-            index: frame,
+            index: frame.index(),
             count: model.frames.len(),
             model: model.name.clone(),
         });

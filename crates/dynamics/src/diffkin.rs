@@ -18,7 +18,7 @@
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::drift::frame_jdot_qd;
 use crate::jacobian::{ReferenceFrame, frame_jacobian, jacobian_gram};
-use crate::model::Model;
+use crate::model::{FrameId, Model};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use thiserror::Error;
 
@@ -75,7 +75,7 @@ pub fn joint_velocity_from_twist(
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    frame: usize,
+    frame: FrameId,
     twist: &Vector6<f64>,
     weights: Option<&[f64]>,
     singular_threshold: f64,
@@ -113,7 +113,7 @@ pub fn joint_acceleration_from_frame_acceleration(
     data: &mut Data,
     q: &[f64],
     qd: &[f64],
-    frame: usize,
+    frame: FrameId,
     acceleration: &Vector6<f64>,
     weights: Option<&[f64]>,
     singular_threshold: f64,
@@ -146,7 +146,7 @@ pub fn joint_acceleration_from_frame_acceleration(
 fn solve(
     model: &Model,
     j: &DMatrix<f64>,
-    frame: usize,
+    frame: FrameId,
     b: &Vector6<f64>,
     weights: Option<&[f64]>,
     threshold: f64,

@@ -12,7 +12,7 @@
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::joint::{joint_local_placement, joint_motion};
 use crate::kinematics::support_kinematics;
-use crate::model::Model;
+use crate::model::{FrameId, Model};
 use crate::spatial::Motion;
 use nalgebra::Vector6;
 
@@ -24,7 +24,7 @@ pub fn frame_jdot_qd(
     data: &mut Data,
     q: &[f64],
     qd: &[f64],
-    frame: usize,
+    frame: FrameId,
 ) -> Result<Vector6<f64>, DimensionError> {
     check_dims(model, data, &[("q", q.len()), ("qd", qd.len())])?;
     check_frame(model, frame)?;

@@ -14,7 +14,7 @@
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::jacobian::{ReferenceFrame, frame_jacobian, jacobian_gram};
 use crate::kinematics::frame_placement;
-use crate::model::Model;
+use crate::model::{FrameId, Model};
 use crate::placement::Placement;
 use crate::so3::{log3, skew};
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
@@ -85,7 +85,7 @@ pub fn pose_error(target: &Placement, x: &Placement) -> Vector6<f64> {
 pub fn inverse_kinematics(
     model: &Model,
     data: &mut Data,
-    frame: usize,
+    frame: FrameId,
     target: &Placement,
     q0: &[f64],
     settings: &IkSettings,
@@ -165,7 +165,7 @@ fn current_error(
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    frame: usize,
+    frame: FrameId,
     target: &Placement,
 ) -> Result<Vector6<f64>, IkError> {
     frame_jacobian(

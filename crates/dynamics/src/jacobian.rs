@@ -13,7 +13,7 @@
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::joint::{Axis, JointType};
 use crate::kinematics::{frame_world_placement, support_chain, support_kinematics};
-use crate::model::Model;
+use crate::model::{FrameId, Model};
 use nalgebra::{DMatrix, Matrix6, Vector3};
 
 /// The axes in which a frame Jacobian (or a wrench, twist, acceleration) is expressed.
@@ -34,7 +34,7 @@ pub fn frame_jacobian<'a>(
     model: &Model,
     data: &'a mut Data,
     q: &[f64],
-    frame: usize,
+    frame: FrameId,
     point_offset: Option<Vector3<f64>>,
     reference: ReferenceFrame,
 ) -> Result<&'a DMatrix<f64>, DimensionError> {
@@ -50,7 +50,7 @@ pub fn frame_jacobian<'a>(
 pub fn frame_jacobian_from_fk<'a>(
     model: &Model,
     data: &'a mut Data,
-    frame: usize,
+    frame: FrameId,
     point_offset: Option<Vector3<f64>>,
     reference: ReferenceFrame,
 ) -> Result<&'a DMatrix<f64>, DimensionError> {
@@ -65,7 +65,7 @@ pub fn frame_jacobian_from_fk<'a>(
 fn fill_jacobian(
     model: &Model,
     data: &mut Data,
-    frame: usize,
+    frame: FrameId,
     point_offset: Option<Vector3<f64>>,
     reference: ReferenceFrame,
 ) {

@@ -5,7 +5,7 @@
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::joint::{joint_local_placement, joint_world_placement};
-use crate::model::Model;
+use crate::model::{FrameId, Model};
 use crate::placement::Placement;
 
 /// Forward kinematics: fills `data.world_from_joint` (world placement of every joint frame,
@@ -27,7 +27,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 pub fn frame_placement(
     model: &Model,
     data: &Data,
-    frame: usize,
+    frame: FrameId,
 ) -> Result<Placement, DimensionError> {
     check_dims(model, data, &[])?;
     check_frame(model, frame)?;
@@ -36,7 +36,7 @@ pub fn frame_placement(
 
 /// `oMf` from `data.world_from_joint` (frame index already checked).
 #[inline]
-pub(crate) fn frame_world_placement(model: &Model, data: &Data, frame: usize) -> Placement {
+pub(crate) fn frame_world_placement(model: &Model, data: &Data, frame: FrameId) -> Placement {
     let f = &model.frames[frame];
     match f.parent_joint {
         Some(i) => data.world_from_joint[i].compose(&f.placement),
@@ -47,7 +47,7 @@ pub(crate) fn frame_world_placement(model: &Model, data: &Data, frame: usize) ->
 /// Fill `data.support` with the joints supporting `frame` (leaf first) and compute their world
 /// placements only (the other joints' placements are left untouched).
 /// Preconditions (checked by callers): dimensions and frame index valid.
-pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], frame: usize) {
+pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], frame: FrameId) {
     support_chain(model, data, frame);
     for s in (0..data.support.len()).rev() {
         let i = data.support[s];
@@ -62,7 +62,7 @@ pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], fram
 /// Fill `data.support` with the joints supporting `frame`, leaf first (no kinematics; frame
 /// index already checked; `data.support` has capacity n, so this never allocates).
 #[inline]
-pub(crate) fn support_chain(model: &Model, data: &mut Data, frame: usize) {
+pub(crate) fn support_chain(model: &Model, data: &mut Data, frame: FrameId) {
     data.support.clear();
     data.support.extend(model.support(frame));
 }

@@ -50,7 +50,7 @@ pub use inertia::Inertia;
 pub use jacobian::{ReferenceFrame, frame_jacobian, frame_jacobian_from_fk, jacobian_gram};
 pub use joint::{Axis, Joint, JointLimits, JointType};
 pub use kinematics::{forward_kinematics, frame_placement};
-pub use model::{Collision, Diagnostic, Frame, FrameKind, Geometry, Link, Model, Support};
+pub use model::{Collision, Diagnostic, Frame, FrameId, FrameKind, Geometry, Link, Model, Support};
 pub use placement::{Placement, RIGID_TOLERANCE};
 pub use rnea::{ExternalWrench, gravity, nonlinear, rnea};
 pub use so3::{exp3, log3, rotation_deviation, skew};

@@ -168,23 +168,29 @@ impl Model {
         self.joints.iter().position(|j| j.name == name)
     }
 
-    /// Index of the frame called `name` (a link or joint name). Link frames are found first if
-    /// a link and a joint share a name.
-    pub fn frame_index(&self, name: &str) -> Option<usize> {
+    /// The frame called `name` (a link or joint name). Link frames are found first if a link
+    /// and a joint share a name.
+    pub fn frame_id(&self, name: &str) -> Option<FrameId> {
         self.frames
             .iter()
             .position(|f| f.name == name && f.kind == FrameKind::Link)
             .or_else(|| self.frames.iter().position(|f| f.name == name))
+            .map(FrameId)
+    }
+
+    /// The frame `id` names, `None` if `id` is not a frame of this model.
+    pub fn frame(&self, id: FrameId) -> Option<&Frame> {
+        self.frames.get(id.0)
     }
 
     /// The moving joints supporting frame `frame` (the joints whose motion moves it), leaf
     /// first: the joint carrying the frame, its parent, …, up to a joint hanging from the world
     /// (Pinocchio's `supports`). Empty for a frame welded to the world. Panics if `frame` is
     /// not a frame index of this model.
-    pub fn support(&self, frame: usize) -> Support<'_> {
+    pub fn support(&self, frame: FrameId) -> Support<'_> {
         Support {
             joints: &self.joints,
-            next: self.frames[frame].parent_joint,
+            next: self.frames[frame.0].parent_joint,
         }
     }
 
@@ -214,15 +220,14 @@ impl Model {
         self.moving_mass() + self.universe_inertia.mass
     }
 
-    /// Index of the frame called `name` (see [`Model::frame_index`] for the link-first rule),
-    /// or [`ModelError::UnknownFrame`].
-    pub fn find_frame(&self, name: &str) -> Result<usize, ModelError> {
-        self.frame_index(name)
-            .ok_or_else(|| ModelError::UnknownFrame {
-                robot: self.name.clone(),
-                name: name.to_string(),
-                hint: did_you_mean(name, self.frames.iter().map(|f| f.name.as_str())),
-            })
+    /// The frame called `name` (see [`Model::frame_id`] for the link-first rule), or
+    /// [`ModelError::UnknownFrame`].
+    pub fn find_frame(&self, name: &str) -> Result<FrameId, ModelError> {
+        self.frame_id(name).ok_or_else(|| ModelError::UnknownFrame {
+            robot: self.name.clone(),
+            name: name.to_string(),
+            hint: did_you_mean(name, self.frames.iter().map(|f| f.name.as_str())),
+        })
     }
 
     /// Index of the moving joint called `name`, or [`ModelError::UnknownJoint`] (a fixed
@@ -234,6 +239,41 @@ impl Model {
                 name: name.to_string(),
                 hint: did_you_mean(name, self.joints.iter().map(|j| j.name.as_str())),
             })
+    }
+}
+
+/// A frame of a [`Model`] (Pinocchio's `FrameIndex`, like Rapier's handles): from
+/// [`Model::frame_id`] or [`Model::find_frame`], taken by the frame algorithms
+/// (`frame_placement`, `frame_jacobian`, `frame_jdot_qd`, `inverse_kinematics`, …). It is an
+/// index into [`Model::frames`] (`model.frames[id]` works); an id from another model is
+/// refused by the algorithms with a `DimensionError::Frame` when out of range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct FrameId(pub(crate) usize);
+
+impl FrameId {
+    /// The id of `model.frames[index]` (unchecked: the algorithms refuse an index out of range
+    /// with `DimensionError::Frame`). Prefer [`Model::frame_id`].
+    pub fn new(index: usize) -> Self {
+        Self(index)
+    }
+
+    /// The index into [`Model::frames`].
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
+impl std::fmt::Display for FrameId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "frame #{}", self.0)
+    }
+}
+
+impl std::ops::Index<FrameId> for Vec<Frame> {
+    type Output = Frame;
+
+    fn index(&self, id: FrameId) -> &Frame {
+        &self[id.0]
     }
 }
 

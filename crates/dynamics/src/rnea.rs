@@ -12,7 +12,7 @@
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::joint::{joint_local_placement, joint_motion, joint_project};
-use crate::model::Model;
+use crate::model::{FrameId, Model};
 use crate::spatial::{Force, Motion};
 use nalgebra::{DVector, Vector3, Vector6};
 
@@ -24,8 +24,9 @@ use nalgebra::{DVector, Vector3, Vector6};
 /// supply `Jᵀ F` on top of the free-motion torques. (The environment applies `−F` to the robot.)
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExternalWrench {
-    /// Frame index (see `Model::frame_index`). A frame welded to the world has no effect.
-    pub frame: usize,
+    /// The frame (see [`Model::frame_id`](crate::Model::frame_id)). A frame welded to the
+    /// world has no effect.
+    pub frame: FrameId,
     /// `[force; moment]` in world axes at the frame origin (N, N·m).
     pub wrench: Vector6<f64>,
 }

@@ -112,7 +112,7 @@ proptest! {
         prop_assert!((gravity(&m, &mut d, &q, &g).unwrap() - &gv).norm() < tol * 10.0);
         let tau = &dm * DVector::from_column_slice(&qdd) + &cm * DVector::from_column_slice(&qd) + &gv;
         prop_assert!((rnea(&m, &mut d, &q, &qd, &qdd, &g, &[]).unwrap() - &tau).norm() < tol * 10.0);
-        let tip = m.frame_index("tip").unwrap();
+        let tip = m.frame_id("tip").unwrap();
         forward_kinematics(&m, &mut d, &q).unwrap();
         let x = frame_placement(&m, &d, tip).unwrap();
         let (c1, s1, c12, s12) = (q1.cos(), q1.sin(), (q1 + q2).cos(), (q1 + q2).sin());
@@ -152,7 +152,7 @@ proptest! {
                                       dq in prop::collection::vec(-0.1..0.1f64, 6)) {
         let m = asset("ur5.urdf");
         let mut d = Data::new(&m);
-        let tool = m.frame_index("tool0").unwrap();
+        let tool = m.frame_id("tool0").unwrap();
         // Local method: the target configuration must be regular (at a singular one, e.g. the
         // elbow straight, a start nearby can sit on a stationary point Jᵀ e = 0 with e ≠ 0).
         let j = frame_jacobian(&m, &mut d, &qs, tool, None, ReferenceFrame::LocalWorldAligned).unwrap().clone();
@@ -179,7 +179,7 @@ proptest! {
                                     t in prop::array::uniform6(-1.0..1.0f64)) {
         let m = asset("ur5.urdf");
         let mut d = Data::new(&m);
-        let tool = m.frame_index("tool0").unwrap();
+        let tool = m.frame_id("tool0").unwrap();
         let twist = Vector6::from_row_slice(&t);
         let j = frame_jacobian(&m, &mut d, &q, tool, None, ReferenceFrame::LocalWorldAligned).unwrap().clone();
         let sigma = smallest_singular_value(&j);
@@ -202,7 +202,7 @@ proptest! {
         let m = asset("panda.urdf");
         let n = m.nv();
         let mut d = Data::new(&m);
-        let hand = m.frame_index("panda_hand").unwrap();
+        let hand = m.frame_id("panda_hand").unwrap();
         let mut q = q;
         clamp_to_limits(&m, &mut q);
         let twist = Vector6::from_row_slice(&t);
@@ -234,7 +234,7 @@ proptest! {
 fn ik_respects_limits_and_reports_non_convergence() {
     let m = two_r();
     let mut d = Data::new(&m);
-    let tip = m.frame_index("tip").unwrap();
+    let tip = m.frame_id("tip").unwrap();
     // Out of reach (|p| > L1 + L2): the arm stretches towards it and gives up.
     let target = Placement {
         rotation: Matrix3::identity(),
@@ -293,7 +293,7 @@ fn ik_respects_limits_and_reports_non_convergence() {
 fn singular_configuration_is_a_typed_error() {
     let m = asset("ur5.urdf");
     let mut d = Data::new(&m);
-    let tool = m.frame_index("tool0").unwrap();
+    let tool = m.frame_id("tool0").unwrap();
     // wrist_2 = 0 aligns the wrist_1 and wrist_3 axes: a wrist singularity.
     let q = [0.3, -1.0, 1.2, -0.4, 0.0, 0.7];
     let twist = Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -312,7 +312,7 @@ fn singular_configuration_is_a_typed_error() {
     // The planar 2R tip has only 2 joints: no 6-D twist can be followed.
     let m2 = two_r();
     let mut d2 = Data::new(&m2);
-    let tip = m2.frame_index("tip").unwrap();
+    let tip = m2.frame_id("tip").unwrap();
     assert!(matches!(
         joint_velocity_from_twist(&m2, &mut d2, &[0.1, 0.2], tip, &twist, None, 1e-6),
         Err(DiffKinError::Singular { sigma_min, .. }) if sigma_min == 0.0
@@ -360,7 +360,7 @@ fn bad_dimensions_are_typed_errors() {
     ));
     let nf = m.frames.len();
     assert!(matches!(
-        frame_jacobian(&m, &mut d, &q, nf, None, ReferenceFrame::Local),
+        frame_jacobian(&m, &mut d, &q, FrameId::new(nf), None, ReferenceFrame::Local),
         Err(DimensionError::Frame { index, count, .. }) if index == nf && count == nf
     ));
     assert!(matches!(
@@ -372,7 +372,7 @@ fn bad_dimensions_are_typed_errors() {
             &q,
             &g,
             &[ExternalWrench {
-                frame: nf + 3,
+                frame: FrameId::new(nf + 3),
                 wrench: Vector6::zeros()
             }]
         ),
@@ -389,7 +389,7 @@ fn bad_dimensions_are_typed_errors() {
         })
     ));
     // A frame welded to the world has a zero Jacobian and zero drift.
-    let base = m.frame_index("base_link").unwrap();
+    let base = m.frame_id("base_link").unwrap();
     assert_eq!(
         frame_jacobian(
             &m,
@@ -414,7 +414,7 @@ fn hot_paths_allocate_nothing() {
     for (file, frame) in [("ur5.urdf", "tool0"), ("panda.urdf", "panda_hand")] {
         let m = asset(file);
         let n = m.nv();
-        let f = m.frame_index(frame).unwrap();
+        let f = m.frame_id(frame).unwrap();
         let mut d = Data::new(&m);
         let g = Vector3::new(0.0, 0.0, -9.81);
         let q: Vec<f64> = (0..n).map(|i| 0.1 * i as f64 - 0.3).collect();

@@ -317,7 +317,7 @@ fn check_states(g: &Golden, model: &Model, c: &mut Checker) {
     let grav = Vector3::from(g.gravity);
     let offset = Vector3::from(g.point_offset);
     let frame = model
-        .frame_index(&g.frame)
+        .frame_id(&g.frame)
         .unwrap_or_else(|| panic!("{}: no frame {}", g.robot, g.frame));
     assert!(!g.states.is_empty());
     for (s, st) in g.states.iter().enumerate() {
@@ -349,7 +349,7 @@ fn check_states(g: &Golden, model: &Model, c: &mut Checker) {
         c.close_rotation("frame_rotation", s, &p.rotation, &st.frame_rotation);
         if let Some(all) = &st.frames_world {
             for (name, want) in all {
-                let Some(f) = model.frame_index(name) else {
+                let Some(f) = model.frame_id(name) else {
                     c.fail(format!("no frame {name}"));
                     continue;
                 };

@@ -187,7 +187,7 @@ struct Case {
     qdd: Vec<f64>,
     gravity: Vector3<f64>,
     wrench: Vector6<f64>,
-    frame: usize,
+    frame: FrameId,
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -204,7 +204,7 @@ fn case() -> impl Strategy<Value = Case> {
             let n = specs.len();
             let model = build_model(&specs);
             Case {
-                frame: frame.min(model.frames.len() - 1),
+                frame: FrameId::new(frame.min(model.frames.len() - 1)),
                 model,
                 q: q[..n].to_vec(),
                 qd: qd[..n].to_vec(),
@@ -223,7 +223,7 @@ fn axpy(x: &[f64], h: f64, d: &[f64]) -> Vec<f64> {
     x.iter().zip(d).map(|(a, b)| a + h * b).collect()
 }
 
-fn frame_pose(model: &Model, data: &mut Data, q: &[f64], frame: usize) -> Placement {
+fn frame_pose(model: &Model, data: &mut Data, q: &[f64], frame: FrameId) -> Placement {
     forward_kinematics(model, data, q).unwrap();
     frame_placement(model, data, frame).unwrap()
 }

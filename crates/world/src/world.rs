@@ -29,7 +29,7 @@
 use std::collections::HashMap;
 
 use loadshare_dynamics::{
-    Data, Geometry, JointType, Model, Placement, RIGID_TOLERANCE, ReferenceFrame,
+    Data, FrameId, Geometry, JointType, Model, Placement, RIGID_TOLERANCE, ReferenceFrame,
     forward_kinematics, frame_jacobian, frame_placement, log3, rnea,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
@@ -236,7 +236,7 @@ struct SimRobot {
 #[derive(Clone, Debug)]
 struct SimGrasp {
     robot: usize,
-    frame: usize,
+    frame: FrameId,
     joint: ImpulseJointHandle,
     /// Grip frame in the carrying joint frame (= link body frame).
     frame_in_body: Placement,
@@ -503,15 +503,14 @@ impl World {
                 index: g.robot,
                 count,
             })?;
-            let frame =
-                robot
-                    .model
-                    .frame_index(&g.frame)
-                    .ok_or_else(|| WorldError::UnknownFrame {
-                        robot: robot.name.clone(),
-                        frame: g.frame.clone(),
-                        model: robot.model.name.clone(),
-                    })?;
+            let frame = robot
+                .model
+                .frame_id(&g.frame)
+                .ok_or_else(|| WorldError::UnknownFrame {
+                    robot: robot.name.clone(),
+                    frame: g.frame.clone(),
+                    model: robot.model.name.clone(),
+                })?;
             let f = &robot.model.frames[frame];
             // A grip frame welded to the fixed base would make a fixed–fixed joint, whose
             // impulses are not the wrench's components (and which cannot move the object).
@@ -1465,9 +1464,9 @@ impl World {
 
     /// World placement of robot `robot`'s frame `frame` (index into its model's frames) from
     /// Rapier's bodies (not from the dynamics crate).
-    pub fn frame_pose(&self, robot: usize, frame: usize) -> Option<Placement> {
+    pub fn frame_pose(&self, robot: usize, frame: FrameId) -> Option<Placement> {
         let r = self.robots.get(robot)?;
-        let f = r.model.frames.get(frame)?;
+        let f = r.model.frame(frame)?;
         let body = match f.parent_joint {
             Some(i) => r.bodies[i],
             None => r.base_body,
@@ -1504,7 +1503,7 @@ impl World {
     pub fn model_frame_pose(
         &mut self,
         robot: usize,
-        frame: usize,
+        frame: FrameId,
     ) -> Result<Placement, WorldError> {
         self.check_robot(robot)?;
         let r = &mut self.robots[robot];

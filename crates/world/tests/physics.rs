@@ -89,7 +89,7 @@ fn rapier_kinematics_equals_forward_kinematics() {
     let mut world = one_arm(model.clone(), &Q_UR5, no_ground());
     let mut data = Data::new(&model);
     forward_kinematics(&model, &mut data, &Q_UR5).unwrap();
-    for f in 0..model.frames.len() {
+    for f in (0..model.frames.len()).map(loadshare_dynamics::FrameId::new) {
         let ours = frame_placement(&model, &data, f).unwrap();
         let theirs = world.frame_pose(0, f).unwrap();
         // Two products of ≤ 8 rigid transforms in f64.
@@ -188,7 +188,7 @@ fn hanging() -> (World, Vector6<f64>) {
     let mut data = Data::new(&model);
     let settings = no_ground();
     let g = settings.gravity;
-    let tool = model.frame_index("tool0").unwrap();
+    let tool = model.frame_id("tool0").unwrap();
     forward_kinematics(&model, &mut data, &Q_UR5).unwrap();
     let x_tool = frame_placement(&model, &data, tool).unwrap();
     // The box's centre 6 cm in front of the tool face and off its axis by (−2, −3) cm (tool
