@@ -48,7 +48,7 @@
 use std::sync::Arc;
 
 use loadshare_dynamics::{
-    Data, DimensionError, ExternalWrench, Model, Placement, ReferenceFrame, forward_kinematics,
+    Data, DimensionError, ExternalWrench, FrameId, Model, Placement, ReferenceFrame, forward_kinematics,
     frame_jacobian, frame_placement, rnea,
 };
 use loadshare_solver::{LoadProblem, Names, ObjectState, RobotTerms, SolverError};
@@ -135,7 +135,7 @@ pub struct CellRobot {
     model: Arc<Model>,
     data: Data,
     base: Placement,
-    grip_frame: usize,
+    grip_frame: FrameId,
     tau_min: DVector<f64>,
     tau_max: DVector<f64>,
     weights: DVector<f64>,
@@ -182,8 +182,8 @@ impl CellRobot {
         &self.base
     }
 
-    /// Index of the grip frame in `model().frames`.
-    pub fn grip_frame(&self) -> usize {
+    /// The grip frame of `model()`.
+    pub fn grip_frame(&self) -> FrameId {
         self.grip_frame
     }
 

@@ -68,7 +68,7 @@ use std::sync::Arc;
 
 use crate::scenario::{ArmSpec, CellSpec, Waypoint, Waypoints};
 use loadshare_dynamics::{
-    Data, DiffKinError, DimensionError, IkError, IkSettings, JointType, Model, Placement,
+    Data, DiffKinError, DimensionError, FrameId, IkError, IkSettings, JointType, Model, Placement,
     ReferenceFrame, clamp_to_limits, exp3, frame_jacobian, frame_jdot_qd, frame_placement,
     inverse_kinematics, jacobian_gram, log3, pose_error, smallest_singular_value,
 };
@@ -426,7 +426,7 @@ pub struct ArmPlanner {
     model: Arc<Model>,
     data: Data,
     base: Placement,
-    grip_frame: usize,
+    grip_frame: FrameId,
     grip_in_object: Placement,
     seed: Vec<f64>,
     settings: ArmSettings,
@@ -516,7 +516,7 @@ impl ArmPlanner {
     }
 
     /// Index of the grip frame in `model().frames`.
-    pub fn grip_frame(&self) -> usize {
+    pub fn grip_frame(&self) -> FrameId {
         self.grip_frame
     }
 
@@ -791,7 +791,7 @@ impl ArmPlanner {
             robot: self.name.clone(),
             t,
             source: DiffKinError::Singular {
-                frame: self.model.frames[self.grip_frame].name.clone(),
+                frame: self.model.frames[self.grip_frame.index()].name.clone(),
                 sigma_min,
                 threshold: self.settings.singular_threshold,
             },
@@ -806,7 +806,7 @@ impl ArmPlanner {
 fn jacobian_derivative(
     model: &Model,
     data: &Data,
-    frame: usize,
+    frame: FrameId,
     chain: &[usize],
     qd: &[f64],
     out: &mut DMatrix<f64>,

@@ -19,7 +19,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use loadshare_dynamics::{Geometry, Model, Num, Placement, RIGID_TOLERANCE};
+use loadshare_dynamics::{FrameId, Geometry, Model, Num, Placement, RIGID_TOLERANCE};
 use loadshare_solver::LoadMethod;
 use loadshare_world::{Object, ObjectMass};
 use nalgebra::{Matrix3, Vector3};
@@ -316,7 +316,7 @@ pub struct ArmSpec {
     urdf: Option<PathBuf>,
     locked: Vec<(String, f64)>,
     base: Placement,
-    grip_frame: usize,
+    grip_frame: FrameId,
     grip_in_object: Placement,
     seed: Vec<f64>,
     weights: Vec<f64>,
@@ -357,14 +357,14 @@ impl ArmSpec {
         &self.base
     }
 
-    /// Index of the grip frame in `model().frames`.
-    pub fn grip_frame(&self) -> usize {
+    /// The grip frame (resolved in `model()`).
+    pub fn grip_frame(&self) -> FrameId {
         self.grip_frame
     }
 
     /// Name of the grip frame.
     pub fn grip_frame_name(&self) -> &str {
-        &self.model.frames[self.grip_frame].name
+        &self.model.frames[self.grip_frame.index()].name
     }
 
     /// The grip frame's pose in the object frame (*object ← grip*).
@@ -553,7 +553,7 @@ impl ArmBuilder {
         if n == 0 {
             return err(key("urdf"), format!("`{}` has no moving joint", model.name));
         }
-        let Some(grip_frame) = model.frame_index(&self.grip_frame) else {
+        let Some(grip_frame) = model.frame_id(&self.grip_frame) else {
             return err(
                 key("grip_frame"),
                 format!("no frame `{}` in `{}`", self.grip_frame, model.name),

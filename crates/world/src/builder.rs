@@ -189,7 +189,7 @@ impl WorldBuilder {
                 let robot = &world.robots[gr.robot.0];
                 return Err(WorldError::GraspNotClosed {
                     robot: robot.name.clone(),
-                    frame: robot.model.frames[gr.frame].name.clone(),
+                    frame: robot.model.frames[gr.frame.index()].name.clone(),
                     distance: d,
                     angle: a,
                     tolerance: tol,

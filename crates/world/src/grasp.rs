@@ -1,7 +1,7 @@
 //! The grasps: each a Rapier fixed impulse joint between the link that carries a robot's grip
 //! frame and the object (Rapier refuses a multibody joint that closes a loop).
 
-use loadshare_dynamics::Placement;
+use loadshare_dynamics::{FrameId, Placement};
 use rapier3d_f64::prelude::{
     FixedJointBuilder, ImpulseJointHandle, ImpulseJointSet, RigidBodyHandle,
 };
@@ -17,8 +17,8 @@ use crate::spec::RobotHandle;
 pub(crate) struct SimGrasp {
     /// The robot.
     pub(crate) robot: RobotHandle,
-    /// Grip frame (index into the robot's model frames).
-    pub(crate) frame: usize,
+    /// Grip frame of the robot's model.
+    pub(crate) frame: FrameId,
     /// The fixed impulse joint (body 1 the link, body 2 the object).
     pub(crate) joint: ImpulseJointHandle,
     /// The robot's body that carries the grip frame (joint body 1).
@@ -39,17 +39,17 @@ impl SimGrasp {
         joints: &mut ImpulseJointSet,
         handle: RobotHandle,
         robot: &SimRobot,
-        frame: usize,
+        frame: FrameId,
         object: RigidBodyHandle,
         grip_in_object: Placement,
     ) -> Result<SimGrasp, WorldError> {
         let f = robot
             .model
             .frames
-            .get(frame)
+            .get(frame.index())
             .ok_or_else(|| WorldError::FrameIndex {
                 robot: robot.name.clone(),
-                index: frame,
+                index: frame.index(),
                 count: robot.model.frames.len(),
             })?;
         // A grip frame welded to the fixed base would make a fixed–fixed joint, whose

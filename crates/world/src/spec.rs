@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use loadshare_dynamics::{Model, Placement};
+use loadshare_dynamics::{FrameId, Model, Placement};
 
 /// A robot of a world, returned by [`crate::WorldBuilder::robot`]. The world's robot
 /// accessors index with it: a handle from another builder is a bug of the caller (they panic
@@ -38,9 +38,9 @@ pub struct RobotSpec {
 pub struct GraspSpec {
     /// The robot.
     pub robot: RobotHandle,
-    /// The grip frame: an index into the robot's `model.frames` (already resolved from its name,
-    /// e.g. by `Model::frame_index`).
-    pub frame: usize,
+    /// The grip frame of the robot's model (already resolved from its name, e.g. by
+    /// `Model::frame_id`).
+    pub frame: FrameId,
     /// Grip frame pose in the object frame.
     pub grip_in_object: Placement,
 }

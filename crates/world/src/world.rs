@@ -17,7 +17,7 @@
 
 use std::collections::HashMap;
 
-use loadshare_dynamics::Placement;
+use loadshare_dynamics::{FrameId, Placement};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use rapier3d_f64::prelude::{
     BroadPhaseBvh, CCDSolver, ColliderHandle, ColliderSet, ImpulseJointSet, IntegrationParameters,
@@ -164,17 +164,16 @@ impl World {
         &self.diagnostics
     }
 
-    /// World placement of robot `robot`'s frame `frame` (index into its model's frames) from
-    /// Rapier's bodies (not from the dynamics crate). Errors when `frame` is out of range.
-    pub fn frame_pose(&self, robot: RobotHandle, frame: usize) -> Result<Placement, WorldError> {
+    /// World placement of robot `robot`'s frame `frame` (of its model) from Rapier's bodies
+    /// (not from the dynamics crate). Errors when `frame` is not a frame of that model.
+    pub fn frame_pose(&self, robot: RobotHandle, frame: FrameId) -> Result<Placement, WorldError> {
         let r = &self.robots[robot.0];
         let f = r
             .model
-            .frames
-            .get(frame)
+            .frame(frame)
             .ok_or_else(|| WorldError::FrameIndex {
                 robot: r.name.clone(),
-                index: frame,
+                index: frame.index(),
                 count: r.model.frames.len(),
             })?;
         let body = f.parent_joint.map_or(r.base_body, |i| r.bodies[i]);

@@ -3,7 +3,7 @@
 
 use loadshare_dynamics::{
     Data, ExternalWrench, Geometry, Model, Placement, crba, forward_kinematics, frame_placement,
-    UrdfOptions, gravity, rnea,
+    FrameId, UrdfOptions, gravity, rnea,
 };
 use std::sync::Arc;
 
@@ -137,7 +137,7 @@ fn rapier_kinematics_equals_forward_kinematics() {
     forward_kinematics(&model, &mut data, &Q_UR5).unwrap();
     // Rapier's link poses (its own multibody forward kinematics, after the set-up step) against
     // the dynamics crate's, frame by frame.
-    for f in 0..model.frames.len() {
+    for f in (0..model.frames.len()).map(FrameId::new) {
         let ours = frame_placement(&model, &data, f).unwrap();
         let theirs = world.frame_pose(arm, f).unwrap();
         // Two products of ≤ 8 rigid transforms in f64.
@@ -147,7 +147,7 @@ fn rapier_kinematics_equals_forward_kinematics() {
     // Both against the hand-computed DH pose of tool0. The URDF's origins are the DH lengths as
     // printed and its rpy angles π/2 to 16 digits, so only rounding separates them: ≤ 14 rigid
     // products in f64, measured 2.2e-16 on both; 1e-13 is that with a margin.
-    let tool = model.frame_index("tool0").unwrap();
+    let tool = model.frame_id("tool0").unwrap();
     let dh = ur5_tool0_by_dh(&Q_UR5);
     for (who, x) in [
         ("dynamics", frame_placement(&model, &data, tool).unwrap()),
@@ -259,7 +259,7 @@ fn hanging() -> Hanging {
     let mut data = Data::new(&model);
     let settings = no_ground();
     let g = settings.gravity;
-    let tool = model.frame_index("tool0").unwrap();
+    let tool = model.frame_id("tool0").unwrap();
     forward_kinematics(&model, &mut data, &Q_UR5).unwrap();
     let x_tool = frame_placement(&model, &data, tool).unwrap();
     // The box's centre 6 cm in front of the tool face and off its axis by (−2, −3) cm (tool
@@ -410,8 +410,8 @@ fn bad_input_is_a_typed_error() {
     });
     assert!(matches!(b.build(), Err(WorldError::Length { .. })));
 
-    // One UR5 at Q_UR5 holding a small sphere at `object_at` by frame index `frame`.
-    let sphere_grasp = |frame: usize, object_at: Vector3<f64>| {
+    // One UR5 at Q_UR5 holding a small sphere at `object_at` by its frame `frame`.
+    let sphere_grasp = |frame: FrameId, object_at: Vector3<f64>| {
         let sphere = Object::new(Geometry::Sphere { radius: 0.05 }, ObjectMass::Mass(1.0)).unwrap();
         let pose = Placement {
             rotation: Matrix3::identity(),
@@ -431,11 +431,11 @@ fn bad_input_is_a_typed_error() {
         });
         b.build()
     };
-    let frame = |name: &str| model.frame_index(name).unwrap();
+    let frame = |name: &str| model.frame_id(name).unwrap();
     // A frame index past the model's frames.
     let past = model.frames.len();
     assert!(matches!(
-        sphere_grasp(past, Vector3::zeros()),
+        sphere_grasp(FrameId::new(past), Vector3::zeros()),
         Err(WorldError::FrameIndex { ref robot, index, .. }) if robot == "arm" && index == past
     ));
     // A grip frame on the fixed base.
