@@ -48,8 +48,8 @@
 use std::sync::Arc;
 
 use loadshare_dynamics::{
-    Data, DimensionError, ExternalWrench, FrameId, Model, Placement, ReferenceFrame, forward_kinematics,
-    frame_jacobian, frame_placement, rnea,
+    Data, DimensionError, ExternalWrench, FrameId, Model, Placement, ReferenceFrame,
+    forward_kinematics, frame_jacobian, frame_placement, rnea,
 };
 use loadshare_solver::{LoadProblem, Names, ObjectState, RobotTerms, SolverError};
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
@@ -356,7 +356,6 @@ impl CellRobot {
         }
         Ok(())
     }
-
 }
 
 fn copy_into(dst: &mut DVector<f64>, src: &DVector<f64>) {

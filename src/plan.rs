@@ -889,7 +889,6 @@ fn min_norm_solve(j: &DMatrix<f64>, b: &Vector6<f64>, out: &mut DVector<f64>) ->
     true
 }
 
-
 /// One arm's planned joint trajectory at every tick `k = 0..=ticks`: `q`, `q̇`, `q̈` (model
 /// joint order; rad, m, s) flattened tick-major.
 #[derive(Clone, Debug, PartialEq)]

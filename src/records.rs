@@ -249,4 +249,3 @@ pub struct RunOutput {
     /// The records up to the end (or the stop).
     pub records: Records,
 }
-

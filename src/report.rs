@@ -670,7 +670,9 @@ pub fn report_html(
         for d in &rc.model().diagnostics {
             diagnostics.push(format!(
                 "robot `{}`, `{}`: {}",
-                rc.name(), d.element, d.message
+                rc.name(),
+                d.element,
+                d.message
             ));
         }
     }

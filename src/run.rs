@@ -273,7 +273,11 @@ impl<'c> Runner<'c> {
         let dist = TickDistribution {
             infeasible: None,
             alpha: vec![0.0; l],
-            torques: spec.arms().iter().map(|a| DVector::zeros(a.dof())).collect(),
+            torques: spec
+                .arms()
+                .iter()
+                .map(|a| DVector::zeros(a.dof()))
+                .collect(),
             grip: vec![Vector6::zeros(); l],
         };
         let projectors = InternalProjectors::new(spec)?;

@@ -33,13 +33,20 @@ fn assert_validated(config: &CellSpec, m: &Measured) -> loadshare::summary::Summ
     let name = config.name();
     eprintln!(
         "{name}: position {:e} m, orientation {:e} rad, grip {:e}, feedback {:e}",
-        s.max_position_error, s.max_orientation_error, s.max_grip_wrench_error_rel, s.feedback_share
+        s.max_position_error,
+        s.max_orientation_error,
+        s.max_grip_wrench_error_rel,
+        s.feedback_share
     );
     assert_eq!(out.status, RunStatus::Completed, "{name}");
     assert_eq!(s.ticks, config.ticks());
     for (what, got, measured) in [
         ("max position error", s.max_position_error, m.position),
-        ("max orientation error", s.max_orientation_error, m.orientation),
+        (
+            "max orientation error",
+            s.max_orientation_error,
+            m.orientation,
+        ),
         ("max grip wrench error", s.max_grip_wrench_error_rel, m.grip),
         ("feedback share", s.feedback_share, m.feedback),
     ] {
@@ -89,7 +96,12 @@ fn scenario_edited(name: &str, edits: &[(&str, &str)]) -> CellSpec {
         text = text.replacen(from, to, 1);
     }
     let dir = path.parent().unwrap().to_path_buf();
-    load_str(&text, &path.display().to_string(), &UrdfSource::Directory(dir)).unwrap()
+    load_str(
+        &text,
+        &path.display().to_string(),
+        &UrdfSource::Directory(dir),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -206,7 +218,11 @@ fn bad_input_is_a_typed_error() {
         .arm(ArmBuilder::new(
             "right",
             std::sync::Arc::new(
-                loadshare::dynamics::Model::from_urdf_file(two_ur5::asset("ur5.urdf"), &Default::default()).unwrap(),
+                loadshare::dynamics::Model::from_urdf_file(
+                    two_ur5::asset("ur5.urdf"),
+                    &Default::default(),
+                )
+                .unwrap(),
             ),
             "no_such_frame",
             *right.clone().build().unwrap().grip_in_object(),
@@ -281,7 +297,12 @@ fn without_feedback_the_chain_drifts_and_the_run_stops_naming_the_tick() {
         "two_ur5_lift_turn",
         &[("kp = 200.0", "kp = 0.0"), ("kd = 5.0", "kd = 0.0")],
     );
-    assert!(config.arms().iter().all(|a| a.kp().iter().chain(a.kd()).all(|&g| g == 0.0)));
+    assert!(
+        config
+            .arms()
+            .iter()
+            .all(|a| a.kp().iter().chain(a.kd()).all(|&g| g == 0.0))
+    );
     let out = run(&config, |_, _| {}).unwrap();
     match &out.status {
         RunStatus::Diverged { tick, time, reason } => {
@@ -313,7 +334,13 @@ fn an_infeasible_tick_can_be_bridged_by_the_clamped_pseudo_inverse() {
     );
     let config = scenario_edited(
         "saturating_wrist",
-        &[heavy[0], ("on_infeasible = \"stop\"", "on_infeasible = \"pseudo-inverse\"")],
+        &[
+            heavy[0],
+            (
+                "on_infeasible = \"stop\"",
+                "on_infeasible = \"pseudo-inverse\"",
+            ),
+        ],
     );
     let out = run(&config, |_, _| {}).unwrap();
     let s = summarize(&out.records, &out.status, config.settle());

@@ -366,7 +366,9 @@ fn a_non_finite_figure_is_an_error_and_nothing_is_written() {
 fn a_run_stopped_at_the_first_tick_still_writes_every_file() {
     // The left shoulder lift holds ~20 N·m of its own arm's weight: ±1 N·m cannot, whatever
     // the distribution, so the solver stops the run at tick 0.
-    let ur5 = loadshare::dynamics::Model::from_urdf_file(cell::asset("ur5.urdf"), &Default::default()).unwrap();
+    let ur5 =
+        loadshare::dynamics::Model::from_urdf_file(cell::asset("ur5.urdf"), &Default::default())
+            .unwrap();
     let mut tau_max: Vec<f64> = ur5.joints.iter().map(|j| j.limits.effort).collect();
     tau_max[1] = 1.0;
     let tau_min: Vec<f64> = tau_max.iter().map(|t| -t).collect();

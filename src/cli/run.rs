@@ -82,7 +82,10 @@ pub fn run(
         ))),
         RunStatus::Completed => Ok(()),
         RunStatus::Infeasible {
-            tick, time, text: reason, ..
+            tick,
+            time,
+            text: reason,
+            ..
         } => Err(CliError::Stopped(format!(
             "infeasible at tick {tick} (t = {time:.3} s): {reason}"
         ))),

@@ -368,7 +368,6 @@ fn reduced_json(r: &ReducedProblem) -> Value {
     })
 }
 
-
 /// Builds the problem and runs the method (the document printed by `solve`).
 pub fn solve_json(text: &str, file: &Path, method: LoadMethod) -> Result<Value, CliError> {
     let p: ProblemJson = serde_json::from_str(text).map_err(|source| CliError::Json {

@@ -318,9 +318,8 @@ fn load_model(
                     format!("`{name}` is not an embedded URDF"),
                 );
             };
-            let model =
-                Model::from_urdf_str(text, &UrdfOptions::default())
-                    .or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
+            let model = Model::from_urdf_str(text, &UrdfOptions::default())
+                .or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
             Ok((model, None))
         }
     }
@@ -434,7 +433,10 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         b = b.ground(sim.ground.unwrap_or(true).then_some(0.0));
     }
     // A missing duration is reported at the start of the file (no key to point at).
-    if s.simulation.as_ref().is_none_or(|x| x.get_ref().duration.is_none()) {
+    if s.simulation
+        .as_ref()
+        .is_none_or(|x| x.get_ref().duration.is_none())
+    {
         spans.put("simulation.duration", 0..0);
     }
 

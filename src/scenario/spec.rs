@@ -111,7 +111,11 @@ impl Limit {
             format!(" {}", self.unit)
         };
         let range = if self.max.is_infinite() {
-            format!("{} {}", if self.min_open { ">" } else { "≥" }, Num(self.min))
+            format!(
+                "{} {}",
+                if self.min_open { ">" } else { "≥" },
+                Num(self.min)
+            )
         } else {
             format!(
                 "in {}{}, {}{}",
@@ -168,7 +172,12 @@ fn all_finite(key: &str, v: &[f64]) -> Result<(), SpecError> {
 }
 
 fn rigid(key: &str, p: &Placement) -> Result<(), SpecError> {
-    if let Some(x) = p.translation.iter().chain(p.rotation.iter()).find(|x| !x.is_finite()) {
+    if let Some(x) = p
+        .translation
+        .iter()
+        .chain(p.rotation.iter())
+        .find(|x| !x.is_finite())
+    {
         return err(key, format!("{} is not a finite number", Num(*x)));
     }
     let dev = p.rigid_deviation();
@@ -951,11 +960,7 @@ impl CellBuilder {
             Some(v) => {
                 return err(
                     "simulation.substeps",
-                    format!(
-                        "{v} must be in {}..={}",
-                        SUBSTEPS.start(),
-                        SUBSTEPS.end()
-                    ),
+                    format!("{v} must be in {}..={}", SUBSTEPS.start(), SUBSTEPS.end()),
                 );
             }
             None => 1,
@@ -1070,7 +1075,10 @@ impl CellBuilder {
             Geometry::Cylinder { radius, length } => &[*radius, *length],
             Geometry::Sphere { radius } => &[*radius],
             Geometry::Mesh { .. } => {
-                return err("object.shape", "a mesh object is not supported (box, cylinder, sphere)");
+                return err(
+                    "object.shape",
+                    "a mesh object is not supported (box, cylinder, sphere)",
+                );
             }
         };
         all_finite("object.size", sizes)?;

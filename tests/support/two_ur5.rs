@@ -4,9 +4,9 @@
 
 use std::sync::Arc;
 
+use loadshare::dynamics::Geometry;
 use loadshare::dynamics::{Model, Placement, urdf_rpy_to_rotation};
 use loadshare::scenario::{ArmBuilder, CellBuilder, CellSpec, Waypoint};
-use loadshare::dynamics::Geometry;
 use loadshare::world::ObjectMass;
 use nalgebra::{Matrix3, Vector3};
 

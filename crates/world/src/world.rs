@@ -168,14 +168,11 @@ impl World {
     /// (not from the dynamics crate). Errors when `frame` is not a frame of that model.
     pub fn frame_pose(&self, robot: RobotHandle, frame: FrameId) -> Result<Placement, WorldError> {
         let r = &self.robots[robot.0];
-        let f = r
-            .model
-            .frame(frame)
-            .ok_or_else(|| WorldError::FrameIndex {
-                robot: r.name.clone(),
-                index: frame.index(),
-                count: r.model.frames.len(),
-            })?;
+        let f = r.model.frame(frame).ok_or_else(|| WorldError::FrameIndex {
+            robot: r.name.clone(),
+            index: frame.index(),
+            count: r.model.frames.len(),
+        })?;
         let body = f.parent_joint.map_or(r.base_body, |i| r.bodies[i]);
         let p = pose_from_glam(self.bodies[body].position());
         Ok(p.compose(&f.placement))

@@ -2,8 +2,8 @@
 //! static hold, open-loop tracking), and the grip-wrench sensing must read a known wrench.
 
 use loadshare_dynamics::{
-    Data, ExternalWrench, Geometry, Model, Placement, crba, forward_kinematics, frame_placement,
-    FrameId, UrdfOptions, gravity, rnea,
+    Data, ExternalWrench, FrameId, Geometry, Model, Placement, UrdfOptions, crba,
+    forward_kinematics, frame_placement, gravity, rnea,
 };
 use std::sync::Arc;
 
