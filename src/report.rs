@@ -171,7 +171,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         }
         let (cr, cg, cb) = robot_color(i);
         js.push_str("{\"name\":");
-        push_str(&mut js, &rc.name());
+        push_str(&mut js, rc.name());
         let _ = write!(js, ",\"color\":[{cr},{cg},{cb}]}}");
     }
     js.push_str("],\"shapes\":[");
@@ -204,7 +204,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
     let mut data: Vec<Data> = config
         .arms()
         .iter()
-        .map(|rc| Data::new(&rc.model()))
+        .map(|rc| Data::new(rc.model()))
         .collect();
     let mut times = Vec::with_capacity(ticks.len());
     let mut poses = String::new();
@@ -217,7 +217,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         frame.clear();
         for (i, rc) in config.arms().iter().enumerate() {
             let a = &r.arms[i];
-            forward_kinematics(&rc.model(), &mut data[i], a.row(&a.q, k)).map_err(|e| {
+            forward_kinematics(rc.model(), &mut data[i], a.row(&a.q, k)).map_err(|e| {
                 OutputError::Robot {
                     robot: rc.name().to_string(),
                     message: format!("forward kinematics at tick {k}: {e}"),

@@ -64,12 +64,12 @@ fn assert_validated(config: &CellSpec, m: &Measured) -> loadshare::summary::Summ
 fn two_ur5_lift_and_turn() {
     let config = two_ur5(2.0);
     assert_eq!(config.ticks(), 2000);
-    // Measured (this test's output): PENDING.
+    // Measured (this test's `--nocapture` output): 6.4 µm, 13.0 µrad, 0.84 %, 3.3e-4.
     let m = Measured {
-        position: 1.033e-5,
-        orientation: 1.875e-5,
-        grip: 0.01436,
-        feedback: 4.466e-4,
+        position: 6.357e-6,
+        orientation: 1.300e-5,
+        grip: 0.008445,
+        feedback: 3.295e-4,
     };
     assert_validated(&config, &m);
 }

@@ -7,8 +7,11 @@ use loadshare_dynamics::Model;
 
 use super::CliError;
 
-/// The embedded default robot: the project's UR5-class arm (`assets/urdf/ur5.urdf`).
-pub const DEFAULT_URDF: &str = include_str!("../../assets/urdf/ur5.urdf");
+/// The embedded default robot: the project's UR5-class arm (`assets/urdf/ur5.urdf`), the copy
+/// the binary carries for its embedded scenario (`loadshare::scenario::EMBEDDED_URDFS`).
+pub fn default_urdf() -> &'static str {
+    loadshare::scenario::embedded_urdf("ur5.urdf").expect("the binary embeds ur5.urdf")
+}
 /// The frame used with the embedded default robot when `--frame` is not given.
 pub const DEFAULT_FRAME: &str = "tool0";
 
@@ -17,7 +20,7 @@ pub const DEFAULT_FRAME: &str = "tool0";
 pub fn load(urdf: Option<&Path>, lock: &[String]) -> Result<Model, CliError> {
     let model = match urdf {
         Some(path) => Model::from_urdf_file(path, &Default::default())?,
-        None => Model::from_urdf_str(DEFAULT_URDF, &Default::default())?,
+        None => Model::from_urdf_str(default_urdf(), &Default::default())?,
     };
     if lock.is_empty() {
         return Ok(model);
