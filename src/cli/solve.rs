@@ -423,7 +423,13 @@ pub fn solve_json(text: &str, file: &Path, method: Method) -> Result<Value, CliE
     };
 
     let mut diag = Map::new();
-    if let Err(reason) = &outcome {
+    // The reason: the outcome's, or, when Clarabel solved the reduced QP within its tolerance
+    // although the exact reduction says infeasible (near the boundary), the reduction's.
+    let reduction_reason = match method {
+        LoadMethod::Exact | LoadMethod::ClarabelReduced => solver.reduced().infeasibility.as_ref(),
+        LoadMethod::ClarabelFull | LoadMethod::PseudoInverse => None,
+    };
+    if let Some(reason) = outcome.as_ref().err().or(reduction_reason) {
         diag.insert("infeasibility".into(), infeasibility_json(reason));
     }
     if let Some(m) = outcome.as_ref().ok().and_then(|d| d.multiplier) {

@@ -50,11 +50,13 @@ pub trait ReducedQpSolver {
         None
     }
 
-    /// True for an independent oracle (Clarabel) that the pipeline also runs when the reduction
-    /// has already found the problem infeasible, so that it confirms that verdict on its own
-    /// (a disagreement is [`SolverError::BackendDisagrees`]). False (the default) for the exact
-    /// back-ends, which agree with the reduction by construction and are not run then.
-    fn confirms_infeasibility(&self) -> bool {
+    /// True for an independent oracle (Clarabel): the pipeline runs it on every problem and its
+    /// verdict is the outcome, also where it differs from the reduction's (near the boundary of
+    /// feasibility, within the oracle's tolerance); [`crate::LoadSolver::reduced`] keeps the
+    /// reduction's own verdict for comparison. False (the default) for the exact back-ends: the
+    /// reduction decides, they are not run on an infeasible reduction, and one that finds no
+    /// solution of a feasible reduction is [`SolverError::BackendDisagrees`].
+    fn is_oracle(&self) -> bool {
         false
     }
 }

@@ -8,9 +8,8 @@ use crate::reduction::ReducedProblem;
 use nalgebra::{DMatrix, DVector};
 
 /// Clarabel on the reduced QP (Choi–Lee eq. 18): `min ½ αᵀ(2A)α + Bα` s.t. `ηᵀα = 1`,
-/// `α ≤ α_max`, `−α ≤ −α_min`. A [`ReducedQpSolver`] back-end that also confirms the
-/// reduction's infeasible verdicts ([`ReducedQpSolver::confirms_infeasibility`]); allocates
-/// (reference only).
+/// `α ≤ α_max`, `−α ≤ −α_min`. A [`ReducedQpSolver`] back-end and an independent oracle of the
+/// exact one ([`ReducedQpSolver::is_oracle`]); allocates (reference only).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ClarabelReducedSolver {
     /// Clarabel settings.
@@ -67,7 +66,7 @@ impl ReducedQpSolver for ClarabelReducedSolver {
         Some(self.iterations)
     }
 
-    fn confirms_infeasibility(&self) -> bool {
+    fn is_oracle(&self) -> bool {
         true
     }
 }

@@ -268,19 +268,14 @@ pub enum SolverError {
         /// Iterations used.
         iterations: u32,
     },
-    /// A reduced-QP back-end disagrees with the exact reduction on feasibility: it declared
-    /// infeasible a problem the reduction found feasible, or (an oracle that confirms
-    /// infeasibility) solved one the reduction found infeasible.
+    /// A reduced-QP back-end that is not an oracle ([`crate::ReducedQpSolver::is_oracle`])
+    /// declared infeasible a problem the exact reduction found feasible.
     #[error(
-        "back-end {backend} {} a problem whose reduction (eq. 14-17) is {}",
-        if *reduction_feasible { "reports infeasible" } else { "finds a distribution for" },
-        if *reduction_feasible { "feasible" } else { "infeasible" }
+        "back-end {backend} reports infeasible a problem whose reduction (eq. 14-17) is feasible"
     )]
     BackendDisagrees {
         /// Back-end name.
         backend: &'static str,
-        /// What the reduction found.
-        reduction_feasible: bool,
     },
 }
 

@@ -121,9 +121,11 @@ pub enum Infeasibility {
         /// Every robot's `α_i,min` and what sets it, indexed by robot.
         limits: Vec<ShareLimit>,
     },
-    /// A full-formulation back-end certifies that eq. 9 has no solution: no wrenches `h_i` with
-    /// `Σ h_i = F` keep every joint within its torque bounds, even with internal forces. (Such a
-    /// back-end does not reduce, so it names no bound.)
+    /// A back-end found no distribution and the reduction names no cause: a full-formulation
+    /// back-end certifies that eq. 9 has no solution (no wrenches `h_i` with `Σ h_i = F` keep
+    /// every joint within its torque bounds, even with internal forces; it does not reduce), or an
+    /// oracle of the reduced QP found none although the reduction is feasible (within the
+    /// oracle's tolerance of the boundary).
     NoDistribution {
         /// The back-end (e.g. `clarabel-full`).
         backend: &'static str,

@@ -385,19 +385,21 @@ impl LoadSolver {
 
     /// Solve one instant with the solver's back-end (module docs).
     ///
-    /// Zero-internal-force back-ends: the reduction's exact checks decide infeasibility; a
-    /// back-end that disagrees with them (finds no solution of a feasible reduction, or, when it
-    /// [confirms infeasibility](ReducedQpSolver::confirms_infeasibility), finds one of an
-    /// infeasible reduction) yields [`SolverError::BackendDisagrees`]. Full-formulation
-    /// back-ends decide for themselves ([`Infeasibility::NoDistribution`]).
+    /// Zero-internal-force back-ends: the reduction's exact checks decide infeasibility and name
+    /// its cause; a back-end that finds no solution of a feasible reduction yields
+    /// [`SolverError::BackendDisagrees`]. An [oracle](ReducedQpSolver::is_oracle) decides for
+    /// itself: its solution is the outcome even where the reduction says infeasible (then
+    /// [`Self::reduced`] holds the reduction's reason), and where it finds none of a feasible
+    /// reduction the reason is [`Infeasibility::NoDistribution`]. Full-formulation back-ends
+    /// decide for themselves ([`Infeasibility::NoDistribution`]).
     pub fn solve(&mut self, problem: &LoadProblem) -> Result<LoadOutcome<'_>, SolverError> {
         self.iterations = None;
         match &mut self.backend {
             Backend::Reduced(backend) => {
                 self.reduced
                     .reduce_reusing(problem, &self.options, &mut self.spare_limits)?;
-                let reduction_feasible = self.reduced.infeasibility.is_none();
-                if !reduction_feasible && !backend.confirms_infeasibility() {
+                let oracle = backend.is_oracle();
+                if self.reduced.infeasibility.is_some() && !oracle {
                     return Ok(LoadOutcome::Infeasible(
                         self.reduced.infeasibility.as_ref().expect("infeasible"),
                     ));
@@ -406,7 +408,7 @@ impl LoadSolver {
                 let status = backend.solve_reduced(&self.reduced, &mut self.alpha)?;
                 self.iterations = backend.iterations();
                 match (status, &self.reduced.infeasibility) {
-                    (ReducedStatus::Optimal { multiplier }, None) => {
+                    (ReducedStatus::Optimal { multiplier }, _) => {
                         self.solution.fill(
                             problem,
                             &self.reduced,
@@ -419,9 +421,14 @@ impl LoadSolver {
                     (ReducedStatus::Infeasible, Some(reason)) => {
                         Ok(LoadOutcome::Infeasible(reason))
                     }
-                    (_, _) => Err(SolverError::BackendDisagrees {
+                    (ReducedStatus::Infeasible, None) if oracle => {
+                        let reason = self.no_distribution.insert(Infeasibility::NoDistribution {
+                            backend: backend.name(),
+                        });
+                        Ok(LoadOutcome::Infeasible(reason))
+                    }
+                    (ReducedStatus::Infeasible, None) => Err(SolverError::BackendDisagrees {
                         backend: backend.name(),
-                        reduction_feasible,
                     }),
                 }
             }

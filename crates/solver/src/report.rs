@@ -87,8 +87,12 @@ pub fn solve_with_method(
         violations: Vec::new(),
         iterations: None,
     };
-    match solver.solve(problem)? {
-        LoadOutcome::Optimal(d) => {
+    let outcome = match solver.solve(problem)? {
+        LoadOutcome::Optimal(d) => Ok(d.clone()),
+        LoadOutcome::Infeasible(reason) => Err(reason.clone()),
+    };
+    match outcome {
+        Ok(d) => {
             let split = d.resultant_split();
             report.optimal = true;
             report.alpha = d.alpha.clone();
@@ -101,10 +105,15 @@ pub fn solve_with_method(
             report.multiplier = d.multiplier;
             report.active = d.active.clone();
             report.violations = d.violations.clone();
+            // An oracle's solution may come with the reduction's reason (near the boundary).
+            if matches!(method, LoadMethod::Exact | LoadMethod::ClarabelReduced) {
+                report.infeasibility = solver.reduced().infeasibility.clone();
+            }
         }
-        // A full-formulation back-end's verdict has no reduction behind it.
-        LoadOutcome::Infeasible(Infeasibility::NoDistribution { .. }) => {}
-        LoadOutcome::Infeasible(reason) => report.infeasibility = Some(reason.clone()),
+        // No reduction behind this verdict (a full-formulation back-end, or an oracle that
+        // found none of a feasible reduction).
+        Err(Infeasibility::NoDistribution { .. }) => {}
+        Err(reason) => report.infeasibility = Some(reason),
     }
     report.iterations = solver.iterations();
     Ok(report)

@@ -906,3 +906,26 @@ fn split_counts_a_negative_share_as_internal() {
     let rep = internal_force_report(&[Vector3::zeros(); 2], &[f * 2.0, -f], None).unwrap();
     assert_eq!(rep.choi_lee_residual, f.norm());
 }
+
+#[test]
+fn clarabel_oracle_decides_for_itself_at_the_boundary() {
+    // Robot 1 may lift at most −1e-20 W: its interval [0, −1e-20] is empty (eq. 17) by far less
+    // than Clarabel's tolerance, and Clarabel solves the reduced QP with α_1 ≈ 0. The exact
+    // method says infeasible; clarabel-reduced, an independent oracle, gives its own verdict,
+    // with the reduction's reason kept beside it.
+    let (f, mut robots) = symmetric_pair();
+    robots[1].tau_max[2] = -1e-20 * W;
+    let p = LoadProblem::from_wrench(f, robots).unwrap();
+    let reason = LoadSolver::new().solve(&p).unwrap().infeasibility().cloned();
+    assert!(
+        matches!(reason, Some(Infeasibility::EmptyInterval { robot: 1, .. })),
+        "{reason:?}"
+    );
+    let mut clarabel =
+        LoadSolver::with_method(LoadMethod::ClarabelReduced, &SolverSettings::default());
+    let d = clarabel.solve(&p).unwrap().optimal().cloned();
+    let d = d.expect("Clarabel solves within its tolerance");
+    // Clarabel's tolerance 1e-10 in share units: ~1e-9 in α.
+    assert!(close(d.alpha[0], 1.0, 1e-8) && d.alpha[1].abs() < 1e-8, "{:?}", d.alpha);
+    assert_eq!(clarabel.reduced().infeasibility, reason);
+}
