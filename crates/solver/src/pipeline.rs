@@ -399,10 +399,8 @@ impl LoadSolver {
                 self.reduced
                     .reduce_reusing(problem, &self.options, &mut self.spare_limits)?;
                 let oracle = backend.is_oracle();
-                if self.reduced.infeasibility.is_some() && !oracle {
-                    return Ok(LoadOutcome::Infeasible(
-                        self.reduced.infeasibility.as_ref().expect("infeasible"),
-                    ));
+                if let (Some(reason), false) = (&self.reduced.infeasibility, oracle) {
+                    return Ok(LoadOutcome::Infeasible(reason));
                 }
                 self.alpha.resize(problem.num_robots(), 0.0);
                 let status = backend.solve_reduced(&self.reduced, &mut self.alpha)?;

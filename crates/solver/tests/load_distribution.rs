@@ -916,7 +916,11 @@ fn clarabel_oracle_decides_for_itself_at_the_boundary() {
     let (f, mut robots) = symmetric_pair();
     robots[1].tau_max[2] = -1e-20 * W;
     let p = LoadProblem::from_wrench(f, robots).unwrap();
-    let reason = LoadSolver::new().solve(&p).unwrap().infeasibility().cloned();
+    let reason = LoadSolver::new()
+        .solve(&p)
+        .unwrap()
+        .infeasibility()
+        .cloned();
     assert!(
         matches!(reason, Some(Infeasibility::EmptyInterval { robot: 1, .. })),
         "{reason:?}"
@@ -926,6 +930,10 @@ fn clarabel_oracle_decides_for_itself_at_the_boundary() {
     let d = clarabel.solve(&p).unwrap().optimal().cloned();
     let d = d.expect("Clarabel solves within its tolerance");
     // Clarabel's tolerance 1e-10 in share units: ~1e-9 in α.
-    assert!(close(d.alpha[0], 1.0, 1e-8) && d.alpha[1].abs() < 1e-8, "{:?}", d.alpha);
+    assert!(
+        close(d.alpha[0], 1.0, 1e-8) && d.alpha[1].abs() < 1e-8,
+        "{:?}",
+        d.alpha
+    );
     assert_eq!(clarabel.reduced().infeasibility, reason);
 }
