@@ -14,7 +14,8 @@ use crate::joint::{
     articulated_times_subspace, joint_local_placement, joint_motion, joint_project,
 };
 use crate::model::Model;
-use crate::spatial::{ArticulatedInertia, Motion};
+use crate::motion::Motion;
+use crate::spatial::ArticulatedInertia;
 use nalgebra::{DVector, Vector3};
 
 /// Forward dynamics q̈ (rad/s², m/s²) into `data.qdd`, from `q`, `qd`, the joint torques `tau`

@@ -17,8 +17,9 @@
 use crate::data::{Data, DimensionError, check_dims};
 use crate::joint::{joint_local_placement, joint_world_placement, world_subspace};
 use crate::model::Model;
+use crate::motion::{Force, Motion};
 use crate::so3::skew;
-use crate::spatial::{Force, Motion, SpatialInertia};
+use crate::spatial::SpatialInertia;
 use nalgebra::{DMatrix, Matrix6};
 
 /// Coriolis matrix `C(q, q̇)` (N·m·s/rad, …) into `data.coriolis`, such that `C(q, q̇) q̇` is

@@ -17,67 +17,12 @@
 //! triangle only).
 
 use crate::data::{Data, DimensionError, check_dims};
-use crate::inertia::Inertia;
 use crate::joint::{
     joint_local_placement_sc, joint_sin_cos, joint_world_placement_sc, world_subspace,
 };
 use crate::model::Model;
-use crate::placement::Placement;
+use crate::spatial::CompactInertia;
 use nalgebra::DMatrix;
-
-/// A rigid-body (or composite) inertia about the world origin, world axes, in compact form:
-/// mass (kg), first moment `h = m c` (kg·m) and the symmetric rotational inertia about the
-/// origin `I_o = I_c − m [c]²` (kg·m²) as `[xx, yy, zz, xy, xz, yz]`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct CompactInertia {
-    mass: f64,
-    h: [f64; 3],
-    i: [f64; 6],
-}
-
-impl CompactInertia {
-    /// Body `b` (given in the frame of placement `x`, *world ← joint*) about the world origin:
-    /// `c' = R c + p`, `I_o = R I_c Rᵀ + m (|c'|² 1 − c' c'ᵀ)` (parallel-axis theorem).
-    #[inline(always)]
-    fn placed(b: &Inertia, x: &Placement) -> Self {
-        let r = &x.rotation;
-        let ic = &b.inertia;
-        let c = x.act_point(&b.com);
-        // A = R I_c (27 products), then the upper triangle of A Rᵀ (18).
-        let a = r * ic;
-        let rr = |k: usize, l: usize| {
-            a[(k, 0)] * r[(l, 0)] + a[(k, 1)] * r[(l, 1)] + a[(k, 2)] * r[(l, 2)]
-        };
-        let m = b.mass;
-        let (cx, cy, cz) = (c.x, c.y, c.z);
-        let mx = m * cx;
-        let my = m * cy;
-        let mz = m * cz;
-        Self {
-            mass: m,
-            h: [mx, my, mz],
-            i: [
-                rr(0, 0) + (my * cy + mz * cz),
-                rr(1, 1) + (mx * cx + mz * cz),
-                rr(2, 2) + (mx * cx + my * cy),
-                rr(0, 1) - mx * cy,
-                rr(0, 2) - mx * cz,
-                rr(1, 2) - my * cz,
-            ],
-        }
-    }
-
-    #[inline(always)]
-    fn add(&mut self, o: &CompactInertia) {
-        self.mass += o.mass;
-        for k in 0..3 {
-            self.h[k] += o.h[k];
-        }
-        for k in 0..6 {
-            self.i[k] += o.i[k];
-        }
-    }
-}
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
 /// every joint moves some mass) into `data.mass_matrix`. Also fills `data.world_from_joint`.

@@ -6,10 +6,10 @@
 //! made for a model with as many joints) and returns a [`DimensionError`] rather than panicking —
 //! a handful of integer comparisons, not measurable next to the algorithms.
 
-use crate::crba::CompactInertia;
 use crate::model::{FrameId, Model};
+use crate::motion::{Force, Motion};
 use crate::placement::Placement;
-use crate::spatial::{ArticulatedInertia, Force, Motion, SpatialInertia};
+use crate::spatial::{ArticulatedInertia, CompactInertia, SpatialInertia};
 use nalgebra::{DMatrix, DVector, Matrix6};
 use thiserror::Error;
 

@@ -13,7 +13,7 @@ use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::joint::{joint_local_placement, joint_motion};
 use crate::kinematics::support_kinematics;
 use crate::model::{FrameId, Model};
-use crate::spatial::Motion;
+use crate::motion::Motion;
 use nalgebra::Vector6;
 
 /// `J̇ q̇` (m/s², rad/s²) of frame `frame`: classical acceleration of its origin at `(q, q̇)` with

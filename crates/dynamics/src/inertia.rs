@@ -3,8 +3,8 @@
 //! moves between frames and how two bodies merge (the URDF loader's fixed joints and the
 //! reduced models' locked joints both merge bodies this way).
 
+use crate::motion::{Force, Motion};
 use crate::placement::Placement;
-use crate::spatial::{Force, Motion};
 use nalgebra::{Matrix3, Vector3};
 
 /// Rigid-body inertia: mass, centre of mass and rotational inertia about the centre of mass,

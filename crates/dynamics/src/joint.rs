@@ -3,9 +3,10 @@
 //! rotation `Rot(axis, q)` or translation `axis · q`), the motion subspace `S` (`(0, a)`
 //! revolute, `(a, 0)` prismatic, linear first) and its uses in the algorithms.
 
+use crate::motion::{Force, Motion};
 use crate::placement::Placement;
 use crate::so3::{axis_rotation, sin_cos};
-use crate::spatial::{ArticulatedInertia, Force, Motion};
+use crate::spatial::ArticulatedInertia;
 use nalgebra::{Matrix3, Vector3};
 
 /// What the URDF said a moving joint is.

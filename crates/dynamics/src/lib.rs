@@ -6,8 +6,9 @@
 //!
 //! The modules are private: this list is the API. Layers, lowest first (a module imports only
 //! from the layers below it):
-//! 1. `so3` (scalar and SO(3) helpers), `spatial` (motions, forces, spatial inertias),
-//!    `placement` (rigid transforms), `inertia` (body inertias), `joint` (joint models);
+//! 1. `so3` (scalar and SO(3) helpers), `motion` (spatial motions and forces), `placement`
+//!    (rigid transforms), `inertia` (body inertias), `spatial` (spatial and articulated
+//!    inertias), `joint` (joint models) — in that order;
 //! 2. `error`, `model` (the immutable robot), `urdf` (loading it), `reduce` (locking joints);
 //! 3. `data` (the workspace), then one algorithm per module: `kinematics`, `jacobian`, `drift`,
 //!    `rnea`, `crba`, `aba`, `coriolis`, `ik`, `diffkin`.
@@ -17,6 +18,7 @@ mod error;
 mod inertia;
 mod joint;
 mod model;
+mod motion;
 mod placement;
 mod reduce;
 mod so3;
@@ -51,10 +53,10 @@ pub use jacobian::{ReferenceFrame, frame_jacobian, frame_jacobian_from_fk, jacob
 pub use joint::{Axis, Joint, JointLimits, JointType};
 pub use kinematics::{forward_kinematics, frame_placement};
 pub use model::{Collision, Diagnostic, Frame, FrameId, FrameKind, Geometry, Link, Model, Support};
+pub use motion::{Force, Motion};
 pub use placement::{Placement, RIGID_TOLERANCE};
 pub use rnea::{ExternalWrench, gravity, nonlinear, rnea};
 pub use so3::{exp3, log3, rotation_deviation, skew};
-pub use spatial::{Force, Motion};
 pub use urdf::{
     INERTIA_REL_TOL, MAX_INERTIA, MAX_LENGTH, MAX_MASS, UrdfLimits, UrdfOptions,
     urdf_rpy_to_rotation,

@@ -5,8 +5,8 @@
 //! A placement `x_parent = R x_child + p` is named after the two frames it relates, parent
 //! first: `world_from_joint` is `oMi`, `parent_from_joint` is `liMi`.
 
+use crate::motion::{Force, Motion};
 use crate::so3::rotation_deviation;
-use crate::spatial::{Force, Motion};
 use nalgebra::{Matrix3, Vector3};
 
 /// A rigid transform `x_parent = rotation * x_child + translation`.

@@ -13,7 +13,7 @@
 use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::joint::{joint_local_placement, joint_motion, joint_project};
 use crate::model::{FrameId, Model};
-use crate::spatial::{Force, Motion};
+use crate::motion::{Force, Motion};
 use nalgebra::{DVector, Vector3, Vector6};
 
 /// A wrench that **the robot applies to its environment** (e.g. to the grasped object) at a

@@ -1,9 +1,7 @@
 //! Fixed-size spatial algebra (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, ch. 2),
 //! in Pinocchio's ordering: **linear part first, then angular**.
 //!
-//! - [`Motion`] `(v, ω)`: a spatial velocity/acceleration, `v` being the velocity of the point at
-//!   the origin of the frame it is expressed in (m/s, rad/s; or m/s², rad/s²).
-//! - [`Force`] `(f, n)`: a wrench, `n` the moment about the origin of the frame (N, N·m).
+//! - [`Motion`] and [`Force`] (in `motion.rs`): spatial velocities/accelerations and wrenches.
 //! - [`Placement`] (in `placement.rs`) `x_parent = R x_child + p` acts on both
 //!   ([`Placement::act_motion`], [`Placement::act_force`] and their inverses, Featherstone eq. 2.24).
 //! - [`SpatialInertia`]: a rigid body inertia in the linear form `(m, h = m c, I_o)` with `I_o`
@@ -13,192 +11,11 @@
 //! Everything here is `Copy`, allocation-free and inlined into the algorithms.
 
 use crate::inertia::Inertia;
+use crate::motion::{Force, Motion};
 use crate::placement::Placement;
 use crate::so3::skew;
-use nalgebra::{Matrix3, Vector3, Vector6};
-use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
-
-/// A spatial motion vector `(v, ω)` (linear first), expressed in some frame at its origin.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Motion {
-    /// Linear part: velocity (m/s) or acceleration (m/s²) of the point at the frame origin.
-    pub linear: Vector3<f64>,
-    /// Angular part (rad/s or rad/s²).
-    pub angular: Vector3<f64>,
-}
-
-/// A spatial force vector (wrench) `(f, n)` (force first), moment `n` about the frame origin.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Force {
-    /// Force (N).
-    pub linear: Vector3<f64>,
-    /// Moment about the frame origin (N·m).
-    pub angular: Vector3<f64>,
-}
-
-impl Motion {
-    /// The zero motion.
-    #[inline(always)]
-    pub fn zero() -> Self {
-        Self {
-            linear: Vector3::zeros(),
-            angular: Vector3::zeros(),
-        }
-    }
-
-    /// From its linear and angular parts.
-    #[inline(always)]
-    pub fn new(linear: Vector3<f64>, angular: Vector3<f64>) -> Self {
-        Self { linear, angular }
-    }
-
-    /// From a 6-vector `[v; ω]`.
-    #[inline]
-    pub fn from_vector(x: &Vector6<f64>) -> Self {
-        Self {
-            linear: Vector3::new(x[0], x[1], x[2]),
-            angular: Vector3::new(x[3], x[4], x[5]),
-        }
-    }
-
-    /// As a 6-vector `[v; ω]`.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-        )
-    }
-
-    /// Spatial cross product of motions `self × m = (ω × v' + v × ω', ω × ω')`
-    /// (Featherstone eq. 2.31, reordered linear-first).
-    #[inline(always)]
-    pub fn cross(&self, m: &Motion) -> Motion {
-        Motion {
-            linear: self.angular.cross(&m.linear) + self.linear.cross(&m.angular),
-            angular: self.angular.cross(&m.angular),
-        }
-    }
-
-    /// Dual cross product `self ×* f = (ω × f, ω × n + v × f)` (Featherstone eq. 2.32).
-    #[inline(always)]
-    pub fn cross_force(&self, f: &Force) -> Force {
-        Force {
-            linear: self.angular.cross(&f.linear),
-            angular: self.angular.cross(&f.angular) + self.linear.cross(&f.linear),
-        }
-    }
-
-    /// Scalar product with a force (power, W): `v·f + ω·n`.
-    #[inline(always)]
-    pub fn dot(&self, f: &Force) -> f64 {
-        self.linear.dot(&f.linear) + self.angular.dot(&f.angular)
-    }
-}
-
-impl Force {
-    /// The zero force.
-    #[inline(always)]
-    pub fn zero() -> Self {
-        Self {
-            linear: Vector3::zeros(),
-            angular: Vector3::zeros(),
-        }
-    }
-
-    /// From force and moment.
-    #[inline(always)]
-    pub fn new(linear: Vector3<f64>, angular: Vector3<f64>) -> Self {
-        Self { linear, angular }
-    }
-
-    /// From a 6-vector `[f; n]`.
-    #[inline]
-    pub fn from_vector(x: &Vector6<f64>) -> Self {
-        Self {
-            linear: Vector3::new(x[0], x[1], x[2]),
-            angular: Vector3::new(x[3], x[4], x[5]),
-        }
-    }
-
-    /// As a 6-vector `[f; n]`.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-        )
-    }
-}
-
-macro_rules! impl_vector_ops {
-    ($t:ty) => {
-        impl Add for $t {
-            type Output = $t;
-            #[inline(always)]
-            fn add(self, o: $t) -> $t {
-                Self {
-                    linear: self.linear + o.linear,
-                    angular: self.angular + o.angular,
-                }
-            }
-        }
-        impl Sub for $t {
-            type Output = $t;
-            #[inline(always)]
-            fn sub(self, o: $t) -> $t {
-                Self {
-                    linear: self.linear - o.linear,
-                    angular: self.angular - o.angular,
-                }
-            }
-        }
-        impl Neg for $t {
-            type Output = $t;
-            #[inline(always)]
-            fn neg(self) -> $t {
-                Self {
-                    linear: -self.linear,
-                    angular: -self.angular,
-                }
-            }
-        }
-        impl Mul<f64> for $t {
-            type Output = $t;
-            #[inline(always)]
-            fn mul(self, s: f64) -> $t {
-                Self {
-                    linear: self.linear * s,
-                    angular: self.angular * s,
-                }
-            }
-        }
-        impl AddAssign for $t {
-            #[inline(always)]
-            fn add_assign(&mut self, o: $t) {
-                self.linear += o.linear;
-                self.angular += o.angular;
-            }
-        }
-        impl SubAssign for $t {
-            #[inline(always)]
-            fn sub_assign(&mut self, o: $t) {
-                self.linear -= o.linear;
-                self.angular -= o.angular;
-            }
-        }
-    };
-}
-impl_vector_ops!(Motion);
-impl_vector_ops!(Force);
+use nalgebra::{Matrix3, Vector3};
+use std::ops::AddAssign;
 
 /// Rigid-body spatial inertia about the origin of the frame it is expressed in, in the linear
 /// ("standard parameter") form: mass `m`, first moment `h = m c` and rotational inertia `I_o`
@@ -277,6 +94,60 @@ fn parallel_axis(m: f64, c: &Vector3<f64>) -> Matrix3<f64> {
     r[(1, 1)] += d;
     r[(2, 2)] += d;
     r
+}
+
+/// A rigid-body (or composite) inertia about the world origin (CRBA's form), world axes, in compact form:
+/// mass (kg), first moment `h = m c` (kg·m) and the symmetric rotational inertia about the
+/// origin `I_o = I_c − m [c]²` (kg·m²) as `[xx, yy, zz, xy, xz, yz]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct CompactInertia {
+    pub(crate) mass: f64,
+    pub(crate) h: [f64; 3],
+    pub(crate) i: [f64; 6],
+}
+
+impl CompactInertia {
+    /// Body `b` (given in the frame of placement `x`, *world ← joint*) about the world origin:
+    /// `c' = R c + p`, `I_o = R I_c Rᵀ + m (|c'|² 1 − c' c'ᵀ)` (parallel-axis theorem).
+    #[inline(always)]
+    pub(crate) fn placed(b: &Inertia, x: &Placement) -> Self {
+        let r = &x.rotation;
+        let ic = &b.inertia;
+        let c = x.act_point(&b.com);
+        // A = R I_c (27 products), then the upper triangle of A Rᵀ (18).
+        let a = r * ic;
+        let rr = |k: usize, l: usize| {
+            a[(k, 0)] * r[(l, 0)] + a[(k, 1)] * r[(l, 1)] + a[(k, 2)] * r[(l, 2)]
+        };
+        let m = b.mass;
+        let (cx, cy, cz) = (c.x, c.y, c.z);
+        let mx = m * cx;
+        let my = m * cy;
+        let mz = m * cz;
+        Self {
+            mass: m,
+            h: [mx, my, mz],
+            i: [
+                rr(0, 0) + (my * cy + mz * cz),
+                rr(1, 1) + (mx * cx + mz * cz),
+                rr(2, 2) + (mx * cx + my * cy),
+                rr(0, 1) - mx * cy,
+                rr(0, 2) - mx * cz,
+                rr(1, 2) - my * cz,
+            ],
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn add(&mut self, o: &CompactInertia) {
+        self.mass += o.mass;
+        for k in 0..3 {
+            self.h[k] += o.h[k];
+        }
+        for k in 0..6 {
+            self.i[k] += o.i[k];
+        }
+    }
 }
 
 /// A general symmetric spatial inertia (articulated-body inertia, Featherstone §7.2) in 3×3
