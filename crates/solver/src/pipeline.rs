@@ -260,6 +260,8 @@ impl<'a> LoadOutcome<'a> {
 
 /// The back-end of a [`LoadSolver`].
 enum Backend {
+    /// The default, held by value so that the hot path dispatches statically.
+    Exact(KnapsackSolver),
     Reduced(Box<dyn ReducedQpSolver + Send>),
     Full(Box<dyn FullQpSolver + Send>),
 }
@@ -267,8 +269,93 @@ enum Backend {
 impl Backend {
     fn name(&self) -> &'static str {
         match self {
+            Backend::Exact(b) => b.name(),
             Backend::Reduced(b) => b.name(),
             Backend::Full(b) => b.name(),
+        }
+    }
+}
+
+/// The buffers of a [`LoadSolver`], apart from its back-end.
+#[derive(Default)]
+struct Workspace {
+    reduced: ReducedProblem,
+    alpha: Vec<f64>,
+    wrenches: Vec<Vector6<f64>>,
+    solution: LoadDistribution,
+    /// The buffer of a sum reason's per-robot list while no reason holds it.
+    spare_limits: Vec<ShareLimit>,
+    no_distribution: Option<Infeasibility>,
+    iterations: Option<u32>,
+}
+
+impl Workspace {
+    /// The zero-internal-force pipeline with a reduced-QP back-end ([`LoadSolver::solve`]).
+    #[inline]
+    fn solve_reduced<B: ReducedQpSolver + ?Sized>(
+        &mut self,
+        backend: &mut B,
+        problem: &LoadProblem,
+        options: &ReductionOptions,
+    ) -> Result<LoadOutcome<'_>, SolverError> {
+        self.reduced
+            .reduce_reusing(problem, options, &mut self.spare_limits)?;
+        let oracle = backend.is_oracle();
+        if let (Some(reason), false) = (&self.reduced.infeasibility, oracle) {
+            return Ok(LoadOutcome::Infeasible(reason));
+        }
+        self.alpha.resize(problem.num_robots(), 0.0);
+        let status = backend.solve_reduced(&self.reduced, &mut self.alpha)?;
+        self.iterations = backend.iterations();
+        match (status, &self.reduced.infeasibility) {
+            (ReducedStatus::Optimal { multiplier }, _) => {
+                self.solution.fill(
+                    problem,
+                    &self.reduced,
+                    &self.alpha,
+                    multiplier,
+                    backend.name(),
+                );
+                Ok(LoadOutcome::Optimal(&self.solution))
+            }
+            (ReducedStatus::Infeasible, Some(reason)) => Ok(LoadOutcome::Infeasible(reason)),
+            (ReducedStatus::Infeasible, None) if oracle => {
+                let reason = self.no_distribution.insert(Infeasibility::NoDistribution {
+                    backend: backend.name(),
+                });
+                Ok(LoadOutcome::Infeasible(reason))
+            }
+            (ReducedStatus::Infeasible, None) => Err(SolverError::BackendDisagrees {
+                backend: backend.name(),
+            }),
+        }
+    }
+
+    /// The full-formulation pipeline ([`LoadSolver::solve`]).
+    fn solve_full(
+        &mut self,
+        backend: &mut (dyn FullQpSolver + Send),
+        problem: &LoadProblem,
+    ) -> Result<LoadOutcome<'_>, SolverError> {
+        self.wrenches.resize(problem.num_robots(), Vector6::zeros());
+        let status = backend.solve_full(problem, &mut self.wrenches)?;
+        self.iterations = backend.iterations();
+        match status {
+            FullStatus::Optimal => {
+                self.solution.fill_from_wrenches(
+                    problem,
+                    &self.wrenches,
+                    backend.name(),
+                    !backend.respects_bounds(),
+                );
+                Ok(LoadOutcome::Optimal(&self.solution))
+            }
+            FullStatus::Infeasible => {
+                let reason = self.no_distribution.insert(Infeasibility::NoDistribution {
+                    backend: backend.name(),
+                });
+                Ok(LoadOutcome::Infeasible(reason))
+            }
         }
     }
 }
@@ -292,14 +379,7 @@ impl Backend {
 pub struct LoadSolver {
     options: ReductionOptions,
     backend: Backend,
-    reduced: ReducedProblem,
-    alpha: Vec<f64>,
-    wrenches: Vec<Vector6<f64>>,
-    solution: LoadDistribution,
-    /// The buffer of a sum reason's per-robot list while no reason holds it.
-    spare_limits: Vec<ShareLimit>,
-    no_distribution: Option<Infeasibility>,
-    iterations: Option<u32>,
+    work: Workspace,
 }
 
 impl std::fmt::Debug for LoadSolver {
@@ -321,14 +401,14 @@ impl LoadSolver {
     /// The exact solver (`LoadMethod::Exact`: reduction + quadratic knapsack) with the default
     /// reduction options.
     pub fn new() -> Self {
-        Self::with_backend(KnapsackSolver::new())
+        Self::from_backend(Backend::Exact(KnapsackSolver::new()))
     }
 
     /// A solver for `method` (the one entry point for every method), reading from `settings`
     /// what the method uses.
     pub fn with_method(method: LoadMethod, settings: &SolverSettings) -> Self {
         let mut solver = match method {
-            LoadMethod::Exact => Self::with_backend(KnapsackSolver::new()),
+            LoadMethod::Exact => Self::new(),
             LoadMethod::ClarabelReduced => {
                 Self::with_backend(ClarabelReducedSolver::new(settings.clarabel))
             }
@@ -356,13 +436,7 @@ impl LoadSolver {
         Self {
             options: ReductionOptions::default(),
             backend,
-            reduced: ReducedProblem::default(),
-            alpha: Vec::new(),
-            wrenches: Vec::new(),
-            solution: LoadDistribution::default(),
-            spare_limits: Vec::new(),
-            no_distribution: None,
-            iterations: None,
+            work: Workspace::default(),
         }
     }
 
@@ -374,13 +448,13 @@ impl LoadSolver {
     /// The reduced problem of the last solve (eq. 12–17); empty for a full-formulation back-end,
     /// which does not reduce.
     pub fn reduced(&self) -> &ReducedProblem {
-        &self.reduced
+        &self.work.reduced
     }
 
     /// Iterations of the last solve, for an iterative back-end (Clarabel), also when it found the
     /// problem infeasible; `None` otherwise.
     pub fn iterations(&self) -> Option<u32> {
-        self.iterations
+        self.work.iterations
     }
 
     /// Solve one instant with the solver's back-end (module docs).
@@ -392,66 +466,16 @@ impl LoadSolver {
     /// [`Self::reduced`] holds the reduction's reason), and where it finds none of a feasible
     /// reduction the reason is [`Infeasibility::NoDistribution`]. Full-formulation back-ends
     /// decide for themselves ([`Infeasibility::NoDistribution`]).
+    #[inline]
     pub fn solve(&mut self, problem: &LoadProblem) -> Result<LoadOutcome<'_>, SolverError> {
-        self.iterations = None;
+        self.work.iterations = None;
         match &mut self.backend {
+            Backend::Exact(backend) => self.work.solve_reduced(backend, problem, &self.options),
             Backend::Reduced(backend) => {
-                self.reduced
-                    .reduce_reusing(problem, &self.options, &mut self.spare_limits)?;
-                let oracle = backend.is_oracle();
-                if let (Some(reason), false) = (&self.reduced.infeasibility, oracle) {
-                    return Ok(LoadOutcome::Infeasible(reason));
-                }
-                self.alpha.resize(problem.num_robots(), 0.0);
-                let status = backend.solve_reduced(&self.reduced, &mut self.alpha)?;
-                self.iterations = backend.iterations();
-                match (status, &self.reduced.infeasibility) {
-                    (ReducedStatus::Optimal { multiplier }, _) => {
-                        self.solution.fill(
-                            problem,
-                            &self.reduced,
-                            &self.alpha,
-                            multiplier,
-                            backend.name(),
-                        );
-                        Ok(LoadOutcome::Optimal(&self.solution))
-                    }
-                    (ReducedStatus::Infeasible, Some(reason)) => {
-                        Ok(LoadOutcome::Infeasible(reason))
-                    }
-                    (ReducedStatus::Infeasible, None) if oracle => {
-                        let reason = self.no_distribution.insert(Infeasibility::NoDistribution {
-                            backend: backend.name(),
-                        });
-                        Ok(LoadOutcome::Infeasible(reason))
-                    }
-                    (ReducedStatus::Infeasible, None) => Err(SolverError::BackendDisagrees {
-                        backend: backend.name(),
-                    }),
-                }
+                self.work
+                    .solve_reduced(backend.as_mut(), problem, &self.options)
             }
-            Backend::Full(backend) => {
-                self.wrenches.resize(problem.num_robots(), Vector6::zeros());
-                let status = backend.solve_full(problem, &mut self.wrenches)?;
-                self.iterations = backend.iterations();
-                match status {
-                    FullStatus::Optimal => {
-                        self.solution.fill_from_wrenches(
-                            problem,
-                            &self.wrenches,
-                            backend.name(),
-                            !backend.respects_bounds(),
-                        );
-                        Ok(LoadOutcome::Optimal(&self.solution))
-                    }
-                    FullStatus::Infeasible => {
-                        let reason = self.no_distribution.insert(Infeasibility::NoDistribution {
-                            backend: backend.name(),
-                        });
-                        Ok(LoadOutcome::Infeasible(reason))
-                    }
-                }
-            }
+            Backend::Full(backend) => self.work.solve_full(backend.as_mut(), problem),
         }
     }
 }

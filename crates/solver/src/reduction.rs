@@ -197,10 +197,12 @@ impl ReducedProblem {
         self.resize_for(problem);
         let f = *problem.wrench();
         self.wrench = f;
-        if let Some(
-            Infeasibility::SumMaxBelowOne { mut limits, .. }
-            | Infeasibility::SumMinAboveOne { mut limits, .. },
-        ) = self.infeasibility.take()
+        // (Checked first: taking a `None` out would still run the drop glue of the old value.)
+        if self.infeasibility.is_some()
+            && let Some(
+                Infeasibility::SumMaxBelowOne { mut limits, .. }
+                | Infeasibility::SumMinAboveOne { mut limits, .. },
+            ) = self.infeasibility.take()
         {
             limits.clear();
             *spare = limits;
@@ -218,7 +220,9 @@ impl ReducedProblem {
             let vf = self.vf[i].as_mut_slice();
             let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
             let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
-            let (mut lo_src, mut hi_src) = (AlphaBoundSource::Share, AlphaBoundSource::Share);
+            // What sets each end, as (joint, bound) or `None` for the share limit; the bound's
+            // value is looked up once after the loop (fewer live registers in it).
+            let (mut lo_src, mut hi_src): (Option<(usize, TorqueBound)>, _) = (None, None);
             let mut degenerate = 0;
             let mut bias_violation = None;
             // J_i is column-major 6 × n_i: column j is jac[6j..6j+6]. (Zipped, so the per-joint
@@ -268,22 +272,14 @@ impl ReducedProblem {
                             let ub = up / w;
                             if ub < hi {
                                 hi = ub;
-                                hi_src = AlphaBoundSource::Joint {
-                                    joint: j,
-                                    bound: TorqueBound::Max,
-                                    limit: tmax,
-                                };
+                                hi_src = Some((j, TorqueBound::Max));
                             }
                         }
                         if down > lo * w {
                             let lb = down / w;
                             if lb > lo {
                                 lo = lb;
-                                lo_src = AlphaBoundSource::Joint {
-                                    joint: j,
-                                    bound: TorqueBound::Min,
-                                    limit: tmin,
-                                };
+                                lo_src = Some((j, TorqueBound::Min));
                             }
                         }
                     } else if w < 0.0 {
@@ -293,22 +289,14 @@ impl ReducedProblem {
                             let ub = down / w;
                             if ub < hi {
                                 hi = ub;
-                                hi_src = AlphaBoundSource::Joint {
-                                    joint: j,
-                                    bound: TorqueBound::Min,
-                                    limit: tmin,
-                                };
+                                hi_src = Some((j, TorqueBound::Min));
                             }
                         }
                         if up < lo * w {
                             let lb = up / w;
                             if lb > lo {
                                 lo = lb;
-                                lo_src = AlphaBoundSource::Joint {
-                                    joint: j,
-                                    bound: TorqueBound::Max,
-                                    limit: tmax,
-                                };
+                                lo_src = Some((j, TorqueBound::Max));
                             }
                         }
                     }
@@ -340,15 +328,7 @@ impl ReducedProblem {
                 });
             }
             if let Some((joint, violated)) = bias_violation {
-                let limit = match violated {
-                    TorqueBound::Min => robot.tau_min[joint],
-                    TorqueBound::Max => robot.tau_max[joint],
-                };
-                let src = AlphaBoundSource::Joint {
-                    joint,
-                    bound: violated,
-                    limit,
-                };
+                let src = Some((joint, violated));
                 (lo, hi, lo_src, hi_src) = (1.0, 0.0, src, src);
                 if self.infeasibility.is_none() {
                     self.infeasibility = Some(Infeasibility::BiasOutsideBounds {
@@ -360,7 +340,20 @@ impl ReducedProblem {
                         violated,
                     });
                 }
-            } else if lo > hi && self.infeasibility.is_none() {
+            }
+            let source = |s: Option<(usize, TorqueBound)>| match s {
+                None => AlphaBoundSource::Share,
+                Some((joint, bound)) => AlphaBoundSource::Joint {
+                    joint,
+                    bound,
+                    limit: match bound {
+                        TorqueBound::Min => tau_min[joint],
+                        TorqueBound::Max => tau_max[joint],
+                    },
+                },
+            };
+            let (lo_src, hi_src) = (source(lo_src), source(hi_src));
+            if bias_violation.is_none() && lo > hi && self.infeasibility.is_none() {
                 self.infeasibility = Some(Infeasibility::EmptyInterval {
                     robot: i,
                     alpha_min: lo,
