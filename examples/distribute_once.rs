@@ -36,7 +36,7 @@
 //!    (`loadshare::solver::internal_force_report`): Euclidean (I − G⁺G)F, stiffness-weighted
 //!    (I − K Gᵀ(G K Gᵀ)⁻¹G)F for a contact stiffness K_i = diag(1e5 N/m ×3, 1e3 N·m/rad ×3),
 //!    the same for the stiffness K_i = α_i R_i⁻¹ R_i⁻ᵀ, and Choi–Lee's own residual.
-//! 6. A table comparing the methods of `solve_with_method`: exact and Clarabel on the reduced
+//! 6. A table comparing the methods of `LoadSolver::with_method`: exact and Clarabel on the reduced
 //!    problem (zero internal force), Clarabel on the full problem (eq. 9, internal forces
 //!    allowed, bounds kept) and the weighted pseudo-inverse (eq. 9 without bounds): cost, shares
 //!    (β_i = h_iᵀF/FᵀF for the full methods), peak torque ratio, the three internal-force
@@ -80,8 +80,8 @@ use fixtures::{cuboid_inertia, two_ur5_box};
 use loadshare::cell::JointState;
 use loadshare::plan::{ArmPlanner, ObjectSample};
 use loadshare::solver::{
-    AlphaBoundSource, ClarabelSettings, InternalComponent, LoadMethod, LoadOutcome, LoadSolver,
-    ObjectState, internal_force_report, solve_with_method, wrench_transfer_inverse,
+    AlphaBoundSource, InternalComponent, LoadMethod, LoadOutcome, LoadSolver, ObjectState,
+    SolverSettings, internal_force_report, wrench_transfer_inverse,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
@@ -372,16 +372,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut full = None;
     for method in LoadMethod::ALL {
-        let report = solve_with_method(&problem, method, &ClarabelSettings::default())?;
-        if !report.optimal {
-            println!("  {:<17} infeasible", method.name());
-            continue;
-        }
-        let grips: Vec<Vector6<f64>> = report
-            .grip_wrenches
-            .iter()
-            .map(|w| Vector6::from_column_slice(w))
-            .collect();
+        let mut solver = LoadSolver::with_method(method, &SolverSettings::default());
+        let report = match solver.solve(&problem)? {
+            LoadOutcome::Optimal(d) => d.clone(),
+            LoadOutcome::Infeasible(_) => {
+                println!("  {:<17} infeasible", method.name());
+                continue;
+            }
+        };
+        let grips: Vec<Vector6<f64>> = report.grip_wrenches.clone();
         let internal = internal_force_report(&offsets, &grips, Some(&k_contact))?;
         let k_norm = internal
             .stiffness_weighted
@@ -394,7 +393,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         let shares: Vec<String> = report.alpha.iter().map(|a| format!("{a:.4}")).collect();
-        let cost = report.cost.unwrap_or(f64::NAN);
+        let cost = report.cost;
         if method == LoadMethod::ClarabelFull {
             full = Some((cost, grips.clone(), internal.euclidean.clone()));
         }
@@ -409,7 +408,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             cost,
             shares.join(" / "),
             100.0 * peak,
-            short(report.internal_norm),
+            short(report.resultant_split().internal_norm),
             internal.euclidean.norm,
             k_norm,
             bounds

@@ -49,7 +49,6 @@ mod pipeline;
 mod problem;
 mod pseudo_inverse;
 mod reduction;
-mod report;
 mod restriction;
 mod resultant_split;
 mod share_qp;
@@ -94,8 +93,6 @@ pub use transfer::{
     cross_matrix, grip_to_reference, reference_to_grip, torque_map, wrench_transfer,
     wrench_transfer_inverse,
 };
-// Transitional, until `loadshare::run` calls `LoadSolver::with_method` itself.
-pub use report::{LoadReport, solve_with_method};
 
 // Grasp and internal forces.
 pub use grasp::{GRASP_RANK_TOLERANCE, GraspContactModel, GraspMatrix};
