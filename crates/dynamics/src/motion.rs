@@ -26,43 +26,6 @@ pub struct Force {
 }
 
 impl Motion {
-    /// The zero motion.
-    #[inline(always)]
-    pub fn zero() -> Self {
-        Self {
-            linear: Vector3::zeros(),
-            angular: Vector3::zeros(),
-        }
-    }
-
-    /// From its linear and angular parts.
-    #[inline(always)]
-    pub fn new(linear: Vector3<f64>, angular: Vector3<f64>) -> Self {
-        Self { linear, angular }
-    }
-
-    /// From a 6-vector `[v; ω]`.
-    #[inline]
-    pub fn from_vector(x: &Vector6<f64>) -> Self {
-        Self {
-            linear: Vector3::new(x[0], x[1], x[2]),
-            angular: Vector3::new(x[3], x[4], x[5]),
-        }
-    }
-
-    /// As a 6-vector `[v; ω]`.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-        )
-    }
-
     /// Spatial cross product of motions `self × m = (ω × v' + v × ω', ω × ω')`
     /// (Featherstone eq. 2.31, reordered linear-first).
     #[inline(always)]
@@ -89,44 +52,53 @@ impl Motion {
     }
 }
 
-impl Force {
-    /// The zero force.
-    #[inline(always)]
-    pub fn zero() -> Self {
-        Self {
-            linear: Vector3::zeros(),
-            angular: Vector3::zeros(),
+/// The constructors and 6-vector conversions shared by [`Motion`] and [`Force`] (both are a
+/// linear and an angular 3-vector, stacked linear first).
+macro_rules! stacked_pair {
+    ($t:ident, $what:literal, $stack:literal) => {
+        impl $t {
+            #[doc = concat!("The zero ", $what, ".")]
+            #[inline(always)]
+            pub fn zero() -> Self {
+                Self {
+                    linear: Vector3::zeros(),
+                    angular: Vector3::zeros(),
+                }
+            }
+
+            /// From its linear and angular parts.
+            #[inline(always)]
+            pub fn new(linear: Vector3<f64>, angular: Vector3<f64>) -> Self {
+                Self { linear, angular }
+            }
+
+            #[doc = concat!("From a 6-vector `", $stack, "`.")]
+            #[inline]
+            pub fn from_vector(x: &Vector6<f64>) -> Self {
+                Self {
+                    linear: Vector3::new(x[0], x[1], x[2]),
+                    angular: Vector3::new(x[3], x[4], x[5]),
+                }
+            }
+
+            #[doc = concat!("As a 6-vector `", $stack, "`.")]
+            #[inline]
+            pub fn to_vector(&self) -> Vector6<f64> {
+                Vector6::new(
+                    self.linear.x,
+                    self.linear.y,
+                    self.linear.z,
+                    self.angular.x,
+                    self.angular.y,
+                    self.angular.z,
+                )
+            }
         }
-    }
-
-    /// From force and moment.
-    #[inline(always)]
-    pub fn new(linear: Vector3<f64>, angular: Vector3<f64>) -> Self {
-        Self { linear, angular }
-    }
-
-    /// From a 6-vector `[f; n]`.
-    #[inline]
-    pub fn from_vector(x: &Vector6<f64>) -> Self {
-        Self {
-            linear: Vector3::new(x[0], x[1], x[2]),
-            angular: Vector3::new(x[3], x[4], x[5]),
-        }
-    }
-
-    /// As a 6-vector `[f; n]`.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-        )
-    }
+    };
 }
+
+stacked_pair!(Motion, "motion", "[v; ω]");
+stacked_pair!(Force, "force", "[f; n]");
 
 macro_rules! impl_vector_ops {
     ($t:ty) => {

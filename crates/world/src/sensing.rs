@@ -13,8 +13,8 @@
 //! * **From the arm's dynamics**: `J_iᵀ F_i = τ_applied − rnea(q⁻, q̇⁻, (q̇⁺ − q̇⁻)/dt)`
 //!   (Choi–Lee eq. 1), solved as `(J Jᵀ) F = J b`.
 
-use loadshare_dynamics::{Placement, ReferenceFrame, frame_jacobian, log3, rnea};
-use nalgebra::{Matrix6, Vector3, Vector6};
+use loadshare_dynamics::{Placement, ReferenceFrame, frame_jacobian, jacobian_gram, log3, rnea};
+use nalgebra::{Vector3, Vector6};
 
 use crate::convert::{angular_constraint_basis, from_glam, pose_from_glam, quaternion_from_glam};
 use crate::error::WorldError;
@@ -206,7 +206,7 @@ impl World {
         })?;
         // Jᵀ F = b in least squares: (J Jᵀ) F = J b (J is 6 × n, full row rank away from
         // singularities).
-        let jjt = Matrix6::from_fn(|r, c| j.row(r).dot(&j.row(c)));
+        let jjt = jacobian_gram(j, None);
         let jb = Vector6::from_fn(|r, _| j.row(r).dot(&b.transpose()));
         let f = jjt
             .lu()
