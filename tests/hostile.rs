@@ -172,6 +172,24 @@ fn size_limits_name_the_limit() {
     let needles = ["big.json", "larger than the limit of 16777216 bytes"];
     expect("states over 16 MiB", &args, 2, &needles);
 
+    // A scenario past 1 MiB is refused by the same reader, naming the file, and so is a
+    // scenario that is an endless device.
+    let big = generated("big_scenario.toml", || {
+        format!("#{}\n", " ".repeat(2 << 20))
+    });
+    let needles = [
+        "big_scenario.toml",
+        "larger than the limit of 1048576 bytes",
+    ];
+    expect("scenario over 1 MiB", &["run", &big], 2, &needles);
+    #[cfg(target_os = "linux")]
+    expect(
+        "scenario from /dev/zero",
+        &["run", "/dev/zero"],
+        2,
+        &["/dev/zero", "larger than the limit of 1048576 bytes"],
+    );
+
     // More numbers than `dynamics` prints in one document (3 DoF: 54 per state).
     let many = generated("many_states.json", || {
         let one = r#"{"q":[0,0,0],"qd":[0,0,0],"qdd":[0,0,0]}"#;

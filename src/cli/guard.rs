@@ -12,7 +12,6 @@
 //!   status 2: the inputs are too large). Text reports print the numbers of the checked JSON
 //!   document, so they are covered too.
 
-use std::io::Read;
 use std::path::Path;
 
 use serde_json::Value;
@@ -51,44 +50,26 @@ pub(crate) const MAX_ROBOT_JOINTS: usize = 1000;
 /// Reads a whole file, or stdin for `-`, of at most [`MAX_INPUT_BYTES`] (never reading more than
 /// one byte past the limit), as UTF-8.
 pub(crate) fn read_limited(path: &Path) -> Result<String, CliError> {
-    let read_err = |source| CliError::Read {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut bytes = Vec::new();
-    if path.as_os_str() == "-" {
-        std::io::stdin()
-            .lock()
-            .take(MAX_INPUT_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(read_err)?;
+    use loadshare_dynamics::ReadLimitedError as E;
+    let read = if path.as_os_str() == "-" {
+        loadshare_dynamics::read_stream_limited(std::io::stdin().lock(), MAX_INPUT_BYTES)
     } else {
-        let file = std::fs::File::open(path).map_err(read_err)?;
-        if let Ok(meta) = file.metadata()
-            && meta.is_file()
-            && meta.len() > MAX_INPUT_BYTES
-        {
-            return Err(CliError::InputTooLarge {
-                path: path.to_path_buf(),
-                found: Some(meta.len()),
-                limit: MAX_INPUT_BYTES,
-            });
-        }
-        file.take(MAX_INPUT_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(read_err)?;
-    }
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        // Stdin, or a file that grew: only "more than the limit" is known.
-        return Err(CliError::InputTooLarge {
+        loadshare_dynamics::read_limited(path, MAX_INPUT_BYTES)
+    };
+    read.map_err(|e| match e {
+        E::Io(source) => CliError::Read {
             path: path.to_path_buf(),
-            found: None,
-            limit: MAX_INPUT_BYTES,
-        });
-    }
-    String::from_utf8(bytes).map_err(|e| CliError::NotUtf8 {
-        path: path.to_path_buf(),
-        offset: e.utf8_error().valid_up_to(),
+            source,
+        },
+        E::TooLarge { found, limit } => CliError::InputTooLarge {
+            path: path.to_path_buf(),
+            found,
+            limit,
+        },
+        E::NotUtf8 { offset } => CliError::NotUtf8 {
+            path: path.to_path_buf(),
+            offset,
+        },
     })
 }
 

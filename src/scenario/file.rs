@@ -214,16 +214,8 @@ pub fn load_file(path: &Path) -> Result<CellSpec, ScenarioError> {
         key: "(file)".into(),
         message,
     };
-    let meta = std::fs::metadata(path).map_err(|e| whole(format!("cannot read: {e}")))?;
     // A scenario is a few kB; 1 MiB is far beyond any hand-written one.
-    if meta.len() > 1 << 20 {
-        return Err(whole(format!(
-            "{} bytes is larger than the 1 MiB limit for a scenario file",
-            meta.len()
-        )));
-    }
-    let bytes = std::fs::read(path).map_err(|e| whole(format!("cannot read: {e}")))?;
-    let text = String::from_utf8(bytes).map_err(|e| whole(format!("not UTF-8: {e}")))?;
+    let text = loadshare_dynamics::read_limited(path, 1 << 20).map_err(|e| whole(e.to_string()))?;
     let dir = path
         .parent()
         .map(Path::to_path_buf)

@@ -9,7 +9,8 @@
 //! 1. `so3` (scalar and SO(3) helpers), `motion` (spatial motions and forces), `placement`
 //!    (rigid transforms), `inertia` (body inertias), `spatial` (spatial and articulated
 //!    inertias), `joint` (joint models) — in that order;
-//! 2. `error`, `model` (the immutable robot), `urdf` (loading it), `reduce` (locking joints);
+//! 2. `error`, `read_limited` (the one size-limited input reader), `model` (the immutable robot),
+//!    `urdf` (loading it), `reduce` (locking joints);
 //! 3. `data` (the workspace), then one algorithm per module: `kinematics`, `jacobian`, `drift`,
 //!    `rnea`, `crba`, `aba`, `coriolis`, `ik`, `diffkin`.
 
@@ -20,6 +21,7 @@ mod joint;
 mod model;
 mod motion;
 mod placement;
+mod read_limited;
 mod reduce;
 mod so3;
 mod spatial;
@@ -55,6 +57,7 @@ pub use kinematics::{forward_kinematics, frame_placement};
 pub use model::{Collision, Diagnostic, Frame, FrameId, FrameKind, Geometry, Link, Model, Support};
 pub use motion::{Force, Motion};
 pub use placement::{Placement, RIGID_TOLERANCE};
+pub use read_limited::{ReadLimitedError, read_limited, read_stream_limited};
 pub use rnea::{ExternalWrench, gravity, nonlinear, rnea};
 pub use so3::{exp3, log3, rotation_deviation, skew};
 pub use urdf::{

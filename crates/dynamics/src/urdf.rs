@@ -142,6 +142,7 @@ use crate::model::{
     Collision, Diagnostic, Frame, FrameKind, Geometry, Link, Model, compute_subtree_end,
 };
 use crate::placement::Placement;
+use crate::read_limited::{ReadLimitedError, read_limited};
 
 /// Largest length (m) the loader accepts in `<origin xyz>` and geometry dimensions.
 pub const MAX_LENGTH: f64 = 1e6;
@@ -228,15 +229,21 @@ impl Model {
             path: path.to_path_buf(),
             error: Box::new(e),
         };
-        let text = read_limited(path, options.limits.max_bytes).map_err(|e| match e {
-            ReadError::Io(error) => ModelError::Io {
+        let limit = options.limits.max_bytes;
+        let text = read_limited(path, limit as u64).map_err(|e| match e {
+            ReadLimitedError::Io(error) => ModelError::Io {
                 path: path.to_path_buf(),
                 error,
             },
-            ReadError::TooLarge(found) => in_file(ModelError::TooLarge {
-                limit: options.limits.max_bytes,
-                found,
+            // A stream or a growing file: only "more than the limit" is known.
+            ReadLimitedError::TooLarge { found, .. } => in_file(ModelError::TooLarge {
+                limit,
+                found: found.unwrap_or(limit as u64 + 1),
             }),
+            e @ ReadLimitedError::NotUtf8 { .. } => ModelError::Io {
+                path: path.to_path_buf(),
+                error: std::io::Error::new(std::io::ErrorKind::InvalidData, e.to_string()),
+            },
         })?;
         let dir = match &options.mesh_dir {
             Some(d) => Some(d.as_path()),
@@ -285,41 +292,6 @@ fn load(urdf: &str, base_dir: Option<&Path>, options: &UrdfOptions) -> Result<Mo
 // ---------------------------------------------------------------------------------------------
 // Limits: file size and a linear byte scan before any parser runs.
 // ---------------------------------------------------------------------------------------------
-
-enum ReadError {
-    Io(std::io::Error),
-    /// The file is larger than the limit (its size, or at least limit + 1 bytes).
-    TooLarge(u64),
-}
-
-/// Reads a UTF-8 file of at most `max_bytes` bytes without reading more than `max_bytes + 1`.
-fn read_limited(path: &Path, max_bytes: usize) -> Result<String, ReadError> {
-    use std::io::Read;
-    let file = std::fs::File::open(path).map_err(ReadError::Io)?;
-    let limit = max_bytes as u64;
-    if let Ok(meta) = file.metadata()
-        && meta.is_file()
-        && meta.len() > limit
-    {
-        return Err(ReadError::TooLarge(meta.len()));
-    }
-    let mut bytes = Vec::new();
-    file.take(limit.saturating_add(1))
-        .read_to_end(&mut bytes)
-        .map_err(ReadError::Io)?;
-    if bytes.len() as u64 > limit {
-        return Err(ReadError::TooLarge(bytes.len() as u64));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        ReadError::Io(std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!(
-                "not UTF-8 (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ),
-        ))
-    })
-}
 
 /// Checks the [`UrdfLimits`] on the raw text in one pass over its bytes, before any parser
 /// runs: size, nesting depth, node count, and the number of `<joint>` and `<link>` children of
