@@ -8,7 +8,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use loadshare::cell::{CellRobot, CooperativeCell, JointState};
 use loadshare::plan::{ArmPlanner, ObjectTrajectory};
 use loadshare::run::{Runner, run};
-use loadshare::scenario::load_default;
+use loadshare::scenario::{DEFAULT_SCENARIO, UrdfSource, load_default, load_str};
 use loadshare::solver::{LoadSolver, ObjectState};
 use loadshare::world::{GraspSpec, RobotSpec, WorldBuilder, WorldSettings};
 use std::hint::black_box;
@@ -123,18 +123,31 @@ fn bench(c: &mut Criterion) {
     });
 
     // One closed-loop tick (cell + solve + feedback + Rapier step + sensing + recording; the plan
-    // is precomputed by Runner::new and not timed).
-    c.bench_function("runner_tick_two_ur5", |bch| {
-        bch.iter_custom(|iters| {
-            let cfg = config.clone().with_ticks(iters.max(1) as usize).unwrap();
-            let mut runner = Runner::new(&cfg).unwrap();
-            let start = std::time::Instant::now();
-            for _ in 0..iters {
-                black_box(runner.tick().unwrap());
-            }
-            start.elapsed()
-        })
-    });
+    // and the pre-roll are done by Runner::new and not timed), with the default solver effort
+    // (4 PGS iterations) and with Rapier's default of one: the cost of converged grasps.
+    let one_pgs = load_str(
+        &DEFAULT_SCENARIO.replacen("pgs_iterations = 4", "pgs_iterations = 1", 1),
+        "two_ur5_lift_turn, 1 PGS iteration",
+        &UrdfSource::Embedded,
+    )
+    .expect("embedded scenario");
+    assert_eq!(one_pgs.pgs_iterations(), 1);
+    for (name, cfg) in [
+        ("runner_tick_two_ur5", &config),
+        ("runner_tick_two_ur5_pgs1", &one_pgs),
+    ] {
+        c.bench_function(name, |bch| {
+            bch.iter_custom(|iters| {
+                let cfg = cfg.clone().with_ticks(iters.max(1) as usize).unwrap();
+                let mut runner = Runner::new(&cfg).unwrap();
+                let start = std::time::Instant::now();
+                for _ in 0..iters {
+                    black_box(runner.tick().unwrap());
+                }
+                start.elapsed()
+            })
+        });
+    }
 
     // A whole run (2.5 s simulated): the real-time factor.
     let mut group = c.benchmark_group("whole_run");

@@ -61,6 +61,7 @@ pub const SUMMARY_KEYS: &[&str] = &[
     "max_grip_moment_error_rel",
     "max_grip_wrench_error_rel",
     "max_grip_wrench_error_rel_dynamics",
+    "first_tick_grip_wrench_error_rel",
     "grip_force_scale_n",
     "grip_moment_scale_nm",
     "max_internal_planned",
@@ -221,7 +222,7 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
         }
     }
     m.insert("ticks".into(), json!(s.ticks));
-    let figures: [(&str, f64); 13] = [
+    let figures: [(&str, f64); 14] = [
         ("dt", s.dt),
         ("simulated_time_s", s.simulated_time),
         ("max_position_error_m", s.max_position_error),
@@ -235,11 +236,15 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
             "max_grip_wrench_error_rel_dynamics",
             s.max_grip_wrench_error_rel_dynamics,
         ),
+        (
+            "first_tick_grip_wrench_error_rel",
+            s.first_tick_grip_wrench_error_rel,
+        ),
         ("grip_force_scale_n", s.grip_force_scale),
         ("grip_moment_scale_nm", s.grip_moment_scale),
         ("feedback_share", s.feedback_share),
     ];
-    for (key, x) in &figures[..12] {
+    for (key, x) in &figures[..13] {
         m.insert((*key).into(), num(key, *x)?);
     }
     m.insert(
@@ -258,7 +263,7 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
             s.max_internal_measured_stiffness.as_ref(),
         )?,
     );
-    let (key, x) = figures[12];
+    let (key, x) = figures[13];
     m.insert(key.into(), num(key, x)?);
     m.insert("torque_bound_violations".into(), json!(s.torque_clamps));
     m.insert("infeasible_ticks".into(), json!(s.infeasible_ticks));
@@ -283,7 +288,8 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
 }
 
 /// `scenario.json`: the resolved scenario, every default filled in. SI units, world frame:
-/// `dt`, `duration`, `settle` (s), `gravity` (m/s²), `ground` (height, m; `null`: no ground),
+/// `dt`, `duration`, `settle`, `pre_roll` (s), `substeps`, `pgs_iterations`,
+/// `stabilization_iterations` (Rapier's solver effort per tick), `gravity` (m/s²), `ground` (height, m; `null`: no ground),
 /// `contact_stiffness` (`{force_n_per_m, moment_nm_per_rad}` or `null`), `torque_margin`
 /// (fraction of each bound the plan leaves to the feedback); `object` =
 /// `{shape, size | radius [+ length], mass (kg), inertia}` with the inertia about the centre
@@ -390,6 +396,9 @@ pub fn scenario_json(config: &CellSpec) -> Result<Value, OutputError> {
         "name": c.name(),
         "dt": num("dt", c.dt())?,
         "substeps": c.substeps(),
+        "pgs_iterations": c.pgs_iterations(),
+        "stabilization_iterations": c.stabilization_iterations(),
+        "pre_roll": num("pre_roll", c.pre_roll())?,
         "duration": num("duration", c.duration())?,
         "gravity": vector3("gravity", c.gravity())?,
         "ground": ground,

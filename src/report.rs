@@ -384,14 +384,19 @@ fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
         "",
     );
     let grip = format!(
-        "{} (force {}, moment {})",
+        "{} (force {}, moment {}; first tick {})",
         pct(s.max_grip_wrench_error_rel),
         pct(s.max_grip_force_error_rel),
-        pct(s.max_grip_moment_error_rel)
+        pct(s.max_grip_moment_error_rel),
+        pct(s.first_tick_grip_wrench_error_rel)
     );
+    let window = if config.settle() > 0.0 {
+        format!("after the first {} s", significant(config.settle(), 3))
+    } else {
+        "the whole run".to_string()
+    };
     let scales = format!(
-        " Here: after the first {} s; largest planned grip force {} N, moment {} N·m.",
-        significant(config.settle(), 3),
+        " Here: {window}; largest planned grip force {} N, moment {} N·m.",
         significant(s.grip_force_scale, 4),
         significant(s.grip_moment_scale, 4)
     );
@@ -504,10 +509,14 @@ fn scenario_section(html: &mut String, config: &CellSpec) {
         html,
         "time",
         format!(
-            "dt {} ms, {} substep(s), duration {} s, settle {} s",
+            "dt {} ms, {} substep(s) × {} PGS + {} stabilisation iteration(s), duration {} s, \
+             pre-roll {} s, settle {} s",
             significant(1e3 * c.dt(), 4),
             c.substeps(),
+            c.pgs_iterations(),
+            c.stabilization_iterations(),
             significant(c.duration(), 4),
+            significant(c.pre_roll(), 3),
             significant(c.settle(), 3)
         ),
     );

@@ -18,6 +18,21 @@
 //! 4. **world**: one Rapier step; then the measurements of `loadshare-world` are recorded
 //!    ([`Records`]).
 //!
+//! **Before the clock starts**, the world is built at the planned t = 0 state and the static hold
+//! is simulated for [`CellSpec::pre_roll`] s (default 0.1 s) and not recorded: the arms hold the
+//! object at rest at the first waypoint with the static distribution and the servo on the
+//! planned t = 0 joints. Rapier solves the grasp welds (multibody joint constraints) from zero
+//! every step, with [`CellSpec::pgs_iterations`] Gauss–Seidel sweeps; from the exact planned
+//! state the first ticks' grip wrenches are 10–30 % off the plan and settle over 50–100 ms
+//! (README, "Solver effort"). After the pre-roll the first recorded tick is within 0.05 %.
+//!
+//! **Times in the records**: a tick `k` is recorded at `t = t_{k+1}` (the end of the step). The
+//! state columns (`q`, `q̇`, the object's simulated and planned state, `q_plan`, `q̇_plan`,
+//! `q̈_plan`) are at `t`; the columns of the solve (`τ_ff`, `α`, the planned grip wrench) are at
+//! the step's midpoint `t − dt/2`, from the mean of the planned arm states at `t − dt` and `t`
+//! (and the object sampled at `t − dt/2`); the measured grip wrenches and `τ_fb` are the
+//! step's impulses divided by `dt` (the average over `[t − dt, t]`).
+//!
 //! A tick the solver calls infeasible stops the run ([`OnInfeasible::Stop`], with the solver's
 //! diagnostic naming robot and joint) or is bridged by the weighted pseudo-inverse distribution
 //! clamped to the bounds ([`OnInfeasible::PseudoInverse`], counted). A diverging simulation
@@ -286,6 +301,8 @@ impl<'c> Runner<'c> {
             WorldSettings {
                 dt,
                 substeps: spec.substeps(),
+                pgs_iterations: spec.pgs_iterations(),
+                stabilization_iterations: spec.stabilization_iterations(),
                 gravity: g,
                 ground: spec.ground(),
                 ..WorldSettings::default()
@@ -352,7 +369,7 @@ impl<'c> Runner<'c> {
             plan_time,
             diagnostics: world.diagnostics().to_vec(),
         };
-        Ok(Self {
+        let mut runner = Self {
             spec,
             tick: 0,
             t0,
@@ -377,7 +394,9 @@ impl<'c> Runner<'c> {
             kd: zeros(),
             measured: vec![Vector6::zeros(); l],
             loop_time: 0.0,
-        })
+        };
+        runner.pre_roll()?;
+        Ok(runner)
     }
 
     /// Ticks the run will take if nothing stops it.
@@ -512,13 +531,34 @@ impl<'c> Runner<'c> {
         let solver_ns = solve_start.elapsed().as_nanos() as u64;
 
         // 3. Feedback towards the plan at t_{k+1}, clamped.
+        let clamps = self.command(k + 1)?;
+
+        // 4. The world.
+        if let Err(e) = self.world.step() {
+            self.status = Some(RunStatus::Diverged {
+                tick: k,
+                time: t + dt,
+                reason: e.to_string(),
+            });
+            return Ok(());
+        }
+        self.record(k, t, solver_ns, infeasible, clamps)?;
+        self.tick += 1;
+        Ok(())
+    }
+
+    /// Stage 3: the commands of every arm for the next step: the feed-forward torques of
+    /// `self.dist` and the servo towards the plan at tick `reference`, clamped to the bounds
+    /// (module docs). Returns the clamped joint count.
+    fn command(&mut self, reference: usize) -> Result<u32, RunError> {
+        let dt = self.spec.dt();
         let mut clamps = 0u32;
-        for (i, arm) in spec.arms().iter().enumerate() {
+        for (i, arm) in self.spec.arms().iter().enumerate() {
             let h = self.world_robots[i];
             let q = self.world.joint_positions(h);
             let qd = self.world.joint_velocities(h);
-            let q_ref = self.plan.arm(i).q(k + 1);
-            let qd_ref = self.plan.arm(i).qd(k + 1);
+            let q_ref = self.plan.arm(i).q(reference);
+            let qd_ref = self.plan.arm(i).qd(reference);
             let (kp, kd) = (arm.kp(), arm.kd());
             let (tau_min, tau_max) = (arm.tau_min(), arm.tau_max());
             for j in 0..arm.dof() {
@@ -541,18 +581,70 @@ impl<'c> Runner<'c> {
             self.world
                 .set_servo(h, q_ref, qd_ref, &self.kp[i], &self.kd[i])?;
         }
+        Ok(clamps)
+    }
 
-        // 4. The world.
-        if let Err(e) = self.world.step() {
-            self.status = Some(RunStatus::Diverged {
-                tick: k,
-                time: t + dt,
-                reason: e.to_string(),
-            });
+    /// The pre-roll ([`CellSpec::pre_roll`]): `pre_roll_ticks` steps of the static hold at the
+    /// first waypoint, before the clock starts and unrecorded. The distribution is the one of
+    /// the object at rest there (the plan's state at t = 0, where the quintic time scaling has
+    /// zero velocity and acceleration), the servo holds the planned t = 0 joint state. A hold
+    /// the solver calls infeasible is bridged as the scenario says, or skipped (the first tick
+    /// then reports it); a hold that diverges stops the run at tick 0 with the reason.
+    fn pre_roll(&mut self) -> Result<(), RunError> {
+        let n = self.spec.pre_roll_ticks();
+        if n == 0 {
             return Ok(());
         }
-        self.record(k, t, solver_ns, infeasible, clamps)?;
-        self.tick += 1;
+        let spec = self.spec;
+        let g = *spec.gravity();
+        let s0 = *self.plan.sample(0);
+        // The hold: the t = 0 state itself (not the midpoint of the first step).
+        for (i, arm) in self.plan.arms().iter().enumerate() {
+            self.mid_q[i].copy_from_slice(arm.q(0));
+            self.mid_qd[i].copy_from_slice(arm.qd(0));
+            self.mid_qdd[i].copy_from_slice(arm.qdd(0));
+        }
+        let states: Vec<JointState<'_>> = (0..spec.arms().len())
+            .map(|i| JointState {
+                q: &self.mid_q[i],
+                qd: &self.mid_qd[i],
+                qdd: &self.mid_qdd[i],
+            })
+            .collect();
+        self.cell.update_problem(
+            &mut self.problem,
+            &mut self.scratch,
+            object_state(spec.object(), &s0),
+            &s0.position,
+            &g,
+            &states,
+        )?;
+        drop(states);
+        distribute(&mut self.solver, &self.problem, &mut self.dist)?;
+        if self.dist.infeasible.take().is_some() {
+            if spec.on_infeasible() == OnInfeasible::Stop {
+                return Ok(());
+            }
+            distribute(&mut self.bridge, &self.problem, &mut self.dist)?;
+            if self.dist.infeasible.take().is_some() {
+                return Ok(());
+            }
+        }
+        for _ in 0..n {
+            self.command(0)?;
+            if let Err(e) = self.world.step() {
+                self.status = Some(RunStatus::Diverged {
+                    tick: 0,
+                    time: self.t0,
+                    reason: format!(
+                        "in the pre-roll (the {} s static hold before t = 0): {e}",
+                        loadshare_numfmt::significant(spec.pre_roll(), 3)
+                    ),
+                });
+                return Ok(());
+            }
+        }
+        self.world.restart_clock();
         Ok(())
     }
 

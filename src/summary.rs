@@ -63,14 +63,16 @@ pub const GRIP_WRENCH_ERROR: Figure = Figure {
         "max_grip_wrench_error_rel",
         "max_grip_force_error_rel",
         "max_grip_moment_error_rel",
+        "first_tick_grip_wrench_error_rel",
         "grip_force_scale_n",
         "grip_moment_scale_nm",
     ],
-    meaning: "After the settling window (`settle`), per grasp and tick, |f_meas − f_plan| \
-              relative to the largest planned grip force and |m_meas − m_plan| relative to the \
-              largest planned grip moment (both after settling), maxima over grasps and ticks; \
+    meaning: "Per grasp and tick, |f_meas − f_plan| relative to the largest planned grip force \
+              and |m_meas − m_plan| relative to the largest planned grip moment, maxima over \
+              grasps and ticks (after the `settle` window, 0 s by default: the whole run); \
               `meas` is the grasp joint's constraint impulse, and the figure is the larger of \
-              the force and moment parts.",
+              the force and moment parts. `first_tick_…` is the same on the first tick alone, \
+              which shows that the run starts converged (the `pre_roll`).",
 };
 
 /// Grip wrench error, estimated from the arms' dynamics.
@@ -224,6 +226,9 @@ pub struct Summary {
     pub max_grip_wrench_error_rel: f64,
     /// The same from the arm-dynamics estimate.
     pub max_grip_wrench_error_rel_dynamics: f64,
+    /// The grip wrench error (joint reading, larger of force and moment) of the first tick
+    /// alone, whatever `settle` is (0 when nothing was recorded).
+    pub first_tick_grip_wrench_error_rel: f64,
     /// Largest planned grip force magnitude after settling (N): the force scale.
     pub grip_force_scale: f64,
     /// Largest planned grip moment magnitude after settling (N·m): the moment scale.
@@ -291,7 +296,8 @@ pub fn summarize(records: &Records, status: &RunStatus, settle: f64) -> Summary 
     let mut ef: f64 = 0.0;
     let mut em: f64 = 0.0;
     let mut ed: f64 = 0.0;
-    for k in (0..n).filter(|&k| settled(k)) {
+    let mut first: f64 = 0.0;
+    for k in (0..n).filter(|&k| settled(k) || k == 0) {
         for i in 0..l {
             let g = records.grasp(k, i);
             let rel = |w: &nalgebra::Vector6<f64>| {
@@ -311,6 +317,12 @@ pub fn summarize(records: &Records, status: &RunStatus, settle: f64) -> Summary 
                 )
             };
             let (f, m) = rel(&g.measured);
+            if k == 0 {
+                first = first.max(f.max(m));
+            }
+            if !settled(k) {
+                continue;
+            }
             ef = ef.max(f);
             em = em.max(m);
             let (f, m) = rel(&g.measured_dynamics);
@@ -346,6 +358,7 @@ pub fn summarize(records: &Records, status: &RunStatus, settle: f64) -> Summary 
         max_grip_moment_error_rel: em,
         max_grip_wrench_error_rel: ef.max(em),
         max_grip_wrench_error_rel_dynamics: ed,
+        first_tick_grip_wrench_error_rel: first,
         grip_force_scale: force_scale,
         grip_moment_scale: moment_scale,
         max_internal_planned_euclidean: max_norms(

@@ -161,10 +161,15 @@ fn figure_rows(config: &CellSpec, s: &Summary) -> Vec<(String, String)> {
         (
             summary::GRIP_WRENCH_ERROR.name.into(),
             format!(
-                "force {:.2} %, moment {:.2} % of the largest planned (after {} s); arm-dynamics estimate {:.2} %",
+                "force {:.2} %, moment {:.2} % of the largest planned ({}); first tick {:.2} %; arm-dynamics estimate {:.2} %",
                 100.0 * s.max_grip_force_error_rel,
                 100.0 * s.max_grip_moment_error_rel,
-                config.settle(),
+                if config.settle() > 0.0 {
+                    format!("after {} s", config.settle())
+                } else {
+                    "whole run".to_string()
+                },
+                100.0 * s.first_tick_grip_wrench_error_rel,
                 100.0 * s.max_grip_wrench_error_rel_dynamics
             ),
         ),

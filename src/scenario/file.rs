@@ -77,9 +77,12 @@ struct FileScenario {
 struct SimulationSection {
     dt: Option<Spanned<f64>>,
     substeps: Option<Spanned<i64>>,
+    pgs_iterations: Option<Spanned<i64>>,
+    stabilization_iterations: Option<Spanned<i64>>,
     duration: Option<Spanned<f64>>,
     gravity: Option<Spanned<[f64; 3]>>,
     settle: Option<Spanned<f64>>,
+    pre_roll: Option<Spanned<f64>>,
     ground: Option<bool>,
 }
 
@@ -409,6 +412,18 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         if let Some(n) = &sim.substeps {
             spans.put("simulation.substeps", n.span());
             b = b.substeps(*n.get_ref());
+        }
+        if let Some(n) = &sim.pgs_iterations {
+            spans.put("simulation.pgs_iterations", n.span());
+            b = b.pgs_iterations(*n.get_ref());
+        }
+        if let Some(n) = &sim.stabilization_iterations {
+            spans.put("simulation.stabilization_iterations", n.span());
+            b = b.stabilization_iterations(*n.get_ref());
+        }
+        if let Some(x) = &sim.pre_roll {
+            spans.put("simulation.pre_roll", x.span());
+            b = b.pre_roll(*x.get_ref());
         }
         if let Some(d) = &sim.duration {
             spans.put("simulation.duration", d.span());

@@ -10,9 +10,12 @@
 //! [simulation]
 //! dt = 0.001                    # control period = Rapier step, s (default 0.001)
 //! substeps = 1                  # Rapier substeps per tick (default 1)
+//! pgs_iterations = 4            # Rapier PGS iterations per substep: converges the grasp welds (default 4)
+//! stabilization_iterations = 1  # Rapier position-stabilisation iterations per substep (default 1)
+//! pre_roll = 0.1                # s of static hold simulated, not recorded, before t = 0 (default 0.1)
 //! duration = 2.0                # s (default: last waypoint time − first)
 //! gravity = [0.0, 0.0, -9.81]   # m/s² (default)
-//! settle = 0.05                 # s excluded from the grip-wrench error figures (default 0.05)
+//! settle = 0.0                  # s excluded from the grip-wrench error figures (default 0)
 //! ground = true                 # a ground plane at z = 0 whose contacts are reported (default)
 //! [object]                      # required
 //! shape = "box"                 # required: box | cylinder | sphere
@@ -58,6 +61,6 @@ pub use file::{
 };
 pub use spec::{
     ArmBuilder, ArmSpec, CellBuilder, CellSpec, ContactStiffness, DEFAULT_DT, DEFAULT_KD,
-    DEFAULT_KP, DEFAULT_SETTLE, DEFAULT_TORQUE_MARGIN, Gain, Limit, MAX_TICKS, OnInfeasible,
-    SpecError, Waypoint, Waypoints,
+    DEFAULT_KP, DEFAULT_PGS_ITERATIONS, DEFAULT_PRE_ROLL, DEFAULT_SETTLE, DEFAULT_TORQUE_MARGIN,
+    Gain, Limit, MAX_TICKS, OnInfeasible, SpecError, Waypoint, Waypoints,
 };

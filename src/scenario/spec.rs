@@ -37,8 +37,15 @@ pub const DEFAULT_KD: f64 = 5.0;
 pub const DEFAULT_TORQUE_MARGIN: f64 = 0.05;
 /// Default control period = Rapier step (s).
 pub const DEFAULT_DT: f64 = 1e-3;
-/// Default [`CellSpec::settle`] (s).
-pub const DEFAULT_SETTLE: f64 = 0.05;
+/// Default [`CellSpec::settle`] (s): every figure covers the whole run (the pre-roll removes
+/// the start transient).
+pub const DEFAULT_SETTLE: f64 = 0.0;
+/// Default [`CellSpec::pre_roll`] (s).
+pub const DEFAULT_PRE_ROLL: f64 = 0.1;
+/// Default [`CellSpec::pgs_iterations`].
+pub const DEFAULT_PGS_ITERATIONS: i64 = loadshare_world::DEFAULT_PGS_ITERATIONS as i64;
+/// Default [`CellSpec::stabilization_iterations`].
+pub const DEFAULT_STABILIZATION_ITERATIONS: i64 = 1;
 
 /// A key that cannot be used, with the scenario-file path of the key (`robot[1].weights`).
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -135,6 +142,9 @@ pub const DT: Limit = Limit::new(0.0, true, 0.1, false, "s");
 pub const DURATION: Limit = Limit::new(0.0, true, 1e4, false, "s");
 /// Seconds excluded from the grip-wrench figures.
 pub const SETTLE: Limit = Limit::new(0.0, false, f64::INFINITY, false, "s");
+/// Seconds of static hold simulated before the clock starts: 10 s is 100× the default and far
+/// beyond any transient of the grasp constraints.
+pub const PRE_ROLL: Limit = Limit::new(0.0, false, 10.0, false, "s");
 /// Object dimensions (m).
 pub const SIZE: Limit = Limit::new(0.0, true, 100.0, false, "m");
 /// Object mass (kg): 1e6 kg (a thousand tonnes) bounds any payload of arms.
@@ -155,6 +165,26 @@ pub const STIFFNESS: Limit = Limit::new(0.0, true, f64::INFINITY, false, "");
 pub const GRAVITY_NORM: f64 = 100.0;
 /// Rapier substeps per tick.
 pub const SUBSTEPS: std::ops::RangeInclusive<i64> = 1..=100;
+/// PGS iterations per substep.
+pub const PGS_ITERATIONS: std::ops::RangeInclusive<i64> = 1..=100;
+/// Position-stabilisation iterations per substep (0: none).
+pub const STABILIZATION_ITERATIONS: std::ops::RangeInclusive<i64> = 0..=100;
+
+fn counted(
+    key: &str,
+    range: &std::ops::RangeInclusive<i64>,
+    v: Option<i64>,
+    default: i64,
+) -> Result<usize, SpecError> {
+    match v {
+        Some(v) if range.contains(&v) => Ok(v as usize),
+        Some(v) => err(
+            key,
+            format!("{v} must be in {}..={}", range.start(), range.end()),
+        ),
+        None => Ok(default as usize),
+    }
+}
 
 fn limited(key: &str, limit: &Limit, what: &str, v: f64) -> Result<f64, SpecError> {
     limit.check(what, v).or_else(|m| err(key, m))
@@ -687,11 +717,14 @@ pub struct CellSpec {
     name: String,
     dt: f64,
     substeps: usize,
+    pgs_iterations: usize,
+    stabilization_iterations: usize,
     duration: f64,
     ticks: usize,
     gravity: Vector3<f64>,
     ground: Option<f64>,
     settle: f64,
+    pre_roll: f64,
     object: Object,
     arms: Vec<ArmSpec>,
     waypoints: Waypoints,
@@ -717,6 +750,31 @@ impl CellSpec {
         self.substeps
     }
 
+    /// Rapier's projected Gauss–Seidel iterations per substep (`num_internal_pgs_iterations`):
+    /// the solver effort that converges the grasp constraints (README, "Solver effort").
+    pub fn pgs_iterations(&self) -> usize {
+        self.pgs_iterations
+    }
+
+    /// Rapier's position-stabilisation iterations per substep
+    /// (`num_internal_stabilization_iterations`).
+    pub fn stabilization_iterations(&self) -> usize {
+        self.stabilization_iterations
+    }
+
+    /// Seconds of static hold simulated before the clock starts, and not recorded: the arms
+    /// hold the object at rest at the first waypoint with the planned static torques and the
+    /// servo, so that at t = 0 the grasp constraints are already converged (the plan assumes an
+    /// object held at rest). 0 starts from the exact planned state instead.
+    pub fn pre_roll(&self) -> f64 {
+        self.pre_roll
+    }
+
+    /// Pre-roll ticks: `round(pre_roll / dt)`.
+    pub fn pre_roll_ticks(&self) -> usize {
+        (self.pre_roll / self.dt).round() as usize
+    }
+
     /// Simulated time (s).
     pub fn duration(&self) -> f64 {
         self.duration
@@ -737,7 +795,8 @@ impl CellSpec {
         self.ground
     }
 
-    /// Seconds at the start excluded from the grip-wrench error figures.
+    /// Seconds at the start excluded from the grip-wrench error figures (default 0: they cover
+    /// the whole run).
     pub fn settle(&self) -> f64 {
         self.settle
     }
@@ -819,10 +878,13 @@ pub struct CellBuilder {
     name: String,
     dt: Option<f64>,
     substeps: Option<i64>,
+    pgs_iterations: Option<i64>,
+    stabilization_iterations: Option<i64>,
     duration: Option<f64>,
     gravity: Option<Vector3<f64>>,
     ground: Option<f64>,
     settle: Option<f64>,
+    pre_roll: Option<f64>,
     shape: Geometry,
     mass: ObjectMass,
     arms: Vec<ArmBuilder>,
@@ -843,10 +905,13 @@ impl CellBuilder {
             name: name.into(),
             dt: None,
             substeps: None,
+            pgs_iterations: None,
+            stabilization_iterations: None,
             duration: None,
             gravity: None,
             ground: Some(0.0),
             settle: None,
+            pre_roll: None,
             shape,
             mass,
             arms: Vec::new(),
@@ -869,6 +934,24 @@ impl CellBuilder {
     /// Rapier substeps per tick.
     pub fn substeps(mut self, n: i64) -> Self {
         self.substeps = Some(n);
+        self
+    }
+
+    /// Rapier PGS iterations per substep.
+    pub fn pgs_iterations(mut self, n: i64) -> Self {
+        self.pgs_iterations = Some(n);
+        self
+    }
+
+    /// Rapier position-stabilisation iterations per substep.
+    pub fn stabilization_iterations(mut self, n: i64) -> Self {
+        self.stabilization_iterations = Some(n);
+        self
+    }
+
+    /// Seconds of static hold before the clock starts.
+    pub fn pre_roll(mut self, s: f64) -> Self {
+        self.pre_roll = Some(s);
         self
     }
 
@@ -955,16 +1038,19 @@ impl CellBuilder {
             Some(v) => limited("simulation.dt", &DT, "", v)?,
             None => DEFAULT_DT,
         };
-        let substeps = match self.substeps {
-            Some(v) if SUBSTEPS.contains(&v) => v as usize,
-            Some(v) => {
-                return err(
-                    "simulation.substeps",
-                    format!("{v} must be in {}..={}", SUBSTEPS.start(), SUBSTEPS.end()),
-                );
-            }
-            None => 1,
-        };
+        let substeps = counted("simulation.substeps", &SUBSTEPS, self.substeps, 1)?;
+        let pgs_iterations = counted(
+            "simulation.pgs_iterations",
+            &PGS_ITERATIONS,
+            self.pgs_iterations,
+            DEFAULT_PGS_ITERATIONS,
+        )?;
+        let stabilization_iterations = counted(
+            "simulation.stabilization_iterations",
+            &STABILIZATION_ITERATIONS,
+            self.stabilization_iterations,
+            DEFAULT_STABILIZATION_ITERATIONS,
+        )?;
         let gravity = match self.gravity {
             Some(g) => {
                 all_finite("simulation.gravity", g.as_slice())?;
@@ -981,6 +1067,10 @@ impl CellBuilder {
         let settle = match self.settle {
             Some(v) => limited("simulation.settle", &SETTLE, "", v)?,
             None => DEFAULT_SETTLE,
+        };
+        let pre_roll = match self.pre_roll {
+            Some(v) => limited("simulation.pre_roll", &PRE_ROLL, "", v)?,
+            None => DEFAULT_PRE_ROLL,
         };
         if let Some(z) = self.ground {
             all_finite("simulation.ground", &[z])?;
@@ -1054,11 +1144,14 @@ impl CellBuilder {
             name,
             dt,
             substeps,
+            pgs_iterations,
+            stabilization_iterations,
             duration,
             ticks: ticks as usize,
             gravity,
             ground: self.ground,
             settle,
+            pre_roll,
             object,
             arms,
             waypoints,

@@ -137,6 +137,8 @@ impl WorldBuilder {
         let mut params = IntegrationParameters {
             dt: settings.dt,
             num_solver_iterations: settings.substeps,
+            num_internal_pgs_iterations: settings.pgs_iterations,
+            num_internal_stabilization_iterations: settings.stabilization_iterations,
             ..IntegrationParameters::default()
         };
         let mut world = World {

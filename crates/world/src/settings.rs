@@ -9,8 +9,18 @@ use crate::error::WorldError;
 pub struct WorldSettings {
     /// Control period = Rapier step (s). Default 1 ms.
     pub dt: f64,
-    /// Rapier solver iterations (substeps) per step. Default 1.
+    /// Rapier solver iterations (substeps) per step (`IntegrationParameters::
+    /// num_solver_iterations`). Default 1.
     pub substeps: usize,
+    /// Projected Gauss–Seidel iterations of the constraint solve in every substep (Rapier's
+    /// `num_internal_pgs_iterations`). The grasp welds are generic multibody joint constraints,
+    /// which Rapier does not warm-start: each step's solve starts from zero, so one iteration
+    /// leaves the grip wrench under-converged (README, "Solver effort"). Default 4.
+    pub pgs_iterations: usize,
+    /// Position-stabilisation iterations in every substep (Rapier's
+    /// `num_internal_stabilization_iterations`): the pass that removes the constraint drift.
+    /// Default 1.
+    pub stabilization_iterations: usize,
     /// Gravitational acceleration, world (m/s²). Default `(0, 0, −9.81)`.
     pub gravity: Vector3<f64>,
     /// Height of a ground plane `z = ground` (m), or none. Default `Some(0.0)`. Contacts with it
@@ -26,11 +36,20 @@ pub struct WorldSettings {
     pub closure_tolerance: f64,
 }
 
+/// Default [`WorldSettings::pgs_iterations`] (the sweep in the README, "Solver effort").
+pub const DEFAULT_PGS_ITERATIONS: usize = 4;
+
+/// The accepted range of [`WorldSettings::substeps`], [`WorldSettings::pgs_iterations`] and
+/// [`WorldSettings::stabilization_iterations`] (the latter may be 0: no position correction).
+pub const MAX_ITERATIONS: usize = 1000;
+
 impl Default for WorldSettings {
     fn default() -> Self {
         Self {
             dt: 1e-3,
             substeps: 1,
+            pgs_iterations: DEFAULT_PGS_ITERATIONS,
+            stabilization_iterations: 1,
             gravity: Vector3::new(0.0, 0.0, -9.81),
             ground: Some(0.0),
             grasp_tolerance: 0.01,
@@ -41,7 +60,8 @@ impl Default for WorldSettings {
 }
 
 impl WorldSettings {
-    /// `dt` finite and > 0, `substeps` in 1..=1000, gravity finite, the tolerances and the
+    /// `dt` finite and > 0, `substeps` and `pgs_iterations` in 1..=1000,
+    /// `stabilization_iterations` in 0..=1000, gravity finite, the tolerances and the
     /// overspeed factor > 0, the ground height finite.
     pub(crate) fn validate(&self) -> Result<(), WorldError> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
@@ -50,11 +70,16 @@ impl WorldSettings {
                 self.dt
             )));
         }
-        if self.substeps == 0 || self.substeps > 1000 {
-            return Err(WorldError::InvalidSettings(format!(
-                "substeps = {} must be in 1..=1000",
-                self.substeps
-            )));
+        for (what, v, min) in [
+            ("substeps", self.substeps, 1),
+            ("pgs_iterations", self.pgs_iterations, 1),
+            ("stabilization_iterations", self.stabilization_iterations, 0),
+        ] {
+            if !(min..=MAX_ITERATIONS).contains(&v) {
+                return Err(WorldError::InvalidSettings(format!(
+                    "{what} = {v} must be in {min}..={MAX_ITERATIONS}"
+                )));
+            }
         }
         if !self.gravity.iter().all(|g| g.is_finite()) {
             return Err(WorldError::InvalidSettings("gravity must be finite".into()));

@@ -122,6 +122,19 @@ impl World {
         b.set_angvel(to_glam(angular_velocity), true);
     }
 
+    /// Sets the tick count and the simulated time back to zero, keeping the state: after a
+    /// pre-roll (steps that settle a static hold before the run's clock starts), the run's
+    /// first step is tick 1 at `t = dt`, and divergence errors count from there.
+    pub fn restart_clock(&mut self) {
+        self.tick = 0;
+        self.time = 0.0;
+    }
+
+    /// Steps taken since the world was built or its clock restarted.
+    pub fn ticks(&self) -> u64 {
+        self.tick
+    }
+
     // ---------------------------------------------------------------- accessors
 
     /// Settings in force.
