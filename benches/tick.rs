@@ -1,6 +1,8 @@
 //! Where a control tick's time goes, on the embedded default scenario (two UR5-class arms):
-//! the Rapier step of the two-arm cell alone (constant torques), one planning step of both
-//! arms, one cell update + exact solve, and a whole run (its real-time factor is printed).
+//! the world step of the two-arm cell alone (constant torques; actuation, Rapier, sensing), the
+//! bare Rapier step of the same world, one planning step of both arms, one cell update + exact
+//! solve, the closed-loop tick (default solver effort and one PGS iteration), and a whole run
+//! (its real-time factor is printed).
 //!
 //! `cargo bench --bench tick`
 
@@ -89,9 +91,21 @@ fn bench(c: &mut Criterion) {
             .set_servo(arm, &q0[i], &zero, &[200.0; 6], &[5.0; 6])
             .unwrap();
     }
+    world.step().unwrap();
+    println!(
+        "world_step_two_ur5: {} collider pairs tracked by the narrow phase",
+        world.tracked_pairs()
+    );
     c.bench_function("world_step_two_ur5", |bch| {
         bch.iter(|| {
             world.step().unwrap();
+        })
+    });
+    // The bare Rapier step of the same world (PhysicsPipeline::step alone: no actuation, no
+    // sensing): the denominator of the tick's overhead ratio.
+    c.bench_function("rapier_step_two_ur5", |bch| {
+        bch.iter(|| {
+            world.step_rapier_only();
         })
     });
 

@@ -452,3 +452,20 @@ fn one_pgs_iteration_is_measurably_worse_than_the_default() {
         "one PGS iteration {with_one:e} vs the default {with_default:e}"
     );
 }
+
+/// Issue #17: the collision groups keep the pairs that cannot meet (links of one arm, a grasping
+/// link and the object) out of the narrow phase. The default cell tracked 41 pairs before them.
+/// Measured: 8 (6 arm–object pairs of the links near the box, 2 shoulder–ground).
+const PAIRS_MEASURED: usize = 8;
+
+#[test]
+fn the_default_cell_tracks_only_pairs_that_can_meet() {
+    let spec = loadshare::scenario::load_default().unwrap();
+    let mut runner = loadshare::run::Runner::new(&spec).unwrap();
+    let mut most = 0;
+    while runner.tick().unwrap() == loadshare::run::TickOutcome::Running {
+        most = most.max(runner.world().tracked_pairs());
+    }
+    eprintln!("most pairs tracked in a tick: {most}");
+    assert!(most <= PAIRS_MEASURED, "{most} pairs tracked");
+}

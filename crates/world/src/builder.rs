@@ -134,6 +134,10 @@ impl WorldBuilder {
             )?);
         }
 
+        let names: Vec<&str> = robots.iter().map(|r| r.name.as_str()).collect();
+        let grasping: std::collections::HashSet<_> = grasps.iter().map(|g| g.link_body).collect();
+        crate::filter::assign_collision_groups(&mut colliders, &owners, &names, &grasping);
+
         let mut params = IntegrationParameters {
             dt: settings.dt,
             num_solver_iterations: settings.substeps,

@@ -16,7 +16,8 @@
 //! `settings` ([`WorldSettings`]), `spec` (inputs and handles), `object` (the carried solid),
 //! `builder` (build order and t = 0 checks), `multibody` (an arm as a Rapier multibody),
 //! `rigid_body` and `collider` (Rapier bodies and colliders from inertias and shapes), `mesh`
-//! (STL vertices), `grasp` (the fixed grasp joints), `world` (the [`World`] and its accessors),
+//! (STL vertices), `grasp` (the fixed grasp joints), `filter` (the collider pairs that
+//! may meet, as collision groups decided at build time), `world` (the [`World`] and its accessors),
 //! `step` (actuation and the tick's stages), `sensing` (measurements), `measurement` (what is
 //! reported), `error`, and `convert`: the one place where glam meets nalgebra.
 
@@ -24,6 +25,7 @@ mod builder;
 mod collider;
 mod convert;
 mod error;
+mod filter;
 mod grasp;
 mod measurement;
 mod mesh;

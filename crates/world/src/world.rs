@@ -135,6 +135,20 @@ impl World {
         self.tick
     }
 
+    /// Collider pairs Rapier's narrow phase tracks now (its contact graph's edges): the pairs
+    /// the broad phase found close and the collision groups let through (`filter` module).
+    pub fn tracked_pairs(&self) -> usize {
+        self.narrow_phase.contact_graph().interactions().count()
+    }
+
+    /// Stage 2 alone: one Rapier step (`PhysicsPipeline::step`) with the commands of the last
+    /// [`World::step`], without actuating, sensing or counting the tick: the bare cost of
+    /// Rapier's pipeline, for benchmarks (`cargo bench --bench tick`, `rapier_step_two_ur5`).
+    /// Every measurement is stale until the next [`World::step`].
+    pub fn step_rapier_only(&mut self) {
+        self.integrate();
+    }
+
     // ---------------------------------------------------------------- accessors
 
     /// Settings in force.

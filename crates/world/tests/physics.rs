@@ -636,3 +636,66 @@ fn stl_collision_meshes_collide_and_missing_meshes_are_diagnosed() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The collision groups (decided once when the world is built, `filter` module) keep every pair
+/// that can really touch: one arm swung through the other is reported, naming both robots,
+/// while the links of one arm, which overlap at every joint, never are.
+#[test]
+fn an_arm_swung_through_the_other_is_reported() {
+    let model = ur5();
+    let mut b = parked_object(no_ground());
+    // Upright (shoulder lift −π/2, wrist 1 −π/2): nothing overlaps at t = 0.
+    let upright = [
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        0.0,
+    ];
+    let a = b.robot(RobotSpec {
+        name: "a".into(),
+        model: Arc::clone(&model),
+        base: Placement::identity(),
+        q0: upright.to_vec(),
+    });
+    let other_base = Placement {
+        rotation: Matrix3::identity(),
+        translation: Vector3::new(0.0, 0.5, 0.0),
+    };
+    b.robot(RobotSpec {
+        name: "b".into(),
+        model: Arc::clone(&model),
+        base: other_base,
+        q0: upright.to_vec(),
+    });
+    let mut world = b.build().unwrap();
+    world.step().unwrap();
+    assert!(world.contacts().is_empty(), "{:?}", world.contacts());
+    // Arm `a` laid out horizontally towards `b` (every joint at 0 but the pan): its upper arm
+    // and forearm (0.43 m + 0.39 m) pass through `b`'s column 0.5 m away.
+    let mut through = [0.0; 6];
+    through[0] = std::f64::consts::FRAC_PI_2;
+    let mut seen = None;
+    for pan in [through[0], -through[0], 0.0, std::f64::consts::PI] {
+        through[0] = pan;
+        world.set_joint_state(a, &through, &[0.0; 6]).unwrap();
+        let _ = world.step();
+        if let Some(c) = world.contacts().iter().find(|c| {
+            matches!((&c.a, &c.b), (Body::Link { robot: ra, .. }, Body::Link { robot: rb, .. })
+                if ra != rb)
+        }) {
+            seen = Some(c.clone());
+            break;
+        }
+    }
+    let c = seen.expect("arm `a` swung through arm `b` touches it");
+    assert!(c.depth > 0.0, "{c:?}");
+    for contact in world.contacts() {
+        if let (Body::Link { robot: ra, .. }, Body::Link { robot: rb, .. }) =
+            (&contact.a, &contact.b)
+        {
+            assert_ne!(ra, rb, "a same-arm pair is reported: {contact:?}");
+        }
+    }
+}
