@@ -34,8 +34,8 @@ const FIRST_ROBOT_BIT: u32 = 2;
 fn link_groups(robot: usize, grasping: bool) -> InteractionGroups {
     let own =
         (FIRST_ROBOT_BIT as usize + robot < 32).then(|| 1u32 << (FIRST_ROBOT_BIT as usize + robot));
-    let memberships = own.unwrap_or(u32::MAX & !(GROUND | OBJECT));
-    let mut filter = u32::MAX & !own.unwrap_or(0);
+    let memberships = own.unwrap_or(!(GROUND | OBJECT));
+    let mut filter = !own.unwrap_or(0);
     if grasping {
         filter &= !OBJECT;
     }
