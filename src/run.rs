@@ -303,6 +303,8 @@ impl<'c> Runner<'c> {
                 substeps: spec.substeps(),
                 pgs_iterations: spec.pgs_iterations(),
                 stabilization_iterations: spec.stabilization_iterations(),
+                // Speculative contacts for what can close the gap within one step at 2 m/s.
+                prediction_distance: loadshare_world::PREDICTION_SPEED * dt,
                 gravity: g,
                 ground: spec.ground(),
                 ..WorldSettings::default()

@@ -455,8 +455,10 @@ fn one_pgs_iteration_is_measurably_worse_than_the_default() {
 
 /// Issue #17: the collision groups keep the pairs that cannot meet (links of one arm, a grasping
 /// link and the object) out of the narrow phase. The default cell tracked 41 pairs before them.
-/// Measured: 8 (6 arm–object pairs of the links near the box, 2 shoulder–ground).
-const PAIRS_MEASURED: usize = 8;
+/// Measured: 19, i.e. the ground (a half-space, paired with every moving body) with the 12 moving
+/// links and the object, and the 6 links whose boxes come near the object's (forearms and
+/// wrists 1–2). Before the collision groups: 41.
+const PAIRS_MEASURED: usize = 19;
 
 #[test]
 fn the_default_cell_tracks_only_pairs_that_can_meet() {

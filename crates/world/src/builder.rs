@@ -143,6 +143,7 @@ impl WorldBuilder {
             num_solver_iterations: settings.substeps,
             num_internal_pgs_iterations: settings.pgs_iterations,
             num_internal_stabilization_iterations: settings.stabilization_iterations,
+            normalized_prediction_distance: settings.prediction_distance,
             ..IntegrationParameters::default()
         };
         let mut world = World {

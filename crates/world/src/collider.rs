@@ -68,19 +68,15 @@ pub(crate) fn shape_collider(
     Ok(builder.position(pose_to_glam(&pose)).density(0.0))
 }
 
-/// Half-width (m) of the ground slab in x and y: far beyond any arm's reach (a 20 km square).
-pub(crate) const GROUND_HALF_WIDTH: f64 = 1e4;
-/// Thickness (m) of the ground slab: deeper than any penetration a step can produce.
-pub(crate) const GROUND_THICKNESS: f64 = 10.0;
-
-/// The ground plane's collider: a slab whose top face is the plane `z = 0` of its (fixed) body,
-/// `2·GROUND_HALF_WIDTH` wide and `GROUND_THICKNESS` deep, massless. Not a half-space: a
-/// half-space's bounding box is unbounded, so the broad phase would pair it with every link of
-/// every arm on every step; the slab's box ends at the plane, so only bodies within the
-/// prediction distance of the ground reach the narrow phase, and contacts with the top face are
-/// those of the plane.
+/// The ground plane's collider: the half-space `z ≤ 0` of its (fixed) body, massless. Its
+/// bounding box is unbounded, so the broad phase pairs it with every moving link; those pairs
+/// are cheap (one support point each). A thick slab (a bounded box whose top face is the plane)
+/// was tried and changed the outcome of `contacts_outside_the_chain_are_reported` (the falling
+/// arm overspeeds a tick before any contact is reported) for a reason not found, so the exact
+/// plane stays.
 pub(crate) fn ground_collider() -> ColliderBuilder {
-    ColliderBuilder::cuboid(GROUND_HALF_WIDTH, GROUND_HALF_WIDTH, GROUND_THICKNESS / 2.0)
-        .translation(to_glam(&Vector3::new(0.0, 0.0, -GROUND_THICKNESS / 2.0)))
-        .density(0.0)
+    ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(
+        to_glam(&Vector3::z()),
+    ))
+    .density(0.0)
 }

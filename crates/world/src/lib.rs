@@ -42,6 +42,6 @@ pub use builder::WorldBuilder;
 pub use error::WorldError;
 pub use measurement::{Body, Contact, GraspMeasurement, ObjectMeasurement};
 pub use object::{Object, ObjectMass};
-pub use settings::{DEFAULT_PGS_ITERATIONS, MAX_ITERATIONS, WorldSettings};
+pub use settings::{DEFAULT_PGS_ITERATIONS, MAX_ITERATIONS, PREDICTION_SPEED, WorldSettings};
 pub use spec::{GraspHandle, GraspSpec, RobotHandle, RobotSpec};
 pub use world::World;

@@ -21,6 +21,13 @@ pub struct WorldSettings {
     /// `num_internal_stabilization_iterations`): the pass that removes the constraint drift.
     /// Default 1.
     pub stabilization_iterations: usize,
+    /// Rapier's prediction distance (m; `normalized_prediction_distance`, the length unit is 1 m):
+    /// colliders closer than this get speculative contact constraints, which for a multibody
+    /// link are generic constraints solved with the arm's mass matrix. It must cover the
+    /// distance a body moves in one step; the default 2 mm covers 2 m/s at dt = 1 ms (Rapier's
+    /// own default, 2 cm, is sized for games at 60 Hz and made every link within 2 cm of the
+    /// object carry a speculative constraint: 12–20 % of the default tick). Default 0.002.
+    pub prediction_distance: f64,
     /// Gravitational acceleration, world (m/s²). Default `(0, 0, −9.81)`.
     pub gravity: Vector3<f64>,
     /// Height of a ground plane `z = ground` (m), or none. Default `Some(0.0)`. Contacts with it
@@ -36,6 +43,10 @@ pub struct WorldSettings {
     pub closure_tolerance: f64,
 }
 
+/// The speed (m/s) [`WorldSettings::prediction_distance`] is sized for: at the default 1 ms step,
+/// 2 m/s gives the default 2 mm. A run at another `dt` uses `PREDICTION_SPEED · dt`.
+pub const PREDICTION_SPEED: f64 = 2.0;
+
 /// Default [`WorldSettings::pgs_iterations`] (the sweep in the README, "Solver effort").
 pub const DEFAULT_PGS_ITERATIONS: usize = 4;
 
@@ -50,6 +61,7 @@ impl Default for WorldSettings {
             substeps: 1,
             pgs_iterations: DEFAULT_PGS_ITERATIONS,
             stabilization_iterations: 1,
+            prediction_distance: PREDICTION_SPEED * 1e-3,
             gravity: Vector3::new(0.0, 0.0, -9.81),
             ground: Some(0.0),
             grasp_tolerance: 0.01,
@@ -61,7 +73,7 @@ impl Default for WorldSettings {
 
 impl WorldSettings {
     /// `dt` finite and > 0, `substeps` and `pgs_iterations` in 1..=1000,
-    /// `stabilization_iterations` in 0..=1000, gravity finite, the tolerances and the
+    /// `stabilization_iterations` in 0..=1000, `prediction_distance` > 0, gravity finite, the tolerances and the
     /// overspeed factor > 0, the ground height finite.
     pub(crate) fn validate(&self) -> Result<(), WorldError> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
@@ -88,6 +100,7 @@ impl WorldSettings {
             ("grasp_tolerance", self.grasp_tolerance),
             ("overspeed_factor", self.overspeed_factor),
             ("closure_tolerance", self.closure_tolerance),
+            ("prediction_distance", self.prediction_distance),
         ] {
             if v.is_nan() || v <= 0.0 {
                 return Err(WorldError::InvalidSettings(format!(

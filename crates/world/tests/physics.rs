@@ -537,7 +537,8 @@ fn contacts_outside_the_chain_are_reported() {
     assert!(world.contacts().is_empty(), "{:?}", world.contacts());
     let mut seen = None;
     for _ in 0..3000 {
-        if world.step().is_err() {
+        if let Err(e) = world.step() {
+            eprintln!("stopped: {e}");
             break;
         }
         if let Some(c) = world.contacts().first() {
