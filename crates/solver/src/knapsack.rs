@@ -311,6 +311,32 @@ impl ReducedQpSolver for KnapsackSolver {
         r: &ReducedProblem,
         alpha: &mut [f64],
     ) -> Result<ReducedStatus, SolverError> {
+        // Two robots: Choi–Lee's closed form (eq. 19–23), the same optimum without the
+        // breakpoint search (the tests hold the two to each other on random instances).
+        if let ([a0, a1], [b0, b1], [l0, l1], [h0, h1]) = (
+            r.a.as_slice(),
+            r.b.as_slice(),
+            r.alpha_min.as_slice(),
+            r.alpha_max.as_slice(),
+        ) && alpha.len() == 2
+        {
+            return Ok(
+                match crate::two_robot::two_robot_closed_form(
+                    [*a0, *a1],
+                    [*b0, *b1],
+                    [*l0, *l1],
+                    [*h0, *h1],
+                ) {
+                    Some(s) => {
+                        alpha.copy_from_slice(&s.alpha);
+                        ReducedStatus::Optimal {
+                            multiplier: Some(s.multiplier),
+                        }
+                    }
+                    None => ReducedStatus::Infeasible,
+                },
+            );
+        }
         Ok(
             match solve_quadratic_knapsack(
                 &r.a,

@@ -104,8 +104,8 @@ impl World {
                         self.bodies[parent].add_force_at_point(-(axis_world * tau), point, false);
                     }
                     _ => {
-                        self.bodies[child].add_torque(axis_world * tau, true);
-                        self.bodies[parent].add_torque(-(axis_world * tau), true);
+                        self.bodies[child].add_torque(axis_world * tau, false);
+                        self.bodies[parent].add_torque(-(axis_world * tau), false);
                     }
                 }
             }
