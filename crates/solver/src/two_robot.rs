@@ -96,9 +96,14 @@ pub fn two_robot_closed_form(
         };
         (x, bar, TwoRobotCase::Linear)
     };
-    let alpha = [x, 1.0 - x];
-    // λ: the marginal cost of a robot not held at a bound (either works if both are free).
-    let free2 = alpha[1] > lo[1] && alpha[1] < hi[1];
+    // `1 − x` for x at `1 − α_2,max` can round one ulp past α_2's interval: clamped into it, as
+    // the knapsack clamps every share (Σα stays 1 to an ulp).
+    let alpha = [x, (1.0 - x).clamp(lo[1], hi[1])];
+    // λ: the marginal cost of a robot not held at a bound (either works if both are free). The
+    // robot farther inside its interval is the one: a share one rounding off its bound
+    // (`1 − x` next to `α_2,max`) is held there, and its gradient is not λ.
+    let slack = |i: usize| (alpha[i] - lo[i]).min(hi[i] - alpha[i]);
+    let free2 = slack(1) > slack(0);
     let multiplier = if free2 {
         2.0 * a[1] * alpha[1] + b[1]
     } else {
