@@ -43,6 +43,14 @@ pub enum OutputError {
         #[source]
         source: std::io::Error,
     },
+    /// The `--out` destination cannot take a result (checked before the run).
+    #[error("--out `{}`: {reason}", path.display())]
+    Destination {
+        /// The destination.
+        path: PathBuf,
+        /// Why not.
+        reason: String,
+    },
     /// The records are not what a run produces (series of different lengths, …).
     #[error("records: {0}")]
     Records(String),
@@ -117,13 +125,16 @@ pub(crate) fn check_records(r: &Records) -> Result<(), OutputError> {
 }
 
 /// File names of the torque plots, one per robot in robot order: `torques_<robot>.svg` with
-/// every character outside `[A-Za-z0-9_-]` replaced by `_`, and `_<index>` appended when two
+/// every character outside `[A-Za-z0-9_-]` replaced by `_`, cut to 64 characters, and
+/// `_<index>` appended when two
 /// robots would share a name.
 pub fn torque_plot_files(robots: &[String]) -> Vec<String> {
     let stems: Vec<String> = robots
         .iter()
         .map(|n| {
+            // At most 64 characters: a file name stays far below the 255-byte limit.
             n.chars()
+                .take(64)
                 .map(|c| {
                     if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
                         c

@@ -21,6 +21,7 @@ pub mod cell;
 pub mod output;
 pub mod plan;
 pub mod records;
+pub mod result_dir;
 pub mod run;
 pub mod scenario;
 pub mod summary;

@@ -115,7 +115,8 @@ pub const FEEDBACK_SHARE: Figure = Figure {
     unit: "ratio",
     json: &["feedback_share"],
     meaning: "RMS τ_fb / RMS τ_ff over every joint and tick: how much of the work the servo \
-              did; small means the planned torques carried the object.",
+              did; small means the planned torques carried the object. 0 when τ_ff is zero \
+              throughout (nothing planned to share, e.g. a hold without gravity).",
 };
 
 /// Saturated actuators.
@@ -336,13 +337,10 @@ pub fn summarize(records: &Records, status: &RunStatus, settle: f64) -> Summary 
             fb2 += fb * fb;
         }
     }
-    let feedback_share = if ff2 > 0.0 {
-        (fb2 / ff2).sqrt()
-    } else if fb2 > 0.0 {
-        f64::INFINITY
-    } else {
-        0.0
-    };
+    // Without feed-forward torque (a hold in zero gravity) there is nothing to share: 0, and the
+    // servo's torques are in the plots (a share must never be infinite or NaN: it would leave
+    // the run's answer unprinted).
+    let feedback_share = if ff2 > 0.0 { (fb2 / ff2).sqrt() } else { 0.0 };
     let mut solver_ns: Vec<u64> = records.ticks.iter().map(|t| t.solver_ns).collect();
     solver_ns.sort_unstable();
     let simulated_time = n as f64 * records.dt;

@@ -212,7 +212,8 @@ fn line_of(path: &Path, needle: &str) -> usize {
 
 #[test]
 fn a_bad_scenario_names_file_key_and_line_and_writes_nothing() {
-    let cases: [(&str, &str, &str, &str, &str); 8] = [
+    let long_name = format!("name = \"{}\"", "a".repeat(248));
+    let cases: [(&str, &str, &str, &str, &str); 15] = [
         // (tag, from, to, key expected in the message, text on the expected line)
         (
             "unknown_key",
@@ -270,6 +271,58 @@ fn a_bad_scenario_names_file_key_and_line_and_writes_nothing() {
             "duration = 2e-18 ",
             "simulation.duration",
             "2e-18",
+        ),
+        // Issue #13: out-of-range values are the scenario's to refuse, named and placed, with
+        // the same exit status whatever the value (they used to diverge, exit 1, or fail
+        // deeper with no key).
+        (
+            "tiny_dt",
+            "dt = 0.001 ",
+            "dt = 1e-200 ",
+            "simulation.dt",
+            "dt = 1e-200",
+        ),
+        (
+            "denormal_mass",
+            "mass = 3.0 ",
+            "mass = 1e-320 ",
+            "object.mass",
+            "mass = 1e-320",
+        ),
+        (
+            "denormal_density",
+            "mass = 3.0 ",
+            "density = 1e-320 ",
+            "object.density",
+            "density = 1e-320",
+        ),
+        (
+            "lock_out_of_range",
+            "grip_frame = \"tool0\"",
+            "grip_frame = \"tool0\"\nlock = { wrist_3_joint = 100.0 }",
+            "robot[0].lock",
+            "lock = { wrist_3_joint",
+        ),
+        (
+            "long_robot_name",
+            "name = \"left\"",
+            &long_name,
+            "robot[0].name",
+            "aaaaaaaa",
+        ),
+        (
+            "waypoints_closer_than_a_tick",
+            "t = 1.5",
+            "t = 1e-300",
+            "waypoint[1].t",
+            "t = 1e-300",
+        ),
+        (
+            "waypoint_far_in_time",
+            "t = 2.5",
+            "t = 1e308",
+            "waypoint[2].t",
+            "t = 1e308",
         ),
     ];
     for (tag, from, to, key, on_line) in cases {
@@ -412,4 +465,151 @@ fn run_help_and_table_use_the_figures() {
             f.name
         );
     }
+}
+
+/// Issue #13: `--out` is checked before the first tick (exit 2, nothing run, nothing written),
+/// a result is written whole into a staging directory and moved into place, a previous result
+/// is replaced whole (no stale plot), and a user's directory is never replaced.
+#[test]
+fn out_is_checked_before_the_run_and_replaced_whole() {
+    let dir = temp_dir("outdir");
+    std::fs::create_dir_all(&dir).unwrap();
+    let default = scenario("two_ur5_lift_turn");
+    let run_into = |out: &Path| {
+        loadshare(&[
+            "run",
+            &default,
+            "--json",
+            "--max-ticks",
+            "20",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    // An existing file, /dev/full, and a parent where nothing can be created.
+    let file = dir.join("a_file");
+    std::fs::write(&file, "mine").unwrap();
+    for (what, out, needle) in [
+        ("a file", file.as_path(), "not a directory"),
+        ("/dev/full", Path::new("/dev/full"), "not a directory"),
+        (
+            "under /proc",
+            Path::new("/proc/loadshare-out"),
+            "cannot write",
+        ),
+    ] {
+        let o = run_into(out);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains(needle), "{what}: {err}");
+        assert!(o.stdout.is_empty(), "{what}: the run went ahead");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    // A previous result is replaced whole; a stale plot of it goes.
+    let out = dir.join("result");
+    assert_eq!(run_into(&out).status.code(), Some(0));
+    std::fs::write(out.join("torques_gone.svg"), "<svg/>").unwrap();
+    assert_eq!(run_into(&out).status.code(), Some(0));
+    assert!(out.join("report.html").exists());
+    assert!(
+        !out.join("torques_gone.svg").exists(),
+        "a stale plot survived"
+    );
+    // Nothing is left beside it (no staging directory).
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    // A directory holding a file a run does not write is refused, and left as it was.
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let o = run_into(&out);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("notes.txt"));
+    assert!(out.join("notes.txt").exists() && out.join("summary.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue #13: two runs writing into one `--out` at the same time leave one run's result,
+/// whole: the summary, the resolved scenario and the CSVs all name the same scenario and robots.
+#[test]
+fn concurrent_runs_into_one_out_leave_one_whole_result() {
+    let dir = temp_dir("concurrent");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("shared");
+    let bin = env!("CARGO_BIN_EXE_loadshare");
+    for round in 0..3 {
+        let spawn = |name: &str| {
+            Command::new(bin)
+                .args([
+                    "run",
+                    &scenario(name),
+                    "--json",
+                    "--max-ticks",
+                    "150",
+                    "--out",
+                ])
+                .arg(&out)
+                .current_dir(root())
+                .stdout(std::process::Stdio::null())
+                .spawn()
+                .unwrap()
+        };
+        let (mut a, mut b) = (spawn("two_ur5_lift_turn"), spawn("two_panda_carry"));
+        let (sa, sb) = (a.wait().unwrap(), b.wait().unwrap());
+        // Both may succeed (the later commit wins) or one may lose the race to commit (exit 1,
+        // naming the destination); never a mixed directory.
+        assert!(
+            sa.success() || sb.success(),
+            "round {round}: neither committed"
+        );
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let resolved: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("scenario.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["scenario"], resolved["name"], "round {round}");
+        let robots: Vec<String> = resolved["robots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["name"].as_str().unwrap().to_string())
+            .collect();
+        let grips = std::fs::read_to_string(out.join("grips.csv")).unwrap();
+        let columns = grips.lines().next().unwrap().split(',').count();
+        for line in grips.lines().skip(1) {
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields.len(), columns, "round {round}: malformed row {line}");
+            assert!(
+                robots.iter().any(|r| r == fields[1]),
+                "round {round}: {line}"
+            );
+        }
+        let ticks = summary["ticks"].as_u64().unwrap() as usize;
+        assert_eq!(
+            grips.lines().count(),
+            1 + ticks * robots.len(),
+            "round {round}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue #13: a scenario that is not a regular file (a FIFO would block the reader forever, a
+/// device is endless) is refused before it is opened.
+#[test]
+fn a_scenario_that_is_not_a_file_is_refused() {
+    let dir = temp_dir("fifo");
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("scenario.toml");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    for path in [fifo.to_str().unwrap(), "/dev/urandom", "/tmp"] {
+        let o = loadshare(&["run", path]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{path}: {err}");
+        assert!(err.contains("not a regular file"), "{path}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

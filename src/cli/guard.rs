@@ -66,6 +66,10 @@ pub(crate) fn read_limited(path: &Path) -> Result<String, CliError> {
             found,
             limit,
         },
+        e @ E::NotAFile { .. } => CliError::Read {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()),
+        },
         E::NotUtf8 { offset } => CliError::NotUtf8 {
             path: path.to_path_buf(),
             offset,

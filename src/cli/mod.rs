@@ -258,6 +258,9 @@ pub enum CliError {
     /// The outputs of a run could not be written.
     #[error(transparent)]
     Output(#[from] loadshare::output::OutputError),
+    /// `--out` cannot take a result (checked before the first tick: bad input, nothing run).
+    #[error(transparent)]
+    OutDir(loadshare::output::OutputError),
     /// A valid run stopped without an answer (infeasible tick, diverged simulation).
     #[error("{0}")]
     Stopped(String),

@@ -40,6 +40,11 @@ pub fn run(
         }
         config = config.with_max_ticks(n);
     }
+    // The destination is checked, and its staging directory made, before the first tick.
+    let result_dir = out
+        .map(loadshare::result_dir::ResultDir::prepare)
+        .transpose()
+        .map_err(CliError::OutDir)?;
     let bar = (!json && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1);
         b.set_style(
@@ -64,14 +69,23 @@ pub fn run(
         b.finish_and_clear();
     }
     let summary = summarize(&output.records, &output.status, config.settle());
-    if let Some(dir) = out {
-        loadshare::output::write_outputs(dir, &config, &output, &summary)?;
-    }
+    // Written whole or not at all (`ResultDir`); the summary is printed either way.
+    let written = result_dir.map(|dir| {
+        loadshare::output::write_outputs(dir.staging(), &config, &output, &summary)
+            .and_then(|()| dir.commit())
+    });
+    let shown = match &written {
+        Some(Ok(())) => out,
+        _ => None,
+    };
     if json {
         let v = loadshare::output::summary_json(config.name(), &summary)?;
         emit(&serde_json::to_string_pretty(&v).map_err(|e| CliError::Input(e.to_string()))?)?;
     } else {
-        emit(&table(&config, &summary, out))?;
+        emit(&table(&config, &summary, shown))?;
+    }
+    if let Some(Err(e)) = written {
+        return Err(CliError::Output(e));
     }
     match &output.status {
         RunStatus::Completed if summary.infeasible_ticks > 0 => Err(CliError::Stopped(format!(

@@ -29,6 +29,12 @@ use thiserror::Error;
 /// tick, so 2 GB at the limit.
 pub const MAX_TICKS: usize = 1_000_000;
 
+/// Longest robot name (characters): it names files (`torques_<robot>.svg`), plots and rows.
+pub const MAX_NAME_CHARS: usize = 64;
+/// Largest |value| (rad) a continuous joint may be locked at (159 turns; beyond, the angle's
+/// last digits are lost).
+pub const MAX_CONTINUOUS_LOCK: f64 = 1e3;
+
 /// Default servo stiffness (N·m/rad or N/m) of every joint: see [`ArmSpec::kp`].
 pub const DEFAULT_KP: f64 = 200.0;
 /// Default servo damping (N·m·s/rad or N·s/m) of every joint: see [`ArmSpec::kd`].
@@ -136,8 +142,14 @@ impl Limit {
     }
 }
 
-/// Control period (s).
-pub const DT: Limit = Limit::new(0.0, true, 0.1, false, "s");
+/// Control period (s): 10 µs (a 100 kHz loop) to 0.1 s. Below 10 µs the grasp constraint's
+/// impulse / dt amplifies rounding into the measured wrenches (the default scenario's measured
+/// internal force is 3 kN at dt = 1e-9 s) and nothing physical is gained.
+pub const DT: Limit = Limit::new(1e-5, false, 0.1, false, "s");
+/// Waypoint times (s).
+pub const WAYPOINT_TIME: Limit = Limit::new(-1e6, false, 1e6, false, "s");
+/// Waypoint coordinates (m): a kilometre from the origin is beyond any cell.
+pub const WAYPOINT_POSITION: Limit = Limit::new(-1e3, false, 1e3, false, "m");
 /// Simulated time (s).
 pub const DURATION: Limit = Limit::new(0.0, true, 1e4, false, "s");
 /// Seconds excluded from the grip-wrench figures.
@@ -145,12 +157,14 @@ pub const SETTLE: Limit = Limit::new(0.0, false, f64::INFINITY, false, "s");
 /// Seconds of static hold simulated before the clock starts: 10 s is 100× the default and far
 /// beyond any transient of the grasp constraints.
 pub const PRE_ROLL: Limit = Limit::new(0.0, false, 10.0, false, "s");
-/// Object dimensions (m).
-pub const SIZE: Limit = Limit::new(0.0, true, 100.0, false, "m");
-/// Object mass (kg): 1e6 kg (a thousand tonnes) bounds any payload of arms.
-pub const MASS: Limit = Limit::new(0.0, true, 1e6, false, "kg");
-/// Object density (kg/m³).
-pub const DENSITY: Limit = Limit::new(0.0, true, 1e5, false, "kg/m³");
+/// Object dimensions (m): 1 mm to 100 m.
+pub const SIZE: Limit = Limit::new(1e-3, false, 100.0, false, "m");
+/// Object mass (kg), given or from the density: 1 g to 1e6 kg (a thousand tonnes). Below a gram
+/// the object's inertia is so far below the arms' that the closed chain's constraint solve is
+/// ill-conditioned (1e-320 kg diverged).
+pub const MASS: Limit = Limit::new(1e-3, false, 1e6, false, "kg");
+/// Object density (kg/m³): 1 (lighter than aerogel) to 1e5.
+pub const DENSITY: Limit = Limit::new(1.0, false, 1e5, false, "kg/m³");
 /// Weights of Q_i (Choi–Lee eq. 8).
 pub const WEIGHT: Limit = Limit::new(0.0, true, 1e12, false, "");
 /// Scale of the URDF effort limits.
@@ -247,23 +261,21 @@ impl Waypoints {
             return err("waypoint", "at least one [[waypoint]] is needed");
         }
         for (i, w) in waypoints.iter().enumerate() {
-            if !w.t.is_finite() {
-                return err(
-                    format!("waypoint[{i}].t"),
-                    format!("{} is not finite", Num(w.t)),
-                );
-            }
+            limited(&format!("waypoint[{i}].t"), &WAYPOINT_TIME, "", w.t)?;
             if i > 0 && w.t <= waypoints[i - 1].t {
                 return err(
                     format!("waypoint[{i}].t"),
                     format!(
                         "t = {} s is not after the previous waypoint's {} s",
-                        w.t,
-                        waypoints[i - 1].t
+                        Num(w.t),
+                        Num(waypoints[i - 1].t)
                     ),
                 );
             }
             all_finite(&format!("waypoint[{i}].xyz"), w.position.as_slice())?;
+            for &x in w.position.iter() {
+                limited(&format!("waypoint[{i}].xyz"), &WAYPOINT_POSITION, "", x)?;
+            }
             rigid(
                 &format!("waypoint[{i}].rpy"),
                 &Placement {
@@ -565,19 +577,55 @@ impl ArmBuilder {
         if name.is_empty() {
             return err(key("name"), "must not be empty");
         }
+        if name.chars().count() > MAX_NAME_CHARS || name.chars().any(char::is_control) {
+            return err(
+                key("name"),
+                format!(
+                    "must be at most {MAX_NAME_CHARS} characters and hold no control character \
+                     (it names files, plots and table rows)"
+                ),
+            );
+        }
         let mut locked = Vec::new();
         let model = if self.lock.is_empty() {
             self.model
         } else {
             for (j, v) in &self.lock {
-                if self.model.joint_index(j).is_none() {
+                let Some(index) = self.model.joint_index(j) else {
                     return err(
                         key("lock"),
                         format!("no moving joint `{j}` in `{}`", self.model.name),
                     );
-                }
+                };
                 if !v.is_finite() {
                     return err(key("lock"), format!("`{j}` = {} is not finite", Num(*v)));
+                }
+                let joint = &self.model.joints[index];
+                let (lo, hi) = (joint.limits.lower, joint.limits.upper);
+                let inside = if lo.is_finite() && hi.is_finite() {
+                    // URDF limits are written to a few digits: 1e-9 of slack at the ends.
+                    *v >= lo - 1e-9 && *v <= hi + 1e-9
+                } else {
+                    v.abs() <= MAX_CONTINUOUS_LOCK
+                };
+                if !inside {
+                    return err(
+                        key("lock"),
+                        if lo.is_finite() && hi.is_finite() {
+                            format!(
+                                "`{j}` = {} is outside the joint's range [{}, {}]",
+                                Num(*v),
+                                Num(lo),
+                                Num(hi)
+                            )
+                        } else {
+                            format!(
+                                "`{j}` = {} rad: a continuous joint is locked within \
+                                 ±{MAX_CONTINUOUS_LOCK} rad",
+                                Num(*v)
+                            )
+                        },
+                    );
                 }
                 locked.push((j.clone(), *v));
             }
@@ -1094,6 +1142,19 @@ impl CellBuilder {
         }
 
         let waypoints = Waypoints::new(self.waypoints)?;
+        // Two waypoints less than a tick apart cannot be told apart by the run.
+        for (i, pair) in waypoints.windows(2).enumerate() {
+            if pair[1].t - pair[0].t < dt {
+                return err(
+                    format!("waypoint[{}].t", i + 1),
+                    format!(
+                        "{} s after the previous waypoint, less than one tick (dt = {} s)",
+                        Num(pair[1].t - pair[0].t),
+                        Num(dt)
+                    ),
+                );
+            }
+        }
         let span_t = waypoints.span();
         let duration = match self.duration {
             Some(v) => limited("simulation.duration", &DURATION, "", v)?,
@@ -1182,6 +1243,16 @@ impl CellBuilder {
             ObjectMass::Mass(m) => limited("object.mass", &MASS, "", m)?,
             ObjectMass::Density(d) => limited("object.density", &DENSITY, "", d)?,
         };
-        Object::new(self.shape.clone(), self.mass).or_else(|e| err("object", e.to_string()))
+        let object =
+            Object::new(self.shape.clone(), self.mass).or_else(|e| err("object", e.to_string()))?;
+        if let ObjectMass::Density(_) = self.mass {
+            limited(
+                "object.density",
+                &MASS,
+                "the resulting mass ",
+                object.mass(),
+            )?;
+        }
+        Ok(object)
     }
 }

@@ -27,6 +27,13 @@ pub enum ReadLimitedError {
         /// The size (bytes) when known.
         found: Option<u64>,
     },
+    /// The path names something that is not a regular file (a directory, a FIFO, a device):
+    /// a FIFO would block the reader forever and a device can be endless.
+    #[error("not a regular file ({kind})")]
+    NotAFile {
+        /// What it is instead.
+        kind: &'static str,
+    },
     /// The input is not UTF-8.
     #[error("not UTF-8 (invalid byte at offset {offset})")]
     NotUtf8 {
@@ -35,9 +42,16 @@ pub enum ReadLimitedError {
     },
 }
 
-/// Reads the UTF-8 file `path` of at most `max_bytes` bytes. A regular file whose size is known
-/// to exceed the limit is refused before any byte is read.
+/// Reads the UTF-8 file `path` of at most `max_bytes` bytes. Anything but a regular file (after
+/// symbolic links) is refused before it is opened, and a file whose size exceeds the limit
+/// before any byte is read. (Standard input goes through [`read_stream_limited`].)
 pub fn read_limited(path: &Path, max_bytes: u64) -> Result<String, ReadLimitedError> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(ReadLimitedError::NotAFile {
+            kind: file_kind(&meta.file_type()),
+        });
+    }
     let file = std::fs::File::open(path)?;
     if let Ok(meta) = file.metadata()
         && meta.is_file()
@@ -49,6 +63,27 @@ pub fn read_limited(path: &Path, max_bytes: u64) -> Result<String, ReadLimitedEr
         });
     }
     read_stream_limited(file, max_bytes)
+}
+
+/// What a non-regular file is, for the message.
+fn file_kind(t: &std::fs::FileType) -> &'static str {
+    if t.is_dir() {
+        return "a directory";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO";
+        } else if t.is_char_device() {
+            return "a character device";
+        } else if t.is_block_device() {
+            return "a block device";
+        } else if t.is_socket() {
+            return "a socket";
+        }
+    }
+    "a special file"
 }
 
 /// Reads a UTF-8 stream (standard input, a pipe) of at most `max_bytes` bytes, reading at most
@@ -91,6 +126,16 @@ mod tests {
             other => panic!("{other:?}"),
         }
         std::fs::remove_file(p).unwrap();
+    }
+
+    #[test]
+    fn special_files_are_refused_before_they_are_opened() {
+        for (path, kind) in [("/dev/zero", "a character device"), ("/tmp", "a directory")] {
+            match read_limited(Path::new(path), 100) {
+                Err(ReadLimitedError::NotAFile { kind: k }) => assert_eq!(k, kind),
+                other => panic!("{path}: {other:?}"),
+            }
+        }
     }
 
     #[test]

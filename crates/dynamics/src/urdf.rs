@@ -240,10 +240,12 @@ impl Model {
                 limit,
                 found: found.unwrap_or(limit as u64 + 1),
             }),
-            e @ ReadLimitedError::NotUtf8 { .. } => ModelError::Io {
-                path: path.to_path_buf(),
-                error: std::io::Error::new(std::io::ErrorKind::InvalidData, e.to_string()),
-            },
+            e @ (ReadLimitedError::NotUtf8 { .. } | ReadLimitedError::NotAFile { .. }) => {
+                ModelError::Io {
+                    path: path.to_path_buf(),
+                    error: std::io::Error::new(std::io::ErrorKind::InvalidData, e.to_string()),
+                }
+            }
         })?;
         let dir = match &options.mesh_dir {
             Some(d) => Some(d.as_path()),

@@ -129,7 +129,11 @@ pub enum WorldError {
         tolerance: f64,
     },
     /// Bodies overlap at t = 0 (for instance a base inside another robot).
-    #[error("at t = 0 {a} overlaps {b} by {depth:.3e} m")]
+    #[error("at t = 0 {a} {}", if *depth > 1e-9 {
+        format!("overlaps {b} by {} m", loadshare_numfmt::significant(*depth, 3))
+    } else {
+        format!("touches {b} (they coincide or meet at a face)")
+    })]
     InitialOverlap {
         /// One body.
         a: String,
