@@ -214,7 +214,8 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
             text: reason,
             ..
         }
-        | RunStatus::Diverged { tick, time, reason } => {
+        | RunStatus::Diverged { tick, time, reason }
+        | RunStatus::Interrupted { tick, time, reason } => {
             m.insert(
                 "stop".into(),
                 json!({"tick": tick, "time_s": num("stop.time_s", *time)?, "reason": reason}),

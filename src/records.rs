@@ -36,15 +36,26 @@ pub enum RunStatus {
         /// What the world reported.
         reason: String,
     },
+    /// The run was stopped from outside (SIGINT, SIGTERM) before tick `tick`: every tick before
+    /// it ran and is recorded.
+    Interrupted {
+        /// The first tick not run.
+        tick: usize,
+        /// Time at the start of that tick (s).
+        time: f64,
+        /// What stopped it (`SIGINT`, `SIGTERM`).
+        reason: String,
+    },
 }
 
 impl RunStatus {
-    /// `completed`, `infeasible` or `diverged`.
+    /// `completed`, `infeasible`, `diverged` or `interrupted`.
     pub fn name(&self) -> &'static str {
         match self {
             RunStatus::Completed => "completed",
             RunStatus::Infeasible { .. } => "infeasible",
             RunStatus::Diverged { .. } => "diverged",
+            RunStatus::Interrupted { .. } => "interrupted",
         }
     }
 }

@@ -342,7 +342,8 @@ fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
             text: reason,
             ..
         }
-        | RunStatus::Diverged { tick, time, reason } => {
+        | RunStatus::Diverged { tick, time, reason }
+        | RunStatus::Interrupted { tick, time, reason } => {
             format!(
                 "<span class=\"bad\">{}</span> at tick {tick} (t = {} s): {}",
                 s.status.name(),

@@ -426,6 +426,19 @@ impl<'c> Runner<'c> {
         &self.records
     }
 
+    /// Stops the run before its next tick from outside (a signal, a user's stop): the status
+    /// becomes [`RunStatus::Interrupted`] with `reason`, and everything recorded so far is kept.
+    /// No effect on a run that has already ended.
+    pub fn interrupt(&mut self, reason: impl Into<String>) {
+        if self.status.is_none() {
+            self.status = Some(RunStatus::Interrupted {
+                tick: self.tick,
+                time: self.t0 + self.tick as f64 * self.spec.dt(),
+                reason: reason.into(),
+            });
+        }
+    }
+
     /// One control tick (module docs). Errors only when the solver rejects a problem as
     /// invalid; an infeasible tick or a diverged step ends the run with its [`RunStatus`].
     pub fn tick(&mut self) -> Result<TickOutcome, RunError> {

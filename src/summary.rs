@@ -26,8 +26,9 @@ pub const STATUS: Figure = Figure {
     name: "status",
     unit: "",
     json: &["status", "stop"],
-    meaning: "How the run ended: `completed`, or `infeasible` or `diverged` at the tick named \
-              (`stop`); a stopped run keeps everything recorded up to the stop.",
+    meaning: "How the run ended: `completed`, or `infeasible`, `diverged` or `interrupted` \
+              (SIGINT, SIGTERM) at the tick named (`stop`); a stopped run keeps everything \
+              recorded up to the stop.",
 };
 
 /// Ticks and simulated time.

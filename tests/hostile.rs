@@ -172,8 +172,8 @@ fn size_limits_name_the_limit() {
     let needles = ["big.json", "larger than the limit of 16777216 bytes"];
     expect("states over 16 MiB", &args, 2, &needles);
 
-    // A scenario past 1 MiB is refused by the same reader, naming the file, and so is a
-    // scenario that is an endless device.
+    // A scenario past 1 MiB is refused by the same reader, naming the file; an endless device
+    // is refused before it is opened.
     let big = generated("big_scenario.toml", || {
         format!("#{}\n", " ".repeat(2 << 20))
     });
@@ -187,7 +187,7 @@ fn size_limits_name_the_limit() {
         "scenario from /dev/zero",
         &["run", "/dev/zero"],
         2,
-        &["/dev/zero", "larger than the limit of 1048576 bytes"],
+        &["/dev/zero", "not a regular file (a character device)"],
     );
 
     // More numbers than `dynamics` prints in one document (3 DoF: 54 per state).

@@ -613,3 +613,60 @@ fn a_scenario_that_is_not_a_file_is_refused() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue #13: SIGTERM (and SIGINT) stop a long run at the tick; what was simulated is
+/// summarised and written (status `interrupted`), and the exit status is 128 + the signal.
+#[test]
+fn a_signal_stops_the_run_and_keeps_what_was_simulated() {
+    let dir = temp_dir("signal");
+    std::fs::create_dir_all(&dir).unwrap();
+    // The default scenario held for 60 s: 60,000 ticks, several seconds of wall time.
+    let text = std::fs::read_to_string(root().join("assets/scenarios/two_ur5_lift_turn.toml"))
+        .unwrap()
+        .replace(
+            "../urdf/ur5.urdf",
+            &root().join("assets/urdf/ur5.urdf").display().to_string(),
+        );
+    assert!(text.contains("duration = 2.5 "));
+    let path = dir.join("long.toml");
+    std::fs::write(
+        &path,
+        text.replacen("duration = 2.5 ", "duration = 60.0 ", 1),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    for (signal, code) in [("TERM", 143), ("INT", 130)] {
+        let child = Command::new(env!("CARGO_BIN_EXE_loadshare"))
+            .args(["run", path.to_str().unwrap(), "--json", "--out"])
+            .arg(&out)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Past planning (about 0.3 s here) even on a loaded machine.
+        std::thread::sleep(std::time::Duration::from_millis(2500));
+        let killed = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(code), "SIG{signal}: {err}");
+        assert!(
+            err.contains(&format!("interrupted by SIG{signal}")),
+            "{err}"
+        );
+        let printed: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(printed["status"], "interrupted");
+        let ticks = printed["ticks"].as_u64().unwrap();
+        assert!(ticks > 0 && ticks < 60_000, "{ticks} ticks");
+        assert_eq!(printed["stop"]["tick"].as_u64(), Some(ticks));
+        let written: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(written, printed);
+        assert!(out.join("report.html").exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

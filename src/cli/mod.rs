@@ -125,7 +125,7 @@ enum Command {
 }
 
 /// The end of `loadshare run -h`.
-const RUN_AFTER_HELP: &str = "Examples:\n  loadshare run                                    # the embedded default scenario\n  loadshare run assets/scenarios/two_panda_carry.toml --out out/ --json\n\nExit status: 0 completed, 1 stopped (infeasible tick, diverged) or completed only by bridging\ninfeasible ticks with the pseudo-inverse, 2 bad input.";
+const RUN_AFTER_HELP: &str = "Examples:\n  loadshare run                                    # the embedded default scenario\n  loadshare run assets/scenarios/two_panda_carry.toml --out out/ --json\n\nExit status: 0 completed, 1 stopped (infeasible tick, diverged) or completed only by bridging\ninfeasible ticks with the pseudo-inverse, 2 bad input (nothing run or written), 130 / 143\ninterrupted by SIGINT / SIGTERM (the ticks simulated are summarised and written).";
 
 /// The end of `loadshare run --help`: the examples, then what each summary figure means.
 fn run_long_help() -> String {
@@ -264,6 +264,14 @@ pub enum CliError {
     /// A valid run stopped without an answer (infeasible tick, diverged simulation).
     #[error("{0}")]
     Stopped(String),
+    /// A run stopped by a signal (exit status 128 + `signal`: 130 for SIGINT, 143 for SIGTERM).
+    #[error("{message}")]
+    Interrupted {
+        /// The signal's number.
+        signal: i32,
+        /// What was kept.
+        message: String,
+    },
 }
 
 impl CliError {
@@ -275,6 +283,7 @@ impl CliError {
         match self {
             CliError::Write { .. } | CliError::Infeasible(_) => 1,
             CliError::Stopped(_) | CliError::Output(_) => 1,
+            CliError::Interrupted { signal, .. } => u8::try_from(128 + *signal).unwrap_or(130),
             // A back-end failing on a valid problem is not the user's input at fault.
             CliError::Solver(SolverError::ClarabelFailed { .. })
             | CliError::Solver(SolverError::BackendDisagrees { .. }) => 1,

@@ -4,13 +4,16 @@
 //! Exit status: 0 when the run completed and the plan validated, 1 when it stopped (infeasible
 //! tick, diverged simulation) or completed only through ticks bridged by the pseudo-inverse (the
 //! summary is printed and, with `--out`, everything recorded up to the stop is written), 2 for
-//! bad input (scenario file, URDF, unreachable trajectory; nothing is written).
+//! bad input (scenario file, URDF, unreachable trajectory, an unusable `--out`; nothing is run
+//! or written), 130 / 143 when SIGINT / SIGTERM stopped it (what was simulated is summarised
+//! and written). `--out` is a [`loadshare::result_dir::ResultDir`]: checked before the first
+//! tick, written whole.
 
 use std::io::IsTerminal;
 use std::path::Path;
 
 use loadshare::records::RunStatus;
-use loadshare::run::run as run_config;
+use loadshare::run::{Runner, TickOutcome};
 use loadshare::scenario::CellSpec;
 use loadshare::scenario::{load_default, load_file};
 use loadshare::solver::LoadMethod;
@@ -57,14 +60,29 @@ pub fn run(
         b.set_prefix(config.name().to_string());
         b
     });
-    let output = run_config(&config, |k, n| {
+    // SIGINT / SIGTERM stop the run at the tick: what was simulated is kept, summarised and
+    // written (status `interrupted`, exit 128 + the signal). A second signal exits at once.
+    // Installed before planning, so a signal during it stops the run at tick 0.
+    let signals = Signals::install();
+    let mut runner = Runner::new(&config)?;
+    if let Some(name) = signals.caught() {
+        runner.interrupt(name);
+    }
+    let n = runner.ticks();
+    while runner.tick()? == TickOutcome::Running {
+        let k = runner.ticks_done();
         if let Some(b) = &bar
-            && (k % 50 == 0 || k == n)
+            && k % 50 == 0
         {
             b.set_length(n as u64);
             b.set_position(k as u64);
         }
-    })?;
+        if let Some(name) = signals.caught() {
+            runner.interrupt(name);
+            break;
+        }
+    }
+    let output = runner.finish();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -106,6 +124,59 @@ pub fn run(
         RunStatus::Diverged { tick, time, reason } => Err(CliError::Stopped(format!(
             "the simulation diverged at tick {tick} (t = {time:.3} s): {reason}"
         ))),
+        RunStatus::Interrupted { tick, time, reason } => Err(CliError::Interrupted {
+            signal: signals.number().unwrap_or(signal_hook::consts::SIGINT),
+            message: format!(
+                "interrupted by {reason} before tick {tick} (t = {time:.3} s): the {tick} ticks \
+                 simulated are summarised{}",
+                if out.is_some() { " and written" } else { "" }
+            ),
+        }),
+    }
+}
+
+/// The termination signals a run listens to (SIGINT, SIGTERM): the first stops the run at the
+/// tick, a second (of either) exits at once with 128 + its number.
+struct Signals {
+    caught: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl Signals {
+    fn install() -> Self {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        use std::sync::Arc;
+        use std::sync::atomic::{AtomicBool, AtomicUsize};
+        let caught = Arc::new(AtomicUsize::new(0));
+        let armed = Arc::new(AtomicBool::new(false));
+        for sig in [SIGINT, SIGTERM] {
+            // The shutdown goes first: it fires only once `armed` is set by a first signal.
+            // Registration fails only for forbidden signals, which these are not; a run without
+            // handlers still runs (and dies on the signal, as before).
+            let _ = signal_hook::flag::register_conditional_shutdown(
+                sig,
+                128 + sig,
+                Arc::clone(&armed),
+            );
+            let _ = signal_hook::flag::register(sig, Arc::clone(&armed));
+            let _ = signal_hook::flag::register_usize(sig, Arc::clone(&caught), sig as usize);
+        }
+        Self { caught }
+    }
+
+    /// The first signal's number, once one arrived.
+    fn number(&self) -> Option<i32> {
+        match self.caught.load(std::sync::atomic::Ordering::SeqCst) {
+            0 => None,
+            s => Some(s as i32),
+        }
+    }
+
+    /// The first signal's name, once one arrived.
+    fn caught(&self) -> Option<&'static str> {
+        self.number().map(|s| match s {
+            signal_hook::consts::SIGTERM => "SIGTERM",
+            _ => "SIGINT",
+        })
     }
 }
 
