@@ -44,19 +44,37 @@ fn main() -> ExitCode {
 const MAX_MESSAGE_CHARS: usize = 2000;
 
 /// `message` on one line: control characters (a newline in a quoted name or value) escaped,
-/// cut at [`MAX_MESSAGE_CHARS`] characters.
+/// then cut at [`MAX_MESSAGE_CHARS`] printed characters (the cap counts the escapes: 3,000 NULs
+/// print as 2,000 characters, not 18,000).
 fn one_line(message: &str) -> String {
     let mut out = String::new();
-    for (n, c) in message.chars().enumerate() {
-        if n == MAX_MESSAGE_CHARS {
+    let mut printed = 0;
+    for c in message.chars() {
+        let escaped: Vec<char> = if c.is_control() {
+            c.escape_default().collect()
+        } else {
+            vec![c]
+        };
+        if printed + escaped.len() > MAX_MESSAGE_CHARS {
             out.push_str(" …");
             break;
         }
-        if c.is_control() {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
+        printed += escaped.len();
+        out.extend(escaped);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cap_counts_escaped_characters() {
+        let nuls = "\0".repeat(3000);
+        let line = one_line(&nuls);
+        assert!(line.chars().count() <= MAX_MESSAGE_CHARS + 2, "{}", line.len());
+        assert!(!line.contains('\0') && line.ends_with(" …"));
+        assert_eq!(one_line("a\nb"), "a\\nb");
+    }
 }

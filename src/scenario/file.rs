@@ -241,7 +241,7 @@ pub fn load_str(text: &str, file: &str, urdfs: &UrdfSource) -> Result<CellSpec, 
     let ctx = Ctx { file, text };
     let s: FileScenario = toml::from_str(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
-        let message = e.message().trim().to_string();
+        let message = plain_message(e.message().trim());
         let located = !(span.is_empty() && span.start == 0);
         ScenarioError {
             file: file.to_string(),
@@ -253,6 +253,29 @@ pub fn load_str(text: &str, file: &str, urdfs: &UrdfSource) -> Result<CellSpec, 
         }
     })?;
     build(&ctx, s, urdfs)
+}
+
+/// toml's message with the parser's Rust type names replaced by what a user writes: a
+/// `struct FooSection` is "a table", `untagged enum GainSection` "a number or an array of
+/// numbers (one per joint)".
+fn plain_message(message: &str) -> String {
+    if message.contains("untagged enum GainSection") {
+        return "expected a number or an array of numbers (one per joint)".into();
+    }
+    let mut out = message.to_string();
+    while let Some(i) = out.find("struct ") {
+        let rest = &out[i + "struct ".len()..];
+        let end = rest
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(rest.len());
+        let what = if rest[..end] == *"PoseSection" {
+            "a table like { xyz = [x, y, z], rpy = [r, p, y] }"
+        } else {
+            "a table"
+        };
+        out = format!("{}{}{}", &out[..i], what, &rest[end..]);
+    }
+    out
 }
 
 /// The key toml names in its message ("unknown field `foo`", "missing field `bar`", …).

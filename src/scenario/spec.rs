@@ -261,6 +261,12 @@ impl Waypoints {
             return err("waypoint", "at least one [[waypoint]] is needed");
         }
         for (i, w) in waypoints.iter().enumerate() {
+            if !w.t.is_finite() {
+                return err(
+                    format!("waypoint[{i}].t"),
+                    format!("{} is not finite", Num(w.t)),
+                );
+            }
             limited(&format!("waypoint[{i}].t"), &WAYPOINT_TIME, "", w.t)?;
             if i > 0 && w.t <= waypoints[i - 1].t {
                 return err(
