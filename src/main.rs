@@ -73,7 +73,11 @@ mod tests {
     fn the_cap_counts_escaped_characters() {
         let nuls = "\0".repeat(3000);
         let line = one_line(&nuls);
-        assert!(line.chars().count() <= MAX_MESSAGE_CHARS + 2, "{}", line.len());
+        assert!(
+            line.chars().count() <= MAX_MESSAGE_CHARS + 2,
+            "{}",
+            line.len()
+        );
         assert!(!line.contains('\0') && line.ends_with(" …"));
         assert_eq!(one_line("a\nb"), "a\\nb");
     }

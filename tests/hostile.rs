@@ -190,6 +190,49 @@ fn size_limits_name_the_limit() {
         &["/dev/zero", "not a regular file (a character device)"],
     );
 
+    // Robots: past the limit, refused at once; 500 on a ring set up within the CPU budget (it
+    // took 30 s when the kernel of G was computed at set-up; the ring's geometry overlaps the
+    // object, so the run stops at the t = 0 check, after every set-up stage).
+    let ring = |n: usize| {
+        let mut t = format!(
+            "name = \"ring\"\n[simulation]\nduration = 0.01\n[object]\nshape = \"cylinder\"\n\
+             size = [{r}, 0.05]\nmass = 100.0\n",
+            r = 0.09 * n as f64
+        );
+        let urdf = asset("ur5.urdf");
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            let r = 0.09 * n as f64 + 0.45;
+            t += &format!(
+                "[[robot]]\nname = \"r{i}\"\nurdf = \"{urdf}\"\n\
+                 base = {{ xyz = [{x}, {y}, 0.0], rpy = [0.0, 0.0, {yaw}] }}\n\
+                 grip_frame = \"tool0\"\ngrip = {{ xyz = [{gx}, {gy}, 0.0], rpy = [0.0, 1.5707963, {a}] }}\n",
+                x = r * a.cos(),
+                y = r * a.sin(),
+                yaw = a + std::f64::consts::PI,
+                gx = (r - 0.45) * a.cos(),
+                gy = (r - 0.45) * a.sin(),
+            );
+        }
+        t + "[[waypoint]]\nt = 0.0\nxyz = [0.0, 0.0, 0.4]\n"
+    };
+    let many = generated("ring_1001.toml", || ring(1001));
+    expect(
+        "1001 robots",
+        &["run", &many],
+        2,
+        &["1001 robots: at most 1000 are accepted"],
+    );
+    let ring500 = generated("ring_500.toml", || ring(500));
+    let out = contract::run_limited(&["run", &ring500, "--json"], BUDGET);
+    assert!(
+        matches!(out.code, Some(0..=2)),
+        "ring of 500: {:?} {}",
+        out.code,
+        out.stderr
+    );
+    println!("ring of 500 robots: exit {:?} in {:?}", out.code, out.wall);
+
     // More numbers than `dynamics` prints in one document (3 DoF: 54 per state).
     let many = generated("many_states.json", || {
         let one = r#"{"q":[0,0,0],"qd":[0,0,0],"qdd":[0,0,0]}"#;

@@ -29,6 +29,10 @@ use thiserror::Error;
 /// tick, so 2 GB at the limit.
 pub const MAX_TICKS: usize = 1_000_000;
 
+/// Most robots in a cell: every stage's set-up is near-linear in their number (500 UR5s set up
+/// in about 0.6 s), and a thousand arms is beyond any cell.
+pub const MAX_ROBOTS: usize = 1000;
+
 /// Longest robot name (characters): it names files (`torques_<robot>.svg`), plots and rows.
 pub const MAX_NAME_CHARS: usize = 64;
 /// Largest |value| (rad) a continuous joint may be locked at (159 turns; beyond, the angle's
@@ -1133,6 +1137,15 @@ impl CellBuilder {
 
         if self.arms.is_empty() {
             return err("robot", "at least one [[robot]] is needed");
+        }
+        if self.arms.len() > MAX_ROBOTS {
+            return err(
+                "robot",
+                format!(
+                    "{} robots: at most {MAX_ROBOTS} are accepted",
+                    self.arms.len()
+                ),
+            );
         }
         let mut arms: Vec<ArmSpec> = Vec::with_capacity(self.arms.len());
         for (i, a) in self.arms.into_iter().enumerate() {

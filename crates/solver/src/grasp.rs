@@ -69,7 +69,12 @@ pub struct GraspMatrix {
     g: DMatrix<f64>,
     rank: usize,
     pinv: DMatrix<f64>,
-    kernel: DMatrix<f64>,
+    /// The row space's orthonormal basis (n × rank), from the SVD.
+    row_space: DMatrix<f64>,
+    /// ker G, computed on first use: its basis is n × (n − rank), and the orthogonal
+    /// complement costs O(n³), which a run with hundreds of robots must not pay at set-up
+    /// (the projectors need only G and G⁺).
+    kernel: std::sync::OnceLock<DMatrix<f64>>,
     left_kernel: DMatrix<f64>,
 }
 
@@ -133,10 +138,6 @@ impl GraspMatrix {
         }
         let row_space = r.columns(0, rank).into_owned(); // n × rank, orthonormal
         let col_space = l.columns(0, rank).into_owned(); // 6 × rank
-        let kernel = Subspace::span(&row_space, 0.5)
-            .orthogonal_complement()
-            .basis()
-            .clone();
         let left_kernel = Subspace::span(&col_space, 0.5)
             .orthogonal_complement()
             .basis()
@@ -147,7 +148,8 @@ impl GraspMatrix {
             g,
             rank,
             pinv,
-            kernel,
+            row_space,
+            kernel: std::sync::OnceLock::new(),
             left_kernel,
         })
     }
@@ -180,8 +182,14 @@ impl GraspMatrix {
 
     /// Orthonormal basis of ker G (n × (n − rank)): the internal forces of Mercorelli
     /// (Definition 2 and section 3), stacked grip wrenches with zero resultant.
+    /// Computed on the first call (O(n³) in the stacked dimension n; nothing else needs it).
     pub fn kernel_basis(&self) -> &DMatrix<f64> {
-        &self.kernel
+        self.kernel.get_or_init(|| {
+            Subspace::span(&self.row_space, 0.5)
+                .orthogonal_complement()
+                .basis()
+                .clone()
+        })
     }
 
     /// Orthonormal basis of ker Gᵀ (6 × (6 − rank)): object twists that move no contact.
@@ -191,7 +199,8 @@ impl GraspMatrix {
 
     /// Mercorelli Definition 2: graspable iff ker G ≠ 0 (internal forces exist).
     pub fn graspable(&self) -> bool {
-        self.kernel.ncols() > 0
+        // dim ker G = n − rank: no basis needed.
+        self.g.ncols() > self.rank
     }
 
     /// Mercorelli Definition 1: indeterminate iff ker Gᵀ ≠ 0.
