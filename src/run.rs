@@ -83,10 +83,54 @@ pub enum RunError {
     /// The internal-force projectors of the grasp could not be built or applied.
     #[error("internal-force projector")]
     Grasp(#[from] GraspError),
+    /// The plan and the records of the whole run do not fit in the memory this process can
+    /// get (checked before planning, so a run that cannot fit says so before it starts).
+    #[error(
+        "the run needs about {} MB for its plan and records ({ticks} ticks × {bytes_per_tick} \
+         bytes) and this process cannot get that much memory: shorten the run (duration, \
+         --max-ticks) or give it more memory",
+        bytes.div_ceil(1_000_000)
+    )]
+    TooLarge {
+        /// Bytes needed.
+        bytes: usize,
+        /// Ticks of the run.
+        ticks: usize,
+        /// Bytes per tick (plan + records).
+        bytes_per_tick: usize,
+    },
 }
 
-/// Ticks whose records are reserved up front (longer runs grow them as they go).
-const RESERVED_TICKS: usize = 100_000;
+/// Bytes of plan and records per tick of `spec` (what [`Plan`] and [`Records`] hold).
+fn bytes_per_tick(spec: &CellSpec) -> usize {
+    use std::mem::size_of;
+    let arms: usize = spec
+        .arms()
+        .iter()
+        .map(|a| {
+            // Plan: q, q̇, q̈; records: eight joint series; one grasp row.
+            (3 + 8) * a.dof() * size_of::<f64>() + size_of::<GraspTick>()
+        })
+        .sum();
+    size_of::<ObjectSample>() + size_of::<ObjectTick>() + size_of::<TickInfo>() + arms
+}
+
+/// Whether `bytes` can be had now: a probe allocation, released at once (under an address-space
+/// limit or without the memory, the allocator refuses it instead of aborting the run later).
+fn check_memory(spec: &CellSpec) -> Result<(), RunError> {
+    let ticks = spec.ticks() + 1;
+    let per = bytes_per_tick(spec);
+    let bytes = ticks.saturating_mul(per);
+    // Twice: the records are written out (CSV rows, plots) while they are still held.
+    let mut probe: Vec<u8> = Vec::new();
+    probe
+        .try_reserve_exact(bytes.saturating_mul(2))
+        .map_err(|_| RunError::TooLarge {
+            bytes,
+            ticks,
+            bytes_per_tick: per,
+        })
+}
 
 /// Angle (rad) of `a`ᵀ `b`.
 fn rotation_angle(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
@@ -256,6 +300,7 @@ impl<'c> Runner<'c> {
     pub fn new(spec: &'c CellSpec) -> Result<Self, RunError> {
         let ticks = spec.ticks();
         let (dt, g, l) = (spec.dt(), *spec.gravity(), spec.arms().len());
+        check_memory(spec)?;
         let plan_start = Instant::now();
         let plan = Plan::new(spec)?;
         let plan_time = plan_start.elapsed().as_secs_f64();
@@ -344,7 +389,9 @@ impl<'c> Runner<'c> {
         let s0 = plan.sample(0);
         world.set_object_velocity(&s0.velocity, &s0.angular_velocity);
 
-        let reserved = ticks.min(RESERVED_TICKS);
+        // Every tick's room up front (checked by `check_memory`): no reallocation, whose peak
+        // would be twice a series, in the middle of a run.
+        let reserved = ticks;
         let records = Records {
             dt,
             robots: spec.arms().iter().map(|a| a.name().to_string()).collect(),

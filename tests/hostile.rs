@@ -36,6 +36,10 @@ fn hostile(name: &str) -> String {
         .into_owned()
 }
 
+fn root_path(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
 fn asset(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("assets/urdf")
@@ -232,6 +236,21 @@ fn size_limits_name_the_limit() {
         out.stderr
     );
     println!("ring of 500 robots: exit {:?} in {:?}", out.code, out.wall);
+
+    // The longest accepted run (1,000,000 ticks: about 2 GB of plan and records) under this
+    // test's 512 MiB address space says so before it starts, instead of aborting mid-run.
+    let million = generated("million_ticks.toml", || {
+        std::fs::read_to_string(root_path("assets/scenarios/two_ur5_lift_turn.toml"))
+            .unwrap()
+            .replace("../urdf/ur5.urdf", &asset("ur5.urdf"))
+            .replacen("duration = 2.5 ", "duration = 1000.0 ", 1)
+    });
+    expect(
+        "a million ticks in 512 MiB",
+        &["run", &million, "--json"],
+        2,
+        &["1000001 ticks", "cannot get that much memory"],
+    );
 
     // More numbers than `dynamics` prints in one document (3 DoF: 54 per state).
     let many = generated("many_states.json", || {
