@@ -489,3 +489,154 @@ fn one_case(
     };
     (kind_index, r)
 }
+
+/// The scenario a case of [`places_robot_counts_and_destinations_keep_the_contract`] runs.
+fn place_scenario(k: u64, rng: &mut StdRng, dir: &Path) -> String {
+    let default = std::fs::read_to_string(root().join("assets/scenarios/two_ur5_lift_turn.toml"))
+        .unwrap()
+        .replace(
+            "../urdf/ur5.urdf",
+            &root().join("assets/urdf/ur5.urdf").display().to_string(),
+        );
+    match rng.random_range(0..6) {
+        // Special files in the scenario's place.
+        0 => ["/dev/zero", "/dev/urandom", "/dev/null", "/tmp"][rng.random_range(0..4)].into(),
+        1 => {
+            let fifo = dir.join(format!("fifo-{k}.toml"));
+            let _ = std::fs::remove_file(&fifo);
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            assert!(made.is_ok_and(|s| s.success()));
+            fifo.to_string_lossy().into_owned()
+        }
+        // Robot counts: the default's first robot repeated, renamed, 0 to 1001 times.
+        2 | 3 => {
+            let start = default.find("[[robot]]").unwrap();
+            let end = default[start + 9..].find("[[robot]]").unwrap() + start + 9;
+            let block = &default[start..end];
+            let n = [0usize, 1, 3, 12, 1001][rng.random_range(0..5)];
+            let copies: String = (0..n)
+                .map(|i| block.replacen("name = \"left\"", &format!("name = \"extra{i}\""), 1))
+                .collect();
+            let text = format!("{}{copies}{}", &default[..start], &default[start..]);
+            let path = dir.join(format!("robots-{k}.toml"));
+            std::fs::write(&path, text).unwrap();
+            path.to_string_lossy().into_owned()
+        }
+        // A shipped scenario, mutated.
+        _ => {
+            let text = mutate(default.as_bytes(), false, rng);
+            let path = dir.join(format!("mutated-{k}.toml"));
+            std::fs::write(&path, text).unwrap();
+            path.to_string_lossy().into_owned()
+        }
+    }
+}
+
+/// `--out` destinations a hostile or careless user gives, and what each must look like after
+/// the run: (the path, whether a result may be there afterwards).
+fn place_destination(k: u64, rng: &mut StdRng, dir: &Path) -> Option<PathBuf> {
+    let d = dir.join(format!("out-{k}"));
+    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_file(&d);
+    match rng.random_range(0..7) {
+        0 => None,
+        1 => Some(d),
+        2 => {
+            std::fs::write(&d, "a file").unwrap();
+            Some(d)
+        }
+        3 => Some(["/dev/full", "/proc/loadshare-out", "/dev/null"][rng.random_range(0..3)].into()),
+        4 => {
+            std::fs::create_dir_all(&d).unwrap();
+            std::fs::write(d.join("notes.txt"), "mine").unwrap();
+            Some(d)
+        }
+        _ => {
+            // A previous result, with a stale plot.
+            std::fs::create_dir_all(&d).unwrap();
+            std::fs::write(d.join("summary.json"), "{}").unwrap();
+            std::fs::write(d.join("torques_stale.svg"), "<svg/>").unwrap();
+            Some(d)
+        }
+    }
+}
+
+/// Issue #13's classes: scenario paths that are special files, robot counts up to past the
+/// limit, and `--out` faults. Every case keeps the contract; a user's file is never touched;
+/// no staging directory is left behind; a destination holds either one whole result or what it
+/// held before.
+#[test]
+fn places_robot_counts_and_destinations_keep_the_contract() {
+    let cases = env_or("LOADSHARE_MUTATION_CASES", 5000) / 25;
+    let seed = env_or("LOADSHARE_MUTATION_SEED", 1);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("mutation-places");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let t0 = std::time::Instant::now();
+    let mut counts = [0usize; 3];
+    for k in 0..cases {
+        let mut rng = StdRng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9) ^ (k + 1_000_000));
+        let scenario = place_scenario(k, &mut rng, &dir);
+        let out = place_destination(k, &mut rng, &dir);
+        let mut args = vec![
+            "run".to_string(),
+            scenario.clone(),
+            "--json".into(),
+            "--max-ticks".into(),
+            "40".into(),
+        ];
+        if let Some(o) = &out {
+            args.push("--out".into());
+            args.push(o.to_string_lossy().into_owned());
+        }
+        let before = out
+            .as_ref()
+            .map(|o| std::fs::read_dir(o).map(|r| r.count()).ok());
+        let o = contract::run_limited(&args, BUDGET);
+        if let Err(why) = contract::check("run", &o) {
+            panic!("case {k} ({args:?}): {why}");
+        }
+        let code = o.code.unwrap_or(2) as usize;
+        counts[code.min(2)] += 1;
+        if let Some(o_path) = &out {
+            if o_path.starts_with(&dir) {
+                let user_file = o_path.join("notes.txt");
+                if let Some(Some(n)) = before
+                    && user_file.exists()
+                {
+                    assert_eq!(
+                        std::fs::read_dir(o_path).unwrap().count(),
+                        n,
+                        "case {k}: a user's directory changed"
+                    );
+                }
+                if o_path.is_dir() && o_path.join("report.html").exists() {
+                    assert!(
+                        !o_path.join("torques_stale.svg").exists(),
+                        "case {k}: a stale plot survived a new result"
+                    );
+                }
+                if o_path.is_file() {
+                    assert_eq!(std::fs::read_to_string(o_path).unwrap(), "a file");
+                }
+            }
+        }
+        let staging: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".partial-"))
+            .collect();
+        assert!(
+            staging.is_empty(),
+            "case {k}: staging left behind: {staging:?}"
+        );
+    }
+    println!(
+        "{cases} place cases in {:?}: exit 0: {}, exit 1: {}, exit 2: {}",
+        t0.elapsed(),
+        counts[0],
+        counts[1],
+        counts[2]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
