@@ -598,8 +598,10 @@ fn places_robot_counts_and_destinations_keep_the_contract() {
         }
         let code = o.code.unwrap_or(2) as usize;
         counts[code.min(2)] += 1;
-        if let Some(o_path) = &out {
-            if o_path.starts_with(&dir) {
+        if let Some(o_path) = &out
+            && o_path.starts_with(&dir)
+        {
+            {
                 let user_file = o_path.join("notes.txt");
                 if let Some(Some(n)) = before
                     && user_file.exists()
