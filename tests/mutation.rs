@@ -601,26 +601,24 @@ fn places_robot_counts_and_destinations_keep_the_contract() {
         if let Some(o_path) = &out
             && o_path.starts_with(&dir)
         {
+            let user_file = o_path.join("notes.txt");
+            if let Some(Some(n)) = before
+                && user_file.exists()
             {
-                let user_file = o_path.join("notes.txt");
-                if let Some(Some(n)) = before
-                    && user_file.exists()
-                {
-                    assert_eq!(
-                        std::fs::read_dir(o_path).unwrap().count(),
-                        n,
-                        "case {k}: a user's directory changed"
-                    );
-                }
-                if o_path.is_dir() && o_path.join("report.html").exists() {
-                    assert!(
-                        !o_path.join("torques_stale.svg").exists(),
-                        "case {k}: a stale plot survived a new result"
-                    );
-                }
-                if o_path.is_file() {
-                    assert_eq!(std::fs::read_to_string(o_path).unwrap(), "a file");
-                }
+                assert_eq!(
+                    std::fs::read_dir(o_path).unwrap().count(),
+                    n,
+                    "case {k}: a user's directory changed"
+                );
+            }
+            if o_path.is_dir() && o_path.join("report.html").exists() {
+                assert!(
+                    !o_path.join("torques_stale.svg").exists(),
+                    "case {k}: a stale plot survived a new result"
+                );
+            }
+            if o_path.is_file() {
+                assert_eq!(std::fs::read_to_string(o_path).unwrap(), "a file");
             }
         }
         let staging: Vec<_> = std::fs::read_dir(&dir)
