@@ -283,6 +283,9 @@ pub struct Runner<'c> {
     kd: Vec<Vec<f64>>,
     measured: Vec<Vector6<f64>>,
     loop_time: f64,
+    /// Every arm's joint state when the clock started (after the pre-roll).
+    start_q: Vec<Vec<f64>>,
+    start_qd: Vec<Vec<f64>>,
 }
 
 /// Whether a run goes on after a tick.
@@ -350,6 +353,8 @@ impl<'c> Runner<'c> {
                 stabilization_iterations: spec.stabilization_iterations(),
                 // Speculative contacts for what can close the gap within one step at 2 m/s.
                 prediction_distance: loadshare_world::PREDICTION_SPEED * dt,
+                // Estimated after the run from the recorded states (`finish`), off the tick.
+                arm_dynamics_estimate: false,
                 gravity: g,
                 ground: spec.ground(),
                 ..WorldSettings::default()
@@ -443,8 +448,14 @@ impl<'c> Runner<'c> {
             kd: zeros(),
             measured: vec![Vector6::zeros(); l],
             loop_time: 0.0,
+            start_q: zeros(),
+            start_qd: zeros(),
         };
         runner.pre_roll()?;
+        for (i, &h) in runner.world_robots.iter().enumerate() {
+            runner.start_q[i].copy_from_slice(runner.world.joint_positions(h));
+            runner.start_qd[i].copy_from_slice(runner.world.joint_velocities(h));
+        }
         Ok(runner)
     }
 
@@ -710,6 +721,42 @@ impl<'c> Runner<'c> {
         Ok(())
     }
 
+    /// [`Runner::finish`]'s arm-dynamics estimate: tick `k` of arm `i` steps from the state
+    /// recorded at tick `k − 1` (at tick 0, the state the clock started from) with the torques
+    /// recorded at tick `k`.
+    fn estimate_grip_wrenches_from_dynamics(&mut self) {
+        let (dt, g) = (self.spec.dt(), *self.spec.gravity());
+        let records = &mut self.records;
+        let l = records.robots.len();
+        for (i, arm) in self.spec.arms().iter().enumerate() {
+            let n = arm.dof();
+            let mut estimator = loadshare_world::ArmDynamicsEstimator::new(arm.model());
+            let series = &records.arms[i];
+            for k in 0..records.ticks.len() {
+                let (q_prev, qd_prev) = if k == 0 {
+                    (&self.start_q[i][..], &self.start_qd[i][..])
+                } else {
+                    (
+                        &series.q[(k - 1) * n..k * n],
+                        &series.qd[(k - 1) * n..k * n],
+                    )
+                };
+                let step = loadshare_world::ArmStep {
+                    q_prev,
+                    qd_prev,
+                    qd: &series.qd[k * n..(k + 1) * n],
+                    tau_applied: &series.tau[k * n..(k + 1) * n],
+                };
+                let w = estimator
+                    .estimate(arm.model(), arm.grip_frame(), arm.base(), &g, dt, &step)
+                    .ok()
+                    .flatten()
+                    .unwrap_or_else(|| Vector6::from_element(f64::NAN));
+                records.grasps[k * l + i].measured_dynamics = w;
+            }
+        }
+    }
+
     fn record(
         &mut self,
         k: usize,
@@ -756,7 +803,8 @@ impl<'c> Runner<'c> {
                 alpha: self.dist.alpha[i],
                 planned: self.dist.grip[i],
                 measured: gm.wrench_joint,
-                measured_dynamics: gm.wrench_dynamics,
+                // Filled in by `finish` from the recorded states.
+                measured_dynamics: Vector6::zeros(),
                 closure_distance: gm.closure_distance,
                 closure_angle: gm.closure_angle,
             });
@@ -802,9 +850,13 @@ impl<'c> Runner<'c> {
         Ok(())
     }
 
-    /// Ends the run: how it ended and everything recorded.
+    /// Ends the run: how it ended and everything recorded. The arm-dynamics estimate of every
+    /// grip wrench is computed here, from the recorded joint states and torques (the same
+    /// computation as the world's per-step estimate, `loadshare_world::ArmDynamicsEstimator`,
+    /// kept off the tick); NaN where `J Jᵀ` is singular.
     pub fn finish(mut self) -> RunOutput {
         self.records.wall_time = self.loop_time;
+        self.estimate_grip_wrenches_from_dynamics();
         RunOutput {
             status: self.status.unwrap_or(RunStatus::Completed),
             records: self.records,

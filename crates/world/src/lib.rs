@@ -18,12 +18,13 @@
 //! `rigid_body` and `collider` (Rapier bodies and colliders from inertias and shapes), `mesh`
 //! (STL vertices), `grasp` (the fixed grasp joints), `filter` (the collider pairs that
 //! may meet, as collision groups decided at build time), `world` (the [`World`] and its accessors),
-//! `step` (actuation and the tick's stages), `sensing` (measurements), `measurement` (what is
+//! `step` (actuation and the tick's stages), `sensing` (measurements), `dynamics_estimate` (the arm-dynamics grip-wrench estimate), `measurement` (what is
 //! reported), `error`, and `convert`: the one place where glam meets nalgebra.
 
 mod builder;
 mod collider;
 mod convert;
+mod dynamics_estimate;
 mod error;
 mod filter;
 mod grasp;
@@ -39,6 +40,7 @@ mod step;
 mod world;
 
 pub use builder::WorldBuilder;
+pub use dynamics_estimate::{ArmDynamicsEstimator, ArmStep};
 pub use error::WorldError;
 pub use measurement::{Body, Contact, GraspMeasurement, ObjectMeasurement};
 pub use object::{Object, ObjectMass};

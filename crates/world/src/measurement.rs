@@ -49,9 +49,10 @@ pub struct GraspMeasurement {
     pub wrench_joint: Vector6<f64>,
     /// The same wrench from the arm's own dynamics: `J_iᵀ F_i = τ_applied − (D q̈ + H + G)`
     /// (Choi–Lee eq. 1) with `q̈ = (q̇⁺ − q̇⁻)/dt` from the simulated velocities, solved in least
-    /// squares (`F = (J Jᵀ)⁻¹ J b`) for redundant arms. NaN where `J Jᵀ` is exactly singular
-    /// (at a kinematic singularity the torques do not determine the wrench).
-    pub wrench_dynamics: Vector6<f64>,
+    /// squares (`F = (J Jᵀ)⁻¹ J b`) for redundant arms. `None` where `J Jᵀ` is exactly
+    /// singular (at a kinematic singularity the torques do not determine the wrench) or when
+    /// [`crate::WorldSettings::arm_dynamics_estimate`] is off.
+    pub wrench_dynamics: Option<Vector6<f64>>,
     /// Distance between the grip frame origin on the link and its grasp point on the object (m).
     pub closure_distance: f64,
     /// Angle between the two frames (rad).
@@ -63,7 +64,7 @@ impl GraspMeasurement {
     pub(crate) fn zero() -> Self {
         Self {
             wrench_joint: Vector6::zeros(),
-            wrench_dynamics: Vector6::zeros(),
+            wrench_dynamics: None,
             closure_distance: 0.0,
             closure_angle: 0.0,
         }

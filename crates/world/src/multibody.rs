@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use loadshare_dynamics::{Data, JointType, Model, Placement, forward_kinematics};
-use nalgebra::{DVector, Vector3};
+use nalgebra::Vector3;
 use rapier3d_f64::dynamics::{Multibody, MultibodyLink};
 use rapier3d_f64::prelude::{
     ColliderHandle, ColliderSet, GenericJointBuilder, JointAxesMask, MultibodyIndex,
@@ -19,6 +19,7 @@ use rapier3d_f64::prelude::{
 
 use crate::collider::shape_collider;
 use crate::convert::pose_to_glam;
+use crate::dynamics_estimate::ArmDynamicsEstimator;
 use crate::error::WorldError;
 use crate::measurement::Body;
 use crate::rigid_body::{dynamic_body, fixed_body};
@@ -32,7 +33,8 @@ const DEFAULT_SPEED_LIMIT: f64 = 100.0;
 pub(crate) struct SimRobot {
     pub(crate) name: String,
     pub(crate) model: Arc<Model>,
-    pub(crate) data: Data,
+    /// Buffers of the arm-dynamics grip-wrench estimate.
+    pub(crate) estimator: ArmDynamicsEstimator,
     /// World ← base placement.
     pub(crate) world_from_base: Placement,
     /// Rapier body of each model joint (joint frame = body frame).
@@ -62,8 +64,6 @@ pub(crate) struct SimRobot {
     pub(crate) tau_servo: Vec<f64>,
     pub(crate) tau_applied: Vec<f64>,
     // Buffers of the arm-dynamics wrench estimate.
-    pub(crate) qdd_buf: Vec<f64>,
-    pub(crate) rhs_buf: DVector<f64>,
 }
 
 /// Robot `name`'s model `model` is unusable for Rapier when a joint's whole subtree has no mass
@@ -238,7 +238,7 @@ impl SimRobot {
             .collect();
         Ok(SimRobot {
             name,
-            data,
+            estimator: ArmDynamicsEstimator::new(&model),
             world_from_base: base,
             bodies: handles,
             base_body,
@@ -258,8 +258,6 @@ impl SimRobot {
             qd_prev: vec![0.0; n],
             tau_servo: vec![0.0; n],
             tau_applied: vec![0.0; n],
-            qdd_buf: vec![0.0; n],
-            rhs_buf: DVector::zeros(n),
             model,
         })
     }

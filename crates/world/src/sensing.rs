@@ -10,13 +10,15 @@
 //!   part of `q₁⁻¹ q₂`: their Jacobian is Rapier's `diff_conj1_2_tr(q₁, q₂)` (≈ ½ R₁ when the
 //!   grasp is closed, hence "twice the moment"), so `m = −B λ_ang / h` with that exact `B`
 //!   (signed like `q₁·q₂`). The moment is about the object-side frame, the grasp point.
-//! * **From the arm's dynamics**: `J_iᵀ F_i = τ_applied − rnea(q⁻, q̇⁻, (q̇⁺ − q̇⁻)/dt)`
-//!   (Choi–Lee eq. 1), solved as `(J Jᵀ) F = J b`.
+//! * **From the arm's dynamics** (`dynamics_estimate`, when
+//!   [`crate::WorldSettings::arm_dynamics_estimate`] is on): `J_iᵀ F_i = τ_applied −
+//!   rnea(q⁻, q̇⁻, (q̇⁺ − q̇⁻)/dt)` (Choi–Lee eq. 1), solved as `(J Jᵀ) F = J b`.
 
-use loadshare_dynamics::{Placement, ReferenceFrame, frame_jacobian, jacobian_gram, log3, rnea};
+use loadshare_dynamics::{Placement, log3};
 use nalgebra::{Vector3, Vector6};
 
 use crate::convert::{angular_constraint_basis, from_glam, pose_from_glam, quaternion_from_glam};
+use crate::dynamics_estimate::ArmStep;
 use crate::error::WorldError;
 use crate::measurement::{Body, Contact, GraspMeasurement, ObjectMeasurement};
 use crate::world::World;
@@ -163,59 +165,35 @@ impl World {
         Ok(())
     }
 
-    /// `F` from `J ᵀ F = τ_applied − rnea(q⁻, q̇⁻, (q̇⁺ − q̇⁻)/dt)`, world axes (module docs);
-    /// NaN where `J Jᵀ` is exactly singular.
-    fn dynamics_wrench(&mut self, g: usize) -> Result<Vector6<f64>, WorldError> {
-        let dt = self.settings.dt;
-        let gravity = self.settings.gravity;
+    /// Grasp `g`'s grip wrench from its arm's dynamics over the step (`dynamics_estimate`), or
+    /// `None` when the setting is off or `J Jᵀ` is singular.
+    fn dynamics_wrench(&mut self, g: usize) -> Result<Option<Vector6<f64>>, WorldError> {
+        if !self.settings.arm_dynamics_estimate {
+            return Ok(None);
+        }
+        let (dt, gravity) = (self.settings.dt, self.settings.gravity);
         let (ri, frame) = (self.grasps[g].robot, self.grasps[g].frame);
         let robot = &mut self.robots[ri.0];
-        let n = robot.model.nv();
-        let g_base = robot.world_from_base.rotation.transpose() * gravity;
-        for i in 0..n {
-            robot.qdd_buf[i] = (robot.qd[i] - robot.qd_prev[i]) / dt;
-        }
-        let id = rnea(
-            &robot.model,
-            &mut robot.data,
-            &robot.q_prev,
-            &robot.qd_prev,
-            &robot.qdd_buf,
-            &g_base,
-            &[],
-        )
-        .map_err(|e| WorldError::Dynamics {
-            robot: robot.name.clone(),
-            what: e.to_string(),
-        })?;
-        for i in 0..n {
-            robot.rhs_buf[i] = robot.tau_applied[i] - id[i];
-        }
-        let b = &robot.rhs_buf;
-        let j = frame_jacobian(
-            &robot.model,
-            &mut robot.data,
-            &robot.q_prev,
-            frame,
-            None,
-            ReferenceFrame::LocalWorldAligned,
-        )
-        .map_err(|e| WorldError::Dynamics {
-            robot: robot.name.clone(),
-            what: e.to_string(),
-        })?;
-        // Jᵀ F = b in least squares: (J Jᵀ) F = J b (J is 6 × n, full row rank away from
-        // singularities).
-        let jjt = jacobian_gram(j, None);
-        let jb = Vector6::from_fn(|r, _| j.row(r).dot(&b.transpose()));
-        let f = jjt
-            .lu()
-            .solve(&jb)
-            .unwrap_or_else(|| Vector6::from_element(f64::NAN));
-        let rb = robot.world_from_base.rotation;
-        let fl = rb * f.fixed_rows::<3>(0);
-        let fm = rb * f.fixed_rows::<3>(3);
-        Ok(Vector6::new(fl.x, fl.y, fl.z, fm.x, fm.y, fm.z))
+        let step = ArmStep {
+            q_prev: &robot.q_prev,
+            qd_prev: &robot.qd_prev,
+            qd: &robot.qd,
+            tau_applied: &robot.tau_applied,
+        };
+        robot
+            .estimator
+            .estimate(
+                &robot.model,
+                frame,
+                &robot.world_from_base,
+                &gravity,
+                dt,
+                &step,
+            )
+            .map_err(|e| WorldError::Dynamics {
+                robot: robot.name.clone(),
+                what: e.to_string(),
+            })
     }
 
     /// The object's state after the step is finite.

@@ -41,6 +41,11 @@ pub struct WorldSettings {
     pub overspeed_factor: f64,
     /// Tolerance (m and rad) of the t = 0 grasp-closure check. Default 1e-6.
     pub closure_tolerance: f64,
+    /// Whether each step also estimates every grip wrench from its arm's dynamics
+    /// ([`crate::GraspMeasurement::wrench_dynamics`]; about 1 µs per arm). A caller that keeps
+    /// the joint states can compute it later with [`crate::ArmDynamicsEstimator`] instead, off
+    /// the hot path (`loadshare run` does). Default true.
+    pub arm_dynamics_estimate: bool,
 }
 
 /// The speed (m/s) [`WorldSettings::prediction_distance`] is sized for: at the default 1 ms step,
@@ -67,6 +72,7 @@ impl Default for WorldSettings {
             grasp_tolerance: 0.01,
             overspeed_factor: 2.0,
             closure_tolerance: 1e-6,
+            arm_dynamics_estimate: true,
         }
     }
 }

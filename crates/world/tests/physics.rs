@@ -353,7 +353,7 @@ fn hanging_object_reads_its_weight_and_moment() {
         )
     };
     let (jf, jm) = rel(&m.wrench_joint);
-    let (df, dm) = rel(&m.wrench_dynamics);
+    let (df, dm) = rel(&m.wrench_dynamics.expect("estimated every step by default"));
     // At rest both estimates are the static wrench up to the solver's residual (1e-6, the issue).
     assert!(
         jf < 1e-6 && jm < 1e-6,
