@@ -163,7 +163,9 @@ pub const REALTIME_FACTOR: Figure = Figure {
     name: "real-time factor",
     unit: "ratio",
     json: &["realtime_factor"],
-    meaning: "Simulated time / wall time of the simulation loop (planning excluded).",
+    meaning: "Simulated time / wall time of the simulation loop (planning, the pre-roll and \
+              the arm-dynamics grip-wrench estimate, computed after the loop from the recorded \
+              states, excluded).",
 };
 
 /// Speed of the solver.
