@@ -17,7 +17,7 @@
 //! `--n` × DoF at most [`guard::MAX_BENCH_ENTRIES`], `--reps` at most [`guard::MAX_BENCH_REPS`].
 
 use std::hint::black_box;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use loadshare_dynamics::{
@@ -238,12 +238,13 @@ pub fn measure(
 /// Runs `bench`.
 pub fn run(
     urdf: Option<&Path>,
+    package_dirs: &[PathBuf],
     frame: Option<&str>,
     opts: &BenchOptions,
     lock: &[String],
     json: bool,
 ) -> Result<(), CliError> {
-    let model = robot::load(urdf, lock)?;
+    let model = robot::load(urdf, package_dirs, lock)?;
     let frame_id = robot::frame(&model, urdf, frame)?;
     let res = measure(&model, frame_id, opts)?;
     let mut med = Map::new();

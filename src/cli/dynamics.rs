@@ -12,7 +12,7 @@
 //! [`guard::MAX_DYNAMICS_NUMBERS`] printed numbers; every printed number is finite (the
 //! document is built one state at a time, each result checked before it is appended).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use loadshare_dynamics::{
     Data, FrameId, Model, ReferenceFrame, crba, frame_jacobian, frame_jdot_qd, frame_placement,
@@ -124,13 +124,14 @@ fn state_json(
 /// Runs `dynamics`.
 pub fn run(
     urdf: Option<&Path>,
+    package_dirs: &[PathBuf],
     frame: Option<&str>,
     states: &Path,
     g: [f64; 3],
     lock: &[String],
     max_dof: usize,
 ) -> Result<(), CliError> {
-    let model = robot::load(urdf, lock)?;
+    let model = robot::load(urdf, package_dirs, lock)?;
     guard::check_limit(
         || format!("robot {:?}: degrees of freedom", model.name),
         model.nv(),

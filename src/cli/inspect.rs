@@ -1,6 +1,6 @@
 //! `loadshare inspect`: a quick sanity check of a robot file.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use loadshare_dynamics::{Axis, FrameKind, JointType, Model};
 use serde_json::{Value, json};
@@ -181,8 +181,8 @@ pub fn text(model: &Model) -> String {
 }
 
 /// Runs `inspect`.
-pub fn run(urdf: Option<&Path>, json: bool) -> Result<(), CliError> {
-    let model = robot::load(urdf, &[])?;
+pub fn run(urdf: Option<&Path>, package_dirs: &[PathBuf], json: bool) -> Result<(), CliError> {
+    let model = robot::load(urdf, package_dirs, &[])?;
     let doc = report(&model);
     // The text report prints the same numbers (an infinite limit as `inf`).
     guard::check_output(&doc, "", &NULLABLE)?;

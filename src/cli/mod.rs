@@ -52,6 +52,10 @@ enum Command {
         /// URDF file (default: the embedded UR5-class arm).
         #[arg(long)]
         urdf: Option<PathBuf>,
+        /// A directory `package://` mesh URIs are looked for in (repeatable; before
+        /// ROS_PACKAGE_PATH, AMENT_PREFIX_PATH, CMAKE_PREFIX_PATH and the URDF's ancestors).
+        #[arg(long = "package-dir")]
+        package_dir: Vec<PathBuf>,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
@@ -64,6 +68,10 @@ enum Command {
         /// URDF file (default: the embedded UR5-class arm).
         #[arg(long)]
         urdf: Option<PathBuf>,
+        /// A directory `package://` mesh URIs are looked for in (repeatable; before
+        /// ROS_PACKAGE_PATH, AMENT_PREFIX_PATH, CMAKE_PREFIX_PATH and the URDF's ancestors).
+        #[arg(long = "package-dir")]
+        package_dir: Vec<PathBuf>,
         /// Frame whose placement, Jacobian and drift are reported (default `tool0` for the
         /// embedded arm).
         #[arg(long)]
@@ -89,6 +97,10 @@ enum Command {
         /// URDF file (default: the embedded UR5-class arm).
         #[arg(long)]
         urdf: Option<PathBuf>,
+        /// A directory `package://` mesh URIs are looked for in (repeatable; before
+        /// ROS_PACKAGE_PATH, AMENT_PREFIX_PATH, CMAKE_PREFIX_PATH and the URDF's ancestors).
+        #[arg(long = "package-dir")]
+        package_dir: Vec<PathBuf>,
         /// Frame for the Jacobian (default `tool0` for the embedded arm).
         #[arg(long)]
         frame: Option<String>,
@@ -322,9 +334,14 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             method,
             max_ticks,
         }) => run::run(scenario.as_deref(), out.as_deref(), json, method, max_ticks),
-        Some(Command::Inspect { urdf, json }) => inspect::run(urdf.as_deref(), json),
+        Some(Command::Inspect {
+            urdf,
+            package_dir,
+            json,
+        }) => inspect::run(urdf.as_deref(), &package_dir, json),
         Some(Command::Dynamics {
             urdf,
+            package_dir,
             frame,
             states,
             gravity,
@@ -332,6 +349,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             max_dof,
         }) => dynamics::run(
             urdf.as_deref(),
+            &package_dir,
             frame.as_deref(),
             &states,
             gravity,
@@ -340,6 +358,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         ),
         Some(Command::Bench {
             urdf,
+            package_dir,
             frame,
             n,
             reps,
@@ -349,6 +368,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             json,
         }) => bench::run(
             urdf.as_deref(),
+            &package_dir,
             frame.as_deref(),
             &bench::BenchOptions {
                 n,

@@ -1,9 +1,9 @@
 //! Loading the robot a command works on: a URDF file or the embedded default, with joints
 //! optionally locked, and the frame it reports on.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use loadshare_dynamics::Model;
+use loadshare_dynamics::{Model, PackagePaths, UrdfOptions};
 
 use super::CliError;
 
@@ -17,10 +17,19 @@ pub const DEFAULT_FRAME: &str = "tool0";
 
 /// Loads `urdf` (or the embedded default), then locks `lock` at 0 clamped into each joint's
 /// position limits (Pinocchio's `buildReducedModel` convention).
-pub fn load(urdf: Option<&Path>, lock: &[String]) -> Result<Model, CliError> {
+/// `package_dirs` are searched first for `package://` meshes (then the environment).
+pub fn load(
+    urdf: Option<&Path>,
+    package_dirs: &[PathBuf],
+    lock: &[String],
+) -> Result<Model, CliError> {
+    let options = UrdfOptions {
+        packages: PackagePaths::from_env(package_dirs.to_vec()),
+        ..UrdfOptions::default()
+    };
     let model = match urdf {
-        Some(path) => Model::from_urdf_file(path, &Default::default())?,
-        None => Model::from_urdf_str(default_urdf(), &Default::default())?,
+        Some(path) => Model::from_urdf_file(path, &options)?,
+        None => Model::from_urdf_str(default_urdf(), &options)?,
     };
     if lock.is_empty() {
         return Ok(model);

@@ -5,7 +5,9 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use loadshare_dynamics::{Geometry, Model, Placement, UrdfOptions, urdf_rpy_to_rotation};
+use loadshare_dynamics::{
+    Geometry, Model, PackagePaths, Placement, UrdfOptions, urdf_rpy_to_rotation,
+};
 use loadshare_solver::LoadMethod;
 use loadshare_world::ObjectMass;
 use nalgebra::Vector3;
@@ -59,6 +61,10 @@ pub struct ScenarioError {
 #[serde(deny_unknown_fields)]
 struct FileScenario {
     name: Spanned<String>,
+    /// Directories `package://` meshes are looked for in, before the environment (relative
+    /// to the scenario file).
+    #[serde(default)]
+    package_dirs: Option<Spanned<Vec<String>>>,
     #[serde(default)]
     simulation: Option<Spanned<SimulationSection>>,
     object: Spanned<ObjectSection>,
@@ -135,6 +141,9 @@ struct RobotSection {
     effort_scale: Option<Spanned<f64>>,
     kp: Option<Spanned<GainSection>>,
     kd: Option<Spanned<GainSection>>,
+    /// This robot's package directories, searched before the scenario's.
+    #[serde(default)]
+    package_dirs: Option<Spanned<Vec<String>>>,
 }
 
 #[derive(Deserialize)]
@@ -306,8 +315,13 @@ fn load_model(
     key: &str,
     urdf: &Spanned<String>,
     urdfs: &UrdfSource,
+    package_dirs: Vec<PathBuf>,
 ) -> Result<(Model, Option<PathBuf>), ScenarioError> {
     let name = urdf.get_ref();
+    let options = UrdfOptions {
+        packages: PackagePaths::from_env(package_dirs),
+        ..UrdfOptions::default()
+    };
     match urdfs {
         UrdfSource::Directory(dir) => {
             let path = dir.join(name);
@@ -320,7 +334,7 @@ fn load_model(
             }
             let path = std::fs::canonicalize(&path).unwrap_or(path);
             // The loader's errors name the file themselves.
-            let model = Model::from_urdf_file(&path, &UrdfOptions::default())
+            let model = Model::from_urdf_file(&path, &options)
                 .or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
             Ok((model, Some(path)))
         }
@@ -336,7 +350,7 @@ fn load_model(
                     format!("`{name}` is not an embedded URDF"),
                 );
             };
-            let model = Model::from_urdf_str(text, &UrdfOptions::default())
+            let model = Model::from_urdf_str(text, &options)
                 .or_else(|e| ctx.err(key, urdf.span(), e.to_string()))?;
             Ok((model, None))
         }
@@ -499,7 +513,19 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         if name.is_empty() {
             return ctx.err(key("name"), r.name.span(), "must not be empty");
         }
-        let (model, path) = load_model(ctx, &key("urdf"), &r.urdf, urdfs)?;
+        // This robot's package directories, then the scenario's, relative to the file.
+        let dirs_of = |d: &Option<Spanned<Vec<String>>>| -> Vec<PathBuf> {
+            let base = match urdfs {
+                UrdfSource::Directory(dir) => dir.clone(),
+                UrdfSource::Embedded => PathBuf::from("."),
+            };
+            d.as_ref()
+                .map(|v| v.get_ref().iter().map(|p| base.join(p)).collect())
+                .unwrap_or_default()
+        };
+        let mut package_dirs = dirs_of(&r.package_dirs);
+        package_dirs.extend(dirs_of(&s.package_dirs));
+        let (model, path) = load_model(ctx, &key("urdf"), &r.urdf, urdfs, package_dirs)?;
         let mut a = ArmBuilder::new(
             name,
             model,

@@ -7,6 +7,7 @@
 //! radians, rpy as in URDF (fixed X-Y-Z: `R = Rz(y) Ry(p) Rx(r)`), SI units, world z up.
 //! ```toml
 //! name = "two_ur5_lift_turn"    # required
+//! package_dirs = ["../packages"] # directories package:// meshes are looked for in, relative to this file (default none; then ROS_PACKAGE_PATH, AMENT_PREFIX_PATH, CMAKE_PREFIX_PATH, the URDF's ancestors)
 //! [simulation]
 //! dt = 0.001                    # control period = Rapier step, s (default 0.001)
 //! substeps = 1                  # Rapier substeps per tick (default 1)
@@ -33,6 +34,7 @@
 //! effort_scale = 1.0                          # scales the URDF effort limits (default 1)
 //! kp = 200.0                    # per-robot override of [controller] (scalar or one per joint)
 //! kd = 5.0
+//! package_dirs = ["../my_robot"] # this robot's package directories, searched before the top-level ones
 //! [[waypoint]]                  # required, one or more, strictly increasing t
 //! t = 0.0                       # s
 //! xyz = [0.0, 0.0, 0.5]         # object centre of mass, world, m

@@ -70,7 +70,10 @@
 //! - **Visuals** are not loaded.
 //! - **Meshes.** Each mesh (visual or collision) that cannot be found on disk gets a
 //!   [`Diagnostic`] (a collision mesh is still loaded, as a [`Geometry::Mesh`] with
-//!   `resolved: None`): `package://` URIs cannot be resolved without ROS; relative paths are resolved
+//!   `resolved: None`): `package://` URIs are resolved through [`UrdfOptions::packages`]
+//!   (explicit directories, `ROS_PACKAGE_PATH`, `AMENT_PREFIX_PATH` / `CMAKE_PREFIX_PATH`, the
+//!   URDF's ancestors: [`PackagePaths`]), and the diagnostic of one not found names the
+//!   package and the places searched; relative paths are resolved
 //!   against the URDF file's directory ([`Model::from_urdf_file`]) or cannot be resolved at
 //!   all ([`Model::from_urdf_str`]). Malformed numbers in any geometry, visuals included, are
 //!   errors (every number must be finite).
@@ -141,6 +144,7 @@ use crate::joint::{Axis, Joint, JointLimits, JointType};
 use crate::model::{
     Collision, Diagnostic, Frame, FrameKind, Geometry, Link, Model, compute_subtree_end,
 };
+use crate::package::PackagePaths;
 use crate::placement::Placement;
 use crate::read_limited::{ReadLimitedError, read_limited};
 
@@ -201,6 +205,10 @@ pub struct UrdfOptions {
     /// paths are not resolved (a diagnostic says so). (`package://` directories will go here
     /// too.)
     pub mesh_dir: Option<PathBuf>,
+    /// Where `package://` mesh URIs are looked for ([`PackagePaths`]: explicit directories,
+    /// then `ROS_PACKAGE_PATH`, `AMENT_PREFIX_PATH`, `CMAKE_PREFIX_PATH`, then the URDF's
+    /// ancestors). Default: no explicit directory, the process's environment.
+    pub packages: PackagePaths,
 }
 
 impl Default for UrdfOptions {
@@ -209,6 +217,7 @@ impl Default for UrdfOptions {
             strict_inertia: true,
             limits: UrdfLimits::default(),
             mesh_dir: None,
+            packages: PackagePaths::from_env(Vec::new()),
         }
     }
 }
@@ -268,6 +277,14 @@ impl Model {
     }
 }
 
+/// Where a URDF's meshes are looked for: relative paths against `dir`, `package://` URIs
+/// through `packages` (whose last fallback starts at `dir`).
+#[derive(Clone, Copy)]
+struct MeshPaths<'a> {
+    dir: Option<&'a Path>,
+    packages: &'a PackagePaths,
+}
+
 /// The loader: `base_dir` resolves relative mesh paths.
 fn load(urdf: &str, base_dir: Option<&Path>, options: &UrdfOptions) -> Result<Model, ModelError> {
     scan(urdf, &options.limits)?;
@@ -286,7 +303,14 @@ fn load(urdf: &str, base_dir: Option<&Path>, options: &UrdfOptions) -> Result<Mo
         check_quat_rpy(&root, "<robot>")?;
     }
     let mut diagnostics = Vec::new();
-    let raw = preprocess(&mut root, base_dir, &mut diagnostics)?;
+    let raw = preprocess(
+        &mut root,
+        MeshPaths {
+            dir: base_dir,
+            packages: &options.packages,
+        },
+        &mut diagnostics,
+    )?;
     let robot = read_robot(&root)?;
     build(&robot, &raw, diagnostics, options)
 }
@@ -684,7 +708,7 @@ fn urdf_version(root: &Element) -> (u32, u32) {
 /// velocity/effort bounds written as `inf`, unused elements removed).
 fn preprocess(
     root: &mut Element,
-    base_dir: Option<&Path>,
+    meshes: MeshPaths<'_>,
     diags: &mut Vec<Diagnostic>,
 ) -> Result<RawDoc, ModelError> {
     let robot = attr(root, "name").unwrap_or("").to_string();
@@ -707,7 +731,7 @@ fn preprocess(
                 what: "attribute name".to_string(),
             })?;
             let name = name.to_string();
-            let collisions = preprocess_link(e, &name, base_dir, diags)?;
+            let collisions = preprocess_link(e, &name, meshes, diags)?;
             links.push(RawLink { collisions });
         } else {
             n_joints += 1;
@@ -732,7 +756,7 @@ fn preprocess(
 fn preprocess_link(
     e: &mut Element,
     name: &str,
-    base_dir: Option<&Path>,
+    meshes: MeshPaths<'_>,
     diags: &mut Vec<Diagnostic>,
 ) -> Result<Vec<RawCollision>, ModelError> {
     let path = format!("link \"{name}\"");
@@ -744,7 +768,7 @@ fn preprocess_link(
         match &*g.name {
             "inertial" => kept.push(Xml::ElementNode(g)),
             "collision" => {
-                if let Some(raw) = preprocess_collision(&mut g, name, base_dir, diags)? {
+                if let Some(raw) = preprocess_collision(&mut g, name, meshes, diags)? {
                     collisions.push(raw);
                     kept.push(Xml::ElementNode(g));
                 }
@@ -758,7 +782,7 @@ fn preprocess_link(
                             message: "<visual> mesh without filename (ignored)".to_string(),
                         }),
                         Some(file) => {
-                            mesh_on_disk(file, "visual", name, base_dir, diags);
+                            mesh_on_disk(file, "visual", name, meshes, diags);
                         }
                     }
                 }
@@ -823,7 +847,7 @@ fn preprocess_link(
 fn preprocess_collision(
     g: &mut Element,
     link: &str,
-    base_dir: Option<&Path>,
+    meshes: MeshPaths<'_>,
     diags: &mut Vec<Diagnostic>,
 ) -> Result<Option<RawCollision>, ModelError> {
     let path = format!("link \"{link}\" <collision>");
@@ -897,7 +921,7 @@ fn preprocess_collision(
         }
     }
     let resolved = match attr(shape, "filename") {
-        Some(file) if tag == "mesh" => mesh_on_disk(file, "collision", link, base_dir, diags),
+        Some(file) if tag == "mesh" => mesh_on_disk(file, "collision", link, meshes, diags),
         _ => None,
     };
     Ok(Some(RawCollision { resolved }))
@@ -909,10 +933,10 @@ fn mesh_on_disk(
     file: &str,
     element: &str,
     link: &str,
-    base_dir: Option<&Path>,
+    meshes: MeshPaths<'_>,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<PathBuf> {
-    match resolve_mesh(file, base_dir) {
+    match resolve_mesh(file, meshes) {
         Ok(path) => Some(path),
         Err(why) => {
             diags.push(Diagnostic {
@@ -929,9 +953,10 @@ fn mesh_on_disk(
 
 /// Where mesh file name `file` is on disk (`file://` stripped, a relative path joined to
 /// `base_dir`), or why it cannot be found.
-fn resolve_mesh(file: &str, base_dir: Option<&Path>) -> Result<PathBuf, String> {
+fn resolve_mesh(file: &str, meshes: MeshPaths<'_>) -> Result<PathBuf, String> {
+    let base_dir = meshes.dir;
     if file.starts_with("package://") {
-        return Err("package:// URIs need a ROS package path and cannot be resolved here".into());
+        return meshes.packages.resolve(file, base_dir);
     }
     if file.starts_with("http://") || file.starts_with("https://") {
         return Err("remote meshes are not fetched".into());
