@@ -59,7 +59,7 @@ pub use model::{Collision, Diagnostic, Frame, FrameId, FrameKind, Geometry, Link
 pub use motion::{Force, Motion};
 pub use package::{MAX_SEARCH_DEPTH, PackagePaths};
 pub use placement::{Placement, RIGID_TOLERANCE};
-pub use read_limited::{ReadLimitedError, read_limited, read_stream_limited};
+pub use read_limited::{ReadLimitedError, read_limited, read_limited_bytes, read_stream_limited};
 pub use rnea::{ExternalWrench, gravity, nonlinear, rnea};
 pub use so3::{exp3, log3, rotation_deviation, skew};
 pub use urdf::{

@@ -46,6 +46,13 @@ pub enum ReadLimitedError {
 /// symbolic links) is refused before it is opened, and a file whose size exceeds the limit
 /// before any byte is read. (Standard input goes through [`read_stream_limited`].)
 pub fn read_limited(path: &Path, max_bytes: u64) -> Result<String, ReadLimitedError> {
+    String::from_utf8(read_limited_bytes(path, max_bytes)?).map_err(|e| ReadLimitedError::NotUtf8 {
+        offset: e.utf8_error().valid_up_to(),
+    })
+}
+
+/// The same for a binary file (a mesh): its bytes, under the same rules.
+pub fn read_limited_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadLimitedError> {
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
         return Err(ReadLimitedError::NotAFile {
@@ -62,7 +69,16 @@ pub fn read_limited(path: &Path, max_bytes: u64) -> Result<String, ReadLimitedEr
             found: Some(meta.len()),
         });
     }
-    read_stream_limited(file, max_bytes)
+    let mut bytes = Vec::new();
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(ReadLimitedError::TooLarge {
+            limit: max_bytes,
+            found: None,
+        });
+    }
+    Ok(bytes)
 }
 
 /// What a non-regular file is, for the message.

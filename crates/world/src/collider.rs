@@ -9,12 +9,12 @@ use crate::convert::{pose_to_glam, to_glam};
 
 /// The collider of `geometry` whose shape frame sits at `placement` in its body's frame, with
 /// no mass of its own (the bodies carry the model's inertias), or why it cannot be built (a mesh
-/// that is missing, not STL, or has no convex hull: "mesh collision geometry `file` is skipped
+/// that is missing, unreadable, or has no convex hull: "mesh collision geometry `file` is skipped
 /// (why)").
 ///
 /// Box: full extents `size` → half extents; cylinder: URDF's runs along the shape frame's z,
 /// parry's along y, so the shape is turned by +π/2 about x (which takes y onto z); sphere as is;
-/// STL mesh: the convex hull of its scaled vertices.
+/// mesh (STL, COLLADA, OBJ: `crate::mesh`): the convex hull of its scaled vertices.
 pub(crate) fn shape_collider(
     geometry: &Geometry,
     placement: &Placement,
@@ -33,20 +33,12 @@ pub(crate) fn shape_collider(
             scale,
             resolved,
         } => {
-            let is_stl = resolved.as_ref().is_some_and(|p| {
-                p.extension()
-                    .and_then(|e| e.to_str())
-                    .is_some_and(|e| e.eq_ignore_ascii_case("stl"))
-            });
             let hull = match resolved {
-                Some(path) if is_stl => crate::mesh::stl_vertices(path, scale).and_then(|v| {
-                    let points: Vec<_> = v.iter().map(to_glam).collect();
+                Some(path) => crate::mesh::read_mesh(path, scale).and_then(|m| {
+                    let points: Vec<_> = m.vertices.iter().map(to_glam).collect();
                     ColliderBuilder::convex_hull(&points)
                         .ok_or_else(|| "no convex hull (flat or degenerate)".to_string())
                 }),
-                Some(_) => Err("only STL meshes are read (box, cylinder, sphere and STL \
-                                are simulated)"
-                    .into()),
                 None => Err("not found on disk".into()),
             };
             let hull = hull.map_err(|why| {

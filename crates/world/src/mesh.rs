@@ -1,91 +1,128 @@
-//! Mesh collision geometry: the vertices of an STL file (binary or ASCII), for a convex-hull
-//! collider. Other mesh formats (DAE, OBJ, …) are not read: the world skips them with a
-//! diagnostic.
+//! Mesh geometry read with `mesh-loader` (the pure-Rust parser behind `urdf-viz`): STL
+//! (binary or ASCII), COLLADA (`.dae`) and Wavefront OBJ, chosen by the file's extension, with
+//! `<mesh scale>` applied. It holds up against hostile files: the size is bounded before any
+//! byte is parsed ([`MAX_MESH_BYTES`], read by `loadshare_dynamics::read_limited_bytes`), the
+//! triangle count after ([`MAX_MESH_TRIANGLES`]), a vertex must be finite, and a parser that
+//! panics on a malformed file is caught: every failure is a message naming what is wrong, which
+//! the caller turns into a diagnostic naming the file.
 
 use std::path::Path;
 
 use nalgebra::Vector3;
 
-/// Largest mesh file read (bytes): a collision mesh is at most a few MB.
+/// Largest mesh file read (bytes): a collision or visual mesh is at most a few MB.
 pub const MAX_MESH_BYTES: u64 = 64 << 20;
+/// Most triangles in one mesh file (a detailed CAD export has a few hundred thousand).
+pub const MAX_MESH_TRIANGLES: usize = 2_000_000;
 
-/// The vertices (file units, scaled by `scale` per axis) of the STL file at `path`, or why not.
-pub fn stl_vertices(path: &Path, scale: &Vector3<f64>) -> Result<Vec<Vector3<f64>>, String> {
-    let len = std::fs::metadata(path)
-        .map_err(|e| format!("cannot read: {e}"))?
-        .len();
-    if len > MAX_MESH_BYTES {
+/// A mesh file's format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshFormat {
+    /// STL, binary or ASCII.
+    Stl,
+    /// COLLADA (`.dae`).
+    Collada,
+    /// Wavefront OBJ.
+    Obj,
+}
+
+impl MeshFormat {
+    /// The format of `path` by its extension, or why it is not read.
+    pub fn of(path: &Path) -> Result<Self, String> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        match ext.as_str() {
+            "stl" => Ok(Self::Stl),
+            "dae" => Ok(Self::Collada),
+            "obj" => Ok(Self::Obj),
+            other => Err(format!(
+                "format `.{other}` is not read (STL, COLLADA .dae and OBJ are)"
+            )),
+        }
+    }
+
+    /// `stl`, `dae`, `obj`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Stl => "stl",
+            Self::Collada => "dae",
+            Self::Obj => "obj",
+        }
+    }
+}
+
+/// A mesh read from disk: its vertices in the file's frame scaled per axis by `<mesh scale>`
+/// (m), and its triangles as vertex-index triples (every sub-mesh of the file, merged).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshData {
+    /// The file's format.
+    pub format: MeshFormat,
+    /// Vertices (m, after the scale).
+    pub vertices: Vec<Vector3<f64>>,
+    /// Triangles (indices into `vertices`).
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Reads the mesh at `path` (module docs), or why not.
+pub fn read_mesh(path: &Path, scale: &Vector3<f64>) -> Result<MeshData, String> {
+    let format = MeshFormat::of(path)?;
+    let bytes =
+        loadshare_dynamics::read_limited_bytes(path, MAX_MESH_BYTES).map_err(|e| e.to_string())?;
+    let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match format {
+        MeshFormat::Stl => mesh_loader::stl::from_slice(&bytes),
+        MeshFormat::Collada => mesh_loader::collada::from_slice(&bytes),
+        // Materials (`.mtl`) are not needed for geometry: not read.
+        MeshFormat::Obj => mesh_loader::obj::from_slice(&bytes, Some(path), |_| {
+            Err::<Vec<u8>, _>(std::io::Error::other("materials are not read"))
+        }),
+    }));
+    let scene = match parsed {
+        Ok(Ok(scene)) => scene,
+        Ok(Err(e)) => return Err(format!("malformed {}: {e}", format.name())),
+        Err(_) => return Err(format!("malformed {}: the parser failed", format.name())),
+    };
+    let triangles: usize = scene.meshes.iter().map(|m| m.faces.len()).sum();
+    if triangles > MAX_MESH_TRIANGLES {
         return Err(format!(
-            "{len} bytes is more than the {MAX_MESH_BYTES}-byte limit for a mesh"
+            "{triangles} triangles, more than the limit of {MAX_MESH_TRIANGLES}"
         ));
     }
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
-    let raw = if is_binary_stl(&bytes) {
-        binary_stl(&bytes)?
-    } else {
-        ascii_stl(&bytes)?
-    };
-    if raw.len() < 4 {
-        return Err(format!("{} vertices: not a solid", raw.len()));
+    let mut vertices = Vec::new();
+    let mut faces = Vec::with_capacity(triangles);
+    for m in &scene.meshes {
+        let offset = vertices.len() as u32;
+        for f in &m.faces {
+            if f.iter().any(|&i| i as usize >= m.vertices.len()) {
+                return Err(format!(
+                    "malformed {}: a face indexes no vertex",
+                    format.name()
+                ));
+            }
+            faces.push([f[0] + offset, f[1] + offset, f[2] + offset]);
+        }
+        vertices.extend(
+            m.vertices
+                .iter()
+                .map(|v| Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64).component_mul(scale)),
+        );
     }
-    let v: Vec<Vector3<f64>> = raw.iter().map(|p| p.component_mul(scale)).collect();
-    if let Some(p) = v.iter().find(|p| !p.iter().all(|x| x.is_finite())) {
+    if let Some(p) = vertices.iter().find(|p| !p.iter().all(|x| x.is_finite())) {
         return Err(format!(
             "a vertex is not finite: ({}, {}, {})",
             p.x, p.y, p.z
         ));
     }
-    Ok(v)
-}
-
-/// A binary STL is an 80-byte header, a u32 triangle count and 50 bytes per triangle; an ASCII
-/// one may also start with "solid", so the size decides.
-fn is_binary_stl(bytes: &[u8]) -> bool {
-    if bytes.len() < 84 {
-        return false;
+    if vertices.len() < 4 {
+        return Err(format!("{} vertices: not a solid", vertices.len()));
     }
-    let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
-    84 + 50 * n == bytes.len() as u64
-}
-
-fn binary_stl(bytes: &[u8]) -> Result<Vec<Vector3<f64>>, String> {
-    let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
-    let mut out = Vec::with_capacity(3 * n);
-    for t in 0..n {
-        let base = 84 + 50 * t + 12; // skip the normal
-        for v in 0..3 {
-            let at = |k: usize| {
-                let o = base + 12 * v + 4 * k;
-                f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64
-            };
-            out.push(Vector3::new(at(0), at(1), at(2)));
-        }
-    }
-    Ok(out)
-}
-
-fn ascii_stl(bytes: &[u8]) -> Result<Vec<Vector3<f64>>, String> {
-    let text =
-        std::str::from_utf8(bytes).map_err(|_| "neither binary STL nor ASCII STL".to_string())?;
-    if !text.trim_start().starts_with("solid") {
-        return Err("neither binary STL nor ASCII STL (no `solid`)".into());
-    }
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let mut it = line.split_whitespace();
-        if it.next() != Some("vertex") {
-            continue;
-        }
-        let mut c = [0.0; 3];
-        for x in &mut c {
-            *x = it
-                .next()
-                .and_then(|s| s.parse::<f64>().ok())
-                .ok_or_else(|| format!("line {}: a vertex needs three numbers", i + 1))?;
-        }
-        out.push(Vector3::new(c[0], c[1], c[2]));
-    }
-    Ok(out)
+    Ok(MeshData {
+        format,
+        vertices,
+        triangles: faces,
+    })
 }
 
 #[cfg(test)]
@@ -134,16 +171,107 @@ mod tests {
         std::fs::write(&pb, &bin).unwrap();
         std::fs::write(&pa, &ascii).unwrap();
         let scale = Vector3::new(2.0, 1.0, 0.5);
-        let vb = stl_vertices(&pb, &scale).unwrap();
-        let va = stl_vertices(&pa, &scale).unwrap();
-        assert_eq!(vb.len(), 36);
+        let mb = read_mesh(&pb, &scale).unwrap();
+        let ma = read_mesh(&pa, &scale).unwrap();
+        assert_eq!(mb.triangles.len(), 12);
+        assert_eq!(ma.triangles.len(), 12);
+        let (vb, va) = (mb.vertices, ma.vertices);
         assert_eq!(vb, va);
         let max = vb
             .iter()
             .fold(Vector3::zeros(), |m: Vector3<f64>, v| m.sup(v));
         assert_eq!(max, scale, "the unit cube scaled per axis");
         std::fs::write(dir.join("junk.stl"), b"not a mesh").unwrap();
-        assert!(stl_vertices(&dir.join("junk.stl"), &scale).is_err());
+        assert!(read_mesh(&dir.join("junk.stl"), &scale).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A tetrahedron (4 vertices, 4 triangles) in COLLADA.
+    const TETRA_DAE: &str = r##"<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <library_geometries>
+    <geometry id="t" name="t"><mesh>
+      <source id="t-pos"><float_array id="t-pos-a" count="12">0 0 0 1 0 0 0 1 0 0 0 1</float_array>
+        <technique_common><accessor source="#t-pos-a" count="4" stride="3">
+          <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+        </accessor></technique_common></source>
+      <vertices id="t-v"><input semantic="POSITION" source="#t-pos"/></vertices>
+      <triangles count="4"><input semantic="VERTEX" source="#t-v" offset="0"/>
+        <p>0 2 1 0 1 3 0 3 2 1 2 3</p></triangles>
+    </mesh></geometry>
+  </library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n">
+    <instance_geometry url="#t"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+"##;
+
+    /// The same tetrahedron in OBJ.
+    const TETRA_OBJ: &str =
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+    #[test]
+    fn collada_and_obj_read_like_stl_and_hostile_files_are_messages() {
+        let dir = std::env::temp_dir().join(format!("loadshare-mesh-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let scale = Vector3::new(2.0, 3.0, 4.0);
+        for (file, text, format) in [
+            ("t.dae", TETRA_DAE, MeshFormat::Collada),
+            ("t.OBJ", TETRA_OBJ, MeshFormat::Obj),
+        ] {
+            let p = dir.join(file);
+            std::fs::write(&p, text).unwrap();
+            let m = read_mesh(&p, &scale).unwrap_or_else(|e| panic!("{file}: {e}"));
+            assert_eq!(m.format, format);
+            assert_eq!(m.triangles.len(), 4, "{file}");
+            let max = m
+                .vertices
+                .iter()
+                .fold(Vector3::zeros(), |a: Vector3<f64>, v| a.sup(v));
+            assert_eq!(max, scale, "{file}: the scale applies per axis");
+        }
+        // Hostile files: each a message, never a panic.
+        let cases: [(&str, Vec<u8>, &str); 6] = [
+            (
+                "truncated.dae",
+                TETRA_DAE.as_bytes()[..400].to_vec(),
+                "malformed dae",
+            ),
+            (
+                "bad_index.obj",
+                b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99\n".to_vec(),
+                "malformed obj",
+            ),
+            (
+                "nan.obj",
+                b"v nan 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n".to_vec(),
+                "",
+            ),
+            // A binary STL header that promises 1e9 triangles in 84 bytes.
+            (
+                "lying.stl",
+                {
+                    let mut b = vec![0u8; 80];
+                    b.extend_from_slice(&1_000_000_000u32.to_le_bytes());
+                    b
+                },
+                "",
+            ),
+            ("empty.stl", Vec::new(), ""),
+            ("mesh.ply", b"ply".to_vec(), "not read"),
+        ];
+        for (file, bytes, needle) in cases {
+            let p = dir.join(file);
+            std::fs::write(&p, &bytes).unwrap();
+            let why = read_mesh(&p, &scale).expect_err(file);
+            assert!(why.contains(needle), "{file}: {why}");
+        }
+        // Past the size limit: refused before it is parsed.
+        let big = dir.join("big.stl");
+        let f = std::fs::File::create(&big).unwrap();
+        f.set_len(MAX_MESH_BYTES + 1).unwrap();
+        let why = read_mesh(&big, &scale).unwrap_err();
+        assert!(why.contains("larger than the limit"), "{why}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
