@@ -48,6 +48,11 @@ fn package(dir: &Path) {
 /// `inspect --urdf urdf --json` with `args` and `env`, the ROS variables cleared otherwise;
 /// the diagnostics that mention the mesh.
 fn mesh_diagnostics(urdf: &Path, args: &[&str], env: &[(&str, &Path)]) -> Vec<String> {
+    mesh_report(urdf, args, env).0
+}
+
+/// The same, with the whole `inspect` document.
+fn mesh_report(urdf: &Path, args: &[&str], env: &[(&str, &Path)]) -> (Vec<String>, Value) {
     let mut c = Command::new(env!("CARGO_BIN_EXE_loadshare"));
     c.args(["inspect", "--urdf", urdf.to_str().unwrap(), "--json"])
         .args(args)
@@ -64,13 +69,14 @@ fn mesh_diagnostics(urdf: &Path, args: &[&str], env: &[(&str, &Path)]) -> Vec<St
         String::from_utf8_lossy(&out.stderr)
     );
     let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
-    doc["diagnostics"]
+    let diags = doc["diagnostics"]
         .as_array()
         .unwrap()
         .iter()
         .map(|d| d.to_string())
         .filter(|d| d.contains("cube.stl"))
-        .collect()
+        .collect();
+    (diags, doc)
 }
 
 #[test]
@@ -104,6 +110,29 @@ fn package_uris_resolve_through_every_route() {
         let d = mesh_diagnostics(&outside, &["--package-dir", dir.to_str().unwrap()], &[]);
         assert!(d.is_empty(), "--package-dir {}: {d:?}", dir.display());
     }
+    // `inspect` shows the mesh as the world reads it: where it was found, format, triangles;
+    // and, when not found, why.
+    let src = root.join("ws/src");
+    let (_, doc) = mesh_report(&outside, &["--package-dir", src.to_str().unwrap()], &[]);
+    let c = &doc["collisions"][0];
+    assert_eq!(c["shape"], "mesh");
+    assert_eq!(c["format"], "stl");
+    assert_eq!(c["triangles"], 2);
+    assert!(
+        c["resolved"]
+            .as_str()
+            .unwrap()
+            .ends_with("pendulum_pkg/meshes/cube.stl"),
+        "{c}"
+    );
+    let (_, doc) = mesh_report(&outside, &[], &[]);
+    assert!(doc["collisions"][0]["resolved"].is_null());
+    assert!(
+        doc["collisions"][0]["not_read"]
+            .as_str()
+            .unwrap()
+            .contains("not found")
+    );
     // 2. ROS_PACKAGE_PATH: a root two levels above the package, found by its package.xml.
     let d = mesh_diagnostics(&outside, &[], &[("ROS_PACKAGE_PATH", &root.join("ws"))]);
     assert!(d.is_empty(), "ROS_PACKAGE_PATH: {d:?}");

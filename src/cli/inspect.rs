@@ -8,8 +8,15 @@ use serde_json::{Value, json};
 use super::{CliError, emit, guard, robot};
 
 /// Where the `--json` report has `null`: an infinite limit, the root joint's parent, a joint
-/// that mimics none, a link welded to the world, a frame on the world.
-const NULLABLE: [&str; 8] = [
+/// that mimics none, a link welded to the world, a frame on the world, and for a collision
+/// shape what does not apply (a primitive has no file; a mesh not found has no format or
+/// triangles, and a mesh read has no reason).
+const NULLABLE: [&str; 13] = [
+    "collisions[].filename",
+    "collisions[].resolved",
+    "collisions[].format",
+    "collisions[].triangles",
+    "collisions[].not_read",
     "joints[].parent",
     "joints[].lower",
     "joints[].upper",
@@ -90,6 +97,7 @@ pub fn report(model: &Model) -> Value {
         .iter()
         .map(|d| json!({"element": d.element, "message": d.message}))
         .collect();
+    let collisions: Vec<Value> = model.collisions.iter().map(collision).collect();
     json!({
         "robot": model.name,
         "root_link": model.root_link,
@@ -99,7 +107,67 @@ pub fn report(model: &Model) -> Value {
         "joints": joints,
         "links": links,
         "frames": frames,
+        "collisions": collisions,
         "diagnostics": diagnostics,
+    })
+}
+
+/// One collision shape: its link and kind, and for a mesh its file as written, where it was
+/// found, its format and triangle count (read as the world reads it), or why it is not read.
+fn collision(c: &loadshare_dynamics::Collision) -> Value {
+    use loadshare_dynamics::Geometry;
+    let shape = match &c.geometry {
+        Geometry::Box { .. } => "box",
+        Geometry::Cylinder { .. } => "cylinder",
+        Geometry::Sphere { .. } => "sphere",
+        Geometry::Mesh { .. } => "mesh",
+    };
+    let (filename, resolved, format, triangles, not_read) = match &c.geometry {
+        Geometry::Mesh {
+            filename,
+            scale,
+            resolved,
+        } => match resolved {
+            Some(path) => match loadshare_world::read_mesh(path, scale) {
+                Ok(m) => (
+                    json!(filename),
+                    json!(path.display().to_string()),
+                    json!(m.format.name()),
+                    json!(m.triangles.len()),
+                    Value::Null,
+                ),
+                Err(why) => (
+                    json!(filename),
+                    json!(path.display().to_string()),
+                    Value::Null,
+                    Value::Null,
+                    json!(why),
+                ),
+            },
+            None => (
+                json!(filename),
+                Value::Null,
+                Value::Null,
+                Value::Null,
+                json!("not found (see the diagnostics)"),
+            ),
+        },
+        _ => (
+            Value::Null,
+            Value::Null,
+            Value::Null,
+            Value::Null,
+            Value::Null,
+        ),
+    };
+    json!({
+        "link": c.link,
+        "shape": shape,
+        "filename": filename,
+        "resolved": resolved,
+        "format": format,
+        "triangles": triangles,
+        "not_read": not_read,
     })
 }
 
@@ -170,6 +238,36 @@ pub fn text(model: &Model) -> String {
     let _ = writeln!(s, "\nframes:");
     for f in &model.frames {
         let _ = writeln!(s, "  {:<28} {}", f.name, frame_kind_name(f.kind));
+    }
+    if !model.collisions.is_empty() {
+        let _ = writeln!(s, "\ncollision geometry:");
+        for c in &model.collisions {
+            let v = collision(c);
+            let detail = match (v["resolved"].as_str(), v["triangles"].as_u64()) {
+                (Some(path), Some(t)) => {
+                    format!(
+                        "{} ({}, {t} triangles)",
+                        path,
+                        v["format"].as_str().unwrap_or("")
+                    )
+                }
+                (Some(path), None) => {
+                    format!("{path}: {}", v["not_read"].as_str().unwrap_or(""))
+                }
+                (None, _) if v["shape"] == "mesh" => format!(
+                    "{}: {}",
+                    v["filename"].as_str().unwrap_or(""),
+                    v["not_read"].as_str().unwrap_or("")
+                ),
+                _ => String::new(),
+            };
+            let line = format!(
+                "  {:<28} {:<9} {detail}",
+                c.link,
+                v["shape"].as_str().unwrap_or("")
+            );
+            let _ = writeln!(s, "{}", line.trim_end());
+        }
     }
     if !model.diagnostics.is_empty() {
         let _ = writeln!(s, "\ndiagnostics:");

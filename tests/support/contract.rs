@@ -69,7 +69,8 @@ pub fn run_limited<S: AsRef<OsStr>>(args: &[S], budget: Budget) -> Outcome {
 }
 
 /// The keys whose value a command may print as `null` (documented in its module and the
-/// README): an infinite URDF limit and absent names (`inspect`); no shares for F = 0, no
+/// README): an infinite URDF limit, absent names and what does not apply to a collision shape
+/// (`inspect`); no shares for F = 0, no
 /// distribution when infeasible, absent optional parts and costs, an infinite torque bound in
 /// the infeasibility detail (`solve`). `dynamics` and `bench` print no `null`.
 pub fn nullable_keys(command: &str) -> &'static [&'static str] {
@@ -83,6 +84,11 @@ pub fn nullable_keys(command: &str) -> &'static [&'static str] {
             "mimic_of",
             "carried_by",
             "parent_joint",
+            "filename",
+            "resolved",
+            "format",
+            "triangles",
+            "not_read",
         ],
         "solve" => &[
             "alpha",
