@@ -381,8 +381,9 @@ fn grip_errors(config: &CellSpec) -> (f64, f64) {
 fn shipped_scenarios_start_converged_and_stay_converged() {
     // (scenario, measured first-tick error, measured whole-run error), from this test's
     // `--nocapture` output (release build, 4 PGS iterations, 0.1 s pre-roll).
-    let measured: [(&str, f64, f64); 4] = [
+    let measured: [(&str, f64, f64); 5] = [
         ("two_ur5_lift_turn", 7.2e-5, 2.47e-3),
+        ("two_ur5_meshed", 7.2e-5, 2.47e-3),
         ("three_arm_plate", 9.5e-5, 1.97e-3),
         ("two_panda_carry", 3.8e-4, 4.21e-3),
         ("saturating_wrist", 2.3e-4, 5.52e-3),
@@ -470,4 +471,47 @@ fn the_default_cell_tracks_only_pairs_that_can_meet() {
     }
     eprintln!("most pairs tracked in a tick: {most}");
     assert!(most <= PAIRS_MEASURED, "{most} pairs tracked");
+}
+
+/// Issue #14: the shipped meshed description resolves every `package://` collision mesh (STL,
+/// COLLADA and OBJ) through the scenario's `package_dirs`, the world builds their hulls, and
+/// the run carries the box as the cylinder arms do, with no false contact.
+#[test]
+fn the_meshed_arms_resolve_their_meshes_and_carry_the_box() {
+    use loadshare::dynamics::Geometry;
+    let config = scenario("two_ur5_meshed");
+    for arm in config.arms() {
+        let m = arm.model();
+        assert_eq!(m.collisions.len(), 7, "{}", arm.name());
+        for c in &m.collisions {
+            match &c.geometry {
+                Geometry::Mesh { resolved, .. } => {
+                    assert!(
+                        resolved.is_some(),
+                        "{}: {} not resolved",
+                        arm.name(),
+                        c.link
+                    )
+                }
+                other => panic!("{}: {} is {other:?}", arm.name(), c.link),
+            }
+        }
+        assert!(m.diagnostics.is_empty(), "{:?}", m.diagnostics);
+    }
+    // The world built a hull of every mesh (an unreadable one would be a diagnostic).
+    let runner = loadshare::run::Runner::new(&config).unwrap();
+    assert!(
+        runner.world().diagnostics().is_empty(),
+        "{:?}",
+        runner.world().diagnostics()
+    );
+    drop(runner);
+    // The same figures as the default scenario within 3× (the hulls sit inside the cylinders).
+    let m = Measured {
+        position: 8.303e-6,
+        orientation: 1.754e-5,
+        grip: 0.002466,
+        feedback: 9.028e-5,
+    };
+    assert_validated(&config, &m);
 }

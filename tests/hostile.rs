@@ -471,3 +471,49 @@ fn messages_format_numbers_for_people() {
     let out = expect("triangle", &["inspect", "--urdf", &f], 2, &needles);
     assert!(!out.stderr.contains("[0.0"), "{}", out.stderr);
 }
+
+/// Issue #14: hostile mesh files (a COLLADA face index past the vertices, which panicked inside
+/// the parser; nesting 20,000 deep, which overflowed its stack; an STL header promising 1e9
+/// triangles; a file past 64 MiB) are each a `not_read` reason in `inspect`, never a crash.
+#[test]
+fn hostile_meshes_are_reasons_not_crashes() {
+    let nested = generated("mesh_nested.dae", || {
+        format!("{}{}", "<a>".repeat(20_000), "</a>".repeat(20_000))
+    });
+    let big = generated("mesh_big.stl", || String::new());
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&big)
+        .unwrap()
+        .set_len((64 << 20) + 1)
+        .unwrap();
+    for (mesh, reason) in [
+        (hostile("mesh_bad_index.dae"), "malformed dae"),
+        (nested, "nest deeper than 256 levels"),
+        (hostile("mesh_lying_count.stl"), ""),
+        (big, "larger than the limit"),
+    ] {
+        let urdf = generated("mesh_holder.urdf", || {
+            format!(
+                "<robot name=\"m\"><link name=\"base\"/><link name=\"b\"><inertial><mass value=\"1\"/>\
+                 <inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>\
+                 </inertial><collision><geometry><mesh filename=\"{mesh}\"/></geometry></collision>\
+                 </link><joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"b\"/>\
+                 <axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>\
+                 </joint></robot>"
+            )
+        });
+        let out = expect(
+            &format!("mesh {mesh}"),
+            &["inspect", "--urdf", &urdf, "--json"],
+            0,
+            &[],
+        );
+        let d = doc(&out);
+        let why = d["collisions"][0]["not_read"]
+            .as_str()
+            .unwrap_or_default()
+            .to_string();
+        assert!(!why.is_empty() && why.contains(reason), "{mesh}: {why}");
+    }
+}

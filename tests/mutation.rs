@@ -51,6 +51,7 @@ const KINDS: &[FileKind] = &[
             "{scenario:three_arm_plate}",
             "{scenario:saturating_wrist}",
             "{scenario:too_heavy}",
+            "{scenario:two_ur5_meshed}",
         ],
         commands: &[&["run", "{}", "--json", "--max-ticks", "40"]],
     },
@@ -72,6 +73,25 @@ const KINDS: &[FileKind] = &[
                 "bench", "--urdf", "{}", "--frame", "{frame}", "--n", "3", "--reps", "1", "--json",
             ],
         ],
+    },
+    // Meshes (issue #14): each read by `inspect` through a URDF naming the mutated file.
+    FileKind {
+        name: "mesh_stl",
+        extension: "stl",
+        seeds: &["assets/packages/loadshare_ur5_description/meshes/prism16.stl"],
+        commands: &[&["inspect", "--urdf", "{mesh_urdf}", "--json"]],
+    },
+    FileKind {
+        name: "mesh_dae",
+        extension: "dae",
+        seeds: &["assets/packages/loadshare_ur5_description/meshes/prism16.dae"],
+        commands: &[&["inspect", "--urdf", "{mesh_urdf}", "--json"]],
+    },
+    FileKind {
+        name: "mesh_obj",
+        extension: "obj",
+        seeds: &["assets/packages/loadshare_ur5_description/meshes/prism16.obj"],
+        commands: &[&["inspect", "--urdf", "{mesh_urdf}", "--json"]],
     },
     FileKind {
         name: "states",
@@ -470,6 +490,20 @@ fn one_case(
         .iter()
         .map(|a| match (*a, &context) {
             ("{}", _) => file_s.clone(),
+            ("{mesh_urdf}", _) => {
+                let urdf = dir.join(format!("case-{seed}-{k}.mesh.urdf"));
+                let text = format!(
+                    "<robot name=\"m\"><link name=\"base\"/><link name=\"b\"><inertial>\
+                     <mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" \
+                     iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial><collision><geometry>\
+                     <mesh filename=\"{file_s}\" scale=\"0.1 0.1 0.2\"/></geometry></collision>\
+                     </link><joint name=\"j\" type=\"revolute\"><parent link=\"base\"/>\
+                     <child link=\"b\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" \
+                     effort=\"1\" velocity=\"1\"/></joint></robot>"
+                );
+                std::fs::write(&urdf, text).unwrap();
+                urdf.to_string_lossy().into_owned()
+            }
             ("{frame}", Some((frame, _))) => frame.clone(),
             ("{states}", Some((_, states))) => states.clone(),
             (a, _) => a.to_string(),

@@ -78,13 +78,26 @@ fn no_nulls(v: &Value, path: &str) {
 
 #[test]
 fn every_shipped_scenario_runs_with_its_exit_status() {
-    for (name, code, status) in [
+    let shipped = [
         ("two_ur5_lift_turn", 0, "completed"),
+        ("two_ur5_meshed", 0, "completed"),
         ("two_panda_carry", 0, "completed"),
         ("three_arm_plate", 0, "completed"),
         ("saturating_wrist", 0, "completed"),
         ("too_heavy", 1, "infeasible"),
-    ] {
+    ];
+    // Every scenario file shipped is in the list.
+    for e in std::fs::read_dir(root().join("assets/scenarios")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+            assert!(
+                shipped.iter().any(|(n, _, _)| *n == stem),
+                "{stem}.toml is shipped but not tested"
+            );
+        }
+    }
+    for (name, code, status) in shipped {
         let out = loadshare(&["run", &scenario(name), "--json"]);
         assert_eq!(
             out.status.code(),

@@ -66,19 +66,94 @@ pub struct MeshData {
     pub triangles: Vec<[u32; 3]>,
 }
 
+/// Deepest XML nesting read (COLLADA files nest a dozen levels; the parser recurses, so a
+/// hostile file nested 20,000 deep would overflow the stack).
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// Whether the XML `bytes` nest at most `max` elements deep (a conservative scan: comments,
+/// processing instructions, declarations and CDATA are skipped, self-closing tags do not nest).
+/// `Err(max)` when deeper.
+fn xml_depth_within(bytes: &[u8], max: usize) -> Result<(), usize> {
+    let (mut depth, mut i) = (0usize, 0usize);
+    let find = |from: usize, pat: &[u8]| {
+        bytes[from..]
+            .windows(pat.len())
+            .position(|w| w == pat)
+            .map(|p| from + p + pat.len())
+    };
+    while i < bytes.len() {
+        if bytes[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &bytes[i..];
+        let end = if rest.starts_with(b"<!--") {
+            find(i, b"-->")
+        } else if rest.starts_with(b"<![CDATA[") {
+            find(i, b"]]>")
+        } else if rest.starts_with(b"<?") || rest.starts_with(b"<!") {
+            find(i, b">")
+        } else {
+            let close = find(i, b">");
+            if rest.starts_with(b"</") {
+                depth = depth.saturating_sub(1);
+            } else if close.is_some_and(|c| bytes[c - 2] != b'/') {
+                depth += 1;
+                if depth > max {
+                    return Err(max);
+                }
+            }
+            close
+        };
+        match end {
+            Some(e) => i = e,
+            None => break,
+        }
+    }
+    Ok(())
+}
+
+thread_local! {
+    /// Set while this thread runs a mesh parser, whose panics are caught and reported as a
+    /// malformed file: the panic hook stays quiet for them.
+    static IN_PARSER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `f` with its panic caught, and not printed by the panic hook (installed once, it defers to
+/// the previous hook for every other panic).
+fn quiet_catch_unwind<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_PARSER.with(|p| p.get()) {
+                previous(info);
+            }
+        }));
+    });
+    IN_PARSER.with(|p| p.set(true));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    IN_PARSER.with(|p| p.set(false));
+    r
+}
+
 /// Reads the mesh at `path` (module docs), or why not.
 pub fn read_mesh(path: &Path, scale: &Vector3<f64>) -> Result<MeshData, String> {
     let format = MeshFormat::of(path)?;
     let bytes =
         loadshare_dynamics::read_limited_bytes(path, MAX_MESH_BYTES).map_err(|e| e.to_string())?;
-    let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match format {
+    if format == MeshFormat::Collada {
+        xml_depth_within(&bytes, MAX_XML_DEPTH)
+            .map_err(|d| format!("malformed dae: elements nest deeper than {d} levels"))?;
+    }
+    let parsed = quiet_catch_unwind(|| match format {
         MeshFormat::Stl => mesh_loader::stl::from_slice(&bytes),
         MeshFormat::Collada => mesh_loader::collada::from_slice(&bytes),
         // Materials (`.mtl`) are not needed for geometry: not read.
         MeshFormat::Obj => mesh_loader::obj::from_slice(&bytes, Some(path), |_| {
             Err::<Vec<u8>, _>(std::io::Error::other("materials are not read"))
         }),
-    }));
+    });
     let scene = match parsed {
         Ok(Ok(scene)) => scene,
         Ok(Err(e)) => return Err(format!("malformed {}: {e}", format.name())),
@@ -231,7 +306,7 @@ mod tests {
             assert_eq!(max, scale, "{file}: the scale applies per axis");
         }
         // Hostile files: each a message, never a panic.
-        let cases: [(&str, Vec<u8>, &str); 6] = [
+        let cases: [(&str, Vec<u8>, &str); 8] = [
             (
                 "truncated.dae",
                 TETRA_DAE.as_bytes()[..400].to_vec(),
@@ -258,6 +333,20 @@ mod tests {
                 "",
             ),
             ("empty.stl", Vec::new(), ""),
+            // Found by the mutation test: deep nesting (a stack overflow in the parser) and a
+            // face index past the vertices (a panic in the parser).
+            (
+                "nested.dae",
+                format!("{}{}", "<a>".repeat(20_000), "</a>".repeat(20_000)).into_bytes(),
+                "nest deeper",
+            ),
+            (
+                "bad_index.dae",
+                TETRA_DAE
+                    .replace("0 2 1 0 1 3", "0 2 999999 0 1 3")
+                    .into_bytes(),
+                "malformed dae",
+            ),
             ("mesh.ply", b"ply".to_vec(), "not read"),
         ];
         for (file, bytes, needle) in cases {
