@@ -480,7 +480,7 @@ fn hostile_meshes_are_reasons_not_crashes() {
     let nested = generated("mesh_nested.dae", || {
         format!("{}{}", "<a>".repeat(20_000), "</a>".repeat(20_000))
     });
-    let big = generated("mesh_big.stl", || String::new());
+    let big = generated("mesh_big.stl", String::new);
     std::fs::OpenOptions::new()
         .write(true)
         .open(&big)
