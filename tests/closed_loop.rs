@@ -25,6 +25,15 @@ struct Measured {
     feedback: f64,
 }
 
+/// The default scenario, measured: 8.3 µm, 17.5 µrad, 0.25 %, 9.0e-5 (before issue #12:
+/// 10.3 µm, 18.7 µrad, 1.44 % after 50 ms, 4.5e-4).
+const DEFAULT_MEASURED: Measured = Measured {
+    position: 8.303e-6,
+    orientation: 1.754e-5,
+    grip: 0.002466,
+    feedback: 9.028e-5,
+};
+
 /// A validated plan against what was measured on it: tracking, grip wrench error and feedback
 /// share within 3× the measured figures, every tick run, no clamp, no contact.
 fn assert_validated(config: &CellSpec, m: &Measured) -> loadshare::summary::Summary {
@@ -109,15 +118,7 @@ fn scenario_edited(name: &str, edits: &[(&str, &str)]) -> CellSpec {
 #[test]
 fn default_scenario_validates() {
     let config = loadshare::scenario::load_default().unwrap();
-    // Measured: 8.3 µm, 17.5 µrad, 0.25 %, 9.0e-5 (before issue #12: 10.3 µm, 18.7 µrad,
-    // 1.44 % after 50 ms, 4.5e-4).
-    let m = Measured {
-        position: 8.303e-6,
-        orientation: 1.754e-5,
-        grip: 0.002466,
-        feedback: 9.028e-5,
-    };
-    assert_validated(&config, &m);
+    assert_validated(&config, &DEFAULT_MEASURED);
 }
 
 #[test]
@@ -507,11 +508,5 @@ fn the_meshed_arms_resolve_their_meshes_and_carry_the_box() {
     );
     drop(runner);
     // The same figures as the default scenario within 3× (the hulls sit inside the cylinders).
-    let m = Measured {
-        position: 8.303e-6,
-        orientation: 1.754e-5,
-        grip: 0.002466,
-        feedback: 9.028e-5,
-    };
-    assert_validated(&config, &m);
+    assert_validated(&config, &DEFAULT_MEASURED);
 }
