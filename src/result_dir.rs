@@ -143,6 +143,21 @@ impl ResultDir {
         &self.destination
     }
 
+    /// `error` with a path inside the staging directory named as it will be in the
+    /// destination (`out/object.csv`, not `.out.partial-…/object.csv`): what the user knows.
+    pub fn in_destination(&self, error: OutputError) -> OutputError {
+        match error {
+            OutputError::Io { path, source } => {
+                let path = match path.strip_prefix(&self.staging) {
+                    Ok(rel) => self.destination.join(rel),
+                    Err(_) => path,
+                };
+                OutputError::Io { path, source }
+            }
+            other => other,
+        }
+    }
+
     /// Moves the written result into place (module docs).
     pub fn commit(mut self) -> Result<(), OutputError> {
         let mut aside = self.staging.clone().into_os_string();
@@ -242,6 +257,23 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn a_failed_write_is_named_in_the_destination() {
+        let root = temp("names");
+        let dest = root.join("out");
+        let r = ResultDir::prepare(&dest).unwrap();
+        let e = OutputError::Io {
+            path: r.staging().join("object.csv"),
+            source: std::io::Error::other("disk full"),
+        };
+        match r.in_destination(e) {
+            OutputError::Io { path, .. } => assert_eq!(path, dest.join("object.csv")),
+            other => panic!("{other:?}"),
+        }
+        drop(r);
         std::fs::remove_dir_all(&root).unwrap();
     }
 

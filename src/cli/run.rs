@@ -90,6 +90,7 @@ pub fn run(
     // Written whole or not at all (`ResultDir`); the summary is printed either way.
     let written = result_dir.map(|dir| {
         loadshare::output::write_outputs(dir.staging(), &config, &output, &summary)
+            .map_err(|e| dir.in_destination(e))
             .and_then(|()| dir.commit())
     });
     let shown = match &written {
