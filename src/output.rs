@@ -400,6 +400,7 @@ pub fn scenario_json(config: &CellSpec) -> Result<Value, OutputError> {
         "pgs_iterations": c.pgs_iterations(),
         "stabilization_iterations": c.stabilization_iterations(),
         "pre_roll": num("pre_roll", c.pre_roll())?,
+        "mesh_collision": c.mesh_collision().name(),
         "duration": num("duration", c.duration())?,
         "gravity": vector3("gravity", c.gravity())?,
         "ground": ground,

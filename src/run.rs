@@ -355,6 +355,7 @@ impl<'c> Runner<'c> {
                 prediction_distance: loadshare_world::PREDICTION_SPEED * dt,
                 // Estimated after the run from the recorded states (`finish`), off the tick.
                 arm_dynamics_estimate: false,
+                mesh_collision: spec.mesh_collision(),
                 gravity: g,
                 ground: spec.ground(),
                 ..WorldSettings::default()

@@ -9,7 +9,7 @@ use loadshare_dynamics::{
     Geometry, Model, PackagePaths, Placement, UrdfOptions, urdf_rpy_to_rotation,
 };
 use loadshare_solver::LoadMethod;
-use loadshare_world::ObjectMass;
+use loadshare_world::{MeshCollision, ObjectMass};
 use nalgebra::Vector3;
 use serde::Deserialize;
 use thiserror::Error;
@@ -89,6 +89,7 @@ struct SimulationSection {
     gravity: Option<Spanned<[f64; 3]>>,
     settle: Option<Spanned<f64>>,
     pre_roll: Option<Spanned<f64>>,
+    mesh_collision: Option<Spanned<String>>,
     ground: Option<bool>,
 }
 
@@ -461,6 +462,20 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         if let Some(x) = &sim.pre_roll {
             spans.put("simulation.pre_roll", x.span());
             b = b.pre_roll(*x.get_ref());
+        }
+        if let Some(m) = &sim.mesh_collision {
+            let kind = match m.get_ref().as_str() {
+                "convex_hull" => MeshCollision::ConvexHull,
+                "convex_decomposition" => MeshCollision::ConvexDecomposition,
+                other => {
+                    return ctx.err(
+                        "simulation.mesh_collision",
+                        m.span(),
+                        format!("`{other}`: expected convex_hull or convex_decomposition"),
+                    );
+                }
+            };
+            b = b.mesh_collision(kind);
         }
         if let Some(d) = &sim.duration {
             spans.put("simulation.duration", d.span());

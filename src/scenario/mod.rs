@@ -14,6 +14,7 @@
 //! pgs_iterations = 4            # Rapier PGS iterations per substep: converges the grasp welds (default 4)
 //! stabilization_iterations = 1  # Rapier position-stabilisation iterations per substep (default 1)
 //! pre_roll = 0.1                # s of static hold simulated, not recorded, before t = 0 (default 0.1)
+//! mesh_collision = "convex_hull" # or "convex_decomposition": how collision meshes become shapes (default convex_hull)
 //! duration = 2.0                # s (default: last waypoint time − first)
 //! gravity = [0.0, 0.0, -9.81]   # m/s² (default)
 //! settle = 0.0                  # s excluded from the grip-wrench error figures (default 0)

@@ -21,7 +21,7 @@ use std::sync::Arc;
 
 use loadshare_dynamics::{FrameId, Geometry, Model, Num, Placement, RIGID_TOLERANCE};
 use loadshare_solver::LoadMethod;
-use loadshare_world::{Object, ObjectMass};
+use loadshare_world::{MeshCollision, Object, ObjectMass};
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
@@ -783,6 +783,7 @@ pub struct CellSpec {
     ground: Option<f64>,
     settle: f64,
     pre_roll: f64,
+    mesh_collision: MeshCollision,
     object: Object,
     arms: Vec<ArmSpec>,
     waypoints: Waypoints,
@@ -826,6 +827,11 @@ impl CellSpec {
     /// object held at rest). 0 starts from the exact planned state instead.
     pub fn pre_roll(&self) -> f64 {
         self.pre_roll
+    }
+
+    /// How mesh collision geometry becomes a shape in the world (convex hull by default).
+    pub fn mesh_collision(&self) -> MeshCollision {
+        self.mesh_collision
     }
 
     /// Pre-roll ticks: `round(pre_roll / dt)`.
@@ -943,6 +949,7 @@ pub struct CellBuilder {
     ground: Option<f64>,
     settle: Option<f64>,
     pre_roll: Option<f64>,
+    mesh_collision: MeshCollision,
     shape: Geometry,
     mass: ObjectMass,
     arms: Vec<ArmBuilder>,
@@ -970,6 +977,7 @@ impl CellBuilder {
             ground: Some(0.0),
             settle: None,
             pre_roll: None,
+            mesh_collision: MeshCollision::ConvexHull,
             shape,
             mass,
             arms: Vec::new(),
@@ -1004,6 +1012,12 @@ impl CellBuilder {
     /// Rapier position-stabilisation iterations per substep.
     pub fn stabilization_iterations(mut self, n: i64) -> Self {
         self.stabilization_iterations = Some(n);
+        self
+    }
+
+    /// How mesh collision geometry becomes a shape.
+    pub fn mesh_collision(mut self, m: MeshCollision) -> Self {
+        self.mesh_collision = m;
         self
     }
 
@@ -1232,6 +1246,7 @@ impl CellBuilder {
             ground: self.ground,
             settle,
             pre_roll,
+            mesh_collision: self.mesh_collision,
             object,
             arms,
             waypoints,

@@ -90,6 +90,7 @@ impl WorldBuilder {
             }
             robots.push(SimRobot::build(
                 spec,
+                settings.mesh_collision,
                 &mut bodies,
                 &mut colliders,
                 &mut multibody_joints,
@@ -113,8 +114,12 @@ impl WorldBuilder {
             &Vector3::zeros(),
             object.inertia(),
         );
-        let collider = shape_collider(object.shape(), &Placement::identity())
-            .map_err(WorldError::InvalidObject)?;
+        let collider = shape_collider(
+            object.shape(),
+            &Placement::identity(),
+            settings.mesh_collision,
+        )
+        .map_err(WorldError::InvalidObject)?;
         let c = colliders.insert_with_parent(collider, object_body, &mut bodies);
         owners.insert(c, Body::Object);
 

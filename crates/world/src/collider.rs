@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use rapier3d_f64::prelude::ColliderBuilder;
 
 use crate::convert::{pose_to_glam, to_glam};
+use crate::settings::MeshCollision;
 
 /// The collider of `geometry` whose shape frame sits at `placement` in its body's frame, with
 /// no mass of its own (the bodies carry the model's inertias), or why it cannot be built (a mesh
@@ -18,6 +19,7 @@ use crate::convert::{pose_to_glam, to_glam};
 pub(crate) fn shape_collider(
     geometry: &Geometry,
     placement: &Placement,
+    meshes: MeshCollision,
 ) -> Result<ColliderBuilder, String> {
     let (builder, cylinder) = match geometry {
         Geometry::Box { size } => (
@@ -36,8 +38,17 @@ pub(crate) fn shape_collider(
             let hull = match resolved {
                 Some(path) => crate::mesh::read_mesh(path, scale).and_then(|m| {
                     let points: Vec<_> = m.vertices.iter().map(to_glam).collect();
-                    ColliderBuilder::convex_hull(&points)
-                        .ok_or_else(|| "no convex hull (flat or degenerate)".to_string())
+                    match meshes {
+                        MeshCollision::ConvexHull => ColliderBuilder::convex_hull(&points)
+                            .ok_or_else(|| "no convex hull (flat or degenerate)".to_string()),
+                        // VHACD on a hostile mesh must not take the run down.
+                        MeshCollision::ConvexDecomposition => {
+                            crate::mesh::quiet_catch_unwind(|| {
+                                ColliderBuilder::convex_decomposition(&points, &m.triangles)
+                            })
+                            .map_err(|_| "the convex decomposition failed".to_string())
+                        }
+                    }
                 }),
                 None => Err("not found on disk".into()),
             };

@@ -45,6 +45,8 @@ pub use error::WorldError;
 pub use measurement::{Body, Contact, GraspMeasurement, ObjectMeasurement};
 pub use mesh::{MAX_MESH_BYTES, MAX_MESH_TRIANGLES, MeshData, MeshFormat, read_mesh};
 pub use object::{Object, ObjectMass};
-pub use settings::{DEFAULT_PGS_ITERATIONS, MAX_ITERATIONS, PREDICTION_SPEED, WorldSettings};
+pub use settings::{
+    DEFAULT_PGS_ITERATIONS, MAX_ITERATIONS, MeshCollision, PREDICTION_SPEED, WorldSettings,
+};
 pub use spec::{GraspHandle, GraspSpec, RobotHandle, RobotSpec};
 pub use world::World;

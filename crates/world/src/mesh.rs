@@ -121,7 +121,7 @@ thread_local! {
 
 /// `f` with its panic caught, and not printed by the panic hook (installed once, it defers to
 /// the previous hook for every other panic).
-fn quiet_catch_unwind<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
+pub(crate) fn quiet_catch_unwind<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
     static HOOK: std::sync::Once = std::sync::Once::new();
     HOOK.call_once(|| {
         let previous = std::panic::take_hook();

@@ -23,6 +23,7 @@ use crate::dynamics_estimate::ArmDynamicsEstimator;
 use crate::error::WorldError;
 use crate::measurement::Body;
 use crate::rigid_body::{dynamic_body, fixed_body};
+use crate::settings::MeshCollision;
 use crate::spec::RobotSpec;
 
 /// Speed used for joints whose URDF gives no velocity limit (rad/s or m/s).
@@ -121,6 +122,7 @@ impl SimRobot {
     /// collision geometry (a mesh that cannot be read is skipped with a diagnostic).
     pub(crate) fn build(
         spec: RobotSpec,
+        meshes: MeshCollision,
         bodies: &mut RigidBodySet,
         colliders: &mut ColliderSet,
         multibody_joints: &mut MultibodyJointSet,
@@ -184,7 +186,7 @@ impl SimRobot {
         // Colliders from the URDF collision geometry, in the carrying joint's frame.
         for c in &model.collisions {
             let parent = c.parent_joint.map_or(base_body, |i| handles[i]);
-            let builder = match shape_collider(&c.geometry, &c.placement) {
+            let builder = match shape_collider(&c.geometry, &c.placement, meshes) {
                 Ok(b) => b,
                 Err(why) => {
                     diagnostics.push(format!(

@@ -46,11 +46,35 @@ pub struct WorldSettings {
     /// the joint states can compute it later with [`crate::ArmDynamicsEstimator`] instead, off
     /// the hot path (`loadshare run` does). Default true.
     pub arm_dynamics_estimate: bool,
+    /// How mesh collision geometry becomes a shape. Default [`MeshCollision::ConvexHull`].
+    pub mesh_collision: MeshCollision,
 }
 
 /// The speed (m/s) [`WorldSettings::prediction_distance`] is sized for: at the default 1 ms step,
 /// 2 m/s gives the default 2 mm. A run at another `dt` uses `PREDICTION_SPEED · dt`.
 pub const PREDICTION_SPEED: f64 = 2.0;
+
+/// How a mesh becomes a collision shape ([`WorldSettings::mesh_collision`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum MeshCollision {
+    /// The convex hull of its vertices (fast; fills every concavity).
+    #[default]
+    ConvexHull,
+    /// parry's VHACD convex decomposition of its triangles: concavities stay open (a gripper's
+    /// jaws, a bracket). Costs seconds at set-up for a mesh of tens of thousands of triangles,
+    /// and more pairs per step.
+    ConvexDecomposition,
+}
+
+impl MeshCollision {
+    /// `convex_hull` or `convex_decomposition`, as the scenario key spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ConvexHull => "convex_hull",
+            Self::ConvexDecomposition => "convex_decomposition",
+        }
+    }
+}
 
 /// Default [`WorldSettings::pgs_iterations`] (the sweep in the README, "Solver effort").
 pub const DEFAULT_PGS_ITERATIONS: usize = 4;
@@ -73,6 +97,7 @@ impl Default for WorldSettings {
             overspeed_factor: 2.0,
             closure_tolerance: 1e-6,
             arm_dynamics_estimate: true,
+            mesh_collision: MeshCollision::ConvexHull,
         }
     }
 }

@@ -700,3 +700,95 @@ fn an_arm_swung_through_the_other_is_reported() {
         }
     }
 }
+
+/// Issue #14: a concave mesh (a U: two prongs on a base) as a convex hull fills its notch, so a
+/// ball resting in the notch overlaps it at t = 0; as a convex decomposition the notch stays
+/// open and the same world builds.
+#[test]
+fn a_convex_decomposition_keeps_a_concave_mesh_open() {
+    use loadshare_world::MeshCollision;
+    let dir = std::env::temp_dir().join(format!("loadshare-world-u-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Three boxes (min, max) in the link frame, 12 triangles each, as one binary STL.
+    let boxes = [
+        ([-0.15, -0.05, 0.0], [-0.05, 0.05, 0.2]),
+        ([0.05, -0.05, 0.0], [0.15, 0.05, 0.2]),
+        ([-0.15, -0.05, -0.05], [0.15, 0.05, 0.0]),
+    ];
+    let mut tris: Vec<[[f32; 3]; 3]> = Vec::new();
+    for (lo, hi) in boxes {
+        let c = |i: u8| {
+            [
+                if i & 1 == 0 { lo[0] } else { hi[0] },
+                if i & 2 == 0 { lo[1] } else { hi[1] },
+                if i & 4 == 0 { lo[2] } else { hi[2] },
+            ]
+        };
+        for f in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
+            tris.push([c(f[0]), c(f[1]), c(f[2])]);
+            tris.push([c(f[0]), c(f[2]), c(f[3])]);
+        }
+    }
+    let mut stl = vec![0u8; 80];
+    stl.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        stl.extend_from_slice(&[0u8; 12]);
+        for v in t {
+            for x in v {
+                stl.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        stl.extend_from_slice(&[0u8; 2]);
+    }
+    std::fs::write(dir.join("u.stl"), &stl).unwrap();
+    let urdf = r#"<robot name="u">
+      <link name="base"/>
+      <link name="jaw">
+        <inertial><mass value="1"/>
+          <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+        <collision><geometry><mesh filename="u.stl"/></geometry></collision>
+      </link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="jaw"/>
+        <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+        <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+    </robot>"#;
+    let options = UrdfOptions {
+        mesh_dir: Some(dir.clone()),
+        ..UrdfOptions::default()
+    };
+    let model = Arc::new(Model::from_urdf_str(urdf, &options).unwrap());
+    // A 2 cm ball in the middle of the notch: 3 cm from each prong, 8 cm above the base.
+    let ball = Object::new(Geometry::Sphere { radius: 0.02 }, ObjectMass::Mass(0.1)).unwrap();
+    let pose = Placement {
+        rotation: Matrix3::identity(),
+        translation: Vector3::new(0.0, 0.0, 0.4),
+    };
+    let build = |meshes: MeshCollision| {
+        let settings = WorldSettings {
+            mesh_collision: meshes,
+            ..no_ground()
+        };
+        let mut b = WorldBuilder::new(settings, ball.clone(), pose);
+        b.robot(RobotSpec {
+            name: "arm".into(),
+            model: Arc::clone(&model),
+            base: Placement::identity(),
+            q0: vec![0.0],
+        });
+        b.build()
+    };
+    match build(MeshCollision::ConvexHull) {
+        Err(WorldError::InitialOverlap { .. }) => {}
+        other => panic!("the hull fills the notch: expected an overlap, got {other:?}"),
+    }
+    let world = build(MeshCollision::ConvexDecomposition).expect("the notch stays open");
+    assert!(world.diagnostics().is_empty(), "{:?}", world.diagnostics());
+    let _ = std::fs::remove_dir_all(&dir);
+}
