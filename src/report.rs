@@ -7,7 +7,8 @@
 //! * the plots of [`crate::plots`], their SVG embedded;
 //! * a 3D replay of the run drawn by the page's own small script on a 2D `<canvas>`
 //!   (perspective projection, painter's ordering): every arm from its URDF collision boxes,
-//!   cylinders and spheres (`Model::collisions`; meshes are not drawn), placed by forward
+//!   cylinders, spheres and meshes (`Model::collisions`; a mesh as the convex hull the world
+//!   simulates, at most 2000 triangles a shape; visual meshes are not drawn), placed by forward
 //!   kinematics of the recorded joint positions and the robot's base,
 //!   `oM_shape = base · oM_joint(q) · Collision::placement`; the object's shape at its
 //!   simulated pose; and an arrow per grip for the measured force the robot applies on the
@@ -110,10 +111,38 @@ fn push_shape(out: &mut String, g: &Geometry) -> bool {
             out.push_str("\"kind\":\"sph\",\"r\":");
             push_rounded_json(out, *radius);
         }
-        Geometry::Mesh { .. } => return false,
+        Geometry::Mesh {
+            scale,
+            resolved: Some(path),
+            ..
+        } => {
+            // The convex hull the world simulates (by default), within the triangle budget.
+            let Ok(hull) = loadshare_world::mesh_hull(path, scale) else {
+                return false;
+            };
+            if hull.triangles.len() > REPLAY_MESH_TRIANGLES {
+                return false;
+            }
+            out.push_str("\"kind\":\"tri\",\"v\":");
+            let flat: Vec<f64> = hull.vertices.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+            push_array(out, &flat);
+            out.push_str(",\"f\":[");
+            for (k, t) in hull.triangles.iter().enumerate() {
+                if k > 0 {
+                    out.push(',');
+                }
+                let _ = write!(out, "{},{},{}", t[0], t[1], t[2]);
+            }
+            out.push(']');
+        }
+        Geometry::Mesh { resolved: None, .. } => return false,
     }
     true
 }
+
+/// Most triangles of one mesh shape drawn by the replay (its convex hull; a hull of a
+/// published arm's link has a few hundred). A shape past it is not drawn (and counted).
+const REPLAY_MESH_TRIANGLES: usize = 2000;
 
 /// What the replay data could not show.
 #[derive(Default)]
@@ -688,7 +717,7 @@ pub fn report_html(
     }
     if notes.meshes_skipped > 0 {
         diagnostics.push(format!(
-            "replay: {} mesh collision shape(s) not drawn (only boxes, cylinders and spheres are)",
+            "replay: {} mesh collision shape(s) not drawn (not found, unreadable, or a hull past {REPLAY_MESH_TRIANGLES} triangles)",
             notes.meshes_skipped
         ));
     }

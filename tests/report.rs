@@ -580,3 +580,48 @@ fn report_replay_draws_in_a_headless_browser() {
     );
     eprintln!("browser test: {:.2} s", start.elapsed().as_secs_f64());
 }
+
+/// Issue #14: a robot whose collision geometry is meshes (`two_ur5_meshed`: STL, COLLADA and
+/// OBJ through `package://`) is drawn in the replay from the meshes' convex hulls: every shape
+/// is in the replay data as triangles, and the browser draws the arms.
+#[test]
+fn a_meshed_robot_is_drawn_in_the_replay() {
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/two_ur5_meshed.toml");
+    let config = loadshare::scenario::load_file(&path)
+        .unwrap()
+        .with_max_ticks(100);
+    let out = run(&config, |_, _| {}).unwrap();
+    let summary = summarize(&out.records, &out.status, config.settle());
+    let tmp = TempDir::new("meshed");
+    let dir = tmp.0.join("out");
+    write_outputs(&dir, &config, &out, &summary).unwrap();
+    let html = read(&dir.join("report.html"));
+    // 7 mesh links per arm, each drawn as its hull ("tri"), none skipped.
+    assert_eq!(html.matches("\"kind\":\"tri\"").count(), 14);
+    assert!(!html.contains("not drawn"), "a mesh was skipped");
+    let Some(chromium) = chromium() else {
+        return;
+    };
+    let url = format!("file://{}", dir.join("report.html").display());
+    let dom = headless(
+        &chromium,
+        &tmp.0.join("profile-mesh"),
+        &["--dump-dom".into()],
+        &url,
+    );
+    assert_eq!(body_attribute(&dom, "data-replay"), Some("drawn"));
+    let coloured = number(
+        body_attribute(&dom, "data-replay-coloured").unwrap(),
+        "coloured",
+    );
+    let pixels = number(
+        body_attribute(&dom, "data-replay-pixels").unwrap(),
+        "pixels",
+    );
+    // As for the primitive arms (they cover ~10 % of the canvas): at least 2 %.
+    assert!(
+        coloured > 0.02 * pixels,
+        "only {coloured} of {pixels} canvas pixels are coloured"
+    );
+}

@@ -75,7 +75,22 @@
     }
     return { v: v, f: f };
   }
+  // A triangle mesh (a collision mesh's convex hull): flat vertices and index triples, each
+  // face's normal from its winding (outward).
+  function triMesh(fv, fi) {
+    var v = [], f = [];
+    for (var a = 0; a + 2 < fv.length; a += 3) { v.push([fv[a], fv[a + 1], fv[a + 2]]); }
+    for (var b = 0; b + 2 < fi.length; b += 3) {
+      var p = v[fi[b]], q = v[fi[b + 1]], r = v[fi[b + 2]];
+      var u = [q[0] - p[0], q[1] - p[1], q[2] - p[2]], w = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
+      var n = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
+      var len = Math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) || 1;
+      f.push({ i: [fi[b], fi[b + 1], fi[b + 2]], n: [n[0] / len, n[1] / len, n[2] / len], edge: false });
+    }
+    return { v: v, f: f };
+  }
   function meshOf(s) {
+    if (s.kind === 'tri') { return triMesh(s.v, s.f); }
     if (s.kind === 'box') { return boxMesh(s.size); }
     if (s.kind === 'cyl') { return cylMesh(s.r, s.l, 18); }
     if (s.kind === 'sph') { return sphMesh(s.r, 8, 14); }

@@ -137,6 +137,21 @@ pub(crate) fn quiet_catch_unwind<T>(f: impl FnOnce() -> T) -> std::thread::Resul
     r
 }
 
+/// The convex hull of the mesh at `path` (what the world simulates by default, and what the
+/// replay draws): its vertices (m, scaled) and outward-wound triangles, or why not.
+pub fn mesh_hull(path: &Path, scale: &Vector3<f64>) -> Result<MeshData, String> {
+    let m = read_mesh(path, scale)?;
+    let points: Vec<_> = m.vertices.iter().map(crate::convert::to_glam).collect();
+    let (v, f) = quiet_catch_unwind(|| parry3d_f64::transformation::try_convex_hull(&points))
+        .map_err(|_| "no convex hull (the hull computation failed)".to_string())?
+        .map_err(|e| format!("no convex hull ({e})"))?;
+    Ok(MeshData {
+        format: m.format,
+        vertices: v.into_iter().map(crate::convert::from_glam).collect(),
+        triangles: f,
+    })
+}
+
 /// Reads the mesh at `path` (module docs), or why not.
 pub fn read_mesh(path: &Path, scale: &Vector3<f64>) -> Result<MeshData, String> {
     let format = MeshFormat::of(path)?;
