@@ -45,8 +45,6 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use std::sync::Arc;
-
 use loadshare_dynamics::{
     Data, DimensionError, ExternalWrench, FrameId, Model, Placement, ReferenceFrame,
     forward_kinematics, frame_jacobian, frame_placement, rnea,
@@ -126,16 +124,13 @@ pub struct JointState<'a> {
     pub qdd: &'a [f64],
 }
 
-/// One fixed-base arm of the cell: its spec's model (shared), base placement and grip frame,
-/// its own dynamics workspace, and the torque bounds (Choi–Lee eq. 7) and weights (eq. 8) the
-/// solver sees.
+/// One fixed-base arm of the cell: its spec (name, shared model, base placement, grip frame:
+/// read from it, not copied field by field), its own dynamics workspace, and the torque bounds
+/// (Choi–Lee eq. 7) and weights (eq. 8) the solver sees.
 #[derive(Debug, Clone)]
 pub struct CellRobot {
-    name: String,
-    model: Arc<Model>,
+    arm: ArmSpec,
     data: Data,
-    base: Placement,
-    grip_frame: FrameId,
     tau_min: DVector<f64>,
     tau_max: DVector<f64>,
     weights: DVector<f64>,
@@ -156,11 +151,8 @@ impl CellRobot {
         let keep = 1.0 - torque_margin;
         let scaled = |v: &[f64]| DVector::from_iterator(v.len(), v.iter().map(|t| t * keep));
         Self {
-            name: arm.name().to_string(),
-            model: Arc::clone(arm.model()),
+            arm: arm.clone(),
             data: Data::new(arm.model()),
-            base: *arm.base(),
-            grip_frame: arm.grip_frame(),
             tau_min: scaled(arm.tau_min()),
             tau_max: scaled(arm.tau_max()),
             weights: DVector::from_column_slice(arm.weights()),
@@ -169,22 +161,22 @@ impl CellRobot {
 
     /// Name used in every error and report.
     pub fn name(&self) -> &str {
-        &self.name
+        self.arm.name()
     }
 
     /// The robot's model (its own base frame).
     pub fn model(&self) -> &Model {
-        &self.model
+        self.arm.model()
     }
 
     /// *World ← base* placement (`x_world = rotation · x_base + translation`, m).
     pub fn base(&self) -> &Placement {
-        &self.base
+        self.arm.base()
     }
 
     /// The grip frame of `model()`.
     pub fn grip_frame(&self) -> FrameId {
-        self.grip_frame
+        self.arm.grip_frame()
     }
 
     /// Lower torque bounds the solver sees (N·m or N).
@@ -204,21 +196,22 @@ impl CellRobot {
 
     /// Number of joints n_i.
     pub fn dof(&self) -> usize {
-        self.model.nv()
+        self.arm.model().nv()
     }
 
     /// World placement of the grip frame at `q` (forward kinematics, then `base · oMf`).
     pub fn grip_placement(&mut self, q: &[f64]) -> Result<Placement, CellError> {
         self.check_len("q", q)?;
-        forward_kinematics(&self.model, &mut self.data, q).map_err(dynamics_error(&self.name))?;
-        let x = frame_placement(&self.model, &self.data, self.grip_frame)
-            .map_err(dynamics_error(&self.name))?;
-        Ok(self.base.compose(&x))
+        forward_kinematics(self.arm.model(), &mut self.data, q)
+            .map_err(dynamics_error(self.arm.name()))?;
+        let x = frame_placement(self.arm.model(), &self.data, self.arm.grip_frame())
+            .map_err(dynamics_error(self.arm.name()))?;
+        Ok(self.arm.base().compose(&x))
     }
 
     /// Gravity vector in this robot's base frame, `R_baseᵀ g_world` (m/s²).
     pub fn gravity_in_base(&self, gravity_world: &Vector3<f64>) -> Vector3<f64> {
-        self.base.rotation.tr_mul(gravity_world)
+        self.arm.base().rotation.tr_mul(gravity_world)
     }
 
     /// Fill `out` with this robot's solver terms (module docs) at `state`, for the object
@@ -236,19 +229,19 @@ impl CellRobot {
         self.check_len("qdd", state.qdd)?;
         let n = self.dof();
         let g_base = self.gravity_in_base(gravity_world);
-        let r = self.base.rotation;
+        let r = self.arm.base().rotation;
         // Jacobian (base axes, at the grip origin) and grip position.
         frame_jacobian(
-            &self.model,
+            self.arm.model(),
             &mut self.data,
             state.q,
-            self.grip_frame,
+            self.arm.grip_frame(),
             None,
             ReferenceFrame::LocalWorldAligned,
         )
-        .map_err(dynamics_error(&self.name))?;
-        let x = frame_placement(&self.model, &self.data, self.grip_frame)
-            .map_err(dynamics_error(&self.name))?;
+        .map_err(dynamics_error(self.arm.name()))?;
+        let x = frame_placement(self.arm.model(), &self.data, self.arm.grip_frame())
+            .map_err(dynamics_error(self.arm.name()))?;
         if out.jacobian.shape() != (6, n) {
             out.jacobian = DMatrix::zeros(6, n);
         }
@@ -264,10 +257,10 @@ impl CellRobot {
             col[4] = ang.y;
             col[5] = ang.z;
         }
-        out.offset = self.base.act_point(&x.translation) - reference;
+        out.offset = self.arm.base().act_point(&x.translation) - reference;
         // u_i (eq. 5).
         let tau = rnea(
-            &self.model,
+            self.arm.model(),
             &mut self.data,
             state.q,
             state.qd,
@@ -275,7 +268,7 @@ impl CellRobot {
             &g_base,
             &[],
         )
-        .map_err(dynamics_error(&self.name))?;
+        .map_err(dynamics_error(self.arm.name()))?;
         copy_into(&mut out.bias, tau);
         copy_into(&mut out.tau_min, &self.tau_min);
         copy_into(&mut out.tau_max, &self.tau_max);
@@ -301,11 +294,11 @@ impl CellRobot {
     /// by this robot on the object) as an [`ExternalWrench`] at the grip frame in base axes,
     /// `[R_baseᵀ f; R_baseᵀ m]`, for this robot's `rnea`.
     pub fn grip_wrench_in_base(&self, grip_wrench_world: &Vector6<f64>) -> ExternalWrench {
-        let rt = self.base.rotation.transpose();
+        let rt = self.arm.base().rotation.transpose();
         let f = rt * grip_wrench_world.fixed_rows::<3>(0);
         let m = rt * grip_wrench_world.fixed_rows::<3>(3);
         ExternalWrench {
-            frame: self.grip_frame,
+            frame: self.arm.grip_frame(),
             wrench: Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z),
         }
     }
@@ -323,9 +316,9 @@ impl CellRobot {
         self.check_len("qdd", state.qdd)?;
         let w = self.grip_wrench_in_base(grip_wrench_world);
         let g_base = self.gravity_in_base(gravity_world);
-        let name = &self.name;
+        let name = self.arm.name();
         rnea(
-            &self.model,
+            self.arm.model(),
             &mut self.data,
             state.q,
             state.qd,
@@ -340,7 +333,7 @@ impl CellRobot {
         let n = self.dof();
         if v.len() != n {
             return Err(CellError::Length {
-                robot: self.name.clone(),
+                robot: self.arm.name().to_string(),
                 argument,
                 expected: n,
                 got: v.len(),
@@ -348,7 +341,7 @@ impl CellRobot {
         }
         if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(CellError::NonFinite {
-                robot: self.name.clone(),
+                robot: self.arm.name().to_string(),
                 argument,
                 index,
                 value,
@@ -495,11 +488,11 @@ impl CooperativeCell {
 /// Robots and joints named for the solver's diagnostics (`Infeasibility::describe`).
 impl Names for CooperativeCell {
     fn robot(&self, robot: usize) -> Option<&str> {
-        self.robots.get(robot).map(|r| r.name.as_str())
+        self.robots.get(robot).map(|r| r.name())
     }
 
     fn joint(&self, robot: usize, joint: usize) -> Option<&str> {
-        let model = &self.robots.get(robot)?.model;
+        let model = self.robots.get(robot)?.model();
         model.joints.get(joint).map(|j| j.name.as_str())
     }
 }

@@ -41,7 +41,7 @@ use serde_json::{Map, Value, json};
 use crate::artifact::check_records;
 pub use crate::artifact::{OutputError, PlotError, torque_plot_files};
 use crate::plots;
-use crate::records::{InternalNorms, Records, RunOutput, RunStatus};
+use crate::records::{InternalNorms, Records, RunOutput};
 use crate::scenario::CellSpec;
 use crate::summary::Summary;
 
@@ -206,21 +206,11 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
     let mut m = Map::new();
     m.insert("scenario".into(), json!(scenario));
     m.insert("status".into(), json!(s.status.name()));
-    match &s.status {
-        RunStatus::Completed => {}
-        RunStatus::Infeasible {
-            tick,
-            time,
-            text: reason,
-            ..
-        }
-        | RunStatus::Diverged { tick, time, reason }
-        | RunStatus::Interrupted { tick, time, reason } => {
-            m.insert(
-                "stop".into(),
-                json!({"tick": tick, "time_s": num("stop.time_s", *time)?, "reason": reason}),
-            );
-        }
+    if let Some((tick, time, reason)) = s.status.stop() {
+        m.insert(
+            "stop".into(),
+            json!({"tick": tick, "time_s": num("stop.time_s", time)?, "reason": reason}),
+        );
     }
     m.insert("ticks".into(), json!(s.ticks));
     let figures: [(&str, f64); 14] = [

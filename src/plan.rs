@@ -64,8 +64,6 @@
 //! iteration reaches the 1e-10 tolerance. `step` allocates nothing unless the Newton
 //! correction fails and it falls back to the damped IK.
 
-use std::sync::Arc;
-
 use crate::scenario::{ArmSpec, CellSpec, Waypoint, Waypoints};
 use loadshare_dynamics::{
     Data, DiffKinError, DimensionError, FrameId, IkError, IkSettings, JointType, Model, Placement,
@@ -422,13 +420,9 @@ impl Default for ArmSettings {
 /// with the spec and owns its dynamics workspace; every buffer of [`ArmPlanner::step`] is allocated at construction.
 #[derive(Clone, Debug)]
 pub struct ArmPlanner {
-    name: String,
-    model: Arc<Model>,
+    /// The arm planned for (name, model, base, grip frame and pose, IK seed).
+    arm: ArmSpec,
     data: Data,
-    base: Placement,
-    grip_frame: FrameId,
-    grip_in_object: Placement,
-    seed: Vec<f64>,
     settings: ArmSettings,
     /// The last successful state.
     state: ArmState,
@@ -449,18 +443,12 @@ impl ArmPlanner {
     /// A planner for `arm` (its model, base, grip frame and pose, IK seed: validated by the
     /// spec), with default [`ArmSettings`].
     pub fn new(arm: &ArmSpec) -> Self {
-        let model = Arc::clone(arm.model());
-        let n = model.nv();
-        let mut chain: Vec<usize> = model.support(arm.grip_frame()).collect();
+        let n = arm.model().nv();
+        let mut chain: Vec<usize> = arm.model().support(arm.grip_frame()).collect();
         chain.reverse(); // root first
         Self {
-            name: arm.name().to_string(),
-            data: Data::new(&model),
-            model,
-            base: *arm.base(),
-            grip_frame: arm.grip_frame(),
-            grip_in_object: *arm.grip_in_object(),
-            seed: arm.seed().to_vec(),
+            arm: arm.clone(),
+            data: Data::new(arm.model()),
             settings: ArmSettings::default(),
             state: ArmState::zeros(n),
             work: ArmState::zeros(n),
@@ -477,7 +465,7 @@ impl ArmPlanner {
     /// IK step cap, finite non-negative singularity threshold).
     pub fn with_settings(mut self, settings: ArmSettings) -> Result<Self, PlanError> {
         let bad = |reason| PlanError::InvalidSettings {
-            robot: self.name.clone(),
+            robot: self.arm.name().to_string(),
             reason,
         };
         let ik = &settings.ik;
@@ -502,32 +490,32 @@ impl ArmPlanner {
 
     /// Robot name.
     pub fn name(&self) -> &str {
-        &self.name
+        self.arm.name()
     }
 
     /// The robot's model.
     pub fn model(&self) -> &Model {
-        &self.model
+        self.arm.model()
     }
 
     /// *World ← base* placement.
     pub fn base(&self) -> &Placement {
-        &self.base
+        self.arm.base()
     }
 
     /// Index of the grip frame in `model().frames`.
     pub fn grip_frame(&self) -> FrameId {
-        self.grip_frame
+        self.arm.grip_frame()
     }
 
     /// *Object ← grip* placement.
     pub fn grip_in_object(&self) -> &Placement {
-        &self.grip_in_object
+        self.arm.grip_in_object()
     }
 
     /// The IK seed of [`ArmPlanner::start`] (model joint order).
     pub fn seed(&self) -> &[f64] {
-        &self.seed
+        self.arm.seed()
     }
 
     /// The settings.
@@ -555,7 +543,7 @@ impl ArmPlanner {
     /// The grip frame's planned motion in this robot's base frame for the object in state
     /// `sample` ([`GripMotion::of_object`] then [`GripMotion::in_base`]).
     pub fn grip_motion(&self, sample: &ObjectSample) -> GripMotion {
-        GripMotion::of_object(sample, &self.grip_in_object).in_base(&self.base)
+        GripMotion::of_object(sample, self.arm.grip_in_object()).in_base(self.arm.base())
     }
 
     /// The state at the trajectory's first sample: damped IK from the seed, then `q̇`, `q̈`
@@ -564,11 +552,11 @@ impl ArmPlanner {
         self.check_sample(sample)?;
         let motion = self.grip_motion(sample);
         let q = inverse_kinematics(
-            &self.model,
+            self.arm.model(),
             &mut self.data,
-            self.grip_frame,
+            self.arm.grip_frame(),
             &motion.pose,
-            &self.seed,
+            self.arm.seed(),
             &self.settings.ik,
         )
         .map_err(|source| self.unreachable(sample.t, source))?;
@@ -590,31 +578,31 @@ impl ArmPlanner {
     pub fn step(&mut self, sample: &ObjectSample, dt: f64) -> Result<&ArmState, PlanError> {
         if !self.started {
             return Err(PlanError::NotStarted {
-                robot: self.name.clone(),
+                robot: self.arm.name().to_string(),
                 t: sample.t,
             });
         }
         self.check_sample(sample)?;
         if !dt.is_finite() {
             return Err(PlanError::InvalidTimeStep {
-                robot: self.name.clone(),
+                robot: self.arm.name().to_string(),
                 t: sample.t,
                 dt,
             });
         }
         let motion = self.grip_motion(sample);
         let h = 0.5 * dt * dt;
-        for k in 0..self.model.nv() {
+        for k in 0..self.arm.model().nv() {
             self.work.q[k] = self.state.q[k] + dt * self.state.qd[k] + h * self.state.qdd[k];
         }
-        clamp_to_limits(&self.model, self.work.q.as_mut_slice());
+        clamp_to_limits(self.arm.model(), self.work.q.as_mut_slice());
         match self.newton(&motion.pose)? {
             Some(iterations) => self.last_iterations = iterations,
             None => {
                 let q = inverse_kinematics(
-                    &self.model,
+                    self.arm.model(),
                     &mut self.data,
-                    self.grip_frame,
+                    self.arm.grip_frame(),
                     &motion.pose,
                     self.work.q.as_slice(),
                     &self.settings.ik,
@@ -636,7 +624,7 @@ impl ArmPlanner {
             Ok(())
         } else {
             Err(PlanError::NonFiniteSample {
-                robot: self.name.clone(),
+                robot: self.arm.name().to_string(),
                 t: sample.t,
             })
         }
@@ -644,7 +632,7 @@ impl ArmPlanner {
 
     fn unreachable(&self, t: f64, source: IkError) -> PlanError {
         PlanError::Unreachable {
-            robot: self.name.clone(),
+            robot: self.arm.name().to_string(),
             t,
             source,
         }
@@ -652,7 +640,7 @@ impl ArmPlanner {
 
     fn dimension(&self, source: DimensionError) -> PlanError {
         PlanError::Dimension {
-            robot: self.name.clone(),
+            robot: self.arm.name().to_string(),
             source,
         }
     }
@@ -660,10 +648,10 @@ impl ArmPlanner {
     /// The grip Jacobian at `work.q` into `data.jacobian`.
     fn jacobian_at_work_q(&mut self) -> Result<(), PlanError> {
         frame_jacobian(
-            &self.model,
+            self.arm.model(),
             &mut self.data,
             self.work.q.as_slice(),
-            self.grip_frame,
+            self.arm.grip_frame(),
             None,
             ReferenceFrame::LocalWorldAligned,
         )
@@ -682,7 +670,7 @@ impl ArmPlanner {
         let mut iterations = 0;
         loop {
             self.jacobian_at_work_q()?;
-            let x = frame_placement(&self.model, &self.data, self.grip_frame)
+            let x = frame_placement(self.arm.model(), &self.data, self.arm.grip_frame())
                 .map_err(|e| self.dimension(e))?;
             let e = pose_error(target, &x);
             let residual = e.norm();
@@ -696,7 +684,7 @@ impl ArmPlanner {
                 return Ok(None);
             }
             self.work.q += &self.delta;
-            clamp_to_limits(&self.model, self.work.q.as_mut_slice());
+            clamp_to_limits(self.arm.model(), self.work.q.as_mut_slice());
             iterations += 1;
         }
     }
@@ -705,7 +693,7 @@ impl ArmPlanner {
     /// already in `data.jacobian`: the singularity check, then module docs (6 joints by LU,
     /// redundant arms by the Gram matrix `J Jᵀ` and the exact derivative of `q̇ = Jᵀ y`).
     fn differential(&mut self, motion: &GripMotion, t: f64) -> Result<(), PlanError> {
-        let n = self.model.nv();
+        let n = self.arm.model().nv();
         let j = &self.data.jacobian;
         let gram = jacobian_gram(j, None);
         // σ_min(J) ≥ threshold ⇔ J Jᵀ − threshold² 1 is positive semi-definite: one 6 × 6
@@ -744,9 +732,9 @@ impl ArmPlanner {
         }
         let drift = self.drift()?;
         jacobian_derivative(
-            &self.model,
+            self.arm.model(),
             &self.data,
-            self.grip_frame,
+            self.arm.grip_frame(),
             &self.chain,
             self.work.qd.as_slice(),
             &mut self.jdot,
@@ -772,11 +760,11 @@ impl ArmPlanner {
     /// `data.jacobian`.
     fn drift(&mut self) -> Result<Vector6<f64>, PlanError> {
         frame_jdot_qd(
-            &self.model,
+            self.arm.model(),
             &mut self.data,
             self.work.q.as_slice(),
             self.work.qd.as_slice(),
-            self.grip_frame,
+            self.arm.grip_frame(),
         )
         .map_err(|e| self.dimension(e))
     }
@@ -788,10 +776,12 @@ impl ArmPlanner {
 
     fn singular(&self, t: f64, sigma_min: f64) -> PlanError {
         PlanError::Singular {
-            robot: self.name.clone(),
+            robot: self.arm.name().to_string(),
             t,
             source: DiffKinError::Singular {
-                frame: self.model.frames[self.grip_frame.index()].name.clone(),
+                frame: self.arm.model().frames[self.arm.grip_frame().index()]
+                    .name
+                    .clone(),
                 sigma_min,
                 threshold: self.settings.singular_threshold,
             },

@@ -58,6 +58,19 @@ impl RunStatus {
             RunStatus::Interrupted { .. } => "interrupted",
         }
     }
+
+    /// Where and why a run stopped, `(tick, time (s), reason in words)`; `None` when it
+    /// completed.
+    pub fn stop(&self) -> Option<(usize, f64, &str)> {
+        match self {
+            RunStatus::Completed => None,
+            RunStatus::Infeasible {
+                tick, time, text, ..
+            } => Some((*tick, *time, text)),
+            RunStatus::Diverged { tick, time, reason }
+            | RunStatus::Interrupted { tick, time, reason } => Some((*tick, *time, reason)),
+        }
+    }
 }
 
 /// The internal component of a set of grip wrenches: norms of its stacked force and moment

@@ -363,23 +363,14 @@ fn row(html: &mut String, figure: &Figure, layout: &str, value: &str, note: &str
 fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
     let pct = |x: f64| format!("{} %", significant(100.0 * x, 3));
     html.push_str("<table class=\"summary\"><thead><tr><th>figure and meaning</th><th>value</th></tr></thead><tbody>\n");
-    let status = match &s.status {
-        RunStatus::Completed => "<span class=\"ok\">completed</span>".to_string(),
-        RunStatus::Infeasible {
-            tick,
-            time,
-            text: reason,
-            ..
-        }
-        | RunStatus::Diverged { tick, time, reason }
-        | RunStatus::Interrupted { tick, time, reason } => {
-            format!(
-                "<span class=\"bad\">{}</span> at tick {tick} (t = {} s): {}",
-                s.status.name(),
-                significant(*time, 4),
-                esc(reason)
-            )
-        }
+    let status = match s.status.stop() {
+        None => "<span class=\"ok\">completed</span>".to_string(),
+        Some((tick, time, reason)) => format!(
+            "<span class=\"bad\">{}</span> at tick {tick} (t = {} s): {}",
+            s.status.name(),
+            significant(time, 4),
+            esc(reason)
+        ),
     };
     row(html, &summary::STATUS, "", &status, "");
     let simulated = format!(

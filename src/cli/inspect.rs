@@ -191,7 +191,8 @@ fn axis_name(a: &Axis) -> String {
 }
 
 /// The human-readable report.
-pub fn text(model: &Model) -> String {
+/// `doc` is [`report`]`(model)`: its `collisions` (each mesh read once) are printed.
+pub fn text(model: &Model, doc: &Value) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(
@@ -241,8 +242,11 @@ pub fn text(model: &Model) -> String {
     }
     if !model.collisions.is_empty() {
         let _ = writeln!(s, "\ncollision geometry:");
-        for c in &model.collisions {
-            let v = collision(c);
+        for (c, v) in model
+            .collisions
+            .iter()
+            .zip(doc["collisions"].as_array().into_iter().flatten())
+        {
             let detail = match (v["resolved"].as_str(), v["triangles"].as_u64()) {
                 (Some(path), Some(t)) => {
                     format!(
@@ -292,6 +296,6 @@ pub fn run(urdf: Option<&Path>, package_dirs: &[PathBuf], json: bool) -> Result<
         } else {
             ""
         };
-        emit(&format!("{header}{}", text(&model).trim_end()))
+        emit(&format!("{header}{}", text(&model, &doc).trim_end()))
     }
 }

@@ -559,6 +559,43 @@ fn contacts_outside_the_chain_are_reported() {
     assert!(c.depth >= 0.0);
 }
 
+/// The 12 triangles of the box `[lo, hi]` (two per face; orientation does not matter to the
+/// convex hull or the decomposition).
+fn box_triangles(lo: [f32; 3], hi: [f32; 3]) -> Vec<[[f32; 3]; 3]> {
+    let c = |i: u8| {
+        [
+            if i & 1 == 0 { lo[0] } else { hi[0] },
+            if i & 2 == 0 { lo[1] } else { hi[1] },
+            if i & 4 == 0 { lo[2] } else { hi[2] },
+        ]
+    };
+    [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ]
+    .iter()
+    .flat_map(|f| [[c(f[0]), c(f[1]), c(f[2])], [c(f[0]), c(f[2]), c(f[3])]])
+    .collect()
+}
+
+/// `tris` as a binary STL: an 80-byte header, the count, 50 bytes a triangle (zero normal).
+fn binary_stl(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
+    let mut stl = vec![0u8; 80];
+    stl.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in tris {
+        stl.extend_from_slice(&[0u8; 12]);
+        for x in t.iter().flatten() {
+            stl.extend_from_slice(&x.to_le_bytes());
+        }
+        stl.extend_from_slice(&[0u8; 2]);
+    }
+    stl
+}
+
 #[test]
 fn stl_collision_meshes_collide_and_missing_meshes_are_diagnosed() {
     // A one-joint pendulum whose bob's collision shape is an STL cube (binary, on disk next to
@@ -566,34 +603,7 @@ fn stl_collision_meshes_collide_and_missing_meshes_are_diagnosed() {
     // pendulum falls, and the missing mesh is a diagnostic, not an error.
     let dir = std::env::temp_dir().join(format!("loadshare-world-stl-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let corner = |i: u8| {
-        [
-            (i & 1) as f32 - 0.5,
-            ((i >> 1) & 1) as f32 - 0.5,
-            ((i >> 2) & 1) as f32 - 0.5,
-        ]
-    };
-    let faces = [
-        [0, 1, 3, 2],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 3, 7, 6],
-        [0, 2, 6, 4],
-        [1, 3, 7, 5],
-    ];
-    let mut stl = vec![0u8; 80];
-    stl.extend_from_slice(&12u32.to_le_bytes());
-    for f in faces {
-        for t in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-            stl.extend_from_slice(&[0u8; 12]);
-            for v in t {
-                for x in corner(v) {
-                    stl.extend_from_slice(&x.to_le_bytes());
-                }
-            }
-            stl.extend_from_slice(&[0u8; 2]);
-        }
-    }
+    let stl = binary_stl(&box_triangles([-0.5; 3], [0.5; 3]));
     std::fs::write(dir.join("cube.stl"), &stl).unwrap();
     let urdf = r#"<robot name="pendulum">
       <link name="base"/>
@@ -715,38 +725,11 @@ fn a_convex_decomposition_keeps_a_concave_mesh_open() {
         ([0.05, -0.05, 0.0], [0.15, 0.05, 0.2]),
         ([-0.15, -0.05, -0.05], [0.15, 0.05, 0.0]),
     ];
-    let mut tris: Vec<[[f32; 3]; 3]> = Vec::new();
-    for (lo, hi) in boxes {
-        let c = |i: u8| {
-            [
-                if i & 1 == 0 { lo[0] } else { hi[0] },
-                if i & 2 == 0 { lo[1] } else { hi[1] },
-                if i & 4 == 0 { lo[2] } else { hi[2] },
-            ]
-        };
-        for f in [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ] {
-            tris.push([c(f[0]), c(f[1]), c(f[2])]);
-            tris.push([c(f[0]), c(f[2]), c(f[3])]);
-        }
-    }
-    let mut stl = vec![0u8; 80];
-    stl.extend_from_slice(&(tris.len() as u32).to_le_bytes());
-    for t in &tris {
-        stl.extend_from_slice(&[0u8; 12]);
-        for v in t {
-            for x in v {
-                stl.extend_from_slice(&x.to_le_bytes());
-            }
-        }
-        stl.extend_from_slice(&[0u8; 2]);
-    }
+    let tris: Vec<_> = boxes
+        .iter()
+        .flat_map(|&(lo, hi)| box_triangles(lo, hi))
+        .collect();
+    let stl = binary_stl(&tris);
     std::fs::write(dir.join("u.stl"), &stl).unwrap();
     let urdf = r#"<robot name="u">
       <link name="base"/>
