@@ -35,22 +35,27 @@ pub(crate) fn shape_collider(
             scale,
             resolved,
         } => {
-            let hull = match resolved {
-                Some(path) => crate::mesh::read_mesh(path, scale).and_then(|m| {
-                    let points: Vec<_> = m.vertices.iter().map(to_glam).collect();
-                    match meshes {
-                        MeshCollision::ConvexHull => ColliderBuilder::convex_hull(&points)
-                            .ok_or_else(|| "no convex hull (flat or degenerate)".to_string()),
+            let hull = match (resolved, meshes) {
+                // The one hull of a mesh (`mesh::mesh_hull`, which the replay draws too).
+                (Some(path), MeshCollision::ConvexHull) => crate::mesh::mesh_hull(path, scale)
+                    .and_then(|h| {
+                        ColliderBuilder::convex_mesh(
+                            h.vertices.iter().map(to_glam).collect(),
+                            &h.triangles,
+                        )
+                        .ok_or_else(|| "no convex hull (flat or degenerate)".to_string())
+                    }),
+                (Some(path), MeshCollision::ConvexDecomposition) => {
+                    crate::mesh::read_mesh(path, scale).and_then(|m| {
+                        let points: Vec<_> = m.vertices.iter().map(to_glam).collect();
                         // VHACD on a hostile mesh must not take the run down.
-                        MeshCollision::ConvexDecomposition => {
-                            crate::mesh::quiet_catch_unwind(|| {
-                                ColliderBuilder::convex_decomposition(&points, &m.triangles)
-                            })
-                            .map_err(|_| "the convex decomposition failed".to_string())
-                        }
-                    }
-                }),
-                None => Err("not found on disk".into()),
+                        crate::mesh::quiet_catch_unwind(|| {
+                            ColliderBuilder::convex_decomposition(&points, &m.triangles)
+                        })
+                        .map_err(|_| "the convex decomposition failed".to_string())
+                    })
+                }
+                (None, _) => Err("not found on disk".into()),
             };
             let hull = hull.map_err(|why| {
                 format!("mesh collision geometry `{filename}` is skipped ({why})")
