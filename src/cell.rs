@@ -18,7 +18,7 @@
 //!   expressed in the base frame, `g_base = R_baseᵀ g_world` (no external wrench).
 //! * torque bounds (eq. 7) and weights (eq. 8) are copied from [`CellRobot`].
 //!
-//! The inverse bridge ([`CooperativeCell::grip_wrench_in_base`]) turns the solver's `F_i`
+//! The inverse bridge ([`CellRobot::grip_wrench_in_base`]) turns the solver's `F_i`
 //! (world axes, at the grip point, applied **by** robot i **on** the object) into an
 //! [`ExternalWrench`] for that robot's RNEA: `[R_baseᵀ f; R_baseᵀ m]` at the grip frame origin
 //! (the moment is about the same point, so only the axes change). Then

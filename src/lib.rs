@@ -4,7 +4,7 @@
 //! (`loadshare-world`) crates, and holds the stages that join them, in the order the data flows:
 //! [`scenario`] (a scenario file or builder → one validated `CellSpec`) → [`plan`] (object trajectory
 //! → each arm's q, q̇, q̈) → [`cell`] (arms in one world → the solver's
-//! [`solver::LoadProblem`]) → [`run`] (the closed loop in the Rapier world, recorded) →
+//! [`solver::LoadProblem`]) → [`run`](mod@run) (the closed loop in the Rapier world, recorded) →
 //! [`summary`] (the figures a person reads, and what each means: [`summary::FIGURES`]) →
 //! [`output`] (the files of `--out`: CSV, JSON, SVG plots and one self-contained HTML report
 //! with a 3D replay).

@@ -1,6 +1,9 @@
 //! The files of a run: what a person (or a script) reads after `loadshare run`.
 //!
-//! [`write_outputs`] writes into one directory:
+//! [`write_outputs`] writes into one directory from in-memory records; `loadshare run` writes the
+//! CSV files as the run goes ([`CsvStream`], a [`RecordSink`] of a streaming run) and the rest at
+//! the end ([`write_streamed_outputs`], the plots and the replay from a bounded
+//! [`crate::records::History`]):
 //!
 //! | file | what |
 //! |---|---|
@@ -9,8 +12,8 @@
 //! | `object.csv` | one row per tick, columns [`OBJECT_COLUMNS`] |
 //! | `joints.csv` | one row per tick and joint (long format), columns [`JOINT_COLUMNS`] |
 //! | `grips.csv` | one row per tick and grasp (long format), columns [`GRIP_COLUMNS`] |
-//! | `alpha.svg`, `torques_<robot>.svg`, `grip_wrenches.svg`, `internal.svg`, `tracking.svg` | the plots of [`crate::plots`] |
-//! | `report.html` | [`crate::report`]: one self-contained page, summary, plots and a 3D replay |
+//! | `alpha.svg`, `torques_<robot>.svg`, `grip_wrenches.svg`, `internal.svg`, `tracking.svg` | the plots of `crate::plots` |
+//! | `report.html` | `crate::report`: one self-contained page, summary, plots and a 3D replay |
 //!
 //! Frames and units (SI throughout, world frame unless said otherwise):
 //! * `t` is the time of the recorded state, the end of the tick (s).
@@ -20,7 +23,7 @@
 //!   `R_planᵀ R_sim` (rad).
 //! * Joints: model order; rad, rad/s, rad/s² (m, m/s, m/s² for a prismatic joint); torques
 //!   N·m (N); `tau = tau_ff + tau_fb`, or the clamped value on a clamped joint (see
-//!   [`crate::run`]); bounds `inf`/`-inf` where the URDF gives none.
+//!   [`crate::run`](mod@crate::run)); bounds `inf`/`-inf` where the URDF gives none.
 //! * Grips: the wrench the robot applies **on** the object, world axes, at the grip point
 //!   (Choi–Lee eq. 1–4): `plan_*` the solver's, `sim_*` the grasp joint's impulse reading,
 //!   `dyn_*` the estimate from the arm's own dynamics; forces N, moments N·m; `alpha` the
@@ -41,7 +44,7 @@ use serde_json::{Map, Value, json};
 use crate::artifact::check_records;
 pub use crate::artifact::{OutputError, PlotError, torque_plot_files};
 use crate::plots;
-use crate::records::{InternalNorms, Records, RunOutput};
+use crate::records::{InternalNorms, RecordSink, Records, RunOutput};
 use crate::scenario::CellSpec;
 use crate::summary::Summary;
 
@@ -473,9 +476,59 @@ impl CsvFile {
     }
 }
 
-/// `object.csv` (columns [`OBJECT_COLUMNS`]).
-fn write_object_csv(path: PathBuf, r: &Records) -> Result<(), OutputError> {
-    let mut f = CsvFile::create(path, OBJECT_COLUMNS)?;
+/// `object.csv`, `joints.csv` and `grips.csv` of one run, written as the run goes: a
+/// [`RecordSink`] of a streaming run ([`crate::run::Runner::streaming`]) appends each chunk's
+/// rows, so that what is on disk is every tick handed over, whatever the run's length. The
+/// first write error is kept (and what follows is not written) until [`CsvStream::finish`]
+/// reports it: the run goes on and its summary is still printed.
+pub struct CsvStream {
+    object: CsvFile,
+    joints: CsvFile,
+    grips: CsvFile,
+    error: Option<OutputError>,
+}
+
+impl CsvStream {
+    /// Creates the three files in `dir` (which exists), headers written.
+    pub fn create(dir: &Path) -> Result<Self, OutputError> {
+        Ok(Self {
+            object: CsvFile::create(dir.join("object.csv"), OBJECT_COLUMNS)?,
+            joints: CsvFile::create(dir.join("joints.csv"), JOINT_COLUMNS)?,
+            grips: CsvFile::create(dir.join("grips.csv"), GRIP_COLUMNS)?,
+            error: None,
+        })
+    }
+
+    /// Flushes the files; the first error of the run if there was one.
+    pub fn finish(self) -> Result<(), OutputError> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        self.object.finish()?;
+        self.joints.finish()?;
+        self.grips.finish()
+    }
+
+    fn write(&mut self, r: &Records) -> Result<(), OutputError> {
+        check_records(r)?;
+        write_object_rows(&mut self.object, r)?;
+        write_joint_rows(&mut self.joints, r)?;
+        write_grip_rows(&mut self.grips, r)
+    }
+}
+
+impl RecordSink for CsvStream {
+    fn record(&mut self, chunk: &Records) {
+        if self.error.is_none()
+            && let Err(e) = self.write(chunk)
+        {
+            self.error = Some(e);
+        }
+    }
+}
+
+/// `object.csv`'s rows (columns [`OBJECT_COLUMNS`]).
+fn write_object_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
     let mut row = Vec::with_capacity(OBJECT_COLUMNS.len());
     for (tick, o) in r.ticks.iter().zip(&r.object) {
         row.clear();
@@ -505,12 +558,11 @@ fn write_object_csv(path: PathBuf, r: &Records) -> Result<(), OutputError> {
         row.push(o.orientation_error);
         f.row(&[], &row)?;
     }
-    f.finish()
+    Ok(())
 }
 
-/// `joints.csv` (columns [`JOINT_COLUMNS`]): tick-major, then robot, then joint.
-fn write_joints_csv(path: PathBuf, r: &Records) -> Result<(), OutputError> {
-    let mut f = CsvFile::create(path, JOINT_COLUMNS)?;
+/// `joints.csv`'s rows (columns [`JOINT_COLUMNS`]): tick-major, then robot, then joint.
+fn write_joint_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
     for (k, tick) in r.ticks.iter().enumerate() {
         let t = tick.t.to_string();
         for (i, a) in r.arms.iter().enumerate() {
@@ -535,15 +587,15 @@ fn write_joints_csv(path: PathBuf, r: &Records) -> Result<(), OutputError> {
             }
         }
     }
-    f.finish()
+    Ok(())
 }
 
-/// `grips.csv` (columns [`GRIP_COLUMNS`]): tick-major, then robot.
-fn write_grips_csv(path: PathBuf, r: &Records) -> Result<(), OutputError> {
-    let mut f = CsvFile::create(path, GRIP_COLUMNS)?;
+/// `grips.csv`'s rows (columns [`GRIP_COLUMNS`]): tick-major, then robot.
+fn write_grip_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
     let l = r.robots.len();
     let mut row = Vec::with_capacity(GRIP_COLUMNS.len());
     for (k, tick) in r.ticks.iter().enumerate() {
+        let t = tick.t.to_string();
         for i in 0..l {
             let g = &r.grasps[k * l + i];
             row.clear();
@@ -551,11 +603,10 @@ fn write_grips_csv(path: PathBuf, r: &Records) -> Result<(), OutputError> {
             row.extend_from_slice(g.planned.as_slice());
             row.extend_from_slice(g.measured.as_slice());
             row.extend_from_slice(g.measured_dynamics.as_slice());
-            let t = tick.t.to_string();
             f.row(&[&t, &r.robots[i]], &row)?;
         }
     }
-    f.finish()
+    Ok(())
 }
 
 fn write_file(path: PathBuf, contents: &[u8]) -> Result<(), OutputError> {
@@ -569,7 +620,8 @@ fn write_json(path: PathBuf, v: &Value) -> Result<(), OutputError> {
 }
 
 /// Writes every output file of the run `out` of `config` (module docs) into `dir`, creating
-/// it. `summary` is `summarize(&out.records, &out.status, config.settle())`.
+/// it, from records that hold every tick (an in-memory run). `summary` is
+/// `summarize(&out.records, &out.status, config.settle())`.
 ///
 /// Errors: [`OutputError::NonFinite`] for a non-finite summary figure or setting (checked
 /// before any file is written), [`OutputError::Records`] for records not shaped as a run makes
@@ -580,21 +632,55 @@ pub fn write_outputs(
     out: &RunOutput,
     summary: &Summary,
 ) -> Result<(), OutputError> {
-    let records = &out.records;
-    check_records(records)?;
-    let summary_value = summary_json(config.name(), summary)?;
-    let scenario_value = scenario_json(config)?;
-    let plots = plots::all_plots(config, records)?;
-    let html = crate::report::report_html(config, out, summary, &plots)?;
+    check_records(&out.records)?;
+    let (summary_value, scenario_value) = (
+        summary_json(config.name(), summary)?,
+        scenario_json(config)?,
+    );
     std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
         path: dir.to_path_buf(),
         source,
     })?;
-    write_json(dir.join("summary.json"), &summary_value)?;
-    write_json(dir.join("scenario.json"), &scenario_value)?;
-    write_object_csv(dir.join("object.csv"), records)?;
-    write_joints_csv(dir.join("joints.csv"), records)?;
-    write_grips_csv(dir.join("grips.csv"), records)?;
+    let mut csv = CsvStream::create(dir)?;
+    csv.write(&out.records)?;
+    csv.finish()?;
+    write_summaries(dir, &summary_value, &scenario_value)?;
+    write_plots_and_report(dir, config, out, summary)
+}
+
+/// The files of a streamed run that are not its CSV files ([`CsvStream`] wrote those as it
+/// went): `summary.json`, `scenario.json`, the plots and `report.html` into `dir` (which
+/// exists), the plots and the replay from `history` (a [`crate::records::History`]: every
+/// tick, or every `stride`-th of a long run) and the figures from `summary` (every tick).
+/// Errors as [`write_outputs`]'s.
+pub fn write_streamed_outputs(
+    dir: &Path,
+    config: &CellSpec,
+    history: &RunOutput,
+    summary: &Summary,
+) -> Result<(), OutputError> {
+    check_records(&history.records)?;
+    let (summary_value, scenario_value) = (
+        summary_json(config.name(), summary)?,
+        scenario_json(config)?,
+    );
+    write_summaries(dir, &summary_value, &scenario_value)?;
+    write_plots_and_report(dir, config, history, summary)
+}
+
+fn write_summaries(dir: &Path, summary: &Value, scenario: &Value) -> Result<(), OutputError> {
+    write_json(dir.join("summary.json"), summary)?;
+    write_json(dir.join("scenario.json"), scenario)
+}
+
+fn write_plots_and_report(
+    dir: &Path,
+    config: &CellSpec,
+    out: &RunOutput,
+    summary: &Summary,
+) -> Result<(), OutputError> {
+    let plots = plots::all_plots(config, &out.records)?;
+    let html = crate::report::report_html(config, out, summary, &plots)?;
     for p in &plots {
         write_file(dir.join(&p.file), p.svg.as_bytes())?;
     }

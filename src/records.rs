@@ -1,5 +1,5 @@
 //! What a run records, tick by tick: the data model every output stage reads (summary,
-//! plots, report, files). Below [`crate::run`], which fills it.
+//! plots, report, files). Below [`crate::run`](mod@crate::run), which fills it.
 //!
 //! Times: a tick `k` covers `[t_k, t_k + dt]`; [`TickInfo::t`] is its end, the time of the
 //! recorded simulated state and of the planned state it is compared with. Frames: world,
@@ -15,7 +15,7 @@ pub enum RunStatus {
     /// Every tick ran.
     Completed,
     /// The solver found no distribution within the bounds at tick `tick` (and
-    /// [`OnInfeasible::Stop`]).
+    /// [`crate::scenario::OnInfeasible::Stop`]).
     Infeasible {
         /// Tick index.
         tick: usize,
@@ -191,6 +191,60 @@ impl ArmSeries {
         }
     }
 
+    fn series_mut(&mut self) -> [&mut Vec<f64>; 8] {
+        [
+            &mut self.q,
+            &mut self.qd,
+            &mut self.q_plan,
+            &mut self.qd_plan,
+            &mut self.qdd_plan,
+            &mut self.tau_ff,
+            &mut self.tau_fb,
+            &mut self.tau,
+        ]
+    }
+
+    fn series(&self) -> [&Vec<f64>; 8] {
+        [
+            &self.q,
+            &self.qd,
+            &self.q_plan,
+            &self.qd_plan,
+            &self.qdd_plan,
+            &self.tau_ff,
+            &self.tau_fb,
+            &self.tau,
+        ]
+    }
+
+    fn clear(&mut self) {
+        for s in self.series_mut() {
+            s.clear();
+        }
+    }
+
+    /// Appends row `k` of `from` (the same joints).
+    fn push_row(&mut self, from: &ArmSeries, k: usize) {
+        let n = self.n;
+        for (dst, src) in self.series_mut().into_iter().zip(from.series()) {
+            dst.extend_from_slice(&src[k * n..(k + 1) * n]);
+        }
+    }
+
+    /// Keeps rows 0, 2, 4, …
+    fn keep_even_rows(&mut self) {
+        let n = self.n;
+        for s in self.series_mut() {
+            let rows = s.len() / n.max(1);
+            let mut w = 0;
+            for k in (0..rows).step_by(2) {
+                s.copy_within(k * n..(k + 1) * n, w * n);
+                w += 1;
+            }
+            s.truncate(w * n);
+        }
+    }
+
     /// Row `tick` of a flattened series.
     pub fn row<'a>(&self, series: &'a [f64], tick: usize) -> &'a [f64] {
         &series[tick * self.n..(tick + 1) * self.n]
@@ -214,18 +268,23 @@ pub struct ContactEvent {
     pub max_depth: f64,
 }
 
-/// Everything recorded, tick by tick (index = tick; state at the tick's end).
+/// What a run recorded, tick by tick (state at the tick's end): the whole run
+/// ([`crate::run::run`]), one chunk of consecutive ticks handed to a [`RecordSink`], or a
+/// decimated [`History`] (every `stride`-th tick).
 #[derive(Clone, Debug)]
 pub struct Records {
     /// Control period (s).
     pub dt: f64,
+    /// Ticks between two consecutive records: 1 for a run's records and its chunks, a power of
+    /// two for a decimated [`History`].
+    pub stride: usize,
     /// Robot names.
     pub robots: Vec<String>,
     /// Joint names per robot, model order.
     pub joint_names: Vec<Vec<String>>,
     /// Torque bounds per robot (N·m): lower, upper.
     pub bounds: Vec<(Vec<f64>, Vec<f64>)>,
-    /// Per tick.
+    /// Per record.
     pub ticks: Vec<TickInfo>,
     /// The object per tick.
     pub object: Vec<ObjectTick>,
@@ -233,7 +292,7 @@ pub struct Records {
     pub arms: Vec<ArmSeries>,
     /// Per tick, per grasp (robot order): `grasps[tick][robot]` flattened as `tick * l + i`.
     pub grasps: Vec<GraspTick>,
-    /// Distinct contacts.
+    /// Distinct contacts of the whole run so far (not only of these ticks).
     pub contacts: Vec<ContactEvent>,
     /// Wall time of the simulation loop (s), planning excluded.
     pub wall_time: f64,
@@ -259,9 +318,169 @@ impl Records {
         self.robots.len()
     }
 
-    /// Grasp `i` at tick `tick`.
+    /// Grasp `i` at record `tick`.
     pub fn grasp(&self, tick: usize, i: usize) -> &GraspTick {
         &self.grasps[tick * self.robots.len() + i]
+    }
+
+    /// Time between two records (s): `dt × stride`.
+    pub fn record_period(&self) -> f64 {
+        self.dt * self.stride as f64
+    }
+
+    /// The same run's description (robots, joints, bounds, contacts, times, diagnostics) with
+    /// no tick, room for `ticks` records.
+    pub fn empty_like(&self, ticks: usize) -> Records {
+        Records {
+            dt: self.dt,
+            stride: self.stride,
+            robots: self.robots.clone(),
+            joint_names: self.joint_names.clone(),
+            bounds: self.bounds.clone(),
+            ticks: Vec::with_capacity(ticks),
+            object: Vec::with_capacity(ticks),
+            arms: self
+                .arms
+                .iter()
+                .map(|a| ArmSeries::with_capacity(a.n, ticks))
+                .collect(),
+            grasps: Vec::with_capacity(ticks * self.robots.len()),
+            contacts: self.contacts.clone(),
+            wall_time: self.wall_time,
+            plan_time: self.plan_time,
+            diagnostics: self.diagnostics.clone(),
+        }
+    }
+
+    /// Drops every tick, keeping the run's description and the room.
+    pub(crate) fn clear_ticks(&mut self) {
+        self.ticks.clear();
+        self.object.clear();
+        self.grasps.clear();
+        for a in &mut self.arms {
+            a.clear();
+        }
+    }
+
+    /// Appends record `k` of `from` (the same run's robots).
+    pub fn push_record(&mut self, from: &Records, k: usize) {
+        let l = self.robots.len();
+        self.ticks.push(from.ticks[k]);
+        self.object.push(from.object[k]);
+        self.grasps
+            .extend_from_slice(&from.grasps[k * l..(k + 1) * l]);
+        for (a, b) in self.arms.iter_mut().zip(&from.arms) {
+            a.push_row(b, k);
+        }
+    }
+
+    /// Takes `from`'s description of the run so far: contacts, wall and planning times,
+    /// diagnostics.
+    pub fn take_description(&mut self, from: &Records) {
+        self.contacts.clone_from(&from.contacts);
+        self.wall_time = from.wall_time;
+        self.plan_time = from.plan_time;
+        self.diagnostics.clone_from(&from.diagnostics);
+    }
+
+    /// Keeps every second record (the first, the third, …): the stride doubles.
+    fn halve(&mut self) {
+        let l = self.robots.len();
+        let n = self.len();
+        let keep = |k: usize| k.is_multiple_of(2);
+        let mut w = 0;
+        for k in (0..n).filter(|&k| keep(k)) {
+            self.ticks[w] = self.ticks[k];
+            self.object[w] = self.object[k];
+            self.grasps.copy_within(k * l..(k + 1) * l, w * l);
+            w += 1;
+        }
+        self.ticks.truncate(w);
+        self.object.truncate(w);
+        self.grasps.truncate(w * l);
+        for a in &mut self.arms {
+            a.keep_even_rows();
+        }
+        self.stride *= 2;
+    }
+}
+
+/// Where a streaming run ([`crate::run::Runner::streaming`]) hands its records, one chunk of
+/// consecutive ticks at a time, so that memory does not grow with the run's length: the
+/// summary's accumulator, the CSV writers, the plots' [`History`].
+pub trait RecordSink {
+    /// The next chunk: ticks following the previous chunk's, arm-dynamics estimates filled in,
+    /// the run's contacts so far. A sink that cannot use it (a full disk) keeps its error for
+    /// its own end and lets the run go on.
+    fn record(&mut self, chunk: &Records);
+}
+
+/// Records a [`History`] of `loadshare run --out` keeps for the plots and the report: every
+/// tick of a run up to 16.4 s at 1 ms (each shipped scenario whole), a decimated history of a
+/// longer one.
+pub const HISTORY_TICKS: usize = 16_384;
+
+/// A bounded history of a run for the plots and the report: every tick while at most
+/// `capacity` fit, then every second, fourth, … tick (the stride doubles each time it fills:
+/// [`Records::stride`]), and always the run's last tick. The summary's figures come from every
+/// tick ([`crate::summary::SummaryAccumulator`]); only the plots and the replay are decimated.
+#[derive(Debug)]
+pub struct History {
+    capacity: usize,
+    kept: Option<Records>,
+    /// The last tick seen (kept apart so the plots end where the run ended).
+    last: Option<Records>,
+    /// Ticks seen.
+    seen: usize,
+}
+
+impl History {
+    /// A history of at most `capacity` (≥ 2) records, plus the last tick.
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            capacity: capacity.max(2),
+            kept: None,
+            last: None,
+            seen: 0,
+        }
+    }
+
+    /// The kept records and the last tick, with the run's final description taken from
+    /// `end` (the run's output records); `end` itself when no tick was seen.
+    pub fn into_records(self, end: &Records) -> Records {
+        let Some(mut kept) = self.kept else {
+            return end.empty_like(0);
+        };
+        if let Some(last) = &self.last
+            && !(self.seen - 1).is_multiple_of(kept.stride)
+        {
+            kept.push_record(last, 0);
+        }
+        kept.take_description(end);
+        kept
+    }
+}
+
+impl RecordSink for History {
+    fn record(&mut self, chunk: &Records) {
+        if chunk.is_empty() {
+            return;
+        }
+        let kept = self
+            .kept
+            .get_or_insert_with(|| chunk.empty_like(self.capacity.min(1 << 16)));
+        for k in 0..chunk.len() {
+            if self.seen.is_multiple_of(kept.stride) {
+                kept.push_record(chunk, k);
+                if kept.len() == self.capacity {
+                    kept.halve();
+                }
+            }
+            self.seen += 1;
+        }
+        let last = self.last.get_or_insert_with(|| chunk.empty_like(1));
+        last.clear_ticks();
+        last.push_record(chunk, chunk.len() - 1);
     }
 }
 
@@ -272,4 +491,123 @@ pub struct RunOutput {
     pub status: RunStatus,
     /// The records up to the end (or the stop).
     pub records: Records,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Records of one 2-joint robot whose tick `k` carries `k` in every field the history
+    /// moves (t, the object's error, q, the grasp's share).
+    fn ticks(from: usize, n: usize) -> Records {
+        let mut r = Records {
+            dt: 1e-3,
+            stride: 1,
+            robots: vec!["a".into()],
+            joint_names: vec![vec!["j0".into(), "j1".into()]],
+            bounds: vec![(vec![-1.0; 2], vec![1.0; 2])],
+            ticks: Vec::new(),
+            object: Vec::new(),
+            arms: vec![ArmSeries::with_capacity(2, n)],
+            grasps: Vec::new(),
+            contacts: Vec::new(),
+            wall_time: 0.0,
+            plan_time: 0.0,
+            diagnostics: Vec::new(),
+        };
+        for k in from..from + n {
+            let x = k as f64;
+            r.ticks.push(TickInfo {
+                t: (x + 1.0) * 1e-3,
+                solver_ns: 0,
+                infeasible: false,
+                clamps: 0,
+                contacts: 0,
+                internal_planned_euclidean: InternalNorms::default(),
+                internal_measured_euclidean: InternalNorms::default(),
+                internal_planned_stiffness: None,
+                internal_measured_stiffness: None,
+            });
+            let v = Vector3::new(x, 0.0, 0.0);
+            r.object.push(ObjectTick {
+                plan_position: v,
+                plan_quaternion: [1.0, 0.0, 0.0, 0.0],
+                plan_velocity: v,
+                plan_angular_velocity: v,
+                plan_acceleration: v,
+                plan_angular_acceleration: v,
+                sim_position: v,
+                sim_quaternion: [1.0, 0.0, 0.0, 0.0],
+                sim_velocity: v,
+                sim_angular_velocity: v,
+                position_error: x,
+                orientation_error: x,
+            });
+            let a = &mut r.arms[0];
+            for s in a.series_mut() {
+                s.extend_from_slice(&[x, -x]);
+            }
+            r.grasps.push(GraspTick {
+                alpha: x,
+                planned: Vector6::repeat(x),
+                measured: Vector6::repeat(x),
+                measured_dynamics: Vector6::repeat(x),
+                closure_distance: 0.0,
+                closure_angle: 0.0,
+            });
+        }
+        r
+    }
+
+    /// The history keeps the ticks at multiples of its stride, in order and whole (every series
+    /// of a record is the same tick's), at most `capacity` of them, and the last tick.
+    #[test]
+    fn the_history_keeps_every_stride_th_tick_and_the_last() {
+        for (capacity, total, chunk) in [(8, 5, 3), (8, 8, 8), (8, 100, 7), (10, 1001, 64)] {
+            let mut h = History::new(capacity);
+            let mut from = 0;
+            while from < total {
+                let n = chunk.min(total - from);
+                h.record(&ticks(from, n));
+                from += n;
+            }
+            let end = ticks(0, 0);
+            let r = h.into_records(&end);
+            let s = r.stride;
+            assert!(s.is_power_of_two(), "stride {s}");
+            assert!(r.len() <= capacity + 1, "{} records", r.len());
+            // Fewer than half the capacity would mean it halved once too often.
+            assert!(r.len() * 2 >= capacity.min(total), "{} records", r.len());
+            let expected: Vec<usize> = (0..total)
+                .filter(|k| k % s == 0 || *k == total - 1)
+                .collect();
+            let got: Vec<usize> = r.object.iter().map(|o| o.position_error as usize).collect();
+            assert_eq!(got, expected, "capacity {capacity}, {total} ticks");
+            for (i, &k) in expected.iter().enumerate() {
+                let x = k as f64;
+                assert_eq!(r.ticks[i].t, (x + 1.0) * 1e-3);
+                assert_eq!(r.arms[0].row(&r.arms[0].tau, i), &[x, -x]);
+                assert_eq!(r.grasp(i, 0).alpha, x);
+            }
+            assert_eq!(r.record_period(), 1e-3 * s as f64);
+        }
+        let empty = History::new(4).into_records(&ticks(0, 0));
+        assert!(empty.is_empty());
+    }
+
+    /// A history with room for every tick keeps the whole, whatever the chunks.
+    #[test]
+    fn a_history_with_room_keeps_the_whole() {
+        let mut h = History::new(usize::MAX);
+        for (from, n) in [(0, 3), (3, 0), (3, 5)] {
+            h.record(&ticks(from, n));
+        }
+        let all = h.into_records(&ticks(0, 0));
+        let whole = ticks(0, 8);
+        assert_eq!(all.stride, 1);
+        assert_eq!(all.ticks, whole.ticks);
+        assert_eq!(all.object, whole.object);
+        assert_eq!(all.arms, whole.arms);
+        assert_eq!(all.grasps, whole.grasps);
+    }
 }

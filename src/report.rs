@@ -16,7 +16,7 @@
 //!   double-click to reset the view; the URL fragment may set the first view and time,
 //!   `report.html#t=1.2&yaw=-1.57&pitch=0.3&zoom=1.5` (s, rad, rad, × the initial zoom).
 //!
-//! The replay keeps a frame every [`REPLAY_PERIOD`] s and writes its numbers with
+//! The replay keeps a frame every [`REPLAY_PERIOD`] s (at most [`MAX_REPLAY_FRAMES`]) and writes its numbers with
 //! [`REPLAY_DIGITS`] significant digits, which keeps the file small (a 10 s two-arm run is a
 //! few hundred kB). When its script has drawn the first frame it sets
 //! `document.body.dataset.replay = "drawn"` (and `data-replay-coloured` to the number of
@@ -38,8 +38,19 @@ use crate::records::{InternalNorms, RunOutput, RunStatus};
 use crate::scenario::CellSpec;
 use crate::summary::{self, Figure, Summary};
 
-/// Time between two replay frames (s).
+/// Time between two replay frames (s), unless the run is longer than [`MAX_REPLAY_FRAMES`]
+/// of them.
 pub const REPLAY_PERIOD: f64 = 0.02;
+/// Most frames a replay holds (100 s at [`REPLAY_PERIOD`]): a longer run's frames are further
+/// apart, so the page stays a few MB whatever the run's length.
+pub const MAX_REPLAY_FRAMES: usize = 5000;
+
+/// Records between two replay frames of `r`: [`REPLAY_PERIOD`] over the record period, and at
+/// most [`MAX_REPLAY_FRAMES`] frames.
+fn replay_stride(r: &crate::records::Records) -> usize {
+    let by_period = ((REPLAY_PERIOD / r.record_period()).round() as usize).max(1);
+    by_period.max(r.len().div_ceil(MAX_REPLAY_FRAMES))
+}
 /// Significant digits of the replay's numbers (10 µm on a metre-sized scene).
 pub const REPLAY_DIGITS: usize = 5;
 
@@ -184,8 +195,10 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         }
     }
     let mut notes = ReplayNotes::default();
-    let stride = ((REPLAY_PERIOD / r.dt).round() as usize).max(1);
-    // The first record, then every `stride`-th tick's end (t = multiples of the period from
+    // Records are `record_period` apart (`dt`, or `dt × stride` for a long run's decimated
+    // history).
+    let stride = replay_stride(r);
+    // The first record, then every `stride`-th record's end (t = multiples of the period from
     // the start), then the last record.
     let mut ticks: Vec<usize> = (0..n)
         .filter(|&k| k == 0 || (k + 1) % stride == 0 || k + 1 == n)
@@ -675,13 +688,25 @@ pub fn report_html(
         legend.join(" "),
         significant(notes.force_per_10cm, 3),
         notes.frames,
-        significant(1e3 * REPLAY_PERIOD.max(out.records.dt), 3)
+        significant(
+            1e3 * replay_stride(&out.records) as f64 * out.records.record_period(),
+            3
+        )
     );
     html.push_str("<p id=\"replay-error\"></p>\n</section>\n<section><h2>Summary</h2>\n");
     summary_table(&mut html, config, summary);
     html.push_str("</section>\n</div>\n");
     // Plots.
     html.push_str("<section id=\"plots\"><h2>Plots</h2>\n");
+    if out.records.stride > 1 {
+        let _ = writeln!(
+            html,
+            "<p class=\"hint\" id=\"decimated\">The plots and the replay show every {}th of the \
+             run's {} ticks, and its last (a long run's history is bounded); the summary and the \
+             CSV files hold every tick.</p>",
+            out.records.stride, summary.ticks
+        );
+    }
     for p in plots {
         let _ = writeln!(
             html,

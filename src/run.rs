@@ -18,6 +18,11 @@
 //! 4. **world**: one Rapier step; then the measurements of `loadshare-world` are recorded
 //!    ([`Records`]).
 //!
+//! **Records in memory or streamed**: [`run`] and [`Runner::new`] keep every record and return
+//! them; [`Runner::streaming`] (what `loadshare run` uses) hands them to a
+//! [`RecordSink`] every [`CHUNK_TICKS`] ticks and drops them, so that a run of any length holds
+//! its plan and a bounded part of its records. Both record the same ticks bit for bit.
+//!
 //! **Before the clock starts**, the world is built at the planned t = 0 state and the static hold
 //! is simulated for [`CellSpec::pre_roll`] s (default 0.1 s) and not recorded: the arms hold the
 //! object at rest at the first waypoint with the static distribution and the servo on the
@@ -60,8 +65,8 @@ use thiserror::Error;
 use crate::cell::{CellError, CooperativeCell, JointState};
 use crate::plan::{ObjectSample, Plan, PlanError};
 use crate::records::{
-    ArmSeries, ContactEvent, GraspTick, InternalNorms, ObjectTick, Records, RunOutput, RunStatus,
-    TickInfo,
+    ArmSeries, ContactEvent, GraspTick, InternalNorms, ObjectTick, RecordSink, Records, RunOutput,
+    RunStatus, TickInfo,
 };
 use crate::scenario::{CellSpec, OnInfeasible};
 
@@ -83,8 +88,9 @@ pub enum RunError {
     /// The internal-force projectors of the grasp could not be built or applied.
     #[error("internal-force projector")]
     Grasp(#[from] GraspError),
-    /// The plan and the records of the whole run do not fit in the memory this process can
-    /// get (checked before planning, so a run that cannot fit says so before it starts).
+    /// The plan and what is held of the records (all of them in memory, a bounded part when
+    /// streaming) do not fit in the memory this process can get (checked before planning, so a
+    /// run that cannot fit says so before it starts).
     #[error(
         "the run needs about {} MB for its plan and records ({ticks} ticks × {bytes_per_tick} \
          bytes) and this process cannot get that much memory: shorten the run (duration, \
@@ -96,39 +102,57 @@ pub enum RunError {
         bytes: usize,
         /// Ticks of the run.
         ticks: usize,
-        /// Bytes per tick (plan + records).
+        /// Bytes per tick (`bytes / ticks`).
         bytes_per_tick: usize,
     },
 }
 
-/// Bytes of plan and records per tick of `spec` (what [`Plan`] and [`Records`] hold).
-fn bytes_per_tick(spec: &CellSpec) -> usize {
+/// Bytes per tick of `spec`'s plan (what [`Plan`] holds) and of its records (what
+/// [`Records`] holds).
+fn bytes_per_tick(spec: &CellSpec) -> (usize, usize) {
     use std::mem::size_of;
-    let arms: usize = spec
-        .arms()
-        .iter()
-        .map(|a| {
-            // Plan: q, q̇, q̈; records: eight joint series; one grasp row.
-            (3 + 8) * a.dof() * size_of::<f64>() + size_of::<GraspTick>()
-        })
-        .sum();
-    size_of::<ObjectSample>() + size_of::<ObjectTick>() + size_of::<TickInfo>() + arms
+    let dofs: usize = spec.arms().iter().map(|a| a.dof()).sum();
+    let l = spec.arms().len();
+    // Plan: q, q̇, q̈ and the object's sample; records: eight joint series, one grasp row per
+    // arm, the object and the tick.
+    let plan = size_of::<ObjectSample>() + 3 * dofs * size_of::<f64>();
+    let records = size_of::<ObjectTick>()
+        + size_of::<TickInfo>()
+        + 8 * dofs * size_of::<f64>()
+        + l * size_of::<GraspTick>();
+    (plan, records)
 }
 
-/// Whether `bytes` can be had now: a probe allocation, released at once (under an address-space
-/// limit or without the memory, the allocator refuses it instead of aborting the run later).
-fn check_memory(spec: &CellSpec) -> Result<(), RunError> {
+/// Ticks of records a streaming run holds at once: its chunk ([`CHUNK_TICKS`]) and a plot
+/// [`History`](crate::records::History) of [`HISTORY_TICKS`](crate::records::HISTORY_TICKS)
+/// and its last tick, each with its reserve.
+const STREAMING_RECORD_TICKS: usize = 2 * (CHUNK_TICKS + crate::records::HISTORY_TICKS + 1);
+
+/// Ticks a streaming run ([`Runner::streaming`]) hands to its sink at once.
+pub const CHUNK_TICKS: usize = 4096;
+
+/// Whether what `spec`'s run holds can be had now: a probe allocation, released at once (under
+/// an address-space limit or without the memory, the allocator refuses it instead of aborting
+/// the run later). An in-memory run holds its plan and every record; a streaming run its plan
+/// and [`STREAMING_RECORD_TICKS`] of records.
+fn check_memory(spec: &CellSpec, streaming: bool) -> Result<(), RunError> {
     let ticks = spec.ticks() + 1;
-    let per = bytes_per_tick(spec);
-    let bytes = ticks.saturating_mul(per);
-    // Twice: the records are written out (CSV rows, plots) while they are still held.
+    let (plan, records) = bytes_per_tick(spec);
+    let bytes = if streaming {
+        ticks
+            .saturating_mul(plan)
+            .saturating_add(STREAMING_RECORD_TICKS.saturating_mul(records))
+    } else {
+        // Twice the records: they are written out (CSV rows, plots) while they are held.
+        ticks.saturating_mul(plan.saturating_add(2 * records))
+    };
     let mut probe: Vec<u8> = Vec::new();
     probe
-        .try_reserve_exact(bytes.saturating_mul(2))
+        .try_reserve_exact(bytes)
         .map_err(|_| RunError::TooLarge {
             bytes,
             ticks,
-            bytes_per_tick: per,
+            bytes_per_tick: bytes / ticks,
         })
 }
 
@@ -272,7 +296,10 @@ pub struct Runner<'c> {
     world_robots: Vec<RobotHandle>,
     /// Arm `i`'s grasp's handle in the world.
     world_grasps: Vec<GraspHandle>,
+    /// The ticks not yet handed to `sink` (every tick of an in-memory run).
     records: Records,
+    /// Where a streaming run hands its records, [`CHUNK_TICKS`] at a time.
+    sink: Option<&'c mut dyn RecordSink>,
     status: Option<RunStatus>,
     // Per-tick buffers (no allocation in a tick).
     mid_q: Vec<Vec<f64>>,
@@ -283,9 +310,11 @@ pub struct Runner<'c> {
     kd: Vec<Vec<f64>>,
     measured: Vec<Vector6<f64>>,
     loop_time: f64,
-    /// Every arm's joint state when the clock started (after the pre-roll).
-    start_q: Vec<Vec<f64>>,
-    start_qd: Vec<Vec<f64>>,
+    /// Every arm's joint state before the first tick of `records`: when the clock started
+    /// (after the pre-roll), then the last tick handed to the sink (the arm-dynamics estimate
+    /// steps from it).
+    prev_q: Vec<Vec<f64>>,
+    prev_qd: Vec<Vec<f64>>,
 }
 
 /// Whether a run goes on after a tick.
@@ -299,11 +328,23 @@ pub enum TickOutcome {
 
 impl<'c> Runner<'c> {
     /// Plans `spec`'s trajectory and builds the cell, the solver and the world (errors are
-    /// bad input).
+    /// bad input). The run keeps every record in memory ([`Runner::finish`] returns them).
     pub fn new(spec: &'c CellSpec) -> Result<Self, RunError> {
+        Self::build(spec, None)
+    }
+
+    /// The same run streaming its records: every [`CHUNK_TICKS`] ticks, and at the end, the
+    /// ticks recorded are handed to `sink` and dropped, so that memory does not grow with the
+    /// run's length (the plan is still held whole: it is made before the first tick). Its
+    /// [`Runner::finish`] returns the run's description with no tick.
+    pub fn streaming(spec: &'c CellSpec, sink: &'c mut dyn RecordSink) -> Result<Self, RunError> {
+        Self::build(spec, Some(sink))
+    }
+
+    fn build(spec: &'c CellSpec, sink: Option<&'c mut dyn RecordSink>) -> Result<Self, RunError> {
         let ticks = spec.ticks();
         let (dt, g, l) = (spec.dt(), *spec.gravity(), spec.arms().len());
-        check_memory(spec)?;
+        check_memory(spec, sink.is_some())?;
         let plan_start = Instant::now();
         let plan = Plan::new(spec)?;
         let plan_time = plan_start.elapsed().as_secs_f64();
@@ -397,9 +438,14 @@ impl<'c> Runner<'c> {
 
         // Every tick's room up front (checked by `check_memory`): no reallocation, whose peak
         // would be twice a series, in the middle of a run.
-        let reserved = ticks;
+        let reserved = if sink.is_some() {
+            CHUNK_TICKS.min(ticks)
+        } else {
+            ticks
+        };
         let records = Records {
             dt,
+            stride: 1,
             robots: spec.arms().iter().map(|a| a.name().to_string()).collect(),
             joint_names: spec
                 .arms()
@@ -440,6 +486,7 @@ impl<'c> Runner<'c> {
             world_robots,
             world_grasps,
             records,
+            sink,
             status: None,
             mid_q,
             mid_qd,
@@ -449,13 +496,13 @@ impl<'c> Runner<'c> {
             kd: zeros(),
             measured: vec![Vector6::zeros(); l],
             loop_time: 0.0,
-            start_q: zeros(),
-            start_qd: zeros(),
+            prev_q: zeros(),
+            prev_qd: zeros(),
         };
         runner.pre_roll()?;
         for (i, &h) in runner.world_robots.iter().enumerate() {
-            runner.start_q[i].copy_from_slice(runner.world.joint_positions(h));
-            runner.start_qd[i].copy_from_slice(runner.world.joint_velocities(h));
+            runner.prev_q[i].copy_from_slice(runner.world.joint_positions(h));
+            runner.prev_qd[i].copy_from_slice(runner.world.joint_velocities(h));
         }
         Ok(runner)
     }
@@ -480,7 +527,7 @@ impl<'c> Runner<'c> {
         &self.world
     }
 
-    /// The records so far.
+    /// The records not yet handed to the sink: every tick so far of an in-memory run.
     pub fn records(&self) -> &Records {
         &self.records
     }
@@ -510,6 +557,9 @@ impl<'c> Runner<'c> {
         r?;
         if self.status.is_none() && self.tick == self.spec.ticks() {
             self.status = Some(RunStatus::Completed);
+        }
+        if self.records.len() == CHUNK_TICKS && self.sink.is_some() {
+            self.hand_over();
         }
         Ok(if self.status.is_some() {
             TickOutcome::Done
@@ -722,9 +772,11 @@ impl<'c> Runner<'c> {
         Ok(())
     }
 
-    /// [`Runner::finish`]'s arm-dynamics estimate: tick `k` of arm `i` steps from the state
-    /// recorded at tick `k − 1` (at tick 0, the state the clock started from) with the torques
-    /// recorded at tick `k`.
+    /// The arm-dynamics estimate of the ticks in `records` (off the tick: at each hand-over
+    /// and in [`Runner::finish`]): tick `k` of arm `i` steps from the state recorded at tick
+    /// `k − 1` (before the first, `prev_q`, `prev_qd`: the state the clock started from or the
+    /// last tick handed over) with the torques recorded at tick `k`; then `prev_q`, `prev_qd`
+    /// become the last tick's.
     fn estimate_grip_wrenches_from_dynamics(&mut self) {
         let (dt, g) = (self.spec.dt(), *self.spec.gravity());
         let records = &mut self.records;
@@ -735,7 +787,7 @@ impl<'c> Runner<'c> {
             let series = &records.arms[i];
             for k in 0..records.ticks.len() {
                 let (q_prev, qd_prev) = if k == 0 {
-                    (&self.start_q[i][..], &self.start_qd[i][..])
+                    (&self.prev_q[i][..], &self.prev_qd[i][..])
                 } else {
                     (
                         &series.q[(k - 1) * n..k * n],
@@ -755,6 +807,20 @@ impl<'c> Runner<'c> {
                     .unwrap_or_else(|| Vector6::from_element(f64::NAN));
                 records.grasps[k * l + i].measured_dynamics = w;
             }
+            if let Some(k) = records.len().checked_sub(1) {
+                self.prev_q[i].copy_from_slice(series.row(&series.q, k));
+                self.prev_qd[i].copy_from_slice(series.row(&series.qd, k));
+            }
+        }
+    }
+
+    /// Hands the ticks recorded to the sink (their arm-dynamics estimate first) and drops them.
+    fn hand_over(&mut self) {
+        self.estimate_grip_wrenches_from_dynamics();
+        self.records.wall_time = self.loop_time;
+        if let Some(sink) = self.sink.as_deref_mut() {
+            sink.record(&self.records);
+            self.records.clear_ticks();
         }
     }
 
@@ -851,13 +917,18 @@ impl<'c> Runner<'c> {
         Ok(())
     }
 
-    /// Ends the run: how it ended and everything recorded. The arm-dynamics estimate of every
-    /// grip wrench is computed here, from the recorded joint states and torques (the same
-    /// computation as the world's per-step estimate, `loadshare_world::ArmDynamicsEstimator`,
-    /// kept off the tick); NaN where `J Jᵀ` is singular.
+    /// Ends the run: how it ended and everything recorded (a streaming run hands its last
+    /// ticks to its sink and returns the run's description with no tick). The arm-dynamics
+    /// estimate of every grip wrench is computed off the tick, from the recorded joint states
+    /// and torques (the same computation as the world's per-step estimate,
+    /// `loadshare_world::ArmDynamicsEstimator`); NaN where `J Jᵀ` is singular.
     pub fn finish(mut self) -> RunOutput {
+        if self.sink.is_some() {
+            self.hand_over();
+        } else {
+            self.estimate_grip_wrenches_from_dynamics();
+        }
         self.records.wall_time = self.loop_time;
-        self.estimate_grip_wrenches_from_dynamics();
         RunOutput {
             status: self.status.unwrap_or(RunStatus::Completed),
             records: self.records,

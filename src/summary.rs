@@ -5,7 +5,9 @@
 //! the summary of `report.html`, `loadshare run --help` and the README's table ("The summary
 //! figures", checked by `tests/run_cli.rs`) all render it.
 
-use crate::records::{InternalNorms, Records, RunStatus};
+use nalgebra::Vector6;
+
+use crate::records::{InternalNorms, RecordSink, Records, RunStatus};
 
 /// One figure of the summary: its name, unit and meaning, as every output shows them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -269,145 +271,296 @@ pub struct Summary {
     pub status: RunStatus,
 }
 
-fn max_norms(it: impl Iterator<Item = InternalNorms>) -> InternalNorms {
-    it.fold(InternalNorms::default(), |a, b| InternalNorms {
+fn max_norms(a: InternalNorms, b: InternalNorms) -> InternalNorms {
+    InternalNorms {
         force: a.force.max(b.force),
         moment: a.moment.max(b.moment),
-    })
+    }
 }
 
 /// The summary of `records` ([`FIGURES`] say what each figure is); the first `settle` s are
-/// excluded from the grip-wrench error figures.
+/// excluded from the grip-wrench error figures. The same as a [`SummaryAccumulator`] fed
+/// `records` in one chunk.
 pub fn summarize(records: &Records, status: &RunStatus, settle: f64) -> Summary {
-    let n = records.len();
-    let l = records.num_grasps();
-    let rms = |it: &mut dyn Iterator<Item = f64>| {
-        let (s, c) = it.fold((0.0, 0usize), |(s, c), x| (s + x * x, c + 1));
-        if c == 0 { 0.0 } else { (s / c as f64).sqrt() }
-    };
-    let max = |it: &mut dyn Iterator<Item = f64>| it.fold(0.0_f64, f64::max);
-    let t0 = records.ticks.first().map_or(0.0, |t| t.t - records.dt);
-    let settled = |k: usize| records.ticks[k].t - t0 > settle;
-    let mut force_scale: f64 = 0.0;
-    let mut moment_scale: f64 = 0.0;
-    for k in (0..n).filter(|&k| settled(k)) {
-        for i in 0..l {
-            let g = records.grasp(k, i);
-            force_scale = force_scale.max(g.planned.fixed_rows::<3>(0).norm());
-            moment_scale = moment_scale.max(g.planned.fixed_rows::<3>(3).norm());
+    let mut acc = SummaryAccumulator::new(settle);
+    acc.record(records);
+    acc.finish(records, status)
+}
+
+/// The summary's figures accumulated chunk by chunk ([`RecordSink`]): memory bounded whatever
+/// the run's length. Each figure is a maximum, a sum or a count over the ticks, so the
+/// accumulator gives the figures [`summarize`] gives on the whole records, bit for bit, except
+/// the median solver time, which is read from a histogram of 0.2 % resolution
+/// ([`NsHistogram`]).
+#[derive(Clone, Debug)]
+pub struct SummaryAccumulator {
+    settle: f64,
+    dt: f64,
+    ticks: usize,
+    /// The run's start: the first tick's `t − dt`.
+    t0: Option<f64>,
+    sum_position2: f64,
+    sum_orientation2: f64,
+    max_position: f64,
+    max_orientation: f64,
+    /// Largest planned grip force and moment magnitudes after settling (the scales).
+    force_scale: f64,
+    moment_scale: f64,
+    /// Largest absolute grip force and moment errors after settling, joint reading and
+    /// arm-dynamics estimate (made relative by the scales at the end: the maximum of
+    /// `|Δf| / scale` is the maximum of `|Δf|` over the scale).
+    max_df: f64,
+    max_dm: f64,
+    max_df_dynamics: f64,
+    max_dm_dynamics: f64,
+    /// The first tick's errors (absolute).
+    first_df: f64,
+    first_dm: f64,
+    internal_planned: InternalNorms,
+    internal_measured: InternalNorms,
+    internal_planned_stiffness: Option<InternalNorms>,
+    internal_measured_stiffness: Option<InternalNorms>,
+    ff2: f64,
+    fb2: f64,
+    clamps: usize,
+    infeasible: usize,
+    contact_ticks: usize,
+    max_closure: (f64, f64),
+    solver_ns: NsHistogram,
+}
+
+impl SummaryAccumulator {
+    /// An accumulator that leaves the first `settle` s out of the grip-wrench error figures.
+    pub fn new(settle: f64) -> Self {
+        Self {
+            settle,
+            dt: 0.0,
+            ticks: 0,
+            t0: None,
+            sum_position2: 0.0,
+            sum_orientation2: 0.0,
+            max_position: 0.0,
+            max_orientation: 0.0,
+            force_scale: 0.0,
+            moment_scale: 0.0,
+            max_df: 0.0,
+            max_dm: 0.0,
+            max_df_dynamics: 0.0,
+            max_dm_dynamics: 0.0,
+            first_df: 0.0,
+            first_dm: 0.0,
+            internal_planned: InternalNorms::default(),
+            internal_measured: InternalNorms::default(),
+            internal_planned_stiffness: None,
+            internal_measured_stiffness: None,
+            ff2: 0.0,
+            fb2: 0.0,
+            clamps: 0,
+            infeasible: 0,
+            contact_ticks: 0,
+            max_closure: (0.0, 0.0),
+            solver_ns: NsHistogram::default(),
         }
     }
-    let mut ef: f64 = 0.0;
-    let mut em: f64 = 0.0;
-    let mut ed: f64 = 0.0;
-    let mut first: f64 = 0.0;
-    for k in (0..n).filter(|&k| settled(k) || k == 0) {
-        for i in 0..l {
-            let g = records.grasp(k, i);
-            let rel = |w: &nalgebra::Vector6<f64>| {
-                let df = (w.fixed_rows::<3>(0) - g.planned.fixed_rows::<3>(0)).norm();
-                let dm = (w.fixed_rows::<3>(3) - g.planned.fixed_rows::<3>(3)).norm();
-                (
-                    if force_scale > 0.0 {
-                        df / force_scale
-                    } else {
-                        df
-                    },
-                    if moment_scale > 0.0 {
-                        dm / moment_scale
-                    } else {
-                        dm
-                    },
-                )
-            };
-            let (f, m) = rel(&g.measured);
-            if k == 0 {
-                first = first.max(f.max(m));
+
+    /// The summary of every tick recorded, with the run's description (contacts, times) from
+    /// `end` (the run's output records) and how it ended.
+    pub fn finish(&self, end: &Records, status: &RunStatus) -> Summary {
+        let rel = |d: f64, scale: f64| if scale > 0.0 { d / scale } else { d };
+        let (fs, ms) = (self.force_scale, self.moment_scale);
+        let ef = rel(self.max_df, fs);
+        let em = rel(self.max_dm, ms);
+        let rms = |s: f64| {
+            if self.ticks == 0 {
+                0.0
+            } else {
+                (s / self.ticks as f64).sqrt()
             }
-            if !settled(k) {
-                continue;
-            }
-            ef = ef.max(f);
-            em = em.max(m);
-            let (f, m) = rel(&g.measured_dynamics);
-            ed = ed.max(f.max(m));
-        }
-    }
-    let (mut ff2, mut fb2) = (0.0, 0.0);
-    for a in &records.arms {
-        for (ff, fb) in a.tau_ff.iter().zip(&a.tau_fb) {
-            ff2 += ff * ff;
-            fb2 += fb * fb;
-        }
-    }
-    // Without feed-forward torque (a hold in zero gravity) there is nothing to share: 0, and the
-    // servo's torques are in the plots (a share must never be infinite or NaN: it would leave
-    // the run's answer unprinted).
-    let feedback_share = if ff2 > 0.0 { (fb2 / ff2).sqrt() } else { 0.0 };
-    let mut solver_ns: Vec<u64> = records.ticks.iter().map(|t| t.solver_ns).collect();
-    solver_ns.sort_unstable();
-    let simulated_time = n as f64 * records.dt;
-    Summary {
-        ticks: n,
-        dt: records.dt,
-        simulated_time,
-        max_position_error: max(&mut records.object.iter().map(|o| o.position_error)),
-        rms_position_error: rms(&mut records.object.iter().map(|o| o.position_error)),
-        max_orientation_error: max(&mut records.object.iter().map(|o| o.orientation_error)),
-        rms_orientation_error: rms(&mut records.object.iter().map(|o| o.orientation_error)),
-        max_grip_force_error_rel: ef,
-        max_grip_moment_error_rel: em,
-        max_grip_wrench_error_rel: ef.max(em),
-        max_grip_wrench_error_rel_dynamics: ed,
-        first_tick_grip_wrench_error_rel: first,
-        grip_force_scale: force_scale,
-        grip_moment_scale: moment_scale,
-        max_internal_planned_euclidean: max_norms(
-            records.ticks.iter().map(|t| t.internal_planned_euclidean),
-        ),
-        max_internal_measured_euclidean: max_norms(
-            records.ticks.iter().map(|t| t.internal_measured_euclidean),
-        ),
-        max_internal_planned_stiffness: records
-            .ticks
-            .first()
-            .and_then(|t| t.internal_planned_stiffness)
-            .map(|_| {
-                max_norms(
-                    records
-                        .ticks
-                        .iter()
-                        .filter_map(|t| t.internal_planned_stiffness),
-                )
-            }),
-        max_internal_measured_stiffness: records
-            .ticks
-            .first()
-            .and_then(|t| t.internal_measured_stiffness)
-            .map(|_| {
-                max_norms(
-                    records
-                        .ticks
-                        .iter()
-                        .filter_map(|t| t.internal_measured_stiffness),
-                )
-            }),
-        feedback_share,
-        torque_clamps: records.ticks.iter().map(|t| t.clamps as usize).sum(),
-        infeasible_ticks: records.ticks.iter().filter(|t| t.infeasible).count(),
-        contact_ticks: records.ticks.iter().filter(|t| t.contacts > 0).count(),
-        contact_pairs: records.contacts.iter().map(|c| c.pair.clone()).collect(),
-        realtime_factor: if records.wall_time > 0.0 {
-            simulated_time / records.wall_time
+        };
+        // Without feed-forward torque (a hold in zero gravity) there is nothing to share: 0,
+        // and the servo's torques are in the plots (a share must never be infinite or NaN: it
+        // would leave the run's answer unprinted).
+        let feedback_share = if self.ff2 > 0.0 {
+            (self.fb2 / self.ff2).sqrt()
         } else {
             0.0
-        },
-        solver_ns_median: solver_ns.get(solver_ns.len() / 2).copied().unwrap_or(0),
-        wall_time: records.wall_time,
-        plan_time: records.plan_time,
-        max_closure: records.grasps.iter().fold((0.0_f64, 0.0_f64), |(d, a), g| {
-            (d.max(g.closure_distance), a.max(g.closure_angle))
-        }),
-        status: status.clone(),
+        };
+        let dt = if self.ticks > 0 { self.dt } else { end.dt };
+        let simulated_time = self.ticks as f64 * dt;
+        Summary {
+            ticks: self.ticks,
+            dt,
+            simulated_time,
+            max_position_error: self.max_position,
+            rms_position_error: rms(self.sum_position2),
+            max_orientation_error: self.max_orientation,
+            rms_orientation_error: rms(self.sum_orientation2),
+            max_grip_force_error_rel: ef,
+            max_grip_moment_error_rel: em,
+            max_grip_wrench_error_rel: ef.max(em),
+            max_grip_wrench_error_rel_dynamics: rel(self.max_df_dynamics, fs)
+                .max(rel(self.max_dm_dynamics, ms)),
+            first_tick_grip_wrench_error_rel: rel(self.first_df, fs).max(rel(self.first_dm, ms)),
+            grip_force_scale: fs,
+            grip_moment_scale: ms,
+            max_internal_planned_euclidean: self.internal_planned,
+            max_internal_measured_euclidean: self.internal_measured,
+            max_internal_planned_stiffness: self.internal_planned_stiffness,
+            max_internal_measured_stiffness: self.internal_measured_stiffness,
+            feedback_share,
+            torque_clamps: self.clamps,
+            infeasible_ticks: self.infeasible,
+            contact_ticks: self.contact_ticks,
+            contact_pairs: end.contacts.iter().map(|c| c.pair.clone()).collect(),
+            realtime_factor: if end.wall_time > 0.0 {
+                simulated_time / end.wall_time
+            } else {
+                0.0
+            },
+            solver_ns_median: self.solver_ns.median(),
+            wall_time: end.wall_time,
+            plan_time: end.plan_time,
+            max_closure: self.max_closure,
+            status: status.clone(),
+        }
+    }
+}
+
+impl RecordSink for SummaryAccumulator {
+    fn record(&mut self, chunk: &Records) {
+        let l = chunk.num_grasps();
+        self.dt = chunk.dt;
+        for k in 0..chunk.len() {
+            let tick = &chunk.ticks[k];
+            let first = self.ticks == 0;
+            let t0 = *self.t0.get_or_insert(tick.t - chunk.dt);
+            let settled = tick.t - t0 > self.settle;
+            let o = &chunk.object[k];
+            self.sum_position2 += o.position_error * o.position_error;
+            self.sum_orientation2 += o.orientation_error * o.orientation_error;
+            self.max_position = self.max_position.max(o.position_error);
+            self.max_orientation = self.max_orientation.max(o.orientation_error);
+            for i in 0..l {
+                let g = chunk.grasp(k, i);
+                let (pf, pm) = (g.planned.fixed_rows::<3>(0), g.planned.fixed_rows::<3>(3));
+                let err = |w: &Vector6<f64>| {
+                    (
+                        (w.fixed_rows::<3>(0) - pf).norm(),
+                        (w.fixed_rows::<3>(3) - pm).norm(),
+                    )
+                };
+                let (df, dm) = err(&g.measured);
+                if first {
+                    self.first_df = self.first_df.max(df);
+                    self.first_dm = self.first_dm.max(dm);
+                }
+                if settled {
+                    self.force_scale = self.force_scale.max(pf.norm());
+                    self.moment_scale = self.moment_scale.max(pm.norm());
+                    self.max_df = self.max_df.max(df);
+                    self.max_dm = self.max_dm.max(dm);
+                    let (df, dm) = err(&g.measured_dynamics);
+                    self.max_df_dynamics = self.max_df_dynamics.max(df);
+                    self.max_dm_dynamics = self.max_dm_dynamics.max(dm);
+                }
+                self.max_closure = (
+                    self.max_closure.0.max(g.closure_distance),
+                    self.max_closure.1.max(g.closure_angle),
+                );
+            }
+            self.internal_planned =
+                max_norms(self.internal_planned, tick.internal_planned_euclidean);
+            self.internal_measured =
+                max_norms(self.internal_measured, tick.internal_measured_euclidean);
+            if let Some(p) = tick.internal_planned_stiffness {
+                self.internal_planned_stiffness = Some(max_norms(
+                    self.internal_planned_stiffness.unwrap_or_default(),
+                    p,
+                ));
+            }
+            if let Some(m) = tick.internal_measured_stiffness {
+                self.internal_measured_stiffness = Some(max_norms(
+                    self.internal_measured_stiffness.unwrap_or_default(),
+                    m,
+                ));
+            }
+            self.clamps += tick.clamps as usize;
+            self.infeasible += usize::from(tick.infeasible);
+            self.contact_ticks += usize::from(tick.contacts > 0);
+            self.solver_ns.add(tick.solver_ns);
+            self.ticks += 1;
+        }
+        for a in &chunk.arms {
+            for (ff, fb) in a.tau_ff.iter().zip(&a.tau_fb) {
+                self.ff2 += ff * ff;
+                self.fb2 += fb * fb;
+            }
+        }
+    }
+}
+
+/// Counts of nanosecond durations at 0.2 % resolution (values below 1024 exact, larger ones
+/// rounded down to their 10 leading bits): the median of any number of ticks in bounded memory.
+#[derive(Clone, Debug, Default)]
+pub struct NsHistogram {
+    counts: std::collections::BTreeMap<u64, u64>,
+    n: u64,
+}
+
+impl NsHistogram {
+    fn bucket(ns: u64) -> u64 {
+        let bits = 64 - ns.leading_zeros();
+        if bits <= 10 {
+            ns
+        } else {
+            let shift = bits - 10;
+            (ns >> shift) << shift
+        }
+    }
+
+    /// Counts `ns`.
+    pub fn add(&mut self, ns: u64) {
+        *self.counts.entry(Self::bucket(ns)).or_insert(0) += 1;
+        self.n += 1;
+    }
+
+    /// The `⌊n/2⌋`-th smallest value (0-based), rounded down to its bucket; 0 when empty.
+    pub fn median(&self) -> u64 {
+        let target = self.n / 2;
+        let mut seen = 0;
+        for (&v, &c) in &self.counts {
+            seen += c;
+            if seen > target {
+                return v;
+            }
+        }
+        0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_histogram_median_is_within_its_resolution() {
+        let mut h = NsHistogram::default();
+        assert_eq!(h.median(), 0);
+        let values: Vec<u64> = (0..1001).map(|k| 1_000 + 97 * k).collect();
+        for &v in values.iter().rev() {
+            h.add(v);
+        }
+        let exact = values[values.len() / 2];
+        let m = h.median();
+        // The bucket keeps 10 leading bits: at most 2⁻⁹ ≈ 0.2 % below the value.
+        assert!(
+            m <= exact && (exact - m) as f64 <= exact as f64 / 512.0,
+            "{m} vs {exact}"
+        );
+        let mut small = NsHistogram::default();
+        for v in [5, 3, 900] {
+            small.add(v);
+        }
+        assert_eq!(small.median(), 5, "values below 1024 are exact");
     }
 }

@@ -510,3 +510,104 @@ fn the_meshed_arms_resolve_their_meshes_and_carry_the_box() {
     // The same figures as the default scenario within 3× (the hulls sit inside the cylinders).
     assert_validated(&config, &DEFAULT_MEASURED);
 }
+
+/// Issue #13: a streaming run (the CLI's) hands its records to its sinks in chunks and keeps
+/// none: the chunks are exactly the in-memory run's records, the arm-dynamics estimate across
+/// a chunk boundary included (it steps from the previous chunk's last tick), and the summary's
+/// accumulator gives the in-memory summary. 5,000 ticks: one boundary, at tick 4096.
+#[test]
+fn a_streaming_run_records_what_the_in_memory_run_records() {
+    use loadshare::records::{History, RecordSink};
+    use loadshare::run::{CHUNK_TICKS, Runner, TickOutcome};
+    use loadshare::summary::SummaryAccumulator;
+    let config = scenario_edited(
+        "two_ur5_lift_turn",
+        &[("duration = 2.5 ", "duration = 5.0 ")],
+    );
+    assert!(config.ticks() > CHUNK_TICKS);
+    let whole = run(&config, |_, _| {}).unwrap();
+
+    struct Both {
+        history: History,
+        summary: SummaryAccumulator,
+        chunks: Vec<usize>,
+        held: usize,
+    }
+    impl RecordSink for Both {
+        fn record(&mut self, chunk: &loadshare::Records) {
+            self.chunks.push(chunk.len());
+            self.held = self.held.max(chunk.len());
+            self.history.record(chunk);
+            self.summary.record(chunk);
+        }
+    }
+    let mut sink = Both {
+        history: History::new(usize::MAX),
+        summary: SummaryAccumulator::new(config.settle()),
+        chunks: Vec::new(),
+        held: 0,
+    };
+    let mut runner = Runner::streaming(&config, &mut sink).unwrap();
+    while runner.tick().unwrap() == TickOutcome::Running {
+        assert!(runner.records().len() <= CHUNK_TICKS);
+    }
+    let end = runner.finish();
+    assert_eq!(end.status, whole.status);
+    assert!(end.records.is_empty(), "the streaming run kept its ticks");
+    assert_eq!(sink.chunks, [CHUNK_TICKS, config.ticks() - CHUNK_TICKS]);
+    let streamed = sink.history.into_records(&end.records);
+    let w = &whole.records;
+    assert_eq!(streamed.stride, 1);
+    assert_eq!(streamed.ticks.len(), w.ticks.len());
+    for (a, b) in streamed.ticks.iter().zip(&w.ticks) {
+        // Everything but the solve's wall time, which differs between any two runs.
+        assert_eq!((a.t, a.clamps, a.contacts), (b.t, b.clamps, b.contacts));
+        assert_eq!(a.internal_measured_euclidean, b.internal_measured_euclidean);
+    }
+    assert_eq!(streamed.object, w.object);
+    assert_eq!(streamed.arms, w.arms);
+    // Grasp rows bit for bit, NaN-aware (an estimate is NaN where J Jᵀ is singular).
+    for (k, (a, b)) in streamed.grasps.iter().zip(&w.grasps).enumerate() {
+        let same = |x: &nalgebra::Vector6<f64>, y: &nalgebra::Vector6<f64>| {
+            x.iter()
+                .zip(y.iter())
+                .all(|(u, v)| u.to_bits() == v.to_bits())
+        };
+        assert!(
+            same(&a.measured_dynamics, &b.measured_dynamics)
+                && same(&a.measured, &b.measured)
+                && same(&a.planned, &b.planned),
+            "grasp row {k}"
+        );
+    }
+    let s_stream = sink.summary.finish(&end.records, &end.status);
+    let s_whole = summarize(&whole.records, &whole.status, config.settle());
+    assert_eq!(s_stream.ticks, s_whole.ticks);
+    assert_eq!(s_stream.max_position_error, s_whole.max_position_error);
+    assert_eq!(s_stream.rms_position_error, s_whole.rms_position_error);
+    assert_eq!(
+        s_stream.max_grip_wrench_error_rel,
+        s_whole.max_grip_wrench_error_rel
+    );
+    assert_eq!(
+        s_stream.max_grip_wrench_error_rel_dynamics,
+        s_whole.max_grip_wrench_error_rel_dynamics
+    );
+    assert_eq!(
+        s_stream.first_tick_grip_wrench_error_rel,
+        s_whole.first_tick_grip_wrench_error_rel
+    );
+    assert_eq!(
+        s_stream.max_internal_measured_euclidean,
+        s_whole.max_internal_measured_euclidean
+    );
+    assert_eq!(s_stream.max_closure, s_whole.max_closure);
+    // The sums of squares are taken per chunk and arm, in another order than the whole's:
+    // equal to rounding (1e-12 relative is 10⁴ ulp, far above the ~10 of the reordering).
+    assert!(
+        (s_stream.feedback_share - s_whole.feedback_share).abs() <= 1e-12 * s_whole.feedback_share,
+        "{} vs {}",
+        s_stream.feedback_share,
+        s_whole.feedback_share
+    );
+}

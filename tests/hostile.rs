@@ -517,3 +517,58 @@ fn hostile_meshes_are_reasons_not_crashes() {
         assert!(!why.is_empty() && why.contains(reason), "{mesh}: {why}");
     }
 }
+
+/// Issue #13 item 8: a long run streams its records to disk as it goes, so its memory does not
+/// grow with its length. 100,000 ticks with `--out` under 256 MiB of address space: held in
+/// memory, its plan and records need about 200 MB twice over (the run was refused before it
+/// started, and a million ticks aborted mid-run); streamed, the process peaks near 90 MB (the
+/// plan, 490 bytes a tick, one chunk and the plots' bounded history). Every tick is in the CSV
+/// files and the summary; the plots and the replay are a decimated history, and say so.
+#[test]
+fn a_long_run_streams_its_records_within_a_memory_limit() {
+    let long = generated("long_100k.toml", || {
+        std::fs::read_to_string(root_path("assets/scenarios/two_ur5_lift_turn.toml"))
+            .unwrap()
+            .replace("../urdf/ur5.urdf", &asset("ur5.urdf"))
+            .replacen("duration = 2.5 ", "duration = 100.0 ", 1)
+    });
+    let out_dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hostile/long_100k_out");
+    let _ = std::fs::remove_dir_all(&out_dir);
+    let budget = Budget {
+        // About 12 s here; the CPU bound only catches a runaway.
+        cpu_seconds: 120,
+        memory_kib: 256 * 1024,
+    };
+    let out = contract::run_limited(
+        &["run", &long, "--json", "--out", out_dir.to_str().unwrap()],
+        budget,
+    );
+    assert_eq!(out.code, Some(0), "{}", out.stderr);
+    let summary: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["ticks"], 100_000);
+    assert_eq!(summary["status"], "completed");
+    let written: Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(written["ticks"], 100_000);
+    let lines = |f: &str| {
+        use std::io::BufRead;
+        std::io::BufReader::new(std::fs::File::open(out_dir.join(f)).unwrap())
+            .lines()
+            .count()
+    };
+    // A header, then one row per tick (per joint, per grasp).
+    assert_eq!(lines("object.csv"), 1 + 100_000);
+    assert_eq!(lines("grips.csv"), 1 + 2 * 100_000);
+    assert_eq!(lines("joints.csv"), 1 + 12 * 100_000);
+    let report = std::fs::read_to_string(out_dir.join("report.html")).unwrap();
+    // 100,000 ticks in a history of at most 16,384 records: every 8th.
+    assert!(
+        report.contains("show every 8th of the run's 100000 ticks"),
+        "the report does not say its plots are decimated"
+    );
+    // The replay is bounded too: 100 s at 20 ms is its 5,000-frame cap.
+    assert!(report.len() < 8_000_000, "report of {} bytes", report.len());
+    println!("100,000 ticks streamed in {:?}", out.wall);
+    std::fs::remove_dir_all(&out_dir).unwrap();
+}

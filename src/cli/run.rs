@@ -12,12 +12,13 @@
 use std::io::IsTerminal;
 use std::path::Path;
 
-use loadshare::records::RunStatus;
+use loadshare::output::CsvStream;
+use loadshare::records::{HISTORY_TICKS, History, RecordSink, Records, RunOutput, RunStatus};
 use loadshare::run::{Runner, TickOutcome};
 use loadshare::scenario::CellSpec;
 use loadshare::scenario::{load_default, load_file};
 use loadshare::solver::LoadMethod;
-use loadshare::summary::{self, Summary, summarize};
+use loadshare::summary::{self, Summary, SummaryAccumulator};
 use loadshare_numfmt::si_prefixed;
 
 use super::{CliError, emit};
@@ -64,7 +65,21 @@ pub fn run(
     // written (status `interrupted`, exit 128 + the signal). A second signal exits at once.
     // Installed before planning, so a signal during it stops the run at tick 0.
     let signals = Signals::install();
-    let mut runner = Runner::new(&config)?;
+    // The records stream to the summary's accumulator and, with `--out`, to the CSV files in
+    // the staging directory and a bounded history for the plots and the report: memory does
+    // not grow with the run's length (issue #13).
+    let mut sinks = RunSinks {
+        summary: SummaryAccumulator::new(config.settle()),
+        files: match &result_dir {
+            Some(dir) => Some((
+                CsvStream::create(dir.staging())
+                    .map_err(|e| CliError::Output(dir.in_destination(e)))?,
+                History::new(HISTORY_TICKS),
+            )),
+            None => None,
+        },
+    };
+    let mut runner = Runner::streaming(&config, &mut sinks)?;
     if let Some(name) = signals.caught() {
         runner.interrupt(name);
     }
@@ -86,10 +101,22 @@ pub fn run(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let summary = summarize(&output.records, &output.status, config.settle());
+    let summary = sinks.summary.finish(&output.records, &output.status);
     // Written whole or not at all (`ResultDir`); the summary is printed either way.
-    let written = result_dir.map(|dir| {
-        loadshare::output::write_outputs(dir.staging(), &config, &output, &summary)
+    let written = result_dir.zip(sinks.files).map(|(dir, (csv, history))| {
+        let history = RunOutput {
+            status: output.status.clone(),
+            records: history.into_records(&output.records),
+        };
+        csv.finish()
+            .and_then(|()| {
+                loadshare::output::write_streamed_outputs(
+                    dir.staging(),
+                    &config,
+                    &history,
+                    &summary,
+                )
+            })
             .map_err(|e| dir.in_destination(e))
             .and_then(|()| dir.commit())
     });
@@ -133,6 +160,23 @@ pub fn run(
                 if out.is_some() { " and written" } else { "" }
             ),
         }),
+    }
+}
+
+/// Where `run` streams its records: the summary always; with `--out`, the CSV files and the
+/// plots' history.
+struct RunSinks {
+    summary: SummaryAccumulator,
+    files: Option<(CsvStream, History)>,
+}
+
+impl RecordSink for RunSinks {
+    fn record(&mut self, chunk: &Records) {
+        self.summary.record(chunk);
+        if let Some((csv, history)) = &mut self.files {
+            csv.record(chunk);
+            history.record(chunk);
+        }
     }
 }
 
