@@ -90,6 +90,14 @@ fn push_rounded_json(out: &mut String, x: f64) {
     }
 }
 
+/// Appends `item` to a comma-separated list being built in `out`.
+fn push_listed(out: &mut String, item: &str) {
+    if !out.is_empty() {
+        out.push(',');
+    }
+    out.push_str(item);
+}
+
 fn push_array(out: &mut String, xs: &[f64]) {
     out.push('[');
     for (i, &x) in xs.iter().enumerate() {
@@ -106,7 +114,7 @@ fn push_str(out: &mut String, s: &str) {
     out.push_str(&serde_json::Value::from(s).to_string());
 }
 
-fn push_shape(out: &mut String, g: &Geometry) -> bool {
+fn push_shape(out: &mut String, g: &Geometry, look: Look) -> bool {
     match g {
         Geometry::Box { size } => {
             out.push_str("\"kind\":\"box\",\"size\":");
@@ -127,22 +135,34 @@ fn push_shape(out: &mut String, g: &Geometry) -> bool {
             resolved: Some(path),
             ..
         } => {
-            // The convex hull the world simulates (by default), within the triangle budget.
-            let Ok(hull) = loadshare_world::mesh_hull(path, scale) else {
+            let mesh = match look {
+                // The convex hull the world simulates (by default).
+                Look::Collision => loadshare_world::mesh_hull(path, scale),
+                // The mesh itself, simplified to the budget.
+                Look::Visual => loadshare_world::read_mesh(path, scale)
+                    .and_then(|m| loadshare_world::simplified(&m, REPLAY_MESH_TRIANGLES)),
+            };
+            let Ok(mesh) = mesh else {
                 return false;
             };
-            if hull.triangles.len() > REPLAY_MESH_TRIANGLES {
+            if mesh.triangles.len() > REPLAY_MESH_TRIANGLES {
                 return false;
             }
+            // A mirroring scale turns the file's outward winding inward: turn it back.
+            let mirrored = scale.x * scale.y * scale.z < 0.0;
             out.push_str("\"kind\":\"tri\",\"v\":");
-            let flat: Vec<f64> = hull.vertices.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+            let flat: Vec<f64> = mesh.vertices.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
             push_array(out, &flat);
             out.push_str(",\"f\":[");
-            for (k, t) in hull.triangles.iter().enumerate() {
+            for (k, t) in mesh.triangles.iter().enumerate() {
                 if k > 0 {
                     out.push(',');
                 }
-                let _ = write!(out, "{},{},{}", t[0], t[1], t[2]);
+                if mirrored {
+                    let _ = write!(out, "{},{},{}", t[0], t[2], t[1]);
+                } else {
+                    let _ = write!(out, "{},{},{}", t[0], t[1], t[2]);
+                }
             }
             out.push(']');
         }
@@ -151,8 +171,18 @@ fn push_shape(out: &mut String, g: &Geometry) -> bool {
     true
 }
 
-/// Most triangles of one mesh shape drawn by the replay (its convex hull; a hull of a
-/// published arm's link has a few hundred). A shape past it is not drawn (and counted).
+/// Which geometry of a link a replay shape is: a `<visual>` (drawn as the file has it,
+/// simplified) or a `<collision>` (as the world simulates it: a mesh's convex hull).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Look {
+    Visual,
+    Collision,
+}
+
+/// Most triangles of one mesh shape drawn by the replay: a visual mesh past it is simplified
+/// to it (`loadshare_world::simplified`), a collision mesh is drawn as its convex hull (a
+/// hull of a published arm's link has a few hundred). A shape that cannot be brought within
+/// it is not drawn (and counted).
 const REPLAY_MESH_TRIANGLES: usize = 2000;
 
 /// What the replay data could not show.
@@ -163,10 +193,14 @@ struct ReplayNotes {
     frames: usize,
     /// Force scale of the arrows (m per N) and the force drawn 10 cm long (N).
     force_per_10cm: f64,
+    /// Shapes drawn in their URDF material's colour.
+    urdf_coloured: usize,
 }
 
 /// The replay's data as a JSON text, read by the page script (`assets/report/report.js`):
-/// `robots` `[{name, color: [r, g, b]}]`; `shapes` `[{robot, kind, …}]` (`box` with `size`,
+/// `robots` `[{name, color: [r, g, b]}]`; `shapes` `[{robot, kind, …, color?}]` (each link's
+/// `<visual>`s, or its `<collision>`s when no visual can be drawn; `color` the URDF material's,
+/// else the robot's; `box` with `size`,
 /// `cyl` with `r` and `l`, `sph` with `r`; m, in the shape frame); `object` (one shape);
 /// `ground` (z, m, or `null`); `forceScale` (m per N of the arrows); `t` (s, one per frame);
 /// per frame `poses` (7 numbers per shape: world position, then quaternion `w, x, y, z`),
@@ -195,6 +229,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         }
     }
     let mut notes = ReplayNotes::default();
+    let mut js_shapes = String::new();
     // Records are `record_period` apart (`dt`, or `dt × stride` for a long run's decimated
     // history).
     let stride = replay_stride(r);
@@ -217,25 +252,50 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         let _ = write!(js, ",\"color\":[{cr},{cg},{cb}]}}");
     }
     js.push_str("],\"shapes\":[");
-    // The drawable shapes, robot by robot: (robot, collision index).
-    let mut shapes: Vec<(usize, usize)> = Vec::new();
+    // The drawable shapes, robot by robot, link by link: the link's `<visual>`s when one of
+    // them can be drawn, else its `<collision>`s; each with the joint carrying it and its
+    // placement there.
+    let mut shapes: Vec<(usize, Option<usize>, loadshare_dynamics::Placement)> = Vec::new();
     for (i, rc) in config.arms().iter().enumerate() {
-        for (c, col) in rc.model().collisions.iter().enumerate() {
-            let mut s = String::new();
-            if push_shape(&mut s, &col.geometry) {
-                if !shapes.is_empty() {
-                    js.push(',');
+        let model = rc.model();
+        for link in &model.links {
+            let mut drawn = String::new();
+            let mut placed = Vec::new();
+            for v in model.visuals.iter().filter(|v| v.link == link.name) {
+                let mut s = String::new();
+                if push_shape(&mut s, &v.geometry, Look::Visual) {
+                    if let Some([r, g, b, _]) = v.rgba {
+                        notes.urdf_coloured += 1;
+                        let c = |x: f64| (255.0 * x).round() as u8;
+                        let _ = write!(s, ",\"color\":[{},{},{}]", c(r), c(g), c(b));
+                    }
+                    push_listed(&mut drawn, &format!("{{\"robot\":{i},{s}}}"));
+                    placed.push((i, v.parent_joint, v.placement));
+                } else {
+                    notes.meshes_skipped += 1;
                 }
-                let _ = write!(js, "{{\"robot\":{i},{s}}}");
-                shapes.push((i, c));
-            } else {
-                notes.meshes_skipped += 1;
+            }
+            if placed.is_empty() {
+                for c in model.collisions.iter().filter(|c| c.link == link.name) {
+                    let mut s = String::new();
+                    if push_shape(&mut s, &c.geometry, Look::Collision) {
+                        push_listed(&mut drawn, &format!("{{\"robot\":{i},{s}}}"));
+                        placed.push((i, c.parent_joint, c.placement));
+                    } else {
+                        notes.meshes_skipped += 1;
+                    }
+                }
+            }
+            if !drawn.is_empty() {
+                push_listed(&mut js_shapes, &drawn);
+                shapes.extend(placed);
             }
         }
     }
+    js.push_str(&js_shapes);
     js.push_str("],\"object\":{");
     // The object is never a mesh (`Object::new` refuses one).
-    let _ = push_shape(&mut js, config.object().shape());
+    let _ = push_shape(&mut js, config.object().shape(), Look::Collision);
     js.push_str("},\"ground\":");
     match config.ground() {
         Some(z) if z.is_finite() => push_rounded_json(&mut js, z),
@@ -255,6 +315,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
     let mut frame = Vec::with_capacity(7 * shapes.len());
     let mut grip_frame = Vec::with_capacity(6 * l);
     let mut max_force: f64 = 0.0;
+    let mut scene_radius: f64 = 0.2;
     for &k in &ticks {
         frame.clear();
         for (i, rc) in config.arms().iter().enumerate() {
@@ -266,15 +327,14 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
                 }
             })?;
         }
-        for &(i, c) in &shapes {
-            let rc = &config.arms()[i];
-            let col = &rc.model().collisions[c];
-            let m = match col.parent_joint {
+        for (i, parent_joint, placement) in &shapes {
+            let rc = &config.arms()[*i];
+            let m = match parent_joint {
                 Some(j) => rc
                     .base()
-                    .compose(&data[i].world_from_joint[j])
-                    .compose(&col.placement),
-                None => rc.base().compose(&col.placement),
+                    .compose(&data[*i].world_from_joint[*j])
+                    .compose(placement),
+                None => rc.base().compose(placement),
             };
             frame.extend_from_slice(m.translation.as_slice());
             frame.extend_from_slice(&World::quaternion_of(&m.rotation));
@@ -306,6 +366,23 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
             );
             max_force = max_force.max(f.norm());
         }
+        if times.is_empty() {
+            // The scene's extent at the first frame: shape origins, the object, the grips.
+            let points = frame
+                .chunks(7)
+                .map(|p| Vector3::new(p[0], p[1], p[2]))
+                .chain(grip_frame.chunks(6).map(|p| Vector3::new(p[0], p[1], p[2])))
+                .chain(std::iter::once(o.sim_position));
+            let (mut lo, mut hi) = (
+                Vector3::repeat(f64::INFINITY),
+                -Vector3::repeat(f64::INFINITY),
+            );
+            for p in points {
+                lo = lo.inf(&p);
+                hi = hi.sup(&p);
+            }
+            scene_radius = (0.5 * (hi - lo).norm()).max(0.2);
+        }
         times.push(r.ticks[k].t);
         for (buf, xs) in [(&mut poses, &frame[..]), (&mut grips, &grip_frame[..])] {
             if !buf.is_empty() {
@@ -321,9 +398,11 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         push_array(&mut object_poses, &op);
     }
     notes.frames = times.len();
-    // Arrow scale: the largest measured force drawn 25 cm long.
+    // Arrow scale: the largest measured force drawn 30 % of the scene's radius long (at least
+    // 6 cm: the radius is at least 0.2 m), so that arrows stay in the frame whatever the
+    // scene's size.
     let force_scale = if max_force > 0.0 {
-        0.25 / max_force
+        0.3 * scene_radius / max_force
     } else {
         0.0
     };
@@ -684,8 +763,13 @@ pub fn report_html(
         .collect();
     let _ = writeln!(
         html,
-        "<p class=\"hint\">{} · <span class=\"swatch\" style=\"background:rgb(222,170,60)\"></span>object · arrows: measured force of each robot on the object at its grip, 10 cm = {} N · drag: orbit, wheel: zoom, double-click: reset view · {} frames every {} ms</p>",
+        "<p class=\"hint\">{}{} · <span class=\"swatch\" style=\"background:rgb(222,170,60)\"></span>object · arrows: measured force of each robot on the object at its grip, 10 cm = {} N · drag: orbit, wheel: zoom, double-click: reset view · {} frames every {} ms</p>",
         legend.join(" "),
+        if notes.urdf_coloured > 0 {
+            " (arrows; links in their URDF colours where given)"
+        } else {
+            ""
+        },
         significant(notes.force_per_10cm, 3),
         notes.frames,
         significant(

@@ -19,6 +19,8 @@ fn urdf() -> String {
         <inertial><mass value="1"/>
           <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
         <collision><geometry><mesh filename="package://{PKG}/meshes/cube.stl" scale="0.1 0.1 0.1"/></geometry></collision>
+        <visual><geometry><mesh filename="package://{PKG}/meshes/cube.stl" scale="0.1 0.1 0.1"/></geometry>
+          <material name="red"><color rgba="1 0 0 1"/></material></visual>
       </link>
       <joint name="swing" type="continuous"><parent link="base"/><child link="bob"/>
         <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/></joint>
@@ -93,7 +95,8 @@ fn package_uris_resolve_through_every_route() {
 
     // Nowhere to look: a diagnostic naming the package and the places searched, not an error.
     let d = mesh_diagnostics(&outside, &[], &[]);
-    assert_eq!(d.len(), 1, "{d:?}");
+    // One for the collision mesh, one for the visual mesh (the same file).
+    assert_eq!(d.len(), 2, "{d:?}");
     assert!(
         d[0].contains(&format!("package `{PKG}` not found")) && d[0].contains("searched"),
         "{d:?}"
@@ -125,8 +128,17 @@ fn package_uris_resolve_through_every_route() {
             .ends_with("pendulum_pkg/meshes/cube.stl"),
         "{c}"
     );
+    // The visual mesh resolves the same way, with its colour.
+    let v = &doc["visuals"][0];
+    assert_eq!(
+        (v["shape"].as_str(), v["triangles"].as_u64()),
+        (Some("mesh"), Some(2))
+    );
+    assert_eq!(v["resolved"], c["resolved"]);
+    assert_eq!(v["rgba"], serde_json::json!([1.0, 0.0, 0.0, 1.0]));
     let (_, doc) = mesh_report(&outside, &[], &[]);
     assert!(doc["collisions"][0]["resolved"].is_null());
+    assert!(doc["visuals"][0]["resolved"].is_null());
     assert!(
         doc["collisions"][0]["not_read"]
             .as_str()
@@ -185,7 +197,7 @@ fn a_scenario_names_its_package_directories() {
     // no such package exists outside this test.)
     assert_eq!(
         mesh_diags(&load("")),
-        1,
+        2,
         "without package_dirs the mesh is not found"
     );
     assert_eq!(mesh_diags(&load("package_dirs = [\"../pkgs\"]")), 0);

@@ -581,9 +581,10 @@ fn report_replay_draws_in_a_headless_browser() {
     eprintln!("browser test: {:.2} s", start.elapsed().as_secs_f64());
 }
 
-/// Issue #14: a robot whose collision geometry is meshes (`two_ur5_meshed`: STL, COLLADA and
-/// OBJ through `package://`) is drawn in the replay from the meshes' convex hulls: every shape
-/// is in the replay data as triangles, and the browser draws the arms.
+/// Issue #14: a meshed robot (`two_ur5_meshed`: collision meshes in STL, COLLADA and OBJ
+/// through `package://`; `<visual>` meshes on the upper arm (COLLADA) and forearm (OBJ), visual
+/// cylinders elsewhere) is drawn as it looks: each link from its visuals, in their URDF
+/// colours, and the browser draws faces of both arms.
 #[test]
 fn a_meshed_robot_is_drawn_in_the_replay() {
     let path =
@@ -597,9 +598,17 @@ fn a_meshed_robot_is_drawn_in_the_replay() {
     let dir = tmp.0.join("out");
     write_outputs(&dir, &config, &out, &summary).unwrap();
     let html = read(&dir.join("report.html"));
-    // 7 mesh links per arm, each drawn as its hull ("tri"), none skipped.
-    assert_eq!(html.matches("\"kind\":\"tri\"").count(), 14);
+    // 7 links per arm, each drawn from its one visual: 2 meshes ("tri") and 5 cylinders, none
+    // skipped (the collision meshes are what the world simulates, not what is drawn).
+    assert_eq!(html.matches("\"kind\":\"tri\"").count(), 4);
+    assert_eq!(html.matches("\"kind\":\"cyl\"").count(), 10);
     assert!(!html.contains("not drawn"), "a mesh was skipped");
+    // URDF colours: the named `ur_grey` (0.7) on 4 links an arm, the named `ur_blue` (0.2 0.4
+    // 0.8) on 2, the forearm's inline colour (0.15 0.35 0.75) on 1.
+    assert_eq!(html.matches("\"color\":[179,179,179]").count(), 8);
+    assert_eq!(html.matches("\"color\":[51,102,204]").count(), 4);
+    assert_eq!(html.matches("\"color\":[38,89,191]").count(), 2);
+    assert!(html.contains("links in their URDF colours where given"));
     let Some(chromium) = chromium() else {
         return;
     };
@@ -623,5 +632,17 @@ fn a_meshed_robot_is_drawn_in_the_replay() {
     assert!(
         coloured > 0.02 * pixels,
         "only {coloured} of {pixels} canvas pixels are coloured"
+    );
+    // Both arms are on screen: faces drawn (facing the camera) per robot. Measured 109 and
+    // 113 at the initial view; one 18-sided cylinder shows about 10.
+    let faces: Vec<f64> = body_attribute(&dom, "data-replay-robot-faces")
+        .unwrap()
+        .split(',')
+        .map(|x| number(x, "faces"))
+        .collect();
+    assert_eq!(faces.len(), 2);
+    assert!(
+        faces.iter().all(|&f| f >= 50.0),
+        "faces drawn per robot: {faces:?}"
     );
 }

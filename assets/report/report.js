@@ -113,7 +113,7 @@
     canvas.width = Math.round(W * dpr);
     canvas.height = Math.round(H * dpr);
     var nFrames = D.t.length;
-    var shapes = D.shapes.map(function (s) { return { mesh: meshOf(s), color: D.robots[s.robot].color }; });
+    var shapes = D.shapes.map(function (s) { return { mesh: meshOf(s), color: s.color || D.robots[s.robot].color, robot: s.robot }; });
     var objMesh = meshOf(D.object), objColor = [222, 170, 60];
 
     function placed(mesh, pose) {
@@ -122,9 +122,11 @@
     }
     function eachShape(k, fn) {
       var P = D.poses[k];
-      shapes.forEach(function (s, j) { fn(s.mesh, P.slice(7 * j, 7 * j + 7), s.color); });
-      fn(objMesh, D.objectPoses[k], objColor);
+      shapes.forEach(function (s, j) { fn(s.mesh, P.slice(7 * j, 7 * j + 7), s.color, s.robot); });
+      fn(objMesh, D.objectPoses[k], objColor, -1);
     }
+    // Faces drawn in the last frame, per robot (for headless checks: a robot is on screen).
+    var facesDrawn = D.robots.map(function () { return 0; });
 
     // The initial view: the scene's bounding sphere at frame 0, seen from the front right.
     var lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
@@ -199,7 +201,8 @@
       segment(cam, origin, add(origin, [0, 0, 0.15]), 'rgb(40,80,220)', 2);
       var polys = [];
       if (nFrames > 0) {
-        eachShape(k, function (mesh, pose, color) {
+        facesDrawn = D.robots.map(function () { return 0; });
+        eachShape(k, function (mesh, pose, color, robot) {
           var m = placed(mesh, pose);
           mesh.f.forEach(function (face) {
             var n = rot(m.R, face.n), c = [0, 0, 0];
@@ -212,6 +215,7 @@
               if (!p) { return; }
               pts.push(p);
             }
+            if (robot >= 0) { facesDrawn[robot]++; }
             var shade = 0.45 + 0.6 * Math.max(0, dot(n, cam.light));
             polys.push({ pts: pts, depth: dot(sub(c, cam.eye), cam.f), fill: rgb(color, shade), edge: face.edge });
           });
@@ -316,6 +320,7 @@
       }
       body.dataset.replayColoured = String(coloured);
       body.dataset.replayPixels = String(canvas.width * canvas.height);
+      body.dataset.replayRobotFaces = facesDrawn.join(',');
     } catch (e) { /* a tainted canvas cannot be read: the drawing still stands */ }
     body.dataset.replay = 'drawn';
   }

@@ -1,7 +1,9 @@
 <?xml version="1.0"?>
 <!-- loadshare's UR5-class arm with its collision cylinders replaced by coarse meshes named by
      package:// (STL, COLLADA and OBJ in turn, scaled from one unit prism): the shipped example of
-     a meshed robot description. The meshes are in assets/packages/loadshare_ur5_description. -->
+     a meshed robot description. The upper arm and forearm are drawn from <visual> meshes (COLLADA,
+     OBJ) in their URDF colours, the other links from their visual cylinders. The meshes are in
+     assets/packages/loadshare_ur5_description. -->
 <!--
   ur5.urdf: a 6-DoF UR5-class arm, written for the loadshare project (no meshes: boxes and
   cylinders only, roughly the size of the real links). Fixed base; world = base_link frame, z up.
@@ -90,7 +92,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0.2125" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.06" length="0.425"/></geometry>
+      <geometry><mesh filename="package://loadshare_ur5_description/meshes/prism16.dae" scale="0.06 0.06 0.425"/></geometry>
       <material name="ur_grey"/>
     </visual>
     <collision>
@@ -115,8 +117,8 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0.196125" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.05" length="0.39225"/></geometry>
-      <material name="ur_blue"/>
+      <geometry><mesh filename="package://loadshare_ur5_description/meshes/prism16.obj" scale="0.05 0.05 0.39225"/></geometry>
+      <material name="ur_blue"><color rgba="0.15 0.35 0.75 1"/></material>
     </visual>
     <collision>
       <origin xyz="0 0 0.196125" rpy="0 0 0"/>

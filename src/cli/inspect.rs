@@ -10,13 +10,19 @@ use super::{CliError, emit, guard, robot};
 /// Where the `--json` report has `null`: an infinite limit, the root joint's parent, a joint
 /// that mimics none, a link welded to the world, a frame on the world, and for a collision
 /// shape what does not apply (a primitive has no file; a mesh not found has no format or
-/// triangles, and a mesh read has no reason).
-const NULLABLE: [&str; 13] = [
+/// triangles, and a mesh read has no reason; a visual without a material colour has no `rgba`).
+const NULLABLE: [&str; 19] = [
     "collisions[].filename",
     "collisions[].resolved",
     "collisions[].format",
     "collisions[].triangles",
     "collisions[].not_read",
+    "visuals[].filename",
+    "visuals[].resolved",
+    "visuals[].format",
+    "visuals[].triangles",
+    "visuals[].not_read",
+    "visuals[].rgba",
     "joints[].parent",
     "joints[].lower",
     "joints[].upper",
@@ -97,7 +103,20 @@ pub fn report(model: &Model) -> Value {
         .iter()
         .map(|d| json!({"element": d.element, "message": d.message}))
         .collect();
-    let collisions: Vec<Value> = model.collisions.iter().map(collision).collect();
+    let collisions: Vec<Value> = model
+        .collisions
+        .iter()
+        .map(|c| shape(&c.link, &c.geometry))
+        .collect();
+    let visuals: Vec<Value> = model
+        .visuals
+        .iter()
+        .map(|v| {
+            let mut doc = shape(&v.link, &v.geometry);
+            doc["rgba"] = v.rgba.map_or(Value::Null, |c| json!(c));
+            doc
+        })
+        .collect();
     json!({
         "robot": model.name,
         "root_link": model.root_link,
@@ -108,21 +127,23 @@ pub fn report(model: &Model) -> Value {
         "links": links,
         "frames": frames,
         "collisions": collisions,
+        "visuals": visuals,
         "diagnostics": diagnostics,
     })
 }
 
-/// One collision shape: its link and kind, and for a mesh its file as written, where it was
-/// found, its format and triangle count (read as the world reads it), or why it is not read.
-fn collision(c: &loadshare_dynamics::Collision) -> Value {
+/// One collision or visual shape of `link`: its kind, and for a mesh its file as written, where
+/// it was found, its format and triangle count (read as the world and the replay read it), or
+/// why it is not read.
+fn shape(link: &str, geometry: &loadshare_dynamics::Geometry) -> Value {
     use loadshare_dynamics::Geometry;
-    let shape = match &c.geometry {
+    let shape = match geometry {
         Geometry::Box { .. } => "box",
         Geometry::Cylinder { .. } => "cylinder",
         Geometry::Sphere { .. } => "sphere",
         Geometry::Mesh { .. } => "mesh",
     };
-    let (filename, resolved, format, triangles, not_read) = match &c.geometry {
+    let (filename, resolved, format, triangles, not_read) = match geometry {
         Geometry::Mesh {
             filename,
             scale,
@@ -161,7 +182,7 @@ fn collision(c: &loadshare_dynamics::Collision) -> Value {
         ),
     };
     json!({
-        "link": c.link,
+        "link": link,
         "shape": shape,
         "filename": filename,
         "resolved": resolved,
@@ -240,12 +261,25 @@ pub fn text(model: &Model, doc: &Value) -> String {
     for f in &model.frames {
         let _ = writeln!(s, "  {:<28} {}", f.name, frame_kind_name(f.kind));
     }
-    if !model.collisions.is_empty() {
-        let _ = writeln!(s, "\ncollision geometry:");
-        for (c, v) in model
-            .collisions
-            .iter()
-            .zip(doc["collisions"].as_array().into_iter().flatten())
+    for (title, key, links) in [
+        (
+            "collision geometry",
+            "collisions",
+            model.collisions.iter().map(|c| &c.link).collect::<Vec<_>>(),
+        ),
+        (
+            "visual geometry",
+            "visuals",
+            model.visuals.iter().map(|v| &v.link).collect(),
+        ),
+    ] {
+        if links.is_empty() {
+            continue;
+        }
+        let _ = writeln!(s, "\n{title}:");
+        for (link, v) in links
+            .into_iter()
+            .zip(doc[key].as_array().into_iter().flatten())
         {
             let detail = match (v["resolved"].as_str(), v["triangles"].as_u64()) {
                 (Some(path), Some(t)) => {
@@ -267,7 +301,7 @@ pub fn text(model: &Model, doc: &Value) -> String {
             };
             let line = format!(
                 "  {:<28} {:<9} {detail}",
-                c.link,
+                link,
                 v["shape"].as_str().unwrap_or("")
             );
             let _ = writeln!(s, "{}", line.trim_end());

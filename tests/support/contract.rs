@@ -69,7 +69,7 @@ pub fn run_limited<S: AsRef<OsStr>>(args: &[S], budget: Budget) -> Outcome {
 }
 
 /// The keys whose value a command may print as `null` (documented in its module and the
-/// README): an infinite URDF limit, absent names and what does not apply to a collision shape
+/// README): an infinite URDF limit, absent names and what does not apply to a collision or visual shape
 /// (`inspect`); no shares for F = 0, no
 /// distribution when infeasible, absent optional parts and costs, an infinite torque bound in
 /// the infeasibility detail (`solve`). `dynamics` and `bench` print no `null`.
@@ -89,6 +89,7 @@ pub fn nullable_keys(command: &str) -> &'static [&'static str] {
             "format",
             "triangles",
             "not_read",
+            "rgba",
         ],
         "solve" => &[
             "alpha",

@@ -55,7 +55,9 @@ pub use inertia::Inertia;
 pub use jacobian::{ReferenceFrame, frame_jacobian, frame_jacobian_from_fk, jacobian_gram};
 pub use joint::{Axis, Joint, JointLimits, JointType};
 pub use kinematics::{forward_kinematics, frame_placement};
-pub use model::{Collision, Diagnostic, Frame, FrameId, FrameKind, Geometry, Link, Model, Support};
+pub use model::{
+    Collision, Diagnostic, Frame, FrameId, FrameKind, Geometry, Link, Model, Support, Visual,
+};
 pub use motion::{Force, Motion};
 pub use package::{MAX_SEARCH_DEPTH, PackagePaths};
 pub use placement::{Placement, RIGID_TOLERANCE};

@@ -118,6 +118,26 @@ pub struct Collision {
     pub geometry: Geometry,
 }
 
+/// One URDF `<visual>` of a link: how it looks (the replay draws it; dynamics and collisions
+/// do not use it). Placed exactly as a [`Collision`]: world pose of the shape frame at `q` is
+/// `oM_{parent_joint}(q) · placement`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Visual {
+    /// The URDF link the shape belongs to.
+    pub link: String,
+    /// URDF `<visual name>`, if given.
+    pub name: Option<String>,
+    /// The moving joint whose frame carries the link, `None` when welded to the world.
+    pub parent_joint: Option<usize>,
+    /// Placement of the shape frame in the carrying joint's frame (or the world frame).
+    pub placement: Placement,
+    /// The shape.
+    pub geometry: Geometry,
+    /// `<material>` colour, `[r, g, b, a]` in 0…1: given inline (`<color rgba>`) or by the
+    /// name of a `<material>` of the `<robot>`; `None` when neither gives one.
+    pub rgba: Option<[f64; 4]>,
+}
+
 /// Something noteworthy about a loaded model that is not an error (mimic joints loaded as
 /// independent joints, meshes not found on disk, …).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -153,6 +173,9 @@ pub struct Model {
     /// Every URDF `<collision>`, links in traversal order (the order of [`Model::links`]),
     /// each link's shapes in file order.
     pub collisions: Vec<Collision>,
+    /// Every supported URDF `<visual>` (box, cylinder, sphere, mesh), in the same order; one
+    /// that cannot be read is skipped with a diagnostic (geometry is never needed for dynamics).
+    pub visuals: Vec<Visual>,
     /// Load-time diagnostics.
     pub diagnostics: Vec<Diagnostic>,
 }

@@ -21,7 +21,7 @@
 
 use crate::error::ModelError;
 use crate::joint::{Joint, joint_local_placement};
-use crate::model::{Collision, Diagnostic, Frame, FrameKind, Model, compute_subtree_end};
+use crate::model::{Collision, Diagnostic, Frame, FrameKind, Model, Visual, compute_subtree_end};
 use crate::placement::Placement;
 
 impl Model {
@@ -127,6 +127,18 @@ impl Model {
                 }
             })
             .collect();
+        let visuals = self
+            .visuals
+            .iter()
+            .map(|v| {
+                let (parent_joint, placement) = rehome(&attach, v.parent_joint, &v.placement);
+                Visual {
+                    parent_joint,
+                    placement,
+                    ..v.clone()
+                }
+            })
+            .collect();
         let subtree_end = compute_subtree_end(&joints);
         Ok(Model {
             name: self.name.clone(),
@@ -138,6 +150,7 @@ impl Model {
             frames,
             links: self.links.clone(),
             collisions,
+            visuals,
             diagnostics,
         })
     }

@@ -142,7 +142,7 @@ use crate::error::ModelError;
 use crate::inertia::Inertia;
 use crate::joint::{Axis, Joint, JointLimits, JointType};
 use crate::model::{
-    Collision, Diagnostic, Frame, FrameKind, Geometry, Link, Model, compute_subtree_end,
+    Collision, Diagnostic, Frame, FrameKind, Geometry, Link, Model, Visual, compute_subtree_end,
 };
 use crate::package::PackagePaths;
 use crate::placement::Placement;
@@ -466,6 +466,17 @@ struct RawDoc {
 struct RawLink {
     /// The `<collision>`s left in the tree for the typed reading, in file order.
     collisions: Vec<RawCollision>,
+    /// The `<visual>`s that could be read, in file order (read here, leniently: a visual that
+    /// cannot be read is a diagnostic, never an error).
+    visuals: Vec<RawVisual>,
+}
+
+#[derive(Debug)]
+struct RawVisual {
+    name: Option<String>,
+    origin: Pose,
+    geometry: Geometry,
+    rgba: Option<[f64; 4]>,
 }
 
 #[derive(Debug)]
@@ -712,7 +723,21 @@ fn preprocess(
     diags: &mut Vec<Diagnostic>,
 ) -> Result<RawDoc, ModelError> {
     let robot = attr(root, "name").unwrap_or("").to_string();
+    let v11 = urdf_version(root) >= (1, 1);
     let v12 = urdf_version(root) >= (1, 2);
+    // The robot's named materials, for the visuals that name one (the first of a name wins).
+    let mut materials: Vec<(String, [f64; 4])> = Vec::new();
+    for m in child_elements(root).filter(|e| e.name == "material") {
+        if let (Some(name), Some(rgba)) = (attr(m, "name"), material_rgba(m))
+            && !materials.iter().any(|(n, _)| n == name)
+        {
+            materials.push((name.to_string(), rgba));
+        }
+    }
+    let looks = Looks {
+        materials: &materials,
+        v11,
+    };
     let mut links = Vec::new();
     let mut joints = Vec::new();
     let mut n_links = 0usize;
@@ -731,8 +756,11 @@ fn preprocess(
                 what: "attribute name".to_string(),
             })?;
             let name = name.to_string();
-            let collisions = preprocess_link(e, &name, meshes, diags)?;
-            links.push(RawLink { collisions });
+            let (collisions, visuals) = preprocess_link(e, &name, meshes, &looks, diags)?;
+            links.push(RawLink {
+                collisions,
+                visuals,
+            });
         } else {
             n_joints += 1;
             let name = attr(e, "name").ok_or_else(|| ModelError::Missing {
@@ -750,19 +778,107 @@ fn preprocess(
     })
 }
 
+/// What a `<visual>` needs from the rest of the document: the robot's named materials and the
+/// URDF version (1.1 allows `quat_xyzw` origins).
+struct Looks<'a> {
+    materials: &'a [(String, [f64; 4])],
+    v11: bool,
+}
+
+/// `<color rgba>` of a `<material>`, each entry clamped to 0…1; `None` without one (a texture
+/// only) or with a malformed one.
+fn material_rgba(material: &Element) -> Option<[f64; 4]> {
+    let rgba: [f64; 4] = attr_numbers(child(material, "color")?, "rgba")?;
+    Some(rgba.map(|c| {
+        if c.is_finite() {
+            c.clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }))
+}
+
+/// Reads one `<visual>` of link `link` leniently: what cannot be read (no geometry, an
+/// unsupported or malformed shape) is a diagnostic and `None` (a visual is never needed for
+/// dynamics, and urdfdom's strictness on it would refuse robots that load for everything
+/// else). Numbers were checked by [`check_numbers`].
+fn preprocess_visual(
+    g: &Element,
+    link: &str,
+    meshes: MeshPaths<'_>,
+    looks: &Looks<'_>,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<RawVisual> {
+    let mut skip = |why: String| {
+        diags.push(Diagnostic {
+            element: link.to_string(),
+            message: format!("<visual> {why}: not drawn (the collision shapes stand in)"),
+        });
+        None
+    };
+    let Some(shape) = child(g, "geometry").and_then(|geo| child_elements(geo).next()) else {
+        return skip("without a shape".into());
+    };
+    let positive = |a: &str| attr_f64(shape, a).filter(|v| *v > 0.0);
+    let geometry = match &*shape.name {
+        "box" => match attr_numbers::<3>(shape, "size") {
+            Some(size) if size.iter().all(|v| *v > 0.0) => Geometry::Box {
+                size: Vector3::from(size),
+            },
+            _ => return skip("<box> without a positive size".into()),
+        },
+        "cylinder" => match (positive("radius"), positive("length")) {
+            (Some(radius), Some(length)) => Geometry::Cylinder { radius, length },
+            _ => return skip("<cylinder> without a positive radius and length".into()),
+        },
+        "sphere" => match positive("radius") {
+            Some(radius) => Geometry::Sphere { radius },
+            None => return skip("<sphere> without a positive radius".into()),
+        },
+        "mesh" => match attr(shape, "filename") {
+            None => return skip("mesh without filename".into()),
+            Some(file) => Geometry::Mesh {
+                filename: file.to_string(),
+                scale: attr_numbers::<3>(shape, "scale")
+                    .map_or_else(|| Vector3::repeat(1.0), Vector3::from),
+                resolved: mesh_on_disk(file, "visual", link, meshes, diags),
+            },
+        },
+        other => return skip(format!("shape <{other}> is not supported")),
+    };
+    let rgba = child(g, "material").and_then(|m| {
+        material_rgba(m).or_else(|| {
+            let name = attr(m, "name")?;
+            looks
+                .materials
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, c)| *c)
+        })
+    });
+    Some(RawVisual {
+        name: attr(g, "name").map(str::to_string),
+        origin: read_origin(g, looks.v11),
+        geometry,
+        rgba,
+    })
+}
+
 /// Validates a `<link>` and leaves only what [`read_link`] reads: `<inertial>` and the
-/// supported `<collision>`s (visuals are reported, not kept). Returns what the loader learnt
-/// about each kept collision, in order.
+/// supported `<collision>`s. Returns what the loader learnt about each kept collision, in
+/// order, and the link's readable `<visual>`s ([`preprocess_visual`]).
 fn preprocess_link(
     e: &mut Element,
     name: &str,
     meshes: MeshPaths<'_>,
+    looks: &Looks<'_>,
     diags: &mut Vec<Diagnostic>,
-) -> Result<Vec<RawCollision>, ModelError> {
+) -> Result<(Vec<RawCollision>, Vec<RawVisual>), ModelError> {
     let path = format!("link \"{name}\"");
     check_numbers(e, &path)?;
     let mut kept = Vec::with_capacity(e.children.len());
     let mut collisions = Vec::new();
+    let mut visuals = Vec::new();
     for c in std::mem::take(&mut e.children) {
         let Xml::ElementNode(mut g) = c else { continue };
         match &*g.name {
@@ -774,17 +890,8 @@ fn preprocess_link(
                 }
             }
             "visual" => {
-                // Not loaded: only report its mesh.
-                if let Some(mesh) = child(&g, "geometry").and_then(|geo| child(geo, "mesh")) {
-                    match attr(mesh, "filename") {
-                        None => diags.push(Diagnostic {
-                            element: name.to_string(),
-                            message: "<visual> mesh without filename (ignored)".to_string(),
-                        }),
-                        Some(file) => {
-                            mesh_on_disk(file, "visual", name, meshes, diags);
-                        }
-                    }
+                if let Some(v) = preprocess_visual(&g, name, meshes, looks, diags) {
+                    visuals.push(v);
                 }
             }
             _ => {}
@@ -837,7 +944,7 @@ fn preprocess_link(
             });
         }
     }
-    Ok(collisions)
+    Ok((collisions, visuals))
 }
 
 /// Validates one `<collision>` of link `link` (numbers already checked by [`check_numbers`])
@@ -1642,6 +1749,7 @@ fn build(
     let mut universe = Inertia::zero();
     let mut frames: Vec<Frame> = Vec::new();
     let mut collisions: Vec<Collision> = Vec::new();
+    let mut visuals: Vec<Visual> = Vec::new();
     // Per link: carrying moving joint and placement of the link frame in its frame.
     let mut carrier: Vec<Option<(Option<usize>, Placement)>> = vec![None; robot.links.len()];
     carrier[root] = Some((None, Placement::identity()));
@@ -1660,7 +1768,7 @@ fn build(
         placement: Placement::identity(),
     });
     push_collisions(
-        &mut collisions,
+        (&mut collisions, &mut visuals),
         &robot.links[root],
         &raw.links[root],
         None,
@@ -1701,7 +1809,7 @@ fn build(
                 placement: origin,
             });
             push_collisions(
-                &mut collisions,
+                (&mut collisions, &mut visuals),
                 &robot.links[c],
                 &raw.links[c],
                 parent_carrier,
@@ -1759,7 +1867,7 @@ fn build(
                 placement: Placement::identity(),
             });
             push_collisions(
-                &mut collisions,
+                (&mut collisions, &mut visuals),
                 &robot.links[c],
                 &raw.links[c],
                 Some(index),
@@ -1784,20 +1892,31 @@ fn build(
         frames,
         links,
         collisions,
+        visuals,
         diagnostics,
     })
 }
 
-/// Appends the `<collision>`s of `link`, whose frame is at `link_placement` in the frame of
-/// moving joint `parent_joint` (the world frame when `None`), exactly as the link's
-/// [`Frame`]: each shape at `link_placement · origin`.
+/// Appends the `<collision>`s and the `<visual>`s of `link`, whose frame is at
+/// `link_placement` in the frame of moving joint `parent_joint` (the world frame when `None`),
+/// exactly as the link's [`Frame`]: each shape at `link_placement · origin`.
 fn push_collisions(
-    out: &mut Vec<Collision>,
+    (out, visuals): (&mut Vec<Collision>, &mut Vec<Visual>),
     link: &UrdfLink,
     raw: &RawLink,
     parent_joint: Option<usize>,
     link_placement: &Placement,
 ) -> Result<(), ModelError> {
+    for v in &raw.visuals {
+        visuals.push(Visual {
+            link: link.name.clone(),
+            name: v.name.clone(),
+            parent_joint,
+            placement: link_placement.compose(&pose_to_placement(&v.origin)),
+            geometry: v.geometry.clone(),
+            rgba: v.rgba,
+        });
+    }
     for (c, r) in link.collision.iter().zip(&raw.collisions) {
         let geometry = match &c.geometry {
             UrdfGeometry::Box { size } => Geometry::Box {

@@ -1233,3 +1233,64 @@ fn magnitude_bounds_name_the_element_and_attribute() {
         (-1e16, 1e30)
     );
 }
+
+/// Issue #14: `<visual>`s are loaded for the replay: placed like collisions (through fixed
+/// joints onto the carrying joint), coloured by an inline `<color>` or a named `<material>` of
+/// the robot, and skipped with a diagnostic, never an error, when they cannot be read.
+#[test]
+fn visuals_are_loaded_placed_and_coloured() {
+    let urdf = r#"<robot name="v">
+  <material name="blue"><color rgba="0.1 0.2 0.9 1"/></material>
+  <material name="texture_only"><texture filename="t.png"/></material>
+  <link name="base"/>
+  <link name="arm">
+    <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+    <visual name="body"><origin xyz="0 0 0.5"/><geometry><box size="0.1 0.2 0.3"/></geometry><material name="blue"/></visual>
+    <visual><geometry><cylinder radius="0.05" length="0.4"/></geometry><material name="red"><color rgba="1.5 0 0 0.5"/></material></visual>
+    <visual><geometry><sphere radius="0.1"/></geometry><material name="texture_only"/></visual>
+    <visual><geometry><capsule radius="0.1" length="0.2"/></geometry></visual>
+    <visual><origin xyz="0 0 0"/></visual>
+  </link>
+  <link name="tool">
+    <visual><geometry><sphere radius="0.02"/></geometry><material name="unknown"/></visual>
+  </link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="fix" type="fixed"><parent link="arm"/><child link="tool"/><origin xyz="0 0 1"/></joint>
+</robot>"#;
+    let m = Model::from_urdf_str(urdf, &Default::default()).unwrap();
+    assert_eq!(m.visuals.len(), 4, "{:?}", m.visuals);
+    let body = &m.visuals[0];
+    assert_eq!(
+        (body.link.as_str(), body.name.as_deref()),
+        ("arm", Some("body"))
+    );
+    assert_eq!(body.parent_joint, Some(0));
+    assert_eq!(body.placement.translation, Vector3::new(0.0, 0.0, 0.5));
+    assert_eq!(body.rgba, Some([0.1, 0.2, 0.9, 1.0]));
+    // Inline colour wins over the name, entries clamped to 0…1.
+    assert_eq!(m.visuals[1].rgba, Some([1.0, 0.0, 0.0, 0.5]));
+    // A material without a colour, and an unknown name, give none.
+    assert_eq!(m.visuals[2].rgba, None);
+    let tool = &m.visuals[3];
+    assert_eq!((tool.link.as_str(), tool.parent_joint), ("tool", Some(0)));
+    assert_eq!(tool.placement.translation, Vector3::new(0.0, 0.0, 1.0));
+    assert_eq!(tool.rgba, None);
+    // The capsule and the visual without geometry are skipped with a diagnostic each.
+    let skipped: Vec<&str> = m
+        .diagnostics
+        .iter()
+        .filter(|d| d.message.starts_with("<visual>"))
+        .map(|d| d.message.as_str())
+        .collect();
+    assert_eq!(skipped.len(), 2, "{skipped:?}");
+    assert!(
+        skipped[0].contains("<capsule> is not supported"),
+        "{skipped:?}"
+    );
+    assert!(skipped[1].contains("without a shape"), "{skipped:?}");
+    // A locked joint keeps each visual on its carrier (as collisions).
+    let locked = m.reduced(&[("j", 0.0)]).unwrap();
+    assert_eq!(locked.visuals.len(), 4);
+    assert!(locked.visuals.iter().all(|v| v.parent_joint.is_none()));
+}

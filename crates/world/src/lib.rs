@@ -43,7 +43,9 @@ pub use builder::WorldBuilder;
 pub use dynamics_estimate::{ArmDynamicsEstimator, ArmStep};
 pub use error::WorldError;
 pub use measurement::{Body, Contact, GraspMeasurement, ObjectMeasurement};
-pub use mesh::{MAX_MESH_BYTES, MAX_MESH_TRIANGLES, MeshData, MeshFormat, mesh_hull, read_mesh};
+pub use mesh::{
+    MAX_MESH_BYTES, MAX_MESH_TRIANGLES, MeshData, MeshFormat, mesh_hull, read_mesh, simplified,
+};
 pub use object::{Object, ObjectMass};
 pub use settings::{
     DEFAULT_PGS_ITERATIONS, MAX_ITERATIONS, MeshCollision, PREDICTION_SPEED, WorldSettings,

@@ -379,3 +379,145 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `mesh` with at most `max_triangles` triangles, for drawing: the mesh itself when it has no
+/// more, else a vertex clustering (each vertex moved to the mean of the vertices in its cell of
+/// a uniform grid over the bounding box, triangles that collapse or repeat dropped), on the
+/// finest grid, from 128 cells along the longest side down to 2, that fits; the convex hull
+/// when none does. The shape stays recognisable (concavities and holes larger than a cell
+/// remain), which a hull alone would not keep. Triangles keep their winding (outward for a
+/// well-formed file).
+pub fn simplified(mesh: &MeshData, max_triangles: usize) -> Result<MeshData, String> {
+    if mesh.triangles.len() <= max_triangles {
+        return Ok(mesh.clone());
+    }
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for v in &mesh.vertices {
+        lo = lo.inf(v);
+        hi = hi.sup(v);
+    }
+    let extent = (hi - lo).max();
+    if extent > 0.0 {
+        for cells in [
+            128.0, 96.0, 64.0, 48.0, 32.0, 24.0, 16.0, 12.0, 8.0, 6.0, 4.0, 3.0, 2.0,
+        ] {
+            let size = extent / cells;
+            let mut cell_of: std::collections::HashMap<[i64; 3], u32> = Default::default();
+            let mut sums: Vec<(Vector3<f64>, f64)> = Vec::new();
+            let remap: Vec<u32> = mesh
+                .vertices
+                .iter()
+                .map(|v| {
+                    let c = (v - lo) / size;
+                    let key = [c.x as i64, c.y as i64, c.z as i64];
+                    let next = sums.len() as u32;
+                    let id = *cell_of.entry(key).or_insert(next);
+                    if id == next {
+                        sums.push((Vector3::zeros(), 0.0));
+                    }
+                    let s = &mut sums[id as usize];
+                    s.0 += v;
+                    s.1 += 1.0;
+                    id
+                })
+                .collect();
+            let mut seen = std::collections::HashSet::new();
+            let triangles: Vec<[u32; 3]> = mesh
+                .triangles
+                .iter()
+                .map(|t| t.map(|i| remap[i as usize]))
+                .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+                .filter(|t| {
+                    let mut key = *t;
+                    key.sort_unstable();
+                    seen.insert(key)
+                })
+                .collect();
+            if triangles.len() <= max_triangles && !triangles.is_empty() {
+                return Ok(MeshData {
+                    format: mesh.format,
+                    vertices: sums.into_iter().map(|(s, n)| s / n).collect(),
+                    triangles,
+                });
+            }
+        }
+    }
+    let points: Vec<_> = mesh.vertices.iter().map(crate::convert::to_glam).collect();
+    let (v, f) = quiet_catch_unwind(|| parry3d_f64::transformation::try_convex_hull(&points))
+        .map_err(|_| "no convex hull (the hull computation failed)".to_string())?
+        .map_err(|e| format!("no convex hull ({e})"))?;
+    if f.len() > max_triangles {
+        return Err(format!(
+            "its convex hull has {} triangles, more than {max_triangles}",
+            f.len()
+        ));
+    }
+    Ok(MeshData {
+        format: mesh.format,
+        vertices: v.into_iter().map(crate::convert::from_glam).collect(),
+        triangles: f,
+    })
+}
+
+#[cfg(test)]
+mod simplify_tests {
+    use super::*;
+
+    /// A UV sphere of radius 1 with `n` × 2n quads (4n² triangles), outward winding.
+    fn sphere(n: usize) -> MeshData {
+        let mut vertices = Vec::new();
+        for i in 0..=n {
+            let th = std::f64::consts::PI * i as f64 / n as f64;
+            for j in 0..2 * n {
+                let ph = std::f64::consts::PI * j as f64 / n as f64;
+                vertices.push(Vector3::new(
+                    th.sin() * ph.cos(),
+                    th.sin() * ph.sin(),
+                    th.cos(),
+                ));
+            }
+        }
+        let at = |i: usize, j: usize| (i * 2 * n + j % (2 * n)) as u32;
+        let mut triangles = Vec::new();
+        for i in 0..n {
+            for j in 0..2 * n {
+                triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+        MeshData {
+            format: MeshFormat::Stl,
+            vertices,
+            triangles,
+        }
+    }
+
+    #[test]
+    fn a_mesh_past_the_budget_is_clustered_within_it_and_keeps_its_shape() {
+        let fine = sphere(100);
+        assert_eq!(fine.triangles.len(), 40_000);
+        let small = simplified(&fine, 2000).unwrap();
+        assert!(small.triangles.len() <= 2000, "{}", small.triangles.len());
+        // Not collapsed to a handful: the finest grid that fits keeps most of the budget.
+        assert!(small.triangles.len() >= 500, "{}", small.triangles.len());
+        // Every vertex stays near the sphere (a cluster mean is inside its cell, whose size is
+        // 2/16 here at most, so within a cell diagonal of the surface).
+        for v in &small.vertices {
+            assert!((v.norm() - 1.0).abs() < 0.25, "{v:?}");
+        }
+        // Outward winding kept: the triangles' normals point away from the centre.
+        let outward = small
+            .triangles
+            .iter()
+            .filter(|t| {
+                let [a, b, c] = t.map(|i| small.vertices[i as usize]);
+                (b - a).cross(&(c - a)).dot(&(a + b + c)) > 0.0
+            })
+            .count();
+        assert!(outward * 10 >= small.triangles.len() * 9, "{outward}");
+        // Within the budget already: unchanged.
+        let coarse = sphere(10);
+        assert_eq!(simplified(&coarse, 2000).unwrap(), coarse);
+    }
+}
