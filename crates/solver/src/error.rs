@@ -261,6 +261,88 @@ pub enum SolverError {
         /// Back-end name.
         backend: &'static str,
     },
+    /// A robot of a coupled problem ([`crate::MultiGripRobot`]) has no grip.
+    #[error("robot {robot}: has no grip (a multi-grip robot needs at least one)")]
+    NoGrips {
+        /// Robot index.
+        robot: usize,
+    },
+    /// A grip Jacobian of a multi-grip robot is not 6 × n_r (6 rows, linear first; one column
+    /// per joint of the robot, n_r = the columns of its grip 0, zero columns for the joints that
+    /// do not move the grip).
+    #[error(
+        "robot {robot}, grip {grip}: the jacobian is {rows}x{cols}, expected 6x{expected_cols} \
+         (linear rows first, one column per joint of the robot)"
+    )]
+    GripJacobianShape {
+        /// Robot index.
+        robot: usize,
+        /// Grip index within the robot.
+        grip: usize,
+        /// Rows found.
+        rows: usize,
+        /// Columns found.
+        cols: usize,
+        /// n_r.
+        expected_cols: usize,
+    },
+    /// NaN or ±∞ in a grip's Jacobian or offset ([`crate::GripTerms`]).
+    ///
+    /// Display: `robot 0, grip 1: jacobian[row 2, joint 3] is NaN (must be finite)`,
+    /// `robot 0, grip 1: offset z (component 2) is inf (must be finite)`.
+    #[error(
+        "robot {robot}, grip {grip}: {}",
+        match (field, row) {
+            (RobotField::Jacobian, Some(row)) => format!("jacobian[row {row}, joint {index}] is {value} (must be finite)"),
+            _ => format!("{field} {} (component {index}) is {value} (must be finite)", component_name(*index, false)),
+        }
+    )]
+    GripNonFinite {
+        /// Robot index.
+        robot: usize,
+        /// Grip index within the robot.
+        grip: usize,
+        /// [`RobotField::Jacobian`] or [`RobotField::Offset`].
+        field: RobotField,
+        /// Jacobian: the joint (column); offset: the component 0..3.
+        index: usize,
+        /// Jacobian: the row 0..6; `None` for the offset.
+        row: Option<usize>,
+        /// The bad value.
+        value: f64,
+    },
+    /// A grip index passed to an accessor is out of range.
+    #[error("robot {robot}: grip {grip} does not exist (the robot has {count} grips)")]
+    GripIndex {
+        /// Robot index.
+        robot: usize,
+        /// The grip index asked for.
+        grip: usize,
+        /// Number of grips of the robot.
+        count: usize,
+    },
+    /// An in-place update ([`crate::CoupledProblem::set_robot`]) would change the problem's
+    /// shape (number of grips of a robot), which the grip numbering depends on.
+    #[error(
+        "robot {robot}: has {expected} grips, the replacement has {found} (build a new problem to change the grips)"
+    )]
+    GripCountChanged {
+        /// Robot index.
+        robot: usize,
+        /// Grips before.
+        expected: usize,
+        /// Grips of the replacement.
+        found: usize,
+    },
+    /// The active-set solver of the coupled QP did not terminate within its iteration limit
+    /// (cycling on a degenerate vertex; never observed, reported instead of looping).
+    #[error(
+        "the coupled active-set solver stopped after {iterations} iterations without an optimum"
+    )]
+    ActiveSetStalled {
+        /// Iterations used.
+        iterations: usize,
+    },
 }
 
 /// Errors of the grasp / internal-force / linearised-model code. Each names the offending

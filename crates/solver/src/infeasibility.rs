@@ -180,7 +180,7 @@ impl fmt::Display for Infeasibility {
 
 /// `x` with `decimals` decimals, in scientific notation when `|x|` is outside [1e-4, 1e6) (and
 /// not 0 or infinite), so that an extreme value never prints hundreds of digits.
-struct Fixed(f64, usize);
+pub(crate) struct Fixed(pub(crate) f64, pub(crate) usize);
 
 impl fmt::Display for Fixed {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -194,7 +194,7 @@ impl fmt::Display for Fixed {
 }
 
 /// A value of a share or a torque (4 decimals).
-fn v4(x: f64) -> Fixed {
+pub(crate) fn v4(x: f64) -> Fixed {
     Fixed(x, 4)
 }
 

@@ -38,9 +38,12 @@
 //! `source()`).
 
 // Load distribution (Choi–Lee).
+mod active_set;
 mod backend;
 mod clarabel;
 mod clarabel_reduced;
+mod coupled;
+mod coupled_solver;
 mod full_qp;
 mod infeasibility;
 mod knapsack;
@@ -77,6 +80,13 @@ pub use resultant_split::{ResultantSplit, split_along_resultant};
 // Why there is no distribution, and its text.
 pub use infeasibility::{
     AlphaBoundSource, Describe, Indices, Infeasibility, Names, ShareLimit, TorqueBound,
+};
+// Robots with several grips sharing joints: the coupled distribution (issue #15).
+pub use coupled::{CoupledProblem, GripRef, GripTerms, MultiGripRobot};
+pub use coupled_solver::{
+    ActiveConstraint, COUPLED_FEASIBILITY_TOL, CoupledConstraint, CoupledDescribe,
+    CoupledDistribution, CoupledInfeasibility, CoupledOutcome, CoupledSolver, GripNames,
+    JointConflict,
 };
 // Back-ends.
 pub use backend::{FullQpSolver, FullStatus, ReducedQpSolver, ReducedStatus};

@@ -184,21 +184,11 @@ impl RobotTerms {
         if n == 0 {
             return Err(SolverError::NoJoints { robot });
         }
-        for (field, v) in [
-            (RobotField::Bias, &self.bias),
-            (RobotField::TauMin, &self.tau_min),
-            (RobotField::TauMax, &self.tau_max),
-            (RobotField::Weights, &self.weights),
-        ] {
-            if v.len() != n {
-                return Err(SolverError::DimensionMismatch {
-                    robot,
-                    field,
-                    expected: n,
-                    found: v.len(),
-                });
-            }
-        }
+        check_joint_lengths(
+            robot,
+            n,
+            [&self.bias, &self.tau_min, &self.tau_max, &self.weights],
+        )?;
         for joint in 0..n {
             for row in 0..6 {
                 let value = self.jacobian[(row, joint)];
@@ -224,48 +214,88 @@ impl RobotTerms {
                 });
             }
         }
-        for joint in 0..n {
-            let bad = |field, value| SolverError::NonFinite {
+        check_joint_values(
+            robot,
+            [&self.bias, &self.tau_min, &self.tau_max, &self.weights],
+        )
+    }
+}
+
+/// The per-joint vectors `[u, τ_min, τ_max, w]` of robot `robot` (eq. 5, 7, 8) have `n` entries
+/// each (shared by [`RobotTerms::validate`] and the multi-grip robots of the coupled problem).
+pub(crate) fn check_joint_lengths(
+    robot: usize,
+    n: usize,
+    vectors: [&DVector<f64>; 4],
+) -> Result<(), SolverError> {
+    let fields = [
+        RobotField::Bias,
+        RobotField::TauMin,
+        RobotField::TauMax,
+        RobotField::Weights,
+    ];
+    for (field, v) in fields.into_iter().zip(vectors) {
+        if v.len() != n {
+            return Err(SolverError::DimensionMismatch {
                 robot,
                 field,
-                index: joint,
-                row: None,
-                value,
-            };
-            let u = self.bias[joint];
-            if !u.is_finite() {
-                return Err(bad(RobotField::Bias, u));
-            }
-            let lo = self.tau_min[joint];
-            if lo.is_nan() || lo == f64::INFINITY {
-                return Err(bad(RobotField::TauMin, lo));
-            }
-            let hi = self.tau_max[joint];
-            if hi.is_nan() || hi == f64::NEG_INFINITY {
-                return Err(bad(RobotField::TauMax, hi));
-            }
-            if lo > hi {
-                return Err(SolverError::BoundsReversed {
-                    robot,
-                    joint,
-                    tau_min: lo,
-                    tau_max: hi,
-                });
-            }
-            let w = self.weights[joint];
-            if !w.is_finite() {
-                return Err(bad(RobotField::Weights, w));
-            }
-            if w <= 0.0 {
-                return Err(SolverError::NonPositiveWeight {
-                    robot,
-                    joint,
-                    weight: w,
-                });
-            }
+                expected: n,
+                found: v.len(),
+            });
         }
-        Ok(())
     }
+    Ok(())
+}
+
+/// The per-joint values `[u, τ_min, τ_max, w]` of robot `robot` (equal lengths, checked by
+/// [`check_joint_lengths`]): finite bias, τ_min ∈ [−∞, ∞), τ_max ∈ (−∞, ∞], τ_min ≤ τ_max,
+/// finite w > 0 (eq. 5, 7, 8).
+pub(crate) fn check_joint_values(
+    robot: usize,
+    [bias, tau_min, tau_max, weights]: [&DVector<f64>; 4],
+) -> Result<(), SolverError> {
+    let n = bias.len();
+    for joint in 0..n {
+        let bad = |field, value| SolverError::NonFinite {
+            robot,
+            field,
+            index: joint,
+            row: None,
+            value,
+        };
+        let u = bias[joint];
+        if !u.is_finite() {
+            return Err(bad(RobotField::Bias, u));
+        }
+        let lo = tau_min[joint];
+        if lo.is_nan() || lo == f64::INFINITY {
+            return Err(bad(RobotField::TauMin, lo));
+        }
+        let hi = tau_max[joint];
+        if hi.is_nan() || hi == f64::NEG_INFINITY {
+            return Err(bad(RobotField::TauMax, hi));
+        }
+        if lo > hi {
+            return Err(SolverError::BoundsReversed {
+                robot,
+                joint,
+                tau_min: lo,
+                tau_max: hi,
+            });
+        }
+        let w = weights[joint];
+        if !w.is_finite() {
+            return Err(bad(RobotField::Weights, w));
+        }
+        if w <= 0.0 {
+            return Err(SolverError::NonPositiveWeight {
+                robot,
+                joint,
+                weight: w,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// A validated load-distribution problem: the resultant wrench F (Choi–Lee eq. 2) and l ≥ 1
@@ -324,6 +354,51 @@ impl LoadProblem {
         }
         self.jacobian_max = self.robots.iter().map(|r| r.jacobian.amax()).collect();
         Ok(())
+    }
+
+    /// A problem from parts already validated by the same rules (the coupled problem's
+    /// single-grip robots, [`crate::CoupledProblem`]); `jacobian_max` is recomputed.
+    pub(crate) fn from_validated(
+        object: Option<(ObjectState, Vector3<f64>)>,
+        wrench: Vector6<f64>,
+        robots: Vec<RobotTerms>,
+    ) -> Self {
+        let jacobian_max = robots.iter().map(|r| r.jacobian.amax()).collect();
+        Self {
+            object,
+            wrench,
+            robots,
+            jacobian_max,
+        }
+    }
+
+    /// Overwrite F and the robots' data in place with values validated by the same rules (same
+    /// shapes: no allocation); `fill(i, robot)` writes robot i. Refreshes the cached
+    /// `jacobian_max`.
+    pub(crate) fn refill_validated(
+        &mut self,
+        object: Option<(&ObjectState, &Vector3<f64>)>,
+        wrench: Vector6<f64>,
+        mut fill: impl FnMut(usize, &mut RobotTerms),
+    ) {
+        self.wrench = wrench;
+        match (object, &mut self.object) {
+            (Some((o, g)), Some((mine, gm))) => {
+                mine.clone_from(o);
+                *gm = *g;
+            }
+            (Some((o, g)), slot) => *slot = Some((o.clone(), *g)),
+            (None, slot) => *slot = None,
+        }
+        for (i, (r, m)) in self
+            .robots
+            .iter_mut()
+            .zip(&mut self.jacobian_max)
+            .enumerate()
+        {
+            fill(i, r);
+            *m = r.jacobian.amax();
+        }
     }
 
     /// `max_kj |(J_i)_kj|` of robot i's Jacobian (cached when the robot was validated).
@@ -401,7 +476,7 @@ impl LoadProblem {
     }
 }
 
-fn check_wrench(w: &Vector6<f64>, computed: bool) -> Result<(), SolverError> {
+pub(crate) fn check_wrench(w: &Vector6<f64>, computed: bool) -> Result<(), SolverError> {
     for (index, &value) in w.iter().enumerate() {
         if !value.is_finite() {
             return Err(if computed {

@@ -49,9 +49,21 @@ impl FullQpSolver for PseudoInverseSolver {
 fn solve_normal_equations(problem: &LoadProblem) -> Result<DVector<f64>, SolverError> {
     let l = problem.num_robots();
     let (p, q, _) = full_quadratic(problem);
+    solve_wrench_kkt(&p, &q, problem.wrench(), l)
+}
+
+/// The normal (KKT) equations `[P Gᵀ; G 0] [x; ν] = [−q; F]` of `min ½ xᵀPx + qᵀx` over
+/// `x = [h_1; …; h_l]` s.t. `Σ h_i = F` (`G = [I … I]`), solved as in the module docs (full-pivot
+/// LU, else the minimum-norm solution); shared with the coupled distribution's pseudo-inverse.
+pub(crate) fn solve_wrench_kkt(
+    p: &DMatrix<f64>,
+    q: &DVector<f64>,
+    wrench: &Vector6<f64>,
+    l: usize,
+) -> Result<DVector<f64>, SolverError> {
     let n = 6 * l;
     let mut k = DMatrix::zeros(n + 6, n + 6);
-    k.view_mut((0, 0), (n, n)).copy_from(&p);
+    k.view_mut((0, 0), (n, n)).copy_from(p);
     for i in 0..l {
         for c in 0..6 {
             k[(n + c, 6 * i + c)] = 1.0;
@@ -60,7 +72,7 @@ fn solve_normal_equations(problem: &LoadProblem) -> Result<DVector<f64>, SolverE
     }
     let mut rhs = DVector::zeros(n + 6);
     rhs.rows_mut(0, n).copy_from(&(-q));
-    rhs.rows_mut(n, 6).copy_from(problem.wrench());
+    rhs.rows_mut(n, 6).copy_from(wrench);
     // Full-pivot LU first; if the KKT matrix is singular (P singular on ker G: redundant wrench
     // directions of equal cost), the minimum-norm solution from the symmetric eigendecomposition
     // K = U Λ Uᵀ, eigenvalues below 1e-12 max|λ| dropped. (nalgebra's SVD solve was seen to return
