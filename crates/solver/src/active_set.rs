@@ -175,7 +175,7 @@ impl ActiveSet {
                 }
             }
             let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if !(norm > DEPENDENCE_TOL * norm0) {
+            if norm <= DEPENDENCE_TOL * norm0 || norm.is_nan() {
                 self.working.remove(idx);
                 continue;
             }
@@ -407,15 +407,15 @@ impl ActiveSet {
         let mut s_buf = std::mem::take(&mut self.w);
         for i in 0..k {
             let mut s = qp.b[self.working[i]];
-            for j in 0..i {
-                s -= self.r[j + i * n] * s_buf[j];
+            for (j, &sj) in s_buf.iter().enumerate().take(i) {
+                s -= self.r[j + i * n] * sj;
             }
             s_buf[i] = s / self.r[i + i * n];
         }
         self.x.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..k {
+        for (i, &si) in s_buf.iter().enumerate().take(k) {
             for (xj, &yj) in self.x.iter_mut().zip(&self.y[i * n..(i + 1) * n]) {
-                *xj += s_buf[i] * yj;
+                *xj += si * yj;
             }
         }
         self.w = s_buf;
@@ -518,9 +518,11 @@ mod tests {
             e[i] = -1.0;
             qp.push_row(e, 0.0, false);
         }
-        let mut s = ActiveSet::default();
-        s.x = vec![0.0, 0.0];
-        s.working = vec![1, 3];
+        let mut s = ActiveSet {
+            x: vec![0.0, 0.0],
+            working: vec![1, 3],
+            ..Default::default()
+        };
         assert_eq!(s.solve(&qp, 50), QpStop::Optimal);
         // Exact to rounding: the optimum (1, 0.5) is reached by one Newton step on a face.
         assert!(
@@ -539,9 +541,11 @@ mod tests {
         qp.push_row([1.0, 1.0], 1.0, true);
         qp.push_row([-1.0, 0.0], 0.0, false);
         qp.push_row([0.0, -1.0], 0.0, false);
-        let mut s = ActiveSet::default();
-        s.x = vec![0.5, 0.5];
-        s.working = vec![0];
+        let mut s = ActiveSet {
+            x: vec![0.5, 0.5],
+            working: vec![0],
+            ..Default::default()
+        };
         assert_eq!(s.solve(&qp, 50), QpStop::Optimal);
         assert_eq!(s.x, vec![0.0, 1.0]);
     }

@@ -804,10 +804,10 @@ impl CoupledSolver {
                 st.x.push(t0);
                 st.working.clear();
                 st.working.push(0);
-                for k in 0..l {
-                    if alpha0[k] == 0.0 {
+                for (k, &a0) in alpha0.iter().enumerate() {
+                    if a0 == 0.0 {
                         st.working.push(1 + k);
-                    } else if alpha0[k] == 1.0 {
+                    } else if a0 == 1.0 {
                         st.working.push(1 + l + k);
                     }
                 }
@@ -835,10 +835,10 @@ impl CoupledSolver {
                 self.state.x.extend_from_slice(alpha0);
                 self.state.working.clear();
                 self.state.working.push(0);
-                for k in 0..l {
-                    if alpha0[k] <= 0.0 {
+                for (k, &a0) in alpha0.iter().enumerate() {
+                    if a0 <= 0.0 {
                         self.state.working.push(1 + k);
-                    } else if alpha0[k] >= 1.0 {
+                    } else if a0 >= 1.0 {
                         self.state.working.push(1 + l + k);
                     }
                 }
@@ -882,7 +882,7 @@ impl CoupledSolver {
             .map(|(_, &mu)| mu.max(0.0))
             .sum();
         for (&w, &mu) in st.working.iter().zip(&st.multipliers) {
-            if !(mu > 1e-12) || w >= a.tags.len() {
+            if mu <= 1e-12 || mu.is_nan() || w >= a.tags.len() {
                 continue;
             }
             match a.tags[w] {
