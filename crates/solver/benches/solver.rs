@@ -11,8 +11,15 @@
 //!   including problem setup (Clarabel has no warm start here); `clarabel_full/l=2` solves the
 //!   same instance as `build+exact/l=2`.
 //!
+//! * `coupled/exact_torso`: the coupled exact solve ([`CoupledSolver`], active set) of one
+//!   dual-arm torso robot (8 joints: the shared waist + 3 + 4 arm joints; 2 grips), the full hot
+//!   path (assembly, warm-started QP, recovery); `coupled/separable_two_arms`: the same solver on
+//!   two independent arms of the same size (4 and 4 joints, each its own waist copy; 2 grips),
+//!   which takes today's knapsack path; `coupled/active_set_two_arms`: that separable instance
+//!   through the active set (shortcut off), for the cost of the QP itself.
+//!
 //! Run: `cargo bench -p loadshare-solver --bench solver --
-//! --warm-up-time 1 --measurement-time 3`.
+//! --warm-up-time 1 --measurement-time 3` (`-- coupled` for the coupled group only).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use loadshare_solver::*;
@@ -134,5 +141,122 @@ fn benches(c: &mut Criterion) {
     }
 }
 
-criterion_group!(solver_benches, benches);
+/// The dual-arm torso instance of the `coupled` benches (8 joints, 2 grips) and its separable
+/// counterpart (two 4-joint arms, each with a copy of the waist column).
+fn torso_instances(seed: u64) -> (CoupledProblem, CoupledProblem) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let f = Vector6::new(3.0, -2.0, 25.0, 0.5, 1.0, -0.3);
+    let n = 8;
+    let mut ja = DMatrix::zeros(6, n);
+    let mut jb = DMatrix::zeros(6, n);
+    for c in 0..n {
+        for r in 0..6 {
+            if c <= 3 {
+                ja[(r, c)] = rng.random_range(-1.0..1.0);
+            }
+            if c == 0 || c > 3 {
+                jb[(r, c)] = rng.random_range(-1.0..1.0);
+            }
+        }
+    }
+    let (ra, rb) = (Vector3::new(0.1, 0.3, 0.0), Vector3::new(0.1, -0.3, 0.0));
+    let u = DVector::from_fn(n, |_, _| rng.random_range(-2.0..2.0));
+    let w = DVector::from_fn(n, |_, _| rng.random_range(0.5..2.0));
+    let va = torque_map(&ja, &ra) * f;
+    let vb = torque_map(&jb, &rb) * f;
+    // Bounds around the torques at the shares (0.5, 0.5), some tight enough to bind.
+    let mut tmin = DVector::zeros(n);
+    let mut tmax = DVector::zeros(n);
+    for j in 0..n {
+        let centre = u[j] + 0.5 * (va[j] + vb[j]);
+        let width = 0.5 * (va[j].abs() + vb[j].abs());
+        tmax[j] = centre + width * rng.random_range(0.05..2.0);
+        tmin[j] = centre - width * rng.random_range(0.05..2.0);
+    }
+    let torso = MultiGripRobot {
+        grips: vec![
+            GripTerms {
+                jacobian: ja.clone(),
+                offset: ra,
+            },
+            GripTerms {
+                jacobian: jb.clone(),
+                offset: rb,
+            },
+        ],
+        bias: u.clone(),
+        tau_min: tmin.clone(),
+        tau_max: tmax.clone(),
+        weights: w.clone(),
+    };
+    let coupled = CoupledProblem::from_wrench(f, vec![torso]).expect("valid");
+    // Two independent arms: joints [waist, a1..a3] and [waist copy, b1..b4] minus one, so both
+    // have 4 joints (8 in all, as the torso).
+    let arm = |cols: [usize; 4], j: &DMatrix<f64>, r: Vector3<f64>| {
+        let pick = |v: &DVector<f64>| DVector::from_iterator(4, cols.iter().map(|&c| v[c]));
+        MultiGripRobot {
+            grips: vec![GripTerms {
+                jacobian: j.select_columns(&cols),
+                offset: r,
+            }],
+            bias: pick(&u),
+            tau_min: pick(&tmin),
+            tau_max: pick(&tmax),
+            weights: pick(&w),
+        }
+    };
+    let separable = CoupledProblem::from_wrench(
+        f,
+        vec![arm([0, 1, 2, 3], &ja, ra), arm([0, 5, 6, 7], &jb, rb)],
+    )
+    .expect("valid");
+    (coupled, separable)
+}
+
+fn coupled_benches(c: &mut Criterion) {
+    let (coupled, separable) = torso_instances(21);
+    let settings = SolverSettings::default();
+    let mut g = c.benchmark_group("coupled");
+    let mut exact = CoupledSolver::with_method(LoadMethod::Exact, &settings);
+    assert!(
+        exact.solve(&coupled).unwrap().optimal().is_some(),
+        "bench instance is feasible"
+    );
+    g.bench_function("exact_torso", |b| {
+        b.iter(|| {
+            let out = exact.solve(black_box(&coupled)).unwrap();
+            black_box(out.optimal().map(|d| d.cost))
+        })
+    });
+    let mut knap = CoupledSolver::with_method(LoadMethod::Exact, &settings);
+    assert!(
+        knap.solve(&separable).unwrap().optimal().is_some(),
+        "bench instance is feasible"
+    );
+    g.bench_function("separable_two_arms", |b| {
+        b.iter(|| {
+            let out = knap.solve(black_box(&separable)).unwrap();
+            black_box(out.optimal().map(|d| d.cost))
+        })
+    });
+    let mut qp = CoupledSolver::with_method(LoadMethod::Exact, &settings);
+    qp.set_separable_shortcut(false);
+    g.bench_function("active_set_two_arms", |b| {
+        b.iter(|| {
+            let out = qp.solve(black_box(&separable)).unwrap();
+            black_box(out.optimal().map(|d| d.cost))
+        })
+    });
+    let mut cold = CoupledSolver::with_method(LoadMethod::Exact, &settings);
+    g.bench_function("exact_torso_cold", |b| {
+        b.iter(|| {
+            cold.reset_warm_start();
+            let out = cold.solve(black_box(&coupled)).unwrap();
+            black_box(out.optimal().map(|d| d.cost))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(solver_benches, benches, coupled_benches);
 criterion_main!(solver_benches);

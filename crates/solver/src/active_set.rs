@@ -547,7 +547,12 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(s.solve(&qp, 50), QpStop::Optimal);
-        assert_eq!(s.x, vec![0.0, 1.0]);
+        // One step along the unit direction (−1, 1)/√2: x exact to an ulp or two.
+        assert!(
+            s.x[0].abs() < 1e-15 && (s.x[1] - 1.0).abs() < 1e-15,
+            "{:?}",
+            s.x
+        );
     }
 
     /// Jacobi diagonalises a symmetric 3 × 3 matrix: A V = V Λ to 1e-14 (entries O(1), the
