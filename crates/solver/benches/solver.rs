@@ -190,26 +190,36 @@ fn torso_instances(seed: u64) -> (CoupledProblem, CoupledProblem) {
         weights: w.clone(),
     };
     let coupled = CoupledProblem::from_wrench(f, vec![torso]).expect("valid");
-    // Two independent arms: joints [waist, a1..a3] and [waist copy, b1..b4] minus one, so both
-    // have 4 joints (8 in all, as the torso).
-    let arm = |cols: [usize; 4], j: &DMatrix<f64>, r: Vector3<f64>| {
-        let pick = |v: &DVector<f64>| DVector::from_iterator(4, cols.iter().map(|&c| v[c]));
+    // Two independent arms of the same size: joints [waist, a1..a3] and [waist copy, b2..b4]
+    // (4 + 4 = 8 joints, as the torso), each waist copy carrying half the bias; bounds around
+    // each arm's own torques at the share 0.5, widths as above.
+    let mut arm = |cols: [usize; 4], j: &DMatrix<f64>, r: Vector3<f64>| {
+        let jac = j.select_columns(&cols);
+        let v = torque_map(&jac, &r) * f;
+        let bias = DVector::from_iterator(
+            4,
+            cols.iter().map(|&c| if c == 0 { 0.5 * u[0] } else { u[c] }),
+        );
+        let width = |k: usize| 0.5 * v[k].abs();
+        let tau_max = DVector::from_fn(4, |k, _| {
+            bias[k] + 0.5 * v[k] + width(k) * rng.random_range(0.05..2.0)
+        });
+        let tau_min = DVector::from_fn(4, |k, _| {
+            bias[k] + 0.5 * v[k] - width(k) * rng.random_range(0.05..2.0)
+        });
         MultiGripRobot {
             grips: vec![GripTerms {
-                jacobian: j.select_columns(&cols),
+                jacobian: jac,
                 offset: r,
             }],
-            bias: pick(&u),
-            tau_min: pick(&tmin),
-            tau_max: pick(&tmax),
-            weights: pick(&w),
+            bias,
+            tau_min,
+            tau_max,
+            weights: DVector::from_iterator(4, cols.iter().map(|&c| w[c])),
         }
     };
-    let separable = CoupledProblem::from_wrench(
-        f,
-        vec![arm([0, 1, 2, 3], &ja, ra), arm([0, 5, 6, 7], &jb, rb)],
-    )
-    .expect("valid");
+    let arms = vec![arm([0, 1, 2, 3], &ja, ra), arm([0, 5, 6, 7], &jb, rb)];
+    let separable = CoupledProblem::from_wrench(f, arms).expect("valid");
     (coupled, separable)
 }
 
