@@ -72,15 +72,19 @@ pub enum OutputError {
 pub(crate) fn check_records(r: &Records) -> Result<(), OutputError> {
     let n = r.len();
     let l = r.robots.len();
+    let grips = r.grips.len();
     let bad = |what: String| Err(OutputError::Records(what));
     if r.object.len() != n {
         return bad(format!("{} object rows for {n} ticks", r.object.len()));
     }
-    if r.grasps.len() != n * l {
+    if r.grasps.len() != n * grips {
         return bad(format!(
-            "{} grasp rows for {n} ticks × {l} robots",
+            "{} grasp rows for {n} ticks × {grips} grips",
             r.grasps.len()
         ));
+    }
+    if let Some(g) = r.grips.iter().find(|g| g.robot >= l) {
+        return bad(format!("grip `{}` of robot #{} of {l}", g.name, g.robot));
     }
     if r.arms.len() != l || r.joint_names.len() != l || r.bounds.len() != l {
         return bad(format!(

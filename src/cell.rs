@@ -49,7 +49,10 @@ use loadshare_dynamics::{
     Data, DimensionError, ExternalWrench, FrameId, Model, Placement, ReferenceFrame,
     forward_kinematics, frame_jacobian, frame_placement, rnea,
 };
-use loadshare_solver::{LoadProblem, Names, ObjectState, RobotTerms, SolverError};
+use loadshare_solver::{
+    CoupledProblem, GripNames, GripTerms, LoadProblem, MultiGripRobot, Names, ObjectState,
+    RobotTerms, SolverError,
+};
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use thiserror::Error;
 
@@ -276,6 +279,75 @@ impl CellRobot {
         Ok(())
     }
 
+    /// This robot's terms for the coupled distribution (issue #15; a robot with several grips):
+    /// one [`GripTerms`] per grip (its Jacobian over all of the robot's joints, world axes at
+    /// the grip point, and its offset from `reference`), the robot's bias torque `u` (eq. 5),
+    /// bounds and weights, into `out` (buffers reused when the shapes match).
+    pub fn grip_terms_into(
+        &mut self,
+        state: &JointState<'_>,
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+        out: &mut MultiGripRobot,
+    ) -> Result<(), CellError> {
+        self.check_len("q", state.q)?;
+        self.check_len("qd", state.qd)?;
+        self.check_len("qdd", state.qdd)?;
+        let n = self.dof();
+        let g_base = self.gravity_in_base(gravity_world);
+        let r = self.arm.base().rotation;
+        let grips = self.arm.grips().len();
+        out.grips.resize_with(grips, || GripTerms {
+            jacobian: DMatrix::zeros(6, n),
+            offset: Vector3::zeros(),
+        });
+        for (k, g) in self.arm.grips().iter().enumerate() {
+            frame_jacobian(
+                self.arm.model(),
+                &mut self.data,
+                state.q,
+                g.frame(),
+                None,
+                ReferenceFrame::LocalWorldAligned,
+            )
+            .map_err(dynamics_error(self.arm.name()))?;
+            let x = frame_placement(self.arm.model(), &self.data, g.frame())
+                .map_err(dynamics_error(self.arm.name()))?;
+            let o = &mut out.grips[k];
+            if o.jacobian.shape() != (6, n) {
+                o.jacobian = DMatrix::zeros(6, n);
+            }
+            for c in 0..n {
+                let jb = self.data.jacobian.column(c);
+                let lin = r * Vector3::new(jb[0], jb[1], jb[2]);
+                let ang = r * Vector3::new(jb[3], jb[4], jb[5]);
+                let mut col = o.jacobian.column_mut(c);
+                col[0] = lin.x;
+                col[1] = lin.y;
+                col[2] = lin.z;
+                col[3] = ang.x;
+                col[4] = ang.y;
+                col[5] = ang.z;
+            }
+            o.offset = self.arm.base().act_point(&x.translation) - reference;
+        }
+        let tau = rnea(
+            self.arm.model(),
+            &mut self.data,
+            state.q,
+            state.qd,
+            state.qdd,
+            &g_base,
+            &[],
+        )
+        .map_err(dynamics_error(self.arm.name()))?;
+        copy_into(&mut out.bias, tau);
+        copy_into(&mut out.tau_min, &self.tau_min);
+        copy_into(&mut out.tau_max, &self.tau_max);
+        copy_into(&mut out.weights, &self.weights);
+        Ok(())
+    }
+
     /// This robot's solver terms (allocating version of [`Self::terms_into`]).
     pub fn terms(
         &mut self,
@@ -482,6 +554,73 @@ impl CooperativeCell {
         }
         problem.set_object(object, *gravity_world)?;
         Ok(())
+    }
+}
+
+impl CooperativeCell {
+    /// The coupled problem (issue #15: robots with several grips sharing joints) at one instant,
+    /// as [`CooperativeCell::problem`] is the separable one.
+    pub fn coupled_problem(
+        &mut self,
+        object: ObjectState,
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+        states: &[JointState<'_>],
+    ) -> Result<CoupledProblem, CellError> {
+        if states.len() != self.robots.len() {
+            return Err(CellError::StateCount {
+                expected: self.robots.len(),
+                got: states.len(),
+            });
+        }
+        let mut robots = Vec::with_capacity(self.robots.len());
+        for (robot, state) in self.robots.iter_mut().zip(states) {
+            let mut out = MultiGripRobot::unbounded(Vec::new(), DVector::zeros(0));
+            robot.grip_terms_into(state, reference, gravity_world, &mut out)?;
+            robots.push(out);
+        }
+        Ok(CoupledProblem::new(object, *gravity_world, robots)?)
+    }
+
+    /// Refills `problem` for a new instant (the same robots and grips), through `scratch`
+    /// (swapped with the problem's robots by the validating `CoupledProblem::set_robot`).
+    pub fn update_coupled_problem(
+        &mut self,
+        problem: &mut CoupledProblem,
+        scratch: &mut Vec<MultiGripRobot>,
+        object: ObjectState,
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+        states: &[JointState<'_>],
+    ) -> Result<(), CellError> {
+        if states.len() != self.robots.len() || problem.num_robots() != self.robots.len() {
+            return Err(CellError::StateCount {
+                expected: self.robots.len(),
+                got: states.len().min(problem.num_robots()),
+            });
+        }
+        if scratch.len() != self.robots.len() {
+            scratch.clear();
+            scratch.extend(problem.robots().iter().cloned());
+        }
+        for (i, (robot, state)) in self.robots.iter_mut().zip(states).enumerate() {
+            robot.grip_terms_into(state, reference, gravity_world, &mut scratch[i])?;
+            let fresh = std::mem::replace(
+                &mut scratch[i],
+                MultiGripRobot::unbounded(Vec::new(), DVector::zeros(0)),
+            );
+            scratch[i] = problem.set_robot(i, fresh)?;
+        }
+        problem.set_object(object, *gravity_world)?;
+        Ok(())
+    }
+}
+
+/// Grips named for the coupled solver's diagnostics (`CoupledInfeasibility::describe`).
+impl GripNames for CooperativeCell {
+    fn grip(&self, robot: usize, grip: usize) -> Option<&str> {
+        let arm = &self.robots.get(robot)?.arm;
+        arm.grips().get(grip).map(|g| g.name())
     }
 }
 

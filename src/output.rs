@@ -98,7 +98,7 @@ pub const JOINT_COLUMNS: &[&str] = &[
 
 /// Columns of `grips.csv` (module docs for frames and units).
 pub const GRIP_COLUMNS: &[&str] = &[
-    "t", "robot", "alpha", "plan_fx", "plan_fy", "plan_fz", "plan_mx", "plan_my", "plan_mz",
+    "t", "robot", "grip", "alpha", "plan_fx", "plan_fy", "plan_fz", "plan_mx", "plan_my", "plan_mz",
     "sim_fx", "sim_fy", "sim_fz", "sim_mx", "sim_my", "sim_mz", "dyn_fx", "dyn_fy", "dyn_fz",
     "dyn_mx", "dyn_my", "dyn_mz",
 ];
@@ -353,6 +353,18 @@ pub fn scenario_json(config: &CellSpec) -> Result<Value, OutputError> {
             "base": placement(&f("base"), r.base())?,
             "grip_frame": r.grip_frame_name(),
             "grip": placement(&f("grip"), r.grip_in_object())?,
+            "grips": r
+                .grips()
+                .iter()
+                .enumerate()
+                .map(|(k, g)| {
+                    Ok(json!({
+                        "name": g.name(),
+                        "frame": g.frame_name(),
+                        "pose": placement(&f(&format!("grips[{k}].pose")), g.grip_in_object())?,
+                    }))
+                })
+                .collect::<Result<Vec<_>, OutputError>>()?,
             "q_seed": nums(&f("q_seed"), seed)?,
             "weights": nums(&f("weights"), r.weights())?,
             "tau_min": bounds("tau_min", r.tau_min())?,
@@ -590,9 +602,10 @@ fn write_joint_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
     Ok(())
 }
 
-/// `grips.csv`'s rows (columns [`GRIP_COLUMNS`]): tick-major, then robot.
+/// `grips.csv`'s rows (columns [`GRIP_COLUMNS`]): tick-major, then grip (robot by robot; a
+/// robot's only grip is named after the robot).
 fn write_grip_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
-    let l = r.robots.len();
+    let l = r.num_grasps();
     let mut row = Vec::with_capacity(GRIP_COLUMNS.len());
     for (k, tick) in r.ticks.iter().enumerate() {
         let t = tick.t.to_string();
@@ -603,7 +616,8 @@ fn write_grip_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
             row.extend_from_slice(g.planned.as_slice());
             row.extend_from_slice(g.measured.as_slice());
             row.extend_from_slice(g.measured_dynamics.as_slice());
-            f.row(&[&t, &r.robots[i]], &row)?;
+            let g = &r.grips[i];
+            f.row(&[&t, &r.robots[g.robot], &g.name], &row)?;
         }
     }
     Ok(())

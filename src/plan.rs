@@ -879,6 +879,343 @@ fn min_norm_solve(j: &DMatrix<f64>, b: &Vector6<f64>, out: &mut DVector<f64>) ->
     true
 }
 
+/// Plans the joint trajectory of a robot with several grips (a dual-arm robot in one URDF:
+/// the torso joints move every grip) so that **all** its grips stay on the object: the grips'
+/// equations stacked into one system (issue #15). With `m` grips, `J` is the `6m × n`
+/// stack of the grips' base-aligned Jacobians (linear rows first per grip), `V`, `A` the
+/// stacked grip twists and accelerations, `J̇ q̇` the stacked drifts:
+/// * `q`: Levenberg–Marquardt on the stacked pose errors `e = [e_1; …; e_m]` at
+///   [`MultiGripPlanner::start`] (damping adapted so that each accepted step lowers `|e|`), then
+///   undamped Gauss–Newton corrections from the prediction `q + q̇ dt + ½ q̈ dt²` at each
+///   [`MultiGripPlanner::step`];
+/// * `q̇ = J⁺ V`, `q̈` the exact time derivative of `q̇ = Jᵀ y`, `y = (J Jᵀ)⁻¹ V` when
+///   `n ≥ 6m` (redundancy resolved at minimum norm, as for the 7-DoF arms: module docs), or
+///   `q̈ = J⁺ (A − J̇ q̇)` when `n < 6m` (an over-constrained robot: the object's path must then
+///   be one its grips can follow together, which the residual checks).
+///
+/// A configuration with `σ_min(J) < singular_threshold` (the smallest of the `min(6m, n)`
+/// singular values) is [`PlanError::Singular`], naming the robot and its first grip frame.
+/// Unlike [`ArmPlanner::step`], a step allocates (the stacked system is sized at run time):
+/// the plan is made before the run, off the control loop.
+#[derive(Clone, Debug)]
+pub struct MultiGripPlanner {
+    arm: ArmSpec,
+    data: Data,
+    settings: ArmSettings,
+    state: ArmState,
+    started: bool,
+    /// Joints supporting each grip frame, root first.
+    chains: Vec<Vec<usize>>,
+}
+
+impl MultiGripPlanner {
+    /// A planner for `arm` (any number of grips, at least one), default [`ArmSettings`].
+    pub fn new(arm: &ArmSpec) -> Self {
+        let chains = arm
+            .grips()
+            .iter()
+            .map(|g| {
+                let mut c: Vec<usize> = arm.model().support(g.frame()).collect();
+                c.reverse();
+                c
+            })
+            .collect();
+        Self {
+            arm: arm.clone(),
+            data: Data::new(arm.model()),
+            settings: ArmSettings::default(),
+            state: ArmState::zeros(arm.dof()),
+            started: false,
+            chains,
+        }
+    }
+
+    /// The stacked grip motions (base frame) for the object in state `sample`.
+    fn motions(&self, sample: &ObjectSample) -> Vec<GripMotion> {
+        self.arm
+            .grips()
+            .iter()
+            .map(|g| GripMotion::of_object(sample, g.grip_in_object()).in_base(self.arm.base()))
+            .collect()
+    }
+
+    /// Stacked Jacobian (6m × n) and stacked pose errors at `q` for `motions`.
+    fn jacobian_and_error(
+        &mut self,
+        q: &DVector<f64>,
+        motions: &[GripMotion],
+    ) -> Result<(DMatrix<f64>, DVector<f64>), PlanError> {
+        let (m, n) = (motions.len(), self.arm.dof());
+        let mut j = DMatrix::zeros(6 * m, n);
+        let mut e = DVector::zeros(6 * m);
+        let robot = self.arm.name();
+        let dim = |source| PlanError::Dimension {
+            robot: robot.to_string(),
+            source,
+        };
+        for (k, (g, motion)) in self.arm.grips().iter().zip(motions).enumerate() {
+            frame_jacobian(
+                self.arm.model(),
+                &mut self.data,
+                q.as_slice(),
+                g.frame(),
+                None,
+                ReferenceFrame::LocalWorldAligned,
+            )
+            .map_err(dim)?;
+            j.view_mut((6 * k, 0), (6, n)).copy_from(&self.data.jacobian);
+            let x = frame_placement(self.arm.model(), &self.data, g.frame())
+                .map_err(dim)?;
+            e.rows_mut(6 * k, 6).copy_from(&pose_error(&motion.pose, &x));
+        }
+        Ok((j, e))
+    }
+
+    /// The minimum-norm (n ≥ rows) or least-squares (n < rows) solution of `J x = b`.
+    fn solve(j: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+        let svd = j.clone().svd(true, true);
+        let x = svd.solve(b, 1e-12 * svd.singular_values.max()).ok()?;
+        x.iter().all(|v| v.is_finite()).then_some(x)
+    }
+
+    /// Levenberg–Marquardt (`start`) or Gauss–Newton (`step`, `damped = false`) on the stacked
+    /// pose errors from `q`, clamped into the joint limits; the converged `q` or `None`.
+    fn converge(
+        &mut self,
+        mut q: DVector<f64>,
+        motions: &[GripMotion],
+        damped: bool,
+    ) -> Result<Option<(DVector<f64>, usize)>, PlanError> {
+        let max = if damped {
+            self.settings.ik.max_iterations
+        } else {
+            self.settings.step_iterations
+        };
+        let tol = self.settings.step_tolerance.max(self.settings.ik.tolerance);
+        let (mut j, mut e) = self.jacobian_and_error(&q, motions)?;
+        let mut lambda: f64 = 1e-2;
+        for it in 0..=max {
+            let r = e.norm();
+            if r <= tol {
+                return Ok(Some((q, it)));
+            }
+            if it == max || !r.is_finite() {
+                break;
+            }
+            let step = if damped {
+                // (Jᵀ J + λ² 1) Δq = Jᵀ e.
+                let mut a = j.transpose() * &j;
+                for d in 0..a.nrows() {
+                    a[(d, d)] += lambda * lambda;
+                }
+                match a.cholesky() {
+                    Some(ch) => ch.solve(&(j.transpose() * &e)),
+                    None => break,
+                }
+            } else {
+                match Self::solve(&j, &e) {
+                    Some(x) => x,
+                    None => break,
+                }
+            };
+            let mut trial = &q + &step;
+            // A step of at most `max_step` (∞-norm).
+            let big = step.amax();
+            if damped && big > self.settings.ik.max_step {
+                trial = &q + step * (self.settings.ik.max_step / big);
+            }
+            clamp_to_limits(self.arm.model(), trial.as_mut_slice());
+            let (jt, et) = self.jacobian_and_error(&trial, motions)?;
+            if !damped || et.norm() < r {
+                q = trial;
+                j = jt;
+                e = et;
+                lambda = (lambda * 0.5).max(1e-9);
+            } else {
+                lambda = (lambda * 4.0).min(1e6);
+            }
+        }
+        Ok(None)
+    }
+
+    /// `q̇`, `q̈` at `q` (the class docs), checking the singularity threshold.
+    fn differential(
+        &mut self,
+        q: &DVector<f64>,
+        motions: &[GripMotion],
+        t: f64,
+    ) -> Result<ArmState, PlanError> {
+        let (m, n) = (motions.len(), self.arm.dof());
+        let (j, _) = self.jacobian_and_error(q, motions)?;
+        let sv = j.clone().svd(false, false).singular_values;
+        let sigma_min = sv.iter().copied().fold(f64::INFINITY, f64::min);
+        if !(sigma_min >= self.settings.singular_threshold) {
+            return Err(self.singular(t, sigma_min));
+        }
+        let mut twist = DVector::zeros(6 * m);
+        let mut accel = DVector::zeros(6 * m);
+        for (k, motion) in motions.iter().enumerate() {
+            twist.rows_mut(6 * k, 6).copy_from(&motion.twist);
+            accel.rows_mut(6 * k, 6).copy_from(&motion.acceleration);
+        }
+        let qd = Self::solve(&j, &twist).ok_or_else(|| self.singular(t, sigma_min))?;
+        let mut drift = DVector::zeros(6 * m);
+        let mut jdot = DMatrix::zeros(6 * m, n);
+        let mut one = DMatrix::zeros(6, n);
+        let robot = self.arm.name();
+        let dim = |source| PlanError::Dimension {
+            robot: robot.to_string(),
+            source,
+        };
+        for (k, g) in self.arm.grips().iter().enumerate() {
+            let d = frame_jdot_qd(
+                self.arm.model(),
+                &mut self.data,
+                q.as_slice(),
+                qd.as_slice(),
+                g.frame(),
+            )
+            .map_err(dim)?;
+            drift.rows_mut(6 * k, 6).copy_from(&d);
+            jacobian_derivative(
+                self.arm.model(),
+                &self.data,
+                g.frame(),
+                &self.chains[k],
+                qd.as_slice(),
+                &mut one,
+            )
+            .map_err(dim)?;
+            jdot.view_mut((6 * k, 0), (6, n)).copy_from(&one);
+        }
+        let qdd = if n > 6 * m {
+            // q̇ = Jᵀ y ⇒ q̈ = J̇ᵀ y + Jᵀ ẏ, (J Jᵀ) ẏ = A − J̇ q̇ − J J̇ᵀ y.
+            let gram = &j * j.transpose();
+            let ch = gram.cholesky().ok_or_else(|| self.singular(t, sigma_min))?;
+            let y = ch.solve(&twist);
+            let jdt_y = jdot.transpose() * &y;
+            let y_dot = ch.solve(&(&accel - &drift - &j * &jdt_y));
+            jdt_y + j.transpose() * y_dot
+        } else {
+            Self::solve(&j, &(&accel - &drift)).ok_or_else(|| self.singular(t, sigma_min))?
+        };
+        Ok(ArmState { q: q.clone(), qd, qdd })
+    }
+
+    /// The state at the trajectory's first sample (damped stacked IK from the seed).
+    pub fn start(&mut self, sample: &ObjectSample) -> Result<ArmState, PlanError> {
+        self.check_sample(sample)?;
+        let motions = self.motions(sample);
+        let mut q0 = DVector::from_column_slice(self.arm.seed());
+        clamp_to_limits(self.arm.model(), q0.as_mut_slice());
+        let Some((q, _)) = self.converge(q0, &motions, true)? else {
+            return Err(self.unreachable(sample, &motions));
+        };
+        self.state = self.differential(&q, &motions, sample.t)?;
+        self.started = true;
+        Ok(self.state.clone())
+    }
+
+    /// The state at the next sample, `dt` (s) after the previous one: Gauss–Newton from the
+    /// prediction, the damped IK if it does not converge, then `q̇`, `q̈`.
+    pub fn step(&mut self, sample: &ObjectSample, dt: f64) -> Result<&ArmState, PlanError> {
+        if !self.started {
+            return Err(PlanError::NotStarted {
+                robot: self.arm.name().to_string(),
+                t: sample.t,
+            });
+        }
+        self.check_sample(sample)?;
+        let motions = self.motions(sample);
+        let h = 0.5 * dt * dt;
+        let mut q = &self.state.q + &self.state.qd * dt + &self.state.qdd * h;
+        clamp_to_limits(self.arm.model(), q.as_mut_slice());
+        let q = match self.converge(q.clone(), &motions, false)? {
+            Some((q, _)) => q,
+            None => match self.converge(q, &motions, true)? {
+                Some((q, _)) => q,
+                None => return Err(self.unreachable(sample, &motions)),
+            },
+        };
+        self.state = self.differential(&q, &motions, sample.t)?;
+        Ok(&self.state)
+    }
+
+    fn check_sample(&self, sample: &ObjectSample) -> Result<(), PlanError> {
+        if sample.is_finite() {
+            Ok(())
+        } else {
+            Err(PlanError::NonFiniteSample {
+                robot: self.arm.name().to_string(),
+                t: sample.t,
+            })
+        }
+    }
+
+    fn unreachable(&self, sample: &ObjectSample, _motions: &[GripMotion]) -> PlanError {
+        let frames: Vec<&str> = self.arm.grips().iter().map(|g| g.frame_name()).collect();
+        PlanError::Unreachable {
+            robot: self.arm.name().to_string(),
+            t: sample.t,
+            source: IkError::NotConverged {
+                frame: frames.join(" + "),
+                iterations: self.settings.ik.max_iterations,
+                residual: f64::NAN,
+            },
+        }
+    }
+
+    fn singular(&self, t: f64, sigma_min: f64) -> PlanError {
+        PlanError::Singular {
+            robot: self.arm.name().to_string(),
+            t,
+            source: DiffKinError::Singular {
+                frame: self
+                    .arm
+                    .grips()
+                    .iter()
+                    .map(|g| g.frame_name())
+                    .collect::<Vec<_>>()
+                    .join(" + "),
+                sigma_min,
+                threshold: self.settings.singular_threshold,
+            },
+        }
+    }
+}
+
+/// The planner of one robot: one grip ([`ArmPlanner`], allocation-free steps) or several
+/// ([`MultiGripPlanner`]).
+#[derive(Clone, Debug)]
+enum RobotPlanner {
+    One(ArmPlanner),
+    Several(MultiGripPlanner),
+}
+
+impl RobotPlanner {
+    fn new(arm: &ArmSpec) -> Self {
+        if arm.grips().len() == 1 {
+            RobotPlanner::One(ArmPlanner::new(arm))
+        } else {
+            RobotPlanner::Several(MultiGripPlanner::new(arm))
+        }
+    }
+
+    fn start(&mut self, s: &ObjectSample) -> Result<ArmState, PlanError> {
+        match self {
+            RobotPlanner::One(p) => p.start(s),
+            RobotPlanner::Several(p) => p.start(s),
+        }
+    }
+
+    fn step(&mut self, s: &ObjectSample, dt: f64) -> Result<&ArmState, PlanError> {
+        match self {
+            RobotPlanner::One(p) => p.step(s, dt),
+            RobotPlanner::Several(p) => p.step(s, dt),
+        }
+    }
+}
+
 /// One arm's planned joint trajectory at every tick `k = 0..=ticks`: `q`, `q̇`, `q̈` (model
 /// joint order; rad, m, s) flattened tick-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -928,7 +1265,7 @@ impl Plan {
     pub fn new(spec: &CellSpec) -> Result<Self, PlanError> {
         let trajectory = ObjectTrajectory::new(spec.waypoints());
         let (ticks, dt, t0) = (spec.ticks(), spec.dt(), trajectory.start());
-        let mut planners: Vec<ArmPlanner> = spec.arms().iter().map(ArmPlanner::new).collect();
+        let mut planners: Vec<RobotPlanner> = spec.arms().iter().map(RobotPlanner::new).collect();
         let mut arms: Vec<ArmPlan> = spec
             .arms()
             .iter()

@@ -465,9 +465,10 @@ pub fn alpha_svg(records: &Records) -> Result<String, PlotError> {
         message: e.to_string(),
     })?;
     let r = records;
-    let l = r.robots.len();
-    let mut panel = Panel::new("load share of each robot", "α (1)");
-    for (i, name) in r.robots.iter().enumerate() {
+    let l = r.num_grasps();
+    let mut panel = Panel::new("load share of each grip", "α (1)");
+    for i in 0..l {
+        let name = r.grip_label(i);
         let mut line = Line::new(
             format!("α {name}"),
             PALETTE[i % PALETTE.len()],
@@ -607,12 +608,13 @@ pub fn grip_wrenches_svg(records: &Records, settle: f64) -> Result<String, PlotE
         message: e.to_string(),
     })?;
     let r = records;
-    let l = r.robots.len();
+    let l = r.num_grasps();
     let (t0, t1) = time_range(r);
     let t_start = r.ticks.first().map_or(0.0, |t| t.t - r.dt);
     let settle_at = t_start + settle;
     let mut panels = Vec::new();
-    for (i, name) in r.robots.iter().enumerate() {
+    for i in 0..l {
+        let name = r.grip_label(i);
         for (part, symbol, unit, offset) in [("force", "f", "N", 0), ("moment", "m", "N·m", 3)] {
             let mut panel = Panel::new(
                 format!("`{name}`: grip {part}"),

@@ -5,7 +5,7 @@
 //! recorded simulated state and of the planned state it is compared with. Frames: world,
 //! SI units. Grip wrenches: robot on object, world axes, at the grip point (Choi–Lee eq. 1–4).
 
-use loadshare_solver::Infeasibility;
+use loadshare_solver::CoupledInfeasibility;
 use loadshare_world::Body;
 use nalgebra::{Vector3, Vector6};
 
@@ -21,8 +21,10 @@ pub enum RunStatus {
         tick: usize,
         /// Time at the start of the tick (s).
         time: f64,
-        /// The solver's diagnostic (typed: which robot, joint and bound, with the numbers).
-        reason: Infeasibility,
+        /// The solver's diagnostic (typed: which robot, joint and bound, with the numbers; for
+        /// robots with one grip, [`CoupledInfeasibility::Separable`] holds Choi–Lee's reduction's
+        /// reason).
+        reason: CoupledInfeasibility,
         /// `reason` in words, robots and joints named (`Infeasibility::describe` with the
         /// cell's names, rendered once when the run stopped), with the torque margin's note.
         text: String,
@@ -110,6 +112,15 @@ pub struct ObjectTick {
     pub position_error: f64,
     /// Angle of R_planᵀ R_sim (rad).
     pub orientation_error: f64,
+}
+
+/// A grip as the records name it: its robot (index into [`Records::robots`]) and its name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GripName {
+    /// The robot holding it.
+    pub robot: usize,
+    /// The grip's name (the robot's for a robot's only grip).
+    pub name: String,
 }
 
 /// One grasp at one tick.
@@ -280,6 +291,9 @@ pub struct Records {
     pub stride: usize,
     /// Robot names.
     pub robots: Vec<String>,
+    /// The grips, robot by robot (a robot's only grip is named after it): the grasps of
+    /// [`Records::grasps`], in this order.
+    pub grips: Vec<GripName>,
     /// Joint names per robot, model order.
     pub joint_names: Vec<Vec<String>>,
     /// Torque bounds per robot (N·m): lower, upper.
@@ -290,7 +304,8 @@ pub struct Records {
     pub object: Vec<ObjectTick>,
     /// Per robot.
     pub arms: Vec<ArmSeries>,
-    /// Per tick, per grasp (robot order): `grasps[tick][robot]` flattened as `tick * l + i`.
+    /// Per tick, per grip ([`Records::grips`] order): `grasps[tick][grip]` flattened as
+    /// `tick * l + k`, `l` the number of grips.
     pub grasps: Vec<GraspTick>,
     /// Distinct contacts of the whole run so far (not only of these ticks).
     pub contacts: Vec<ContactEvent>,
@@ -313,14 +328,26 @@ impl Records {
         self.ticks.is_empty()
     }
 
-    /// Number of grasps (= robots).
+    /// Number of grasps (grips of every robot: one per robot unless a robot has several).
     pub fn num_grasps(&self) -> usize {
-        self.robots.len()
+        self.grips.len()
     }
 
-    /// Grasp `i` at record `tick`.
-    pub fn grasp(&self, tick: usize, i: usize) -> &GraspTick {
-        &self.grasps[tick * self.robots.len() + i]
+    /// Grasp `k` (global grip index) at record `tick`.
+    pub fn grasp(&self, tick: usize, k: usize) -> &GraspTick {
+        &self.grasps[tick * self.grips.len() + k]
+    }
+
+    /// Grip `k`'s label in plots: its name, prefixed `robot/` when its robot has several grips
+    /// (a robot's only grip is named after the robot).
+    pub fn grip_label(&self, k: usize) -> String {
+        let g = &self.grips[k];
+        let robot = &self.robots[g.robot];
+        if self.grips.iter().filter(|o| o.robot == g.robot).count() > 1 {
+            format!("{robot}/{}", g.name)
+        } else {
+            g.name.clone()
+        }
     }
 
     /// Time between two records (s): `dt × stride`.
@@ -335,6 +362,7 @@ impl Records {
             dt: self.dt,
             stride: self.stride,
             robots: self.robots.clone(),
+            grips: self.grips.clone(),
             joint_names: self.joint_names.clone(),
             bounds: self.bounds.clone(),
             ticks: Vec::with_capacity(ticks),
@@ -344,7 +372,7 @@ impl Records {
                 .iter()
                 .map(|a| ArmSeries::with_capacity(a.n, ticks))
                 .collect(),
-            grasps: Vec::with_capacity(ticks * self.robots.len()),
+            grasps: Vec::with_capacity(ticks * self.grips.len()),
             contacts: self.contacts.clone(),
             wall_time: self.wall_time,
             plan_time: self.plan_time,
@@ -364,7 +392,7 @@ impl Records {
 
     /// Appends record `k` of `from` (the same run's robots).
     pub fn push_record(&mut self, from: &Records, k: usize) {
-        let l = self.robots.len();
+        let l = self.grips.len();
         self.ticks.push(from.ticks[k]);
         self.object.push(from.object[k]);
         self.grasps
@@ -385,7 +413,7 @@ impl Records {
 
     /// Keeps every second record (the first, the third, …): the stride doubles.
     fn halve(&mut self) {
-        let l = self.robots.len();
+        let l = self.grips.len();
         let n = self.len();
         let keep = |k: usize| k.is_multiple_of(2);
         let mut w = 0;
@@ -504,6 +532,10 @@ mod tests {
             dt: 1e-3,
             stride: 1,
             robots: vec!["a".into()],
+            grips: vec![GripName {
+                robot: 0,
+                name: "a".into(),
+            }],
             joint_names: vec![vec!["j0".into(), "j1".into()]],
             bounds: vec![(vec![-1.0; 2], vec![1.0; 2])],
             ticks: Vec::new(),

@@ -202,9 +202,10 @@ struct ReplayNotes {
 /// `<visual>`s, or its `<collision>`s when no visual can be drawn; `color` the URDF material's,
 /// else the robot's; `box` with `size`,
 /// `cyl` with `r` and `l`, `sph` with `r`; m, in the shape frame); `object` (one shape);
-/// `ground` (z, m, or `null`); `forceScale` (m per N of the arrows); `t` (s, one per frame);
+/// `ground` (z, m, or `null`); `gripRobots` (the robot of each grip); `forceScale` (m per N of
+/// the arrows); `t` (s, one per frame);
 /// per frame `poses` (7 numbers per shape: world position, then quaternion `w, x, y, z`),
-/// `objectPoses` (the same for the object) and `grips` (6 per robot: grip point, then the
+/// `objectPoses` (the same for the object) and `grips` (6 per grip: grip point, then the
 /// measured force on the object, N), world axes.
 fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNotes), OutputError> {
     let r = &out.records;
@@ -251,6 +252,15 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         push_str(&mut js, rc.name());
         let _ = write!(js, ",\"color\":[{cr},{cg},{cb}]}}");
     }
+    // The robot of each grip (grips robot by robot, as `grips` below).
+    js.push_str("],\"gripRobots\":[");
+    let grip_robots: Vec<String> = config
+        .arms()
+        .iter()
+        .enumerate()
+        .flat_map(|(i, rc)| rc.grips().iter().map(move |_| i.to_string()))
+        .collect();
+    js.push_str(&grip_robots.join(","));
     js.push_str("],\"shapes\":[");
     // The drawable shapes, robot by robot, link by link: the link's `<visual>`s when one of
     // them can be drawn, else its `<collision>`s; each with the joint carrying it and its
@@ -345,8 +355,8 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
             q[0], q[1], q[2], q[3],
         ));
         grip_frame.clear();
-        for (i, rc) in config.arms().iter().enumerate() {
-            let p: Vector3<f64> = o.sim_position + rot * rc.grip_in_object().translation;
+        for (i, g) in config.arms().iter().flat_map(|rc| rc.grips()).enumerate() {
+            let p: Vector3<f64> = o.sim_position + rot * g.grip_in_object().translation;
             let f = r.grasp(k, i).measured.fixed_rows::<3>(0).into_owned();
             grip_frame.extend_from_slice(p.as_slice());
             grip_frame.extend_from_slice(f.as_slice());
@@ -358,7 +368,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
             notes.frames_skipped += 1;
             continue;
         }
-        for i in 0..l {
+        for i in 0..grip_frame.len() / 6 {
             let f = Vector3::new(
                 grip_frame[6 * i + 3],
                 grip_frame[6 * i + 4],
@@ -681,9 +691,19 @@ fn scenario_section(html: &mut String, config: &CellSpec) {
             esc(r.name()),
             esc(&format!("{}{urdf}", r.model().name)),
             r.model().nv(),
-            esc(r.grip_frame_name()),
+            esc(&r
+                .grips()
+                .iter()
+                .map(|g| g.frame_name())
+                .collect::<Vec<_>>()
+                .join(", ")),
             esc(&v3(&r.base().translation)),
-            esc(&v3(&r.grip_in_object().translation))
+            esc(&r
+                .grips()
+                .iter()
+                .map(|g| v3(&g.grip_in_object().translation))
+                .collect::<Vec<_>>()
+                .join(", "))
         );
     }
     html.push_str("</tbody></table></section>\n");
@@ -734,13 +754,14 @@ pub fn report_html(
         .join(", ");
     let _ = write!(
         html,
-        "<header><h1>{}</h1><p>{} · {} robots ({}) · method {} · {} s simulated in {} s</p></header>\n<main>\n",
+        "<header><h1>{}</h1><p>{} · {} robot{} ({}) · method {} · {} s simulated in {} s</p></header>\n<main>\n",
         esc(&title),
         match &out.status {
             RunStatus::Completed => "<span class=\"ok\">completed</span>".to_string(),
             s => format!("<span class=\"bad\">{}</span>", s.name()),
         },
         config.arms().len(),
+        if config.arms().len() == 1 { "" } else { "s" },
         esc(&robots),
         esc(config.method().name()),
         significant(summary.simulated_time, 4),

@@ -52,8 +52,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use loadshare_solver::{
-    GraspError, GraspMatrix, Infeasibility, InternalForceProjector, LoadMethod, LoadOutcome,
-    LoadProblem, LoadSolver, ObjectState, SolverError, SolverSettings,
+    CoupledInfeasibility, CoupledOutcome, CoupledProblem, CoupledSolver, GraspError, GraspMatrix,
+    InternalForceProjector, LoadMethod, LoadOutcome, LoadProblem, LoadSolver, MultiGripRobot,
+    ObjectState, RobotTerms, SolverError, SolverSettings,
 };
 use loadshare_world::{
     GraspHandle, GraspSpec, Object, RobotHandle, RobotSpec, World, WorldBuilder, WorldError,
@@ -65,8 +66,8 @@ use thiserror::Error;
 use crate::cell::{CellError, CooperativeCell, JointState};
 use crate::plan::{ObjectSample, Plan, PlanError};
 use crate::records::{
-    ArmSeries, ContactEvent, GraspTick, InternalNorms, ObjectTick, RecordSink, Records, RunOutput,
-    RunStatus, TickInfo,
+    ArmSeries, ContactEvent, GraspTick, GripName, InternalNorms, ObjectTick, RecordSink, Records,
+    RunOutput, RunStatus, TickInfo,
 };
 use crate::scenario::{CellSpec, OnInfeasible};
 
@@ -176,7 +177,7 @@ impl InternalProjectors {
         let offsets: Vec<Vector3<f64>> = spec
             .arms()
             .iter()
-            .map(|a| a.grip_in_object().translation)
+            .flat_map(|a| a.grips().iter().map(|g| g.grip_in_object().translation))
             .collect();
         let grasp = GraspMatrix::rigid(&offsets)?;
         let euclidean = InternalForceProjector::euclidean(&grasp);
@@ -243,35 +244,144 @@ impl InternalProjectors {
 /// The distribution of one tick, whatever the method.
 struct TickDistribution {
     /// Why the tick is infeasible, if it is.
-    infeasible: Option<Infeasibility>,
+    infeasible: Option<CoupledInfeasibility>,
+    /// Per grip.
     alpha: Vec<f64>,
+    /// Per robot.
     torques: Vec<DVector<f64>>,
+    /// Per grip.
     grip: Vec<Vector6<f64>>,
 }
 
-/// Solves `problem` with `solver` (the solver's one entry point, whatever the method) into
-/// `out`. A method that gives no share (`clarabel-full`: internal forces allowed) leaves NaN
-/// shares, which the records keep as "no share".
-fn distribute(
-    solver: &mut LoadSolver,
-    problem: &LoadProblem,
-    out: &mut TickDistribution,
-) -> Result<(), SolverError> {
-    out.infeasible = None;
-    match solver.solve(problem)? {
-        LoadOutcome::Optimal(d) => {
-            out.alpha.clear();
-            out.alpha.extend_from_slice(&d.alpha);
-            out.alpha.resize(problem.num_robots(), f64::NAN);
-            for (dst, src) in out.torques.iter_mut().zip(&d.torques) {
-                dst.copy_from(src);
+/// The load-distribution problem and its solvers: Choi–Lee's separable problem when every robot
+/// has one grip (the knapsack of eq. 18, allocation-free), the coupled one when a robot has
+/// several grips sharing joints (issue #15, `loadshare_solver::CoupledSolver`).
+enum Engine {
+    Separable {
+        problem: LoadProblem,
+        scratch: Vec<RobotTerms>,
+        /// The scenario's method.
+        solver: LoadSolver,
+        /// The weighted pseudo-inverse that bridges infeasible ticks.
+        bridge: LoadSolver,
+    },
+    Coupled {
+        problem: CoupledProblem,
+        scratch: Vec<MultiGripRobot>,
+        solver: CoupledSolver,
+        bridge: CoupledSolver,
+    },
+}
+
+impl Engine {
+    fn new(
+        spec: &CellSpec,
+        cell: &mut CooperativeCell,
+        object: ObjectState,
+        reference: &Vector3<f64>,
+        states: &[JointState<'_>],
+    ) -> Result<Self, RunError> {
+        let g = spec.gravity();
+        let settings = SolverSettings::default();
+        Ok(if spec.arms().iter().all(|a| a.grips().len() == 1) {
+            Engine::Separable {
+                problem: cell.problem(object, reference, g, states)?,
+                scratch: Vec::new(),
+                solver: LoadSolver::with_method(spec.method(), &settings),
+                bridge: LoadSolver::with_method(LoadMethod::PseudoInverse, &settings),
             }
-            out.grip.clear();
-            out.grip.extend_from_slice(&d.grip_wrenches);
-        }
-        LoadOutcome::Infeasible(reason) => out.infeasible = Some(reason.clone()),
+        } else {
+            Engine::Coupled {
+                problem: cell.coupled_problem(object, reference, g, states)?,
+                scratch: Vec::new(),
+                solver: CoupledSolver::with_method(spec.method(), &settings),
+                bridge: CoupledSolver::with_method(LoadMethod::PseudoInverse, &settings),
+            }
+        })
     }
-    Ok(())
+
+    /// Refills the problem for a new instant.
+    fn update(
+        &mut self,
+        cell: &mut CooperativeCell,
+        object: ObjectState,
+        reference: &Vector3<f64>,
+        g: &Vector3<f64>,
+        states: &[JointState<'_>],
+    ) -> Result<(), RunError> {
+        match self {
+            Engine::Separable {
+                problem, scratch, ..
+            } => cell.update_problem(problem, scratch, object, reference, g, states)?,
+            Engine::Coupled {
+                problem, scratch, ..
+            } => cell.update_coupled_problem(problem, scratch, object, reference, g, states)?,
+        }
+        Ok(())
+    }
+
+    /// Solves with the scenario's method (`bridge = false`) or the pseudo-inverse into `out`. A
+    /// method that gives no share (`clarabel-full`: internal forces allowed) leaves NaN shares,
+    /// which the records keep as "no share".
+    fn distribute(&mut self, bridge: bool, out: &mut TickDistribution) -> Result<(), SolverError> {
+        out.infeasible = None;
+        match self {
+            Engine::Separable {
+                problem,
+                solver,
+                bridge: b,
+                ..
+            } => {
+                let solver = if bridge { b } else { solver };
+                match solver.solve(problem)? {
+                    LoadOutcome::Optimal(d) => {
+                        out.alpha.clear();
+                        out.alpha.extend_from_slice(&d.alpha);
+                        out.alpha.resize(problem.num_robots(), f64::NAN);
+                        for (dst, src) in out.torques.iter_mut().zip(&d.torques) {
+                            dst.copy_from(src);
+                        }
+                        out.grip.clear();
+                        out.grip.extend_from_slice(&d.grip_wrenches);
+                    }
+                    LoadOutcome::Infeasible(reason) => {
+                        out.infeasible = Some(CoupledInfeasibility::Separable(reason.clone()))
+                    }
+                }
+            }
+            Engine::Coupled {
+                problem,
+                solver,
+                bridge: b,
+                ..
+            } => {
+                let solver = if bridge { b } else { solver };
+                match solver.solve(problem)? {
+                    CoupledOutcome::Optimal(d) => {
+                        out.alpha.clear();
+                        out.alpha.extend_from_slice(&d.alpha);
+                        out.alpha.resize(problem.num_grips(), f64::NAN);
+                        for (dst, src) in out.torques.iter_mut().zip(&d.torques) {
+                            dst.copy_from(src);
+                        }
+                        out.grip.clear();
+                        out.grip.extend_from_slice(&d.grip_wrenches);
+                    }
+                    CoupledOutcome::Infeasible(reason) => out.infeasible = Some(reason.clone()),
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `reason` in words, robots, joints and grips named by `cell`.
+    fn describe(&self, reason: &CoupledInfeasibility, cell: &CooperativeCell) -> String {
+        match (self, reason) {
+            (_, CoupledInfeasibility::Separable(r)) => r.describe(cell).to_string(),
+            (Engine::Coupled { problem, .. }, r) => r.describe(Some(problem), cell).to_string(),
+            (Engine::Separable { .. }, r) => r.describe(None, cell).to_string(),
+        }
+    }
 }
 
 /// The closed loop of one run, tick by tick (module docs): built by [`Runner::new`] (plans the
@@ -283,18 +393,15 @@ pub struct Runner<'c> {
     t0: f64,
     plan: Plan,
     cell: CooperativeCell,
-    problem: LoadProblem,
-    scratch: Vec<loadshare_solver::RobotTerms>,
-    /// The scenario's method.
-    solver: LoadSolver,
-    /// The weighted pseudo-inverse that bridges infeasible ticks ([`OnInfeasible::PseudoInverse`]).
-    bridge: LoadSolver,
+    /// The problem and the solvers: the scenario's method, and the weighted pseudo-inverse
+    /// that bridges infeasible ticks ([`OnInfeasible::PseudoInverse`]).
+    engine: Engine,
     dist: TickDistribution,
     projectors: InternalProjectors,
     world: World,
     /// Arm `i`'s handle in the world.
     world_robots: Vec<RobotHandle>,
-    /// Arm `i`'s grasp's handle in the world.
+    /// Grip `k`'s grasp handle in the world (grips robot by robot, [`Records::grips`] order).
     world_grasps: Vec<GraspHandle>,
     /// The ticks not yet handed to `sink` (every tick of an in-memory run).
     records: Records,
@@ -367,22 +474,36 @@ impl<'c> Runner<'c> {
                 qdd: &mid_qdd[i],
             })
             .collect();
-        let problem = cell.problem(
+        let engine = Engine::new(
+            spec,
+            &mut cell,
             object_state(spec.object(), &s_mid),
             &s_mid.position,
-            &g,
             &states,
         )?;
         drop(states);
+        // Grips, robot by robot: the solver's, the world's and the records' order.
+        let grips: Vec<GripName> = spec
+            .arms()
+            .iter()
+            .enumerate()
+            .flat_map(|(i, a)| {
+                a.grips().iter().map(move |g| GripName {
+                    robot: i,
+                    name: g.name().to_string(),
+                })
+            })
+            .collect();
+        let n_grips = grips.len();
         let dist = TickDistribution {
             infeasible: None,
-            alpha: vec![0.0; l],
+            alpha: vec![0.0; n_grips],
             torques: spec
                 .arms()
                 .iter()
                 .map(|a| DVector::zeros(a.dof()))
                 .collect(),
-            grip: vec![Vector6::zeros(); l],
+            grip: vec![Vector6::zeros(); n_grips],
         };
         let projectors = InternalProjectors::new(spec)?;
 
@@ -421,13 +542,17 @@ impl<'c> Runner<'c> {
             .arms()
             .iter()
             .zip(&world_robots)
-            .map(|(a, &robot)| {
-                builder.grasp(GraspSpec {
-                    robot,
-                    frame: a.grip_frame(),
-                    grip_in_object: *a.grip_in_object(),
-                })
+            .flat_map(|(a, &robot)| {
+                a.grips()
+                    .iter()
+                    .map(move |g| GraspSpec {
+                        robot,
+                        frame: g.frame(),
+                        grip_in_object: *g.grip_in_object(),
+                    })
+                    .collect::<Vec<_>>()
             })
+            .map(|g| builder.grasp(g))
             .collect();
         let mut world = builder.build()?;
         for (arm, &h) in plan.arms().iter().zip(&world_robots) {
@@ -447,6 +572,7 @@ impl<'c> Runner<'c> {
             dt,
             stride: 1,
             robots: spec.arms().iter().map(|a| a.name().to_string()).collect(),
+            grips,
             joint_names: spec
                 .arms()
                 .iter()
@@ -464,7 +590,7 @@ impl<'c> Runner<'c> {
                 .iter()
                 .map(|a| ArmSeries::with_capacity(a.dof(), reserved))
                 .collect(),
-            grasps: Vec::with_capacity(reserved * l),
+            grasps: Vec::with_capacity(reserved * n_grips),
             contacts: Vec::new(),
             wall_time: 0.0,
             plan_time,
@@ -476,10 +602,7 @@ impl<'c> Runner<'c> {
             t0,
             plan,
             cell,
-            problem,
-            scratch: Vec::new(),
-            solver: LoadSolver::with_method(spec.method(), &SolverSettings::default()),
-            bridge: LoadSolver::with_method(LoadMethod::PseudoInverse, &SolverSettings::default()),
+            engine,
             dist,
             projectors,
             world,
@@ -494,7 +617,7 @@ impl<'c> Runner<'c> {
             tau_cmd: zeros(),
             kp: zeros(),
             kd: zeros(),
-            measured: vec![Vector6::zeros(); l],
+            measured: vec![Vector6::zeros(); n_grips],
             loop_time: 0.0,
             prev_q: zeros(),
             prev_qd: zeros(),
@@ -609,20 +732,19 @@ impl<'c> Runner<'c> {
                     .collect();
                 &on_heap
             };
-            self.cell.update_problem(
-                &mut self.problem,
-                &mut self.scratch,
+            self.engine.update(
+                &mut self.cell,
                 object_state(spec.object(), &s_mid),
                 &s_mid.position,
                 &g,
                 slice,
             )?;
         }
-        distribute(&mut self.solver, &self.problem, &mut self.dist)?;
+        self.engine.distribute(false, &mut self.dist)?;
         let mut infeasible = false;
         if let Some(reason) = self.dist.infeasible.take() {
-            let stop = |reason: Infeasibility| {
-                let mut text = reason.describe(&self.cell).to_string();
+            let stop = |reason: CoupledInfeasibility, engine: &Engine| {
+                let mut text = engine.describe(&reason, &self.cell);
                 if spec.torque_margin() > 0.0 {
                     text.push_str(&format!(
                         " [the plan's bounds are {:.0} % of each actuator limit: the rest is left \
@@ -639,14 +761,14 @@ impl<'c> Runner<'c> {
             };
             match spec.on_infeasible() {
                 OnInfeasible::Stop => {
-                    self.status = Some(stop(reason));
+                    self.status = Some(stop(reason, &self.engine));
                     return Ok(());
                 }
                 OnInfeasible::PseudoInverse => {
                     infeasible = true;
-                    distribute(&mut self.bridge, &self.problem, &mut self.dist)?;
+                    self.engine.distribute(true, &mut self.dist)?;
                     if let Some(reason) = self.dist.infeasible.take() {
-                        self.status = Some(stop(reason));
+                        self.status = Some(stop(reason, &self.engine));
                         return Ok(());
                     }
                 }
@@ -735,21 +857,20 @@ impl<'c> Runner<'c> {
                 qdd: &self.mid_qdd[i],
             })
             .collect();
-        self.cell.update_problem(
-            &mut self.problem,
-            &mut self.scratch,
+        self.engine.update(
+            &mut self.cell,
             object_state(spec.object(), &s0),
             &s0.position,
             &g,
             &states,
         )?;
         drop(states);
-        distribute(&mut self.solver, &self.problem, &mut self.dist)?;
+        self.engine.distribute(false, &mut self.dist)?;
         if self.dist.infeasible.take().is_some() {
             if spec.on_infeasible() == OnInfeasible::Stop {
                 return Ok(());
             }
-            distribute(&mut self.bridge, &self.problem, &mut self.dist)?;
+            self.engine.distribute(true, &mut self.dist)?;
             if self.dist.infeasible.take().is_some() {
                 return Ok(());
             }
@@ -780,11 +901,15 @@ impl<'c> Runner<'c> {
     fn estimate_grip_wrenches_from_dynamics(&mut self) {
         let (dt, g) = (self.spec.dt(), *self.spec.gravity());
         let records = &mut self.records;
-        let l = records.robots.len();
+        let l = records.num_grasps();
+        let mut first_grip = 0;
         for (i, arm) in self.spec.arms().iter().enumerate() {
             let n = arm.dof();
             let mut estimator = loadshare_world::ArmDynamicsEstimator::new(arm.model());
             let series = &records.arms[i];
+            let frames: Vec<_> = arm.grips().iter().map(|g| g.frame()).collect();
+            let m = frames.len();
+            let mut wrenches = vec![Vector6::zeros(); m];
             for k in 0..records.ticks.len() {
                 let (q_prev, qd_prev) = if k == 0 {
                     (&self.prev_q[i][..], &self.prev_qd[i][..])
@@ -800,13 +925,28 @@ impl<'c> Runner<'c> {
                     qd: &series.qd[k * n..(k + 1) * n],
                     tau_applied: &series.tau[k * n..(k + 1) * n],
                 };
-                let w = estimator
-                    .estimate(arm.model(), arm.grip_frame(), arm.base(), &g, dt, &step)
-                    .ok()
-                    .flatten()
-                    .unwrap_or_else(|| Vector6::from_element(f64::NAN));
-                records.grasps[k * l + i].measured_dynamics = w;
+                let solved = if m == 1 {
+                    match estimator.estimate(arm.model(), frames[0], arm.base(), &g, dt, &step) {
+                        Ok(Some(w)) => {
+                            wrenches[0] = w;
+                            true
+                        }
+                        _ => false,
+                    }
+                } else {
+                    estimator
+                        .estimate_grips(arm.model(), &frames, arm.base(), &g, dt, &step, &mut wrenches)
+                        .unwrap_or(false)
+                };
+                for (c, w) in wrenches.iter().enumerate() {
+                    records.grasps[k * l + first_grip + c].measured_dynamics = if solved {
+                        *w
+                    } else {
+                        Vector6::from_element(f64::NAN)
+                    };
+                }
             }
+            first_grip += m;
             if let Some(k) = records.len().checked_sub(1) {
                 self.prev_q[i].copy_from_slice(series.row(&series.q, k));
                 self.prev_qd[i].copy_from_slice(series.row(&series.qd, k));

@@ -611,3 +611,194 @@ fn a_streaming_run_records_what_the_in_memory_run_records() {
         s_whole.feedback_share
     );
 }
+
+/// `torso_two_arm_carry` (issue #15), measured: 6.43 µm, 236 µrad, 0.103 %, 5.4e-4 (the
+/// orientation error is 14× the two-robot cell's: the 13-joint chain turns on its waist, which
+/// carries both arms' 50 kg at the same servo gains).
+const TORSO_MEASURED: Measured = Measured {
+    position: 6.426e-6,
+    orientation: 2.365e-4,
+    grip: 1.029e-3,
+    feedback: 5.432e-4,
+};
+
+/// Issue #15: one robot with two grips (two UR5-class arms on one waist) carries the box
+/// through the closed loop, with the coupled distribution, as the other shipped scenarios do:
+/// tracking, grip wrench error (each grip's grasp joint against the plan) and feedback share.
+#[test]
+fn one_robot_with_two_grips_carries_the_box() {
+    let config = scenario("torso_two_arm_carry");
+    assert_eq!(config.arms().len(), 1);
+    assert_eq!(config.arms()[0].grips().len(), 2);
+    let s = assert_validated(&config, &TORSO_MEASURED);
+    // Both grips are recorded, named, and each carries half the box at rest (symmetric cell).
+    let out = run(&config.clone().with_max_ticks(1), |_, _| {}).unwrap();
+    let names: Vec<&str> = out.records.grips.iter().map(|g| g.name.as_str()).collect();
+    assert_eq!(names, ["left", "right"]);
+    for k in 0..2 {
+        let a = out.records.grasp(0, k).alpha;
+        // The symmetric static split, to the solver's precision (1e-9: the planned
+        // configurations are mirror images only to the IK tolerance, 1e-10).
+        assert!((a - 0.5).abs() < 1e-9, "grip {k}: α = {a}");
+    }
+    assert!(s.first_tick_grip_wrench_error_rel < 0.01);
+}
+
+/// The solver's object state of a trajectory sample (as the run builds it).
+fn object_state_of(spec: &CellSpec, s: &loadshare::plan::ObjectSample) -> loadshare::solver::ObjectState {
+    let o = spec.object();
+    loadshare::solver::ObjectState {
+        mass: o.mass(),
+        inertia: s.rotation * o.inertia() * s.rotation.transpose(),
+        acceleration: s.acceleration,
+        angular_velocity: s.angular_velocity,
+        angular_acceleration: s.angular_acceleration,
+    }
+}
+
+/// Issue #15: with the shared joint (the waist) locked, no joint carries both grips, and the
+/// coupled distribution of the one robot is the separable one of Choi–Lee's reduction (each
+/// grip a robot): the same shares to 1e-12, and the robot's torque the sum of the two
+/// separable ones (each holds the shared bias `u` once).
+#[test]
+fn coupled_is_separable_when_the_shared_joints_are_locked() {
+    use loadshare::cell::{CooperativeCell, JointState};
+    use loadshare::solver::{
+        CoupledOutcome, CoupledSolver, LoadMethod, LoadOutcome, LoadProblem, LoadSolver,
+        RobotTerms, SolverSettings,
+    };
+    let spec = scenario_edited(
+        "torso_two_arm_carry",
+        &[
+            ("effort_scale = 1.0", "effort_scale = 1.0\nlock = { waist = 0.0 }"),
+            ("q_seed = [0.0, 0.0, -1.2", "q_seed = [0.0, -1.2"),
+        ],
+    );
+    assert_eq!(spec.arms()[0].dof(), 12);
+    let plan = loadshare::plan::Plan::new(&spec).unwrap();
+    let mut cell = CooperativeCell::new(&spec);
+    let g = *spec.gravity();
+    let settings = SolverSettings::default();
+    let mut coupled = CoupledSolver::with_method(LoadMethod::Exact, &settings);
+    let mut separable = LoadSolver::with_method(LoadMethod::Exact, &settings);
+    let mut compared = 0;
+    for k in (0..=plan.ticks()).step_by(100) {
+        let s = plan.sample(k);
+        let arm = plan.arm(0);
+        let state = [JointState {
+            q: arm.q(k),
+            qd: arm.qd(k),
+            qdd: arm.qdd(k),
+        }];
+        let obj = object_state_of(&spec, s);
+        let cp = cell
+            .coupled_problem(obj.clone(), &s.position, &g, &state)
+            .unwrap();
+        assert!(!cp.is_separable(), "one robot with two grips");
+        let robot = &cp.robots()[0];
+        let terms: Vec<RobotTerms> = robot
+            .grips
+            .iter()
+            .map(|grip| RobotTerms {
+                jacobian: grip.jacobian.clone(),
+                offset: grip.offset,
+                bias: robot.bias.clone(),
+                tau_min: robot.tau_min.clone(),
+                tau_max: robot.tau_max.clone(),
+                weights: robot.weights.clone(),
+            })
+            .collect();
+        let sp = LoadProblem::new(obj, g, terms).unwrap();
+        let CoupledOutcome::Optimal(c) = coupled.solve(&cp).unwrap() else {
+            panic!("tick {k}: coupled infeasible");
+        };
+        let c = c.clone();
+        let LoadOutcome::Optimal(d) = separable.solve(&sp).unwrap() else {
+            panic!("tick {k}: separable infeasible");
+        };
+        for i in 0..2 {
+            assert!(
+                (c.alpha[i] - d.alpha[i]).abs() <= 1e-12,
+                "tick {k} grip {i}: α {} vs {}",
+                c.alpha[i],
+                d.alpha[i]
+            );
+        }
+        let sum = &d.torques[0] + &d.torques[1] - &robot.bias;
+        let scale = sum.amax().max(1.0);
+        // Torques are affine in α with O(100 N·m) terms: 1e-12 in α is ~1e-10 N·m.
+        assert!(
+            (&c.torques[0] - &sum).amax() <= 1e-9 * scale,
+            "tick {k}: torques {} vs {}",
+            c.torques[0],
+            sum
+        );
+        compared += 1;
+    }
+    assert!(compared >= 20);
+}
+
+/// Issue #15: the coupled distribution's torques of the one robot are its inverse dynamics with
+/// both grips' wrenches applied, computed independently by the external-wrench RNEA of the
+/// model: `τ = u + J_leftᵀ F_left + J_rightᵀ F_right`; the waist's torque is the one both
+/// grips load.
+#[test]
+fn the_torso_torque_is_the_inverse_dynamics_with_both_grip_wrenches() {
+    use loadshare::cell::{CooperativeCell, JointState};
+    use loadshare::dynamics::{Data, ExternalWrench, rnea};
+    use loadshare::solver::{CoupledOutcome, CoupledSolver, LoadMethod, SolverSettings};
+    let spec = scenario("torso_two_arm_carry");
+    let arm = &spec.arms()[0];
+    let plan = loadshare::plan::Plan::new(&spec).unwrap();
+    let mut cell = CooperativeCell::new(&spec);
+    let mut solver = CoupledSolver::with_method(LoadMethod::Exact, &SolverSettings::default());
+    let mut data = Data::new(arm.model());
+    let g = *spec.gravity();
+    let g_base = arm.base().rotation.transpose() * g;
+    let mut waist_loaded = false;
+    for k in [0, 400, 800, 1200, 2000] {
+        let s = plan.sample(k);
+        let p = plan.arm(0);
+        let state = [JointState {
+            q: p.q(k),
+            qd: p.qd(k),
+            qdd: p.qdd(k),
+        }];
+        let cp = cell
+            .coupled_problem(object_state_of(&spec, s), &s.position, &g, &state)
+            .unwrap();
+        let CoupledOutcome::Optimal(d) = solver.solve(&cp).unwrap() else {
+            panic!("tick {k}: infeasible");
+        };
+        let rt = arm.base().rotation.transpose();
+        let external: Vec<ExternalWrench> = arm
+            .grips()
+            .iter()
+            .zip(&d.grip_wrenches)
+            .map(|(grip, w)| {
+                let f = rt * w.fixed_rows::<3>(0);
+                let m = rt * w.fixed_rows::<3>(3);
+                ExternalWrench {
+                    frame: grip.frame(),
+                    wrench: nalgebra::Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z),
+                }
+            })
+            .collect();
+        let tau = rnea(arm.model(), &mut data, p.q(k), p.qd(k), p.qdd(k), &g_base, &external)
+            .unwrap()
+            .clone();
+        let scale = tau.amax().max(1.0);
+        // Two algorithms (RNEA's backward pass vs u + Jᵀ F) on the same numbers: 1e-12
+        // relative is far above their rounding (~1e-15) and far below any modelling error.
+        assert!(
+            (&tau - &d.torques[0]).amax() <= 1e-12 * scale,
+            "tick {k}: rnea {tau} vs distribution {}",
+            d.torques[0]
+        );
+        // Without the grips' wrenches the waist holds only its own dynamics: the grips load it.
+        let alone = rnea(arm.model(), &mut data, p.q(k), p.qd(k), p.qdd(k), &g_base, &[])
+            .unwrap()[0];
+        waist_loaded |= (tau[0] - alone).abs() > 1e-3;
+    }
+    assert!(waist_loaded, "the grip wrenches never changed the waist torque");
+}

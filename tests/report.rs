@@ -199,18 +199,19 @@ fn every_output_file_is_complete_and_well_formed() {
         );
     }
 
-    // grips.csv: ticks × robots rows.
+    // grips.csv: ticks × grips rows (one grip per robot here, named after it).
     let (header, rows) = csv(&dir.join("grips.csv"));
     assert_eq!(header, GRIP_COLUMNS.join(","));
     assert_eq!(rows.len(), ticks * config.arms().len());
     for (k, r) in rows.iter().enumerate() {
         assert_eq!(r.len(), GRIP_COLUMNS.len(), "grips.csv row {k}");
         assert_eq!(r[1], config.arms()[k % 2].name());
+        assert_eq!(r[2], config.arms()[k % 2].name(), "a robot's only grip");
     }
     // Two equal arms holding a box symmetrically share its weight: α ≈ 1/2 each (the turn
     // makes them differ by a few per cent at most).
     for r in &rows {
-        let alpha = number(&r[2], "alpha");
+        let alpha = number(&r[3], "alpha");
         assert!((alpha - 0.5).abs() < 0.1, "α = {alpha}");
     }
 

@@ -235,9 +235,9 @@
       });
       if (nFrames > 0) {
         var G = D.grips[k];
-        D.robots.forEach(function (r, i) {
+        D.gripRobots.forEach(function (ri, i) {
           var p = [G[6 * i], G[6 * i + 1], G[6 * i + 2]], f = [G[6 * i + 3], G[6 * i + 4], G[6 * i + 5]];
-          arrow(cam, p, add(p, mul(f, D.forceScale)), rgb(r.color, 0.6));
+          arrow(cam, p, add(p, mul(f, D.forceScale)), rgb(D.robots[ri].color, 0.6));
         });
       }
       ctx.fillStyle = '#222';

@@ -134,8 +134,11 @@ struct RobotSection {
     urdf: Spanned<String>,
     #[serde(default)]
     base: Option<Spanned<PoseSection>>,
-    grip_frame: Spanned<String>,
-    grip: Spanned<PoseSection>,
+    /// The robot's only grip: its frame and pose (or `[[robot.grip]]` tables, not both).
+    grip_frame: Option<Spanned<String>>,
+    /// A robot with one grip: its pose (an inline table); with several, `[[robot.grip]]`
+    /// tables ([`GripSection`]).
+    grip: Option<Spanned<GripKeys>>,
     q_seed: Option<Spanned<Vec<f64>>>,
     lock: Option<Spanned<BTreeMap<String, f64>>>,
     weights: Option<Spanned<Vec<f64>>>,
@@ -145,6 +148,25 @@ struct RobotSection {
     /// This robot's package directories, searched before the scenario's.
     #[serde(default)]
     package_dirs: Option<Spanned<Vec<String>>>,
+}
+
+/// `grip`: the pose of a robot's only grip, or the array of its grips.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum GripKeys {
+    One(PoseSection),
+    Several(Vec<GripSection>),
+}
+
+/// One `[[robot.grip]]` table: a named grip frame and its pose on the object. (Inside the
+/// untagged `grip`, toml cannot keep spans: an error in a grip table is placed at the
+/// robot's first `grip` line and names the grip.)
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GripSection {
+    name: String,
+    frame: String,
+    pose: PoseSection,
 }
 
 #[derive(Deserialize)]
@@ -271,6 +293,11 @@ pub fn load_str(text: &str, file: &str, urdfs: &UrdfSource) -> Result<CellSpec, 
 fn plain_message(message: &str) -> String {
     if message.contains("untagged enum GainSection") {
         return "expected a number or an array of numbers (one per joint)".into();
+    }
+    if message.contains("untagged enum GripKeys") {
+        return "expected the grip's pose, a table like { xyz = [x, y, z], rpy = [r, p, y] }, \
+                or [[robot.grip]] tables, each with `name`, `frame` and `pose`"
+            .into();
     }
     let mut out = message.to_string();
     while let Some(i) = out.find("struct ") {
@@ -522,8 +549,13 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         let r = r.get_ref();
         spans.put(key("name"), r.name.span());
         spans.put(key("urdf"), r.urdf.span());
-        spans.put(key("grip_frame"), r.grip_frame.span());
-        spans.put(key("grip"), r.grip.span());
+        if let Some(f) = &r.grip_frame {
+            spans.put(key("grip_frame"), f.span());
+        }
+        if let Some(g) = &r.grip {
+            spans.put(key("grip"), g.span());
+
+        }
         let name = r.name.get_ref().trim();
         if name.is_empty() {
             return ctx.err(key("name"), r.name.span(), "must not be empty");
@@ -541,12 +573,53 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         let mut package_dirs = dirs_of(&r.package_dirs);
         package_dirs.extend(dirs_of(&s.package_dirs));
         let (model, path) = load_model(ctx, &key("urdf"), &r.urdf, urdfs, package_dirs)?;
-        let mut a = ArmBuilder::new(
-            name,
-            model,
-            r.grip_frame.get_ref().clone(),
-            pose(r.grip.get_ref()),
-        );
+        let robot_span = s.robots.get_ref()[i].span();
+        let mut a = match (&r.grip_frame, &r.grip) {
+            (Some(frame), Some(g)) => match g.get_ref() {
+                GripKeys::One(p) => ArmBuilder::new(name, model, frame.get_ref().clone(), pose(p)),
+                GripKeys::Several(_) => {
+                    return ctx.err(
+                        key("grip_frame"),
+                        frame.span(),
+                        "a robot with [[robot.grip]] tables names each grip's frame in its \
+                         table, not in `grip_frame`",
+                    );
+                }
+            },
+            (None, Some(g)) => match g.get_ref() {
+                GripKeys::Several(grips) => ArmBuilder::with_grips(
+                    name,
+                    model,
+                    grips
+                        .iter()
+                        .map(|gs| (gs.name.clone(), gs.frame.clone(), pose(&gs.pose)))
+                        .collect(),
+                ),
+                GripKeys::One(_) => {
+                    return ctx.err(
+                        key("grip_frame"),
+                        g.span(),
+                        "missing: the frame that `grip` places (or [[robot.grip]] tables)",
+                    );
+                }
+            },
+            (Some(frame), None) => {
+                return ctx.err(
+                    key("grip"),
+                    frame.span(),
+                    "missing: the grip frame's pose on the object, a table like \
+                     { xyz = [x, y, z], rpy = [r, p, y] }",
+                );
+            }
+            (None, None) => {
+                return ctx.err(
+                    key("grip"),
+                    robot_span,
+                    "missing: `grip_frame` and `grip` (the grip frame and its pose on the \
+                     object), or [[robot.grip]] tables for a robot with several grips",
+                );
+            }
+        };
         if let Some(p) = path {
             a = a.urdf(p);
         }

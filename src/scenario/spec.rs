@@ -8,7 +8,8 @@
 //! * every per-joint vector (IK seed, weights, torque bounds, gains) has one entry per joint of
 //!   the arm's model (locked joints removed), and the model has at least one joint;
 //! * the base and grip placements are rigid transforms (to [`RIGID_TOLERANCE`]);
-//! * the grip frame exists in the model ([`ArmSpec::grip_frame`] is its resolved index);
+//! * every grip's frame exists in the model ([`GripSpec::frame`] is its resolved index); a
+//!   robot has at least one grip, and its grips have distinct names and distinct frames;
 //! * robot names are unique and not empty;
 //! * the waypoints are strictly increasing in time, with rigid rotations;
 //! * the run has between 1 and [`MAX_TICKS`] ticks.
@@ -368,6 +369,40 @@ pub enum Gain {
     PerJoint(Vec<f64>),
 }
 
+/// One grip of a robot on the object, validated: a frame of the robot's model held at a fixed
+/// pose on the object (a rigid grasp). A robot with one grip is Choi–Lee's robot i; a dual-arm
+/// robot described by one URDF has one grip per arm, sharing the torso joints (issue #15).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GripSpec {
+    name: String,
+    frame: FrameId,
+    frame_name: String,
+    grip_in_object: Placement,
+}
+
+impl GripSpec {
+    /// The grip's name: the robot's for a robot's only grip (`grip_frame` / `grip` keys), the
+    /// `name` of its `[[robot.grip]]` table otherwise. Names every error, row and plot.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The grip frame (resolved in the robot's model).
+    pub fn frame(&self) -> FrameId {
+        self.frame
+    }
+
+    /// Name of the grip frame.
+    pub fn frame_name(&self) -> &str {
+        &self.frame_name
+    }
+
+    /// The grip frame's pose in the object frame (*object ← grip*).
+    pub fn grip_in_object(&self) -> &Placement {
+        &self.grip_in_object
+    }
+}
+
 /// One arm, validated ([`ArmBuilder::build`] through [`CellBuilder::build`]): every field
 /// sized to the model and in range (module docs).
 #[derive(Clone, Debug)]
@@ -377,8 +412,7 @@ pub struct ArmSpec {
     urdf: Option<PathBuf>,
     locked: Vec<(String, f64)>,
     base: Placement,
-    grip_frame: FrameId,
-    grip_in_object: Placement,
+    grips: Vec<GripSpec>,
     seed: Vec<f64>,
     weights: Vec<f64>,
     tau_min: Vec<f64>,
@@ -418,19 +452,26 @@ impl ArmSpec {
         &self.base
     }
 
-    /// The grip frame (resolved in `model()`).
+    /// The robot's grips, at least one, in the order given.
+    pub fn grips(&self) -> &[GripSpec] {
+        &self.grips
+    }
+
+    /// The grip frame of the robot's first grip (resolved in `model()`): the grip of a robot
+    /// with one grip, which every stage of the closed loop takes today (a robot with several
+    /// is planned, [`crate::plan::MultiGripPlanner`], and refused by the run).
     pub fn grip_frame(&self) -> FrameId {
-        self.grip_frame
+        self.grips[0].frame
     }
 
-    /// Name of the grip frame.
+    /// Name of the first grip's frame.
     pub fn grip_frame_name(&self) -> &str {
-        &self.model.frames[self.grip_frame.index()].name
+        &self.grips[0].frame_name
     }
 
-    /// The grip frame's pose in the object frame (*object ← grip*).
+    /// The first grip frame's pose in the object frame (*object ← grip*).
     pub fn grip_in_object(&self) -> &Placement {
-        &self.grip_in_object
+        &self.grips[0].grip_in_object
     }
 
     /// The IK seed at t = 0 (picks the elbow branch): given, or each joint's range midpoint
@@ -476,8 +517,8 @@ pub struct ArmBuilder {
     urdf: Option<PathBuf>,
     lock: Vec<(String, f64)>,
     base: Placement,
-    grip_frame: String,
-    grip_in_object: Placement,
+    /// `(name, frame, object ← grip)`; the first is named after the robot unless given.
+    grips: Vec<(Option<String>, String, Placement)>,
     seed: Option<Vec<f64>>,
     weights: Option<Vec<f64>>,
     effort_scale: Option<f64>,
@@ -502,8 +543,7 @@ impl ArmBuilder {
             urdf: None,
             lock: Vec::new(),
             base: Placement::identity(),
-            grip_frame: grip_frame.into(),
-            grip_in_object,
+            grips: vec![(None, grip_frame.into(), grip_in_object)],
             seed: None,
             weights: None,
             effort_scale: None,
@@ -517,6 +557,22 @@ impl ArmBuilder {
     pub fn urdf(mut self, path: impl Into<PathBuf>) -> Self {
         self.urdf = Some(path.into());
         self
+    }
+
+    /// Robot `name` with several grips, each `(grip name, frame, object ← grip)`: one URDF
+    /// carrying several arms (a dual-arm robot whose torso joints both arms load). At least
+    /// one grip ([`ArmBuilder::build`] says so otherwise).
+    pub fn with_grips(
+        name: impl Into<String>,
+        model: impl Into<Arc<Model>>,
+        grips: Vec<(String, String, Placement)>,
+    ) -> Self {
+        let mut b = Self::new(name, model, String::new(), Placement::identity());
+        b.grips = grips
+            .into_iter()
+            .map(|(n, f, p)| (Some(n), f, p))
+            .collect();
+        b
     }
 
     /// Freezes joint `joint` at `value` (rad, m): it leaves the model.
@@ -650,14 +706,68 @@ impl ArmBuilder {
         if n == 0 {
             return err(key("urdf"), format!("`{}` has no moving joint", model.name));
         }
-        let Some(grip_frame) = model.frame_id(&self.grip_frame) else {
-            return err(
-                key("grip_frame"),
-                format!("no frame `{}` in `{}`", self.grip_frame, model.name),
-            );
-        };
         rigid(&key("base"), &self.base)?;
-        rigid(&key("grip"), &self.grip_in_object)?;
+        // A robot's only grip is its `grip_frame` / `grip` keys; several are `grip[k]` tables.
+        let single = self.grips.len() == 1 && self.grips[0].0.is_none();
+        if self.grips.is_empty() {
+            return err(key("grip"), "a robot needs at least one grip");
+        }
+        let mut grips: Vec<GripSpec> = Vec::with_capacity(self.grips.len());
+        for (k, (grip_name, frame, pose)) in self.grips.iter().enumerate() {
+            let (frame_key, pose_key) = if single {
+                (key("grip_frame"), key("grip"))
+            } else {
+                (key(&format!("grip[{k}].frame")), key(&format!("grip[{k}].pose")))
+            };
+            let grip_name = match grip_name {
+                None => name.clone(),
+                Some(n) => {
+                    let n = n.trim().to_string();
+                    let name_key = key(&format!("grip[{k}].name"));
+                    if n.is_empty()
+                        || n.chars().count() > MAX_NAME_CHARS
+                        || n.chars().any(char::is_control)
+                    {
+                        return err(
+                            name_key,
+                            format!(
+                                "a grip name must be 1 to {MAX_NAME_CHARS} characters with no \
+                                 control character (it names rows and plots)"
+                            ),
+                        );
+                    }
+                    if grips.iter().any(|g| g.name == n) {
+                        return err(name_key, format!("grip `{n}` is named twice"));
+                    }
+                    n
+                }
+            };
+            let Some(id) = model.frame_id(frame) else {
+                return err(
+                    frame_key,
+                    format!(
+                        "grip `{grip_name}`: no frame `{frame}` in `{}`",
+                        model.name
+                    ),
+                );
+            };
+            if let Some(other) = grips.iter().find(|g| g.frame == id) {
+                return err(
+                    frame_key,
+                    format!(
+                        "grip `{grip_name}`: frame `{frame}` is already grip `{}`'s",
+                        other.name
+                    ),
+                );
+            }
+            rigid(&pose_key, pose)?;
+            grips.push(GripSpec {
+                name: grip_name,
+                frame: id,
+                frame_name: frame.clone(),
+                grip_in_object: *pose,
+            });
+        }
         let sized = |k: &str, v: &[f64]| {
             if v.len() == n {
                 Ok(())
@@ -756,8 +866,7 @@ impl ArmBuilder {
             urdf: self.urdf,
             locked,
             base: self.base,
-            grip_frame,
-            grip_in_object: self.grip_in_object,
+            grips,
             seed,
             weights,
             tau_min,

@@ -109,4 +109,65 @@ impl ArmDynamicsEstimator {
         let fm = rb * f.fixed_rows::<3>(3);
         Ok(Some(Vector6::new(fl.x, fl.y, fl.z, fm.x, fm.y, fm.z)))
     }
+
+    /// The grip wrenches of several grips of one robot (a dual-arm robot in one URDF, whose
+    /// torso joints every grip loads) over one step: the same equation with the grips' Jacobians
+    /// stacked, `[J_1ᵀ … J_mᵀ] [F_1; …; F_m] = b`, solved as `(J Jᵀ) F = J b` (`J` the 6m × n
+    /// stack), into `out` (one wrench per frame, world axes). `false` where `J Jᵀ` is singular
+    /// (fewer joints than 6m, or a singular configuration: the torques do not determine the
+    /// wrenches). One frame is [`ArmDynamicsEstimator::estimate`] itself. Allocates (off the
+    /// control loop).
+    #[allow(clippy::too_many_arguments)]
+    pub fn estimate_grips(
+        &mut self,
+        model: &Model,
+        frames: &[FrameId],
+        world_from_base: &Placement,
+        gravity: &Vector3<f64>,
+        dt: f64,
+        step: &ArmStep<'_>,
+        out: &mut [Vector6<f64>],
+    ) -> Result<bool, DimensionError> {
+        if let ([frame], [one]) = (frames, &mut *out) {
+            return Ok(
+                match self.estimate(model, *frame, world_from_base, gravity, dt, step)? {
+                    Some(w) => {
+                        *one = w;
+                        true
+                    }
+                    None => false,
+                },
+            );
+        }
+        if frames.is_empty() {
+            return Ok(false);
+        }
+        // `rhs` = b: `estimate` computes it first (its own single-grip answer is not used).
+        let _ = self.estimate(model, frames[0], world_from_base, gravity, dt, step)?;
+        let (m, n) = (frames.len(), model.nv());
+        let mut j = nalgebra::DMatrix::zeros(6 * m, n);
+        for (k, &frame) in frames.iter().enumerate() {
+            let jk = frame_jacobian(
+                model,
+                &mut self.data,
+                step.q_prev,
+                frame,
+                None,
+                ReferenceFrame::LocalWorldAligned,
+            )?;
+            j.view_mut((6 * k, 0), (6, n)).copy_from(jk);
+        }
+        let jjt = &j * j.transpose();
+        let jb = &j * &self.rhs;
+        let Some(f) = jjt.lu().solve(&jb) else {
+            return Ok(false);
+        };
+        let rb = world_from_base.rotation;
+        for (k, w) in out.iter_mut().enumerate().take(m) {
+            let fl = rb * f.fixed_rows::<3>(6 * k);
+            let fm = rb * f.fixed_rows::<3>(6 * k + 3);
+            *w = Vector6::new(fl.x, fl.y, fl.z, fm.x, fm.y, fm.z);
+        }
+        Ok(f.iter().all(|x| x.is_finite()))
+    }
 }
