@@ -360,27 +360,26 @@ fn coupled_exact_matches_clarabel_on_shared_torso_instances() {
                 }
                 assert_eq!(kkt_failure(&p, &a), None, "seed {seed}");
                 // Clarabel stops at gap and feasibility 1e-10 (ClarabelSettings::default): its
-                // cost is within ~1e-10 relative of the optimum, and may undercut it only by
-                // using its 1e-10 infeasibility. 1e-7 relative leaves margin for the α-level
-                // residual of its scaling.
+                // cost is within ~1e-10 relative of the optimum and may undercut it only through
+                // its 1e-10 row infeasibility (measured over these 300 instances: at most 1.7e-11
+                // relative either way). 1e-9 relative: margin 50×.
                 assert!(
-                    rel(a.cost, b.cost) <= 1e-7,
+                    rel(a.cost, b.cost) <= 1e-9,
                     "seed {seed}: {} vs {}",
                     a.cost,
                     b.cost
                 );
                 assert!(
-                    a.cost <= b.cost + 1e-8 * b.cost.abs().max(1.0),
+                    a.cost <= b.cost + 1e-9 * b.cost.abs().max(1.0),
                     "seed {seed}"
                 );
-                // α: the cost is ≥ λ_min(H)/2 ‖Δα‖² above the optimum along feasible
-                // directions, so a 1e-10 gap gives ‖Δα‖ ~ 1e-5 / sqrt(λ_min) at worst; where H is
-                // well conditioned it is far closer. 1e-4 is the bound that holds over these
-                // instances with λ_min ≳ 1e-2 (semidefinite directions are excluded: the torso
-                // instances' H is definite, every grip loads a joint of its own).
+                // α: Clarabel's iterate sits within its 1e-10 feasibility of the active rows and
+                // its gap bounds the distance along the face: ‖Δα‖ ≲ sqrt(2·gap/λ_min(H)) with
+                // λ_min(H) ≳ 1e-2 here (every grip loads joints of its own, so H is definite);
+                // measured at most 3e-9. 1e-7: margin 30×.
                 for k in 0..p.num_grips() {
                     assert!(
-                        (a.alpha[k] - b.alpha[k]).abs() <= 1e-4,
+                        (a.alpha[k] - b.alpha[k]).abs() <= 1e-7,
                         "seed {seed}: {:?} vs {:?}",
                         a.alpha,
                         b.alpha
@@ -763,6 +762,7 @@ fn random_infeasible_certificates_name_loaded_joints() {
 /// columns of M_r). The exact solver reaches Clarabel's cost and satisfies KKT.
 #[test]
 fn semidefinite_hessians_are_solved_exactly() {
+    let mut compared = 0;
     for seed in 0..40 {
         let mut rng = StdRng::seed_from_u64(seed);
         let f = random_wrench(&mut rng);
@@ -771,6 +771,16 @@ fn semidefinite_hessians_are_solved_exactly() {
             r.grips[1].jacobian.fill(0.0);
         } else {
             r.grips[1] = r.grips[0].clone();
+        }
+        // Bounds around the torques at the shares (0.4, 0.3) of the modified grips (the other
+        // robot, unbounded, takes the rest), widths up to half the joint's load.
+        let va = torque_map(&r.grips[0].jacobian, &r.grips[0].offset) * f;
+        let vb = torque_map(&r.grips[1].jacobian, &r.grips[1].offset) * f;
+        for j in 0..r.dof() {
+            let centre = r.bias[j] + 0.4 * va[j] + 0.3 * vb[j];
+            let width = 0.5 * (va[j].abs() + vb[j].abs());
+            r.tau_max[j] = centre + width * rng.random_range(0.0..1.0);
+            r.tau_min[j] = centre - width * rng.random_range(0.0..1.0);
         }
         let single = random_problem(seed + 77, 1);
         let mut other: MultiGripRobot = single.robots()[0].clone().into();
@@ -797,11 +807,35 @@ fn semidefinite_hessians_are_solved_exactly() {
                     a.cost,
                     b.cost
                 );
+                compared += 1;
             }
             (None, None) => {}
             (a, b) => panic!("seed {seed}: {a:?} vs {b:?}"),
         }
     }
+    assert!(compared > 20, "only {compared} feasible");
+    // F = 0: H = 0 and c = 0, every feasible α is optimal, the cost is Σ uᵀQu whatever α.
+    let p = random_coupled(5);
+    let mut robots = p.robots().to_vec();
+    for r in &mut robots {
+        r.tau_min.fill(f64::NEG_INFINITY);
+        r.tau_max.fill(f64::INFINITY);
+    }
+    let p = CoupledProblem::from_wrench(Vector6::zeros(), robots).unwrap();
+    let d = solver(LoadMethod::Exact)
+        .solve(&p)
+        .unwrap()
+        .optimal()
+        .cloned()
+        .unwrap();
+    let c: f64 = p
+        .robots()
+        .iter()
+        .map(|r| r.bias.dot(&r.weights.component_mul(&r.bias)))
+        .sum();
+    // τ = u exactly (every V_k F is 0): the same sums in another order, a few ulps.
+    assert!(rel(d.cost, c) <= 1e-15, "{} vs {c}", d.cost);
+    assert_eq!(kkt_failure(&p, &d), None);
 }
 
 #[test]
