@@ -498,6 +498,35 @@ enum CoupledBackend {
 
 /// The coupled load-distribution solver (module docs): one [`LoadMethod`], reusable buffers,
 /// and [`Self::solve`].
+///
+/// ```
+/// # use loadshare_solver::*;
+/// # use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+/// // A torso robot: joint 0 (the waist) moves both grips, joint 1 only grip 0, joint 2 only grip 1.
+/// let mut ja = DMatrix::zeros(6, 3);
+/// let mut jb = DMatrix::zeros(6, 3);
+/// (ja[(2, 0)], ja[(2, 1)], jb[(2, 0)], jb[(2, 2)]) = (1.0, 1.0, 0.5, 0.5);
+/// let mut robot = MultiGripRobot::unbounded(
+///     vec![
+///         GripTerms { jacobian: ja, offset: Vector3::new(0.0, 0.3, 0.0) },
+///         GripTerms { jacobian: jb, offset: Vector3::new(0.0, -0.3, 0.0) },
+///     ],
+///     DVector::zeros(3),
+/// );
+/// robot.weights[2] = 4.0; // arm 1's joint is expensive: unbounded, α_0 = 1/3 (waist 13.3)
+/// robot.tau_max[0] = 12.0; // the shared waist's bound couples the two shares
+/// let problem = CoupledProblem::from_wrench(Vector6::new(0.0, 0.0, 20.0, 0.0, 0.0, 0.0),
+///     vec![robot])?;
+/// let mut solver = CoupledSolver::with_method(LoadMethod::Exact, &SolverSettings::default());
+/// match solver.solve(&problem)? {
+///     CoupledOutcome::Optimal(d) => {
+///         // waist torque 20 α_0 + 10 α_1 = 10 + 10 α_0 ≤ 12
+///         assert!((d.alpha[0] - 0.2).abs() < 1e-12);
+///     }
+///     CoupledOutcome::Infeasible(why) => panic!("{why}"),
+/// }
+/// # Ok::<(), SolverError>(())
+/// ```
 pub struct CoupledSolver {
     method: LoadMethod,
     backend: CoupledBackend,

@@ -27,6 +27,15 @@
 //! back-ends behind two small traits, [`ReducedQpSolver`] (after the reduction to the shares α,
 //! eq. 3–18) and [`FullQpSolver`] (the full formulation, eq. 9).
 //!
+//! # Robots with several grips (the coupled distribution, issue #15)
+//! A robot whose grips share joints (a dual-arm torso) is a [`MultiGripRobot`] of
+//! [`GripTerms`] in a [`CoupledProblem`]; [`CoupledSolver`] solves the zero-internal-force QP in
+//! the per-grip shares α (Choi–Lee eq. 12–18 generalised, derivation in the `coupled` module
+//! docs and `docs/coupled_distribution.md`) with the same [`LoadMethod`]s, exactly by a dense
+//! active-set QP, and by today's knapsack when every robot has one grip. It returns a
+//! [`CoupledOutcome`]: a [`CoupledDistribution`] or a [`CoupledInfeasibility`] naming robot,
+//! joint, bound and the grips that load the joint ([`GripNames`]).
+//!
 //! # Grasp and internal forces (Mercorelli)
 //! [`GraspMatrix`], the internal-force projectors ([`InternalForceProjector`],
 //! [`internal_force_report`]), the linearised model's reachable subspaces ([`LinearisedModel`])
