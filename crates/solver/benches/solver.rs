@@ -228,9 +228,18 @@ fn coupled_benches(c: &mut Criterion) {
     let settings = SolverSettings::default();
     let mut g = c.benchmark_group("coupled");
     let mut exact = CoupledSolver::with_method(LoadMethod::Exact, &settings);
+    let d = exact.solve(&coupled).unwrap().optimal().cloned();
+    let d = d.expect("bench instance is feasible");
+    // The instance binds torque bounds (the QP is more than the unconstrained face), one of
+    // them the shared waist's or an arm's.
+    let binding = d
+        .active
+        .iter()
+        .filter(|c| matches!(c.constraint, CoupledConstraint::Torque { .. }));
     assert!(
-        exact.solve(&coupled).unwrap().optimal().is_some(),
-        "bench instance is feasible"
+        binding.count() > 0,
+        "no torque bound active: {:?}",
+        d.active
     );
     g.bench_function("exact_torso", |b| {
         b.iter(|| {

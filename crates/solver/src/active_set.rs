@@ -105,6 +105,8 @@ pub(crate) struct ActiveSet {
     pub(crate) multipliers: Vec<f64>,
     /// Iterations of the last solve.
     pub(crate) iterations: usize,
+    /// |W| after the factorisation of [`Self::try_face`].
+    face_rank: usize,
     y: Vec<f64>,
     r: Vec<f64>,
     z: Vec<f64>,
@@ -396,6 +398,35 @@ impl ActiveSet {
         QpStop::Stalled
     }
 
+    /// After a successful [`Self::try_face`]: true if its face minimiser is already optimal (all
+    /// inequality multipliers non-negative, as in [`Self::solve`]), with the multipliers set, so
+    /// that the common per-tick case (same active set as the previous tick) needs one
+    /// factorisation.
+    pub(crate) fn face_is_optimal(&mut self, qp: &DenseQp) -> bool {
+        let n = qp.n;
+        let k = self.face_rank;
+        if k != self.working.len() {
+            return false;
+        }
+        self.gradient(qp);
+        self.multipliers(n, k);
+        let h_norm = (0..n)
+            .map(|i| (0..n).map(|j| qp.h[i + j * n].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let c_norm = qp.c.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let x_norm = self.x.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let g_inf = self.g.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let scale = g_inf
+            .max(c_norm)
+            .max(h_norm * x_norm)
+            .max(f64::MIN_POSITIVE);
+        self.iterations = 1;
+        self.working
+            .iter()
+            .zip(&self.multipliers)
+            .all(|(&ci, &mu)| qp.equality[ci] || mu >= -MULTIPLIER_TOL * scale)
+    }
+
     /// Warm start: the minimiser on the face of `self.working` (the previous optimum's working
     /// set), if it is a strict face minimiser (no zero-curvature descent) and feasible within
     /// `feas_tol`; on success `self.x` and `self.working` are set for [`Self::solve`].
@@ -429,6 +460,7 @@ impl ActiveSet {
         for (xi, &pi) in self.x.iter_mut().zip(&self.p) {
             *xi += pi;
         }
+        self.face_rank = k;
         (0..m).all(|i| {
             let r = qp.residual(i, &self.x);
             if qp.equality[i] {

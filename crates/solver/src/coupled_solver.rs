@@ -874,7 +874,9 @@ impl CoupledSolver {
             }
         }
         let st = &mut self.state;
-        if st.solve(qp, max_iter) == QpStop::Stalled {
+        if warm && st.face_is_optimal(qp) {
+            // The previous active set is still optimal: done after one factorisation.
+        } else if st.solve(qp, max_iter) == QpStop::Stalled {
             return Err(SolverError::ActiveSetStalled {
                 iterations: st.iterations,
             });
@@ -1030,9 +1032,9 @@ impl CoupledSolver {
     ) -> Result<CoupledOutcome<'_>, SolverError> {
         let l = problem.num_grips();
         let n = 6 * l;
-        // Quadratic data in the variables x = [y_0; …; y_{l−1}], y_k = F_k (Clarabel) or
-        // h_k = R_k F_k (pseudo-inverse): τ_r = u_r + Σ_k T_kᵀ y_k, T_k = J_k or J_k R_k⁻ᵀ... i.e.
-        // the torque map T_kᵀ = J_kᵀ (F_k) or V_k = J_kᵀ R_k⁻¹ (h_k).
+        // Quadratic data in the variables x = [y_0; …; y_{l−1}]: y_k = F_k (Clarabel) or
+        // h_k = R_k F_k (pseudo-inverse), with the torque maps T_k = J_kᵀ (for F_k) or
+        // V_k = J_kᵀ R_k⁻¹ (for h_k): τ_r = u_r + Σ_{k∈r} T_k y_k, P_(ab) = 2 T_bᵀ Q_r T_a.
         let maps: Vec<DMatrix<f64>> = problem
             .grips()
             .iter()
