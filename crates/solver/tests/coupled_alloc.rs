@@ -120,6 +120,9 @@ fn coupled_solve_allocates_nothing_after_warm_up() {
         }
     }
     let (mut optimal, mut infeasible) = (0, 0);
+    // (Buffers of the in-place update below, allocated before counting.)
+    let mut tick = coupled[0].clone();
+    let mut spare = tick.robots()[0].clone();
     let before = alloc_counter::allocations();
     let runs = [
         (&mut coupled_solver, &coupled),
@@ -132,6 +135,22 @@ fn coupled_solve_allocates_nothing_after_warm_up() {
                 CoupledOutcome::Infeasible(_) => infeasible += 1,
             }
         }
+    }
+    // The per-tick update in place: refill the robot's buffers and swap them in with
+    // `set_robot` (validation only; the previous data comes back to be refilled next tick).
+    for p in &coupled {
+        let src = &p.robots()[0];
+        for (g, s) in spare.grips.iter_mut().zip(&src.grips) {
+            g.jacobian.copy_from(&s.jacobian);
+            g.offset = s.offset;
+        }
+        spare.bias.copy_from(&src.bias);
+        spare.tau_min.copy_from(&src.tau_min);
+        spare.tau_max.copy_from(&src.tau_max);
+        spare.weights.copy_from(&src.weights);
+        spare = tick.set_robot(0, spare).unwrap();
+        tick.set_wrench(*p.wrench()).unwrap();
+        coupled_solver.solve(&tick).unwrap();
     }
     let after = alloc_counter::allocations();
     assert!(
