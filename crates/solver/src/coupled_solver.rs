@@ -268,7 +268,7 @@ impl<N: GripNames + ?Sized> fmt::Display for CoupledDescribe<'_, N> {
                 write!(
                     f,
                     "no shares of the load keep every joint within its torque bounds (eq. 13; \
-                     the least largest violation is {} in share units): ",
+                     at best the worst row is missed by {} in share units): ",
                     v4(*violation)
                 )?;
                 for (i, c) in joints.iter().enumerate() {

@@ -982,6 +982,59 @@ fn validation_names_robot_grip_and_field() {
     assert_eq!(*q.wrench(), obj.required_wrench(&g));
 }
 
+/// On one-grip robots the coupled full-formulation methods are today's: the pseudo-inverse gives
+/// the same wrenches as `LoadSolver`'s (the same KKT system in `h`, so to rounding: 1e-9 relative
+/// for a solve of a well-conditioned 6(l+1) system), and Clarabel's full formulation the same
+/// cost (variables F_k instead of h_k, same optimum; 1e-9 relative, as above).
+#[test]
+fn full_methods_on_separable_problems_match_load_solver() {
+    let settings = SolverSettings::default();
+    let mut compared = 0;
+    for seed in 0..40 {
+        let lp = random_problem(seed, 2 + seed as usize % 3);
+        let cp = CoupledProblem::from(&lp);
+        let mut old = LoadSolver::with_method(LoadMethod::PseudoInverse, &settings);
+        let a = old.solve(&lp).unwrap().optimal().cloned().unwrap();
+        let b = solver(LoadMethod::PseudoInverse)
+            .solve(&cp)
+            .unwrap()
+            .optimal()
+            .cloned()
+            .unwrap();
+        assert!(
+            rel(a.cost, b.cost) <= 1e-9,
+            "seed {seed}: {} vs {}",
+            a.cost,
+            b.cost
+        );
+        for (x, y) in a.grip_wrenches.iter().zip(&b.grip_wrenches) {
+            assert!((x - y).amax() <= 1e-9 * (1.0 + x.amax()), "seed {seed}");
+        }
+        assert_eq!(a.violations.len(), b.violations.len(), "seed {seed}");
+        let mut old = LoadSolver::with_method(LoadMethod::ClarabelFull, &settings);
+        let a = old.solve(&lp).unwrap().optimal().cloned();
+        let b = solver(LoadMethod::ClarabelFull)
+            .solve(&cp)
+            .unwrap()
+            .optimal()
+            .cloned();
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                compared += 1;
+                assert!(
+                    rel(a.cost, b.cost) <= 1e-9,
+                    "seed {seed}: {} vs {}",
+                    a.cost,
+                    b.cost
+                );
+            }
+            (None, None) => {}
+            (a, b) => panic!("seed {seed}: {a:?} vs {b:?}"),
+        }
+    }
+    assert!(compared > 10, "only {compared}");
+}
+
 #[test]
 fn conversions_between_load_and_coupled_problems_round_trip() {
     let lp = random_problem(4, 3);
