@@ -1060,3 +1060,49 @@ proptest! {
         }
     }
 }
+
+/// Two multi-grip robots (l = 4), and on every third instance a third grip on the first robot
+/// (moving the waist and arm A's joints but one): exact vs Clarabel, verdict, KKT and cost
+/// (tolerances as in `coupled_exact_matches_clarabel_on_shared_torso_instances`). A 20 000-instance
+/// run of this and of the separable comparison found no mismatch.
+#[test]
+fn several_multi_grip_robots_and_three_grips_match_clarabel() {
+    let mut exact = solver(LoadMethod::Exact);
+    let mut clar = solver(LoadMethod::ClarabelReduced);
+    let (mut feasible, mut infeasible) = (0, 0);
+    for seed in 0..400u64 {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let f = random_wrench(&mut rng);
+        let t = [0.05, 0.2, 0.5, 2.0][rng.random_range(0..4)];
+        let j = [0.0, 0.3, 0.6][rng.random_range(0..3)];
+        let mut r1 = torso_robot(&mut rng, &f, 2, 3, (0.25, 0.25), t, j);
+        let r2 = torso_robot(&mut rng, &f, 3, 1, (0.25, 0.25), t, j);
+        if seed % 3 == 0 {
+            let mut g = r1.grips[0].clone();
+            g.jacobian.column_mut(1).fill(0.0);
+            g.offset.x += 0.1;
+            r1.grips.push(g);
+        }
+        let p = CoupledProblem::from_wrench(f, vec![r1, r2]).unwrap();
+        let a = exact.solve(&p).unwrap().optimal().cloned();
+        let b = clar.solve(&p).unwrap().optimal().cloned();
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                feasible += 1;
+                assert_eq!(kkt_failure(&p, &a), None, "seed {seed}");
+                assert!(
+                    rel(a.cost, b.cost) <= 1e-9,
+                    "seed {seed}: {} vs {}",
+                    a.cost,
+                    b.cost
+                );
+            }
+            (None, None) => infeasible += 1,
+            (a, b) => panic!("seed {seed}: exact {a:?} vs clarabel {b:?}"),
+        }
+    }
+    assert!(
+        feasible > 100 && infeasible > 50,
+        "{feasible} feasible, {infeasible} infeasible"
+    );
+}
