@@ -268,7 +268,7 @@ impl<N: GripNames + ?Sized> fmt::Display for CoupledDescribe<'_, N> {
                 write!(
                     f,
                     "no shares of the load keep every joint within its torque bounds (eq. 13; \
-                     the least largest violation is {} in share units): ",
+                     at best the worst row is missed by {} in share units): ",
                     v4(*violation)
                 )?;
                 for (i, c) in joints.iter().enumerate() {
@@ -498,6 +498,35 @@ enum CoupledBackend {
 
 /// The coupled load-distribution solver (module docs): one [`LoadMethod`], reusable buffers,
 /// and [`Self::solve`].
+///
+/// ```
+/// # use loadshare_solver::*;
+/// # use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+/// // A torso robot: joint 0 (the waist) moves both grips, joint 1 only grip 0, joint 2 only grip 1.
+/// let mut ja = DMatrix::zeros(6, 3);
+/// let mut jb = DMatrix::zeros(6, 3);
+/// (ja[(2, 0)], ja[(2, 1)], jb[(2, 0)], jb[(2, 2)]) = (1.0, 1.0, 0.5, 0.5);
+/// let mut robot = MultiGripRobot::unbounded(
+///     vec![
+///         GripTerms { jacobian: ja, offset: Vector3::new(0.0, 0.3, 0.0) },
+///         GripTerms { jacobian: jb, offset: Vector3::new(0.0, -0.3, 0.0) },
+///     ],
+///     DVector::zeros(3),
+/// );
+/// robot.weights[2] = 4.0; // arm 1's joint is expensive: unbounded, α_0 = 1/3 (waist 13.3)
+/// robot.tau_max[0] = 12.0; // the shared waist's bound couples the two shares
+/// let problem = CoupledProblem::from_wrench(Vector6::new(0.0, 0.0, 20.0, 0.0, 0.0, 0.0),
+///     vec![robot])?;
+/// let mut solver = CoupledSolver::with_method(LoadMethod::Exact, &SolverSettings::default());
+/// match solver.solve(&problem)? {
+///     CoupledOutcome::Optimal(d) => {
+///         // waist torque 20 α_0 + 10 α_1 = 10 + 10 α_0 ≤ 12
+///         assert!((d.alpha[0] - 0.2).abs() < 1e-12);
+///     }
+///     CoupledOutcome::Infeasible(why) => panic!("{why}"),
+/// }
+/// # Ok::<(), SolverError>(())
+/// ```
 pub struct CoupledSolver {
     method: LoadMethod,
     backend: CoupledBackend,
@@ -845,7 +874,9 @@ impl CoupledSolver {
             }
         }
         let st = &mut self.state;
-        if st.solve(qp, max_iter) == QpStop::Stalled {
+        if warm && st.face_is_optimal(qp) {
+            // The previous active set is still optimal: done after one factorisation.
+        } else if st.solve(qp, max_iter) == QpStop::Stalled {
             return Err(SolverError::ActiveSetStalled {
                 iterations: st.iterations,
             });
@@ -1001,9 +1032,9 @@ impl CoupledSolver {
     ) -> Result<CoupledOutcome<'_>, SolverError> {
         let l = problem.num_grips();
         let n = 6 * l;
-        // Quadratic data in the variables x = [y_0; …; y_{l−1}], y_k = F_k (Clarabel) or
-        // h_k = R_k F_k (pseudo-inverse): τ_r = u_r + Σ_k T_kᵀ y_k, T_k = J_k or J_k R_k⁻ᵀ... i.e.
-        // the torque map T_kᵀ = J_kᵀ (F_k) or V_k = J_kᵀ R_k⁻¹ (h_k).
+        // Quadratic data in the variables x = [y_0; …; y_{l−1}]: y_k = F_k (Clarabel) or
+        // h_k = R_k F_k (pseudo-inverse), with the torque maps T_k = J_kᵀ (for F_k) or
+        // V_k = J_kᵀ R_k⁻¹ (for h_k): τ_r = u_r + Σ_{k∈r} T_k y_k, P_(ab) = 2 T_bᵀ Q_r T_a.
         let maps: Vec<DMatrix<f64>> = problem
             .grips()
             .iter()
