@@ -98,9 +98,9 @@ pub const JOINT_COLUMNS: &[&str] = &[
 
 /// Columns of `grips.csv` (module docs for frames and units).
 pub const GRIP_COLUMNS: &[&str] = &[
-    "t", "robot", "grip", "alpha", "plan_fx", "plan_fy", "plan_fz", "plan_mx", "plan_my", "plan_mz",
-    "sim_fx", "sim_fy", "sim_fz", "sim_mx", "sim_my", "sim_mz", "dyn_fx", "dyn_fy", "dyn_fz",
-    "dyn_mx", "dyn_my", "dyn_mz",
+    "t", "robot", "grip", "alpha", "plan_fx", "plan_fy", "plan_fz", "plan_mx", "plan_my",
+    "plan_mz", "sim_fx", "sim_fy", "sim_fz", "sim_mx", "sim_my", "sim_mz", "dyn_fx", "dyn_fy",
+    "dyn_fz", "dyn_mx", "dyn_my", "dyn_mz",
 ];
 
 /// The files [`write_outputs`] always writes, besides one `torques_<robot>.svg` per robot

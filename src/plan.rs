@@ -963,10 +963,11 @@ impl MultiGripPlanner {
                 ReferenceFrame::LocalWorldAligned,
             )
             .map_err(dim)?;
-            j.view_mut((6 * k, 0), (6, n)).copy_from(&self.data.jacobian);
-            let x = frame_placement(self.arm.model(), &self.data, g.frame())
-                .map_err(dim)?;
-            e.rows_mut(6 * k, 6).copy_from(&pose_error(&motion.pose, &x));
+            j.view_mut((6 * k, 0), (6, n))
+                .copy_from(&self.data.jacobian);
+            let x = frame_placement(self.arm.model(), &self.data, g.frame()).map_err(dim)?;
+            e.rows_mut(6 * k, 6)
+                .copy_from(&pose_error(&motion.pose, &x));
         }
         Ok((j, e))
     }
@@ -1049,7 +1050,7 @@ impl MultiGripPlanner {
         let (j, _) = self.jacobian_and_error(q, motions)?;
         let sv = j.clone().svd(false, false).singular_values;
         let sigma_min = sv.iter().copied().fold(f64::INFINITY, f64::min);
-        if !(sigma_min >= self.settings.singular_threshold) {
+        if sigma_min.is_nan() || sigma_min < self.settings.singular_threshold {
             return Err(self.singular(t, sigma_min));
         }
         let mut twist = DVector::zeros(6 * m);
@@ -1099,7 +1100,11 @@ impl MultiGripPlanner {
         } else {
             Self::solve(&j, &(&accel - &drift)).ok_or_else(|| self.singular(t, sigma_min))?
         };
-        Ok(ArmState { q: q.clone(), qd, qdd })
+        Ok(ArmState {
+            q: q.clone(),
+            qd,
+            qdd,
+        })
     }
 
     /// The state at the trajectory's first sample (damped stacked IK from the seed).

@@ -256,6 +256,9 @@ struct TickDistribution {
 /// The load-distribution problem and its solvers: Choi–Lee's separable problem when every robot
 /// has one grip (the knapsack of eq. 18, allocation-free), the coupled one when a robot has
 /// several grips sharing joints (issue #15, `loadshare_solver::CoupledSolver`).
+// One per run, inside the `Runner`: the variants' sizes cost nothing, and boxing would add an
+// indirection on the hot path.
+#[allow(clippy::large_enum_variant)]
 enum Engine {
     Separable {
         problem: LoadProblem,
@@ -935,7 +938,15 @@ impl<'c> Runner<'c> {
                     }
                 } else {
                     estimator
-                        .estimate_grips(arm.model(), &frames, arm.base(), &g, dt, &step, &mut wrenches)
+                        .estimate_grips(
+                            arm.model(),
+                            &frames,
+                            arm.base(),
+                            &g,
+                            dt,
+                            &step,
+                            &mut wrenches,
+                        )
                         .unwrap_or(false)
                 };
                 for (c, w) in wrenches.iter().enumerate() {

@@ -382,7 +382,8 @@ fn grip_errors(config: &CellSpec) -> (f64, f64) {
 fn shipped_scenarios_start_converged_and_stay_converged() {
     // (scenario, measured first-tick error, measured whole-run error), from this test's
     // `--nocapture` output (release build, 4 PGS iterations, 0.1 s pre-roll).
-    let measured: [(&str, f64, f64); 5] = [
+    let measured: [(&str, f64, f64); 6] = [
+        ("torso_two_arm_carry", 8.7e-5, 9.68e-4),
         ("two_ur5_lift_turn", 7.2e-5, 2.47e-3),
         ("two_ur5_meshed", 7.2e-5, 2.47e-3),
         ("three_arm_plate", 9.5e-5, 1.97e-3),
@@ -612,14 +613,14 @@ fn a_streaming_run_records_what_the_in_memory_run_records() {
     );
 }
 
-/// `torso_two_arm_carry` (issue #15), measured: 6.43 µm, 236 µrad, 0.103 %, 5.4e-4 (the
-/// orientation error is 14× the two-robot cell's: the 13-joint chain turns on its waist, which
-/// carries both arms' 50 kg at the same servo gains).
+/// `torso_two_arm_carry` (issue #15), measured: 6.39 µm, 26.9 µrad, 0.097 %, 2.8e-4 (with the
+/// arms' gains on the waist too, 236 µrad: its 0.7 Hz servo mode rang; the scenario's waist
+/// gains damp it).
 const TORSO_MEASURED: Measured = Measured {
-    position: 6.426e-6,
-    orientation: 2.365e-4,
-    grip: 1.029e-3,
-    feedback: 5.432e-4,
+    position: 6.395e-6,
+    orientation: 2.693e-5,
+    grip: 9.679e-4,
+    feedback: 2.780e-4,
 };
 
 /// Issue #15: one robot with two grips (two UR5-class arms on one waist) carries the box
@@ -645,7 +646,10 @@ fn one_robot_with_two_grips_carries_the_box() {
 }
 
 /// The solver's object state of a trajectory sample (as the run builds it).
-fn object_state_of(spec: &CellSpec, s: &loadshare::plan::ObjectSample) -> loadshare::solver::ObjectState {
+fn object_state_of(
+    spec: &CellSpec,
+    s: &loadshare::plan::ObjectSample,
+) -> loadshare::solver::ObjectState {
     let o = spec.object();
     loadshare::solver::ObjectState {
         mass: o.mass(),
@@ -670,8 +674,14 @@ fn coupled_is_separable_when_the_shared_joints_are_locked() {
     let spec = scenario_edited(
         "torso_two_arm_carry",
         &[
-            ("effort_scale = 1.0", "effort_scale = 1.0\nlock = { waist = 0.0 }"),
+            (
+                "effort_scale = 1.0",
+                "effort_scale = 1.0\nlock = { waist = 0.0 }",
+            ),
             ("q_seed = [0.0, 0.0, -1.2", "q_seed = [0.0, -1.2"),
+            // The waist's own gains go with it.
+            ("kp = [4000.0, 200.0", "kp = [200.0"),
+            ("kd = [200.0, 5.0", "kd = [5.0"),
         ],
     );
     assert_eq!(spec.arms()[0].dof(), 12);
@@ -784,9 +794,17 @@ fn the_torso_torque_is_the_inverse_dynamics_with_both_grip_wrenches() {
                 }
             })
             .collect();
-        let tau = rnea(arm.model(), &mut data, p.q(k), p.qd(k), p.qdd(k), &g_base, &external)
-            .unwrap()
-            .clone();
+        let tau = rnea(
+            arm.model(),
+            &mut data,
+            p.q(k),
+            p.qd(k),
+            p.qdd(k),
+            &g_base,
+            &external,
+        )
+        .unwrap()
+        .clone();
         let scale = tau.amax().max(1.0);
         // Two algorithms (RNEA's backward pass vs u + Jᵀ F) on the same numbers: 1e-12
         // relative is far above their rounding (~1e-15) and far below any modelling error.
@@ -796,9 +814,43 @@ fn the_torso_torque_is_the_inverse_dynamics_with_both_grip_wrenches() {
             d.torques[0]
         );
         // Without the grips' wrenches the waist holds only its own dynamics: the grips load it.
-        let alone = rnea(arm.model(), &mut data, p.q(k), p.qd(k), p.qdd(k), &g_base, &[])
-            .unwrap()[0];
+        let alone = rnea(
+            arm.model(),
+            &mut data,
+            p.q(k),
+            p.qd(k),
+            p.qdd(k),
+            &g_base,
+            &[],
+        )
+        .unwrap()[0];
         waist_loaded |= (tau[0] - alone).abs() > 1e-3;
     }
-    assert!(waist_loaded, "the grip wrenches never changed the waist torque");
+    assert!(
+        waist_loaded,
+        "the grip wrenches never changed the waist torque"
+    );
+}
+
+/// Issue #15: an infeasible tick of a multi-grip robot names the robot, the joint, the bound
+/// and the grips that load the joint (a 60 kg box: each arm's wrist_1 at its lower bound).
+#[test]
+fn a_box_too_heavy_for_the_torso_names_joints_and_the_grips_loading_them() {
+    let config = scenario_edited("torso_two_arm_carry", &[("mass = 3.0 ", "mass = 60.0 ")]);
+    let out = run(&config, |_, _| {}).unwrap();
+    match &out.status {
+        RunStatus::Infeasible { tick, text, .. } => {
+            assert_eq!(*tick, 0);
+            for needle in [
+                "robot `torso`",
+                "joint `left_wrist_1_joint` at tau_min",
+                "loaded by grip `left`",
+                "joint `right_wrist_1_joint` at tau_min",
+                "loaded by grip `right`",
+            ] {
+                assert!(text.contains(needle), "`{needle}` not in: {text}");
+            }
+        }
+        other => panic!("expected infeasible, got {other:?}"),
+    }
 }

@@ -950,7 +950,9 @@ fn construction_and_call_errors_are_typed() {
 /// acceleration, for both grips at once; and the waist (shared by both) turns with the box.
 #[test]
 fn a_robot_with_two_grips_keeps_both_on_the_object() {
-    use loadshare::dynamics::{Data, ReferenceFrame, frame_jacobian, frame_jdot_qd, frame_placement};
+    use loadshare::dynamics::{
+        Data, ReferenceFrame, frame_jacobian, frame_jdot_qd, frame_placement,
+    };
     use loadshare::plan::{GripMotion, Plan};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("assets/scenarios/torso_two_arm_carry.toml");
@@ -979,23 +981,42 @@ fn a_robot_with_two_grips_keeps_both_on_the_object() {
             let x = frame_placement(arm.model(), &data, g.frame()).unwrap();
             let j = data.jacobian.clone();
             // IK converged to 1e-10 (the step tolerance): position and rotation.
-            assert!((x.translation - m.pose.translation).norm() < 1e-9, "tick {k} {}", g.name());
-            assert!((x.rotation - m.pose.rotation).norm() < 1e-9, "tick {k} {}", g.name());
+            assert!(
+                (x.translation - m.pose.translation).norm() < 1e-9,
+                "tick {k} {}",
+                g.name()
+            );
+            assert!(
+                (x.rotation - m.pose.rotation).norm() < 1e-9,
+                "tick {k} {}",
+                g.name()
+            );
             let qd_v = nalgebra::DVector::from_column_slice(qd);
             let qdd_v = nalgebra::DVector::from_column_slice(qdd);
             // J q̇ = twist: the solve of a well-conditioned 12 × 13 system, to 1e-9.
-            let twist_err = (&j * &qd_v - nalgebra::DVector::from_column_slice(m.twist.as_slice()))
-                .norm();
-            assert!(twist_err < 1e-9, "tick {k} {}: twist error {twist_err:e}", g.name());
+            let twist_err =
+                (&j * &qd_v - nalgebra::DVector::from_column_slice(m.twist.as_slice())).norm();
+            assert!(
+                twist_err < 1e-9,
+                "tick {k} {}: twist error {twist_err:e}",
+                g.name()
+            );
             let drift = frame_jdot_qd(arm.model(), &mut data, q, qd, g.frame()).unwrap();
             let acc_err = (&j * &qdd_v + nalgebra::DVector::from_column_slice(drift.as_slice())
                 - nalgebra::DVector::from_column_slice(m.acceleration.as_slice()))
             .norm();
-            assert!(acc_err < 1e-8, "tick {k} {}: acceleration error {acc_err:e}", g.name());
+            assert!(
+                acc_err < 1e-8,
+                "tick {k} {}: acceleration error {acc_err:e}",
+                g.name()
+            );
         }
     }
     // The waist shares the turn: it moves (minimum-norm redundancy gives it part of the 0.4 rad).
     let waist_end = plan.arm(0).q(ticks)[0];
     eprintln!("waist at the end: {waist_end} rad");
-    assert!(waist_end.abs() > 0.05, "the waist stayed at {waist_end} rad");
+    assert!(
+        waist_end.abs() > 0.05,
+        "the waist stayed at {waist_end} rad"
+    );
 }

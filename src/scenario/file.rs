@@ -554,7 +554,6 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         }
         if let Some(g) = &r.grip {
             spans.put(key("grip"), g.span());
-
         }
         let name = r.name.get_ref().trim();
         if name.is_empty() {

@@ -458,8 +458,9 @@ impl ArmSpec {
     }
 
     /// The grip frame of the robot's first grip (resolved in `model()`): the grip of a robot
-    /// with one grip, which every stage of the closed loop takes today (a robot with several
-    /// is planned, [`crate::plan::MultiGripPlanner`], and refused by the run).
+    /// with one grip, what the one-grip paths read (Choi–Lee's separable problem, the
+    /// allocation-free [`crate::plan::ArmPlanner`]); a robot with several is read through
+    /// [`ArmSpec::grips`] ([`crate::plan::MultiGripPlanner`], the coupled distribution).
     pub fn grip_frame(&self) -> FrameId {
         self.grips[0].frame
     }
@@ -568,10 +569,7 @@ impl ArmBuilder {
         grips: Vec<(String, String, Placement)>,
     ) -> Self {
         let mut b = Self::new(name, model, String::new(), Placement::identity());
-        b.grips = grips
-            .into_iter()
-            .map(|(n, f, p)| (Some(n), f, p))
-            .collect();
+        b.grips = grips.into_iter().map(|(n, f, p)| (Some(n), f, p)).collect();
         b
     }
 
@@ -717,7 +715,10 @@ impl ArmBuilder {
             let (frame_key, pose_key) = if single {
                 (key("grip_frame"), key("grip"))
             } else {
-                (key(&format!("grip[{k}].frame")), key(&format!("grip[{k}].pose")))
+                (
+                    key(&format!("grip[{k}].frame")),
+                    key(&format!("grip[{k}].pose")),
+                )
             };
             let grip_name = match grip_name {
                 None => name.clone(),
@@ -745,10 +746,7 @@ impl ArmBuilder {
             let Some(id) = model.frame_id(frame) else {
                 return err(
                     frame_key,
-                    format!(
-                        "grip `{grip_name}`: no frame `{frame}` in `{}`",
-                        model.name
-                    ),
+                    format!("grip `{grip_name}`: no frame `{frame}` in `{}`", model.name),
                 );
             };
             if let Some(other) = grips.iter().find(|g| g.frame == id) {
