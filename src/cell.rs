@@ -230,29 +230,46 @@ impl CellRobot {
         self.check_len("q", state.q)?;
         self.check_len("qd", state.qd)?;
         self.check_len("qdd", state.qdd)?;
+        let frame = self.arm.grip_frame();
+        out.offset = self.grip_jacobian_into(state.q, frame, reference, &mut out.jacobian)?;
+        self.bias_into(state, gravity_world, &mut out.bias)?;
+        copy_into(&mut out.tau_min, &self.tau_min);
+        copy_into(&mut out.tau_max, &self.tau_max);
+        copy_into(&mut out.weights, &self.weights);
+        Ok(())
+    }
+
+    /// Grip frame `frame`'s Jacobian at `q` into `out` (6 × n, world axes, at the grip origin,
+    /// linear rows first; reallocated only when its shape is wrong), and the grip offset from
+    /// the object reference point `reference` (world, m).
+    fn grip_jacobian_into(
+        &mut self,
+        q: &[f64],
+        frame: FrameId,
+        reference: &Vector3<f64>,
+        out: &mut DMatrix<f64>,
+    ) -> Result<Vector3<f64>, CellError> {
         let n = self.dof();
-        let g_base = self.gravity_in_base(gravity_world);
         let r = self.arm.base().rotation;
-        // Jacobian (base axes, at the grip origin) and grip position.
         frame_jacobian(
             self.arm.model(),
             &mut self.data,
-            state.q,
-            self.arm.grip_frame(),
+            q,
+            frame,
             None,
             ReferenceFrame::LocalWorldAligned,
         )
         .map_err(dynamics_error(self.arm.name()))?;
-        let x = frame_placement(self.arm.model(), &self.data, self.arm.grip_frame())
+        let x = frame_placement(self.arm.model(), &self.data, frame)
             .map_err(dynamics_error(self.arm.name()))?;
-        if out.jacobian.shape() != (6, n) {
-            out.jacobian = DMatrix::zeros(6, n);
+        if out.shape() != (6, n) {
+            *out = DMatrix::zeros(6, n);
         }
         for k in 0..n {
             let jb = self.data.jacobian.column(k);
             let lin = r * Vector3::new(jb[0], jb[1], jb[2]);
             let ang = r * Vector3::new(jb[3], jb[4], jb[5]);
-            let mut col = out.jacobian.column_mut(k);
+            let mut col = out.column_mut(k);
             col[0] = lin.x;
             col[1] = lin.y;
             col[2] = lin.z;
@@ -260,8 +277,17 @@ impl CellRobot {
             col[4] = ang.y;
             col[5] = ang.z;
         }
-        out.offset = self.arm.base().act_point(&x.translation) - reference;
-        // u_i (eq. 5).
+        Ok(self.arm.base().act_point(&x.translation) - reference)
+    }
+
+    /// The bias torque `u = D q̈ + H + G` (eq. 5) at `state` into `out`.
+    fn bias_into(
+        &mut self,
+        state: &JointState<'_>,
+        gravity_world: &Vector3<f64>,
+        out: &mut DVector<f64>,
+    ) -> Result<(), CellError> {
+        let g_base = self.gravity_in_base(gravity_world);
         let tau = rnea(
             self.arm.model(),
             &mut self.data,
@@ -272,10 +298,7 @@ impl CellRobot {
             &[],
         )
         .map_err(dynamics_error(self.arm.name()))?;
-        copy_into(&mut out.bias, tau);
-        copy_into(&mut out.tau_min, &self.tau_min);
-        copy_into(&mut out.tau_max, &self.tau_max);
-        copy_into(&mut out.weights, &self.weights);
+        copy_into(out, tau);
         Ok(())
     }
 
@@ -294,54 +317,17 @@ impl CellRobot {
         self.check_len("qd", state.qd)?;
         self.check_len("qdd", state.qdd)?;
         let n = self.dof();
-        let g_base = self.gravity_in_base(gravity_world);
-        let r = self.arm.base().rotation;
         let grips = self.arm.grips().len();
         out.grips.resize_with(grips, || GripTerms {
             jacobian: DMatrix::zeros(6, n),
             offset: Vector3::zeros(),
         });
-        for (k, g) in self.arm.grips().iter().enumerate() {
-            frame_jacobian(
-                self.arm.model(),
-                &mut self.data,
-                state.q,
-                g.frame(),
-                None,
-                ReferenceFrame::LocalWorldAligned,
-            )
-            .map_err(dynamics_error(self.arm.name()))?;
-            let x = frame_placement(self.arm.model(), &self.data, g.frame())
-                .map_err(dynamics_error(self.arm.name()))?;
+        for k in 0..grips {
+            let frame = self.arm.grips()[k].frame();
             let o = &mut out.grips[k];
-            if o.jacobian.shape() != (6, n) {
-                o.jacobian = DMatrix::zeros(6, n);
-            }
-            for c in 0..n {
-                let jb = self.data.jacobian.column(c);
-                let lin = r * Vector3::new(jb[0], jb[1], jb[2]);
-                let ang = r * Vector3::new(jb[3], jb[4], jb[5]);
-                let mut col = o.jacobian.column_mut(c);
-                col[0] = lin.x;
-                col[1] = lin.y;
-                col[2] = lin.z;
-                col[3] = ang.x;
-                col[4] = ang.y;
-                col[5] = ang.z;
-            }
-            o.offset = self.arm.base().act_point(&x.translation) - reference;
+            o.offset = self.grip_jacobian_into(state.q, frame, reference, &mut o.jacobian)?;
         }
-        let tau = rnea(
-            self.arm.model(),
-            &mut self.data,
-            state.q,
-            state.qd,
-            state.qdd,
-            &g_base,
-            &[],
-        )
-        .map_err(dynamics_error(self.arm.name()))?;
-        copy_into(&mut out.bias, tau);
+        self.bias_into(state, gravity_world, &mut out.bias)?;
         copy_into(&mut out.tau_min, &self.tau_min);
         copy_into(&mut out.tau_max, &self.tau_max);
         copy_into(&mut out.weights, &self.weights);

@@ -980,13 +980,14 @@ impl MultiGripPlanner {
     }
 
     /// Levenberg–Marquardt (`start`) or Gauss–Newton (`step`, `damped = false`) on the stacked
-    /// pose errors from `q`, clamped into the joint limits; the converged `q` or `None`.
+    /// pose errors from `q`, clamped into the joint limits: the converged `q` and the
+    /// iterations, or the residual `|e|` where it stopped.
     fn converge(
         &mut self,
         mut q: DVector<f64>,
         motions: &[GripMotion],
         damped: bool,
-    ) -> Result<Option<(DVector<f64>, usize)>, PlanError> {
+    ) -> Result<Result<(DVector<f64>, usize), f64>, PlanError> {
         let max = if damped {
             self.settings.ik.max_iterations
         } else {
@@ -998,7 +999,7 @@ impl MultiGripPlanner {
         for it in 0..=max {
             let r = e.norm();
             if r <= tol {
-                return Ok(Some((q, it)));
+                return Ok(Ok((q, it)));
             }
             if it == max || !r.is_finite() {
                 break;
@@ -1036,7 +1037,7 @@ impl MultiGripPlanner {
                 lambda = (lambda * 4.0).min(1e6);
             }
         }
-        Ok(None)
+        Ok(Err(e.norm()))
     }
 
     /// `q̇`, `q̈` at `q` (the class docs), checking the singularity threshold.
@@ -1113,8 +1114,9 @@ impl MultiGripPlanner {
         let motions = self.motions(sample);
         let mut q0 = DVector::from_column_slice(self.arm.seed());
         clamp_to_limits(self.arm.model(), q0.as_mut_slice());
-        let Some((q, _)) = self.converge(q0, &motions, true)? else {
-            return Err(self.unreachable(sample, &motions));
+        let q = match self.converge(q0, &motions, true)? {
+            Ok((q, _)) => q,
+            Err(residual) => return Err(self.unreachable(sample, residual)),
         };
         self.state = self.differential(&q, &motions, sample.t)?;
         self.started = true;
@@ -1136,10 +1138,10 @@ impl MultiGripPlanner {
         let mut q = &self.state.q + &self.state.qd * dt + &self.state.qdd * h;
         clamp_to_limits(self.arm.model(), q.as_mut_slice());
         let q = match self.converge(q.clone(), &motions, false)? {
-            Some((q, _)) => q,
-            None => match self.converge(q, &motions, true)? {
-                Some((q, _)) => q,
-                None => return Err(self.unreachable(sample, &motions)),
+            Ok((q, _)) => q,
+            Err(_) => match self.converge(q, &motions, true)? {
+                Ok((q, _)) => q,
+                Err(residual) => return Err(self.unreachable(sample, residual)),
             },
         };
         self.state = self.differential(&q, &motions, sample.t)?;
@@ -1157,7 +1159,9 @@ impl MultiGripPlanner {
         }
     }
 
-    fn unreachable(&self, sample: &ObjectSample, _motions: &[GripMotion]) -> PlanError {
+    /// The stacked IK did not reach the grips' poses: `residual` is `|e|` of the stacked
+    /// pose errors where it stopped; the frame named is every grip frame, `a + b`.
+    fn unreachable(&self, sample: &ObjectSample, residual: f64) -> PlanError {
         let frames: Vec<&str> = self.arm.grips().iter().map(|g| g.frame_name()).collect();
         PlanError::Unreachable {
             robot: self.arm.name().to_string(),
@@ -1165,7 +1169,7 @@ impl MultiGripPlanner {
             source: IkError::NotConverged {
                 frame: frames.join(" + "),
                 iterations: self.settings.ik.max_iterations,
-                residual: f64::NAN,
+                residual,
             },
         }
     }

@@ -253,6 +253,27 @@ struct TickDistribution {
     grip: Vec<Vector6<f64>>,
 }
 
+impl TickDistribution {
+    /// Copies an optimal distribution in (no allocation): `alpha` padded with NaN to `grips`
+    /// entries (a method without shares gives none), the robots' torques, the grip wrenches.
+    fn take(
+        &mut self,
+        alpha: &[f64],
+        grips: usize,
+        torques: &[DVector<f64>],
+        grip_wrenches: &[Vector6<f64>],
+    ) {
+        self.alpha.clear();
+        self.alpha.extend_from_slice(alpha);
+        self.alpha.resize(grips, f64::NAN);
+        for (dst, src) in self.torques.iter_mut().zip(torques) {
+            dst.copy_from(src);
+        }
+        self.grip.clear();
+        self.grip.extend_from_slice(grip_wrenches);
+    }
+}
+
 /// The load-distribution problem and its solvers: Choi–Lee's separable problem when every robot
 /// has one grip (the knapsack of eq. 18, allocation-free), the coupled one when a robot has
 /// several grips sharing joints (issue #15, `loadshare_solver::CoupledSolver`).
@@ -338,14 +359,7 @@ impl Engine {
                 let solver = if bridge { b } else { solver };
                 match solver.solve(problem)? {
                     LoadOutcome::Optimal(d) => {
-                        out.alpha.clear();
-                        out.alpha.extend_from_slice(&d.alpha);
-                        out.alpha.resize(problem.num_robots(), f64::NAN);
-                        for (dst, src) in out.torques.iter_mut().zip(&d.torques) {
-                            dst.copy_from(src);
-                        }
-                        out.grip.clear();
-                        out.grip.extend_from_slice(&d.grip_wrenches);
+                        out.take(&d.alpha, problem.num_robots(), &d.torques, &d.grip_wrenches)
                     }
                     LoadOutcome::Infeasible(reason) => {
                         out.infeasible = Some(CoupledInfeasibility::Separable(reason.clone()))
@@ -361,14 +375,7 @@ impl Engine {
                 let solver = if bridge { b } else { solver };
                 match solver.solve(problem)? {
                     CoupledOutcome::Optimal(d) => {
-                        out.alpha.clear();
-                        out.alpha.extend_from_slice(&d.alpha);
-                        out.alpha.resize(problem.num_grips(), f64::NAN);
-                        for (dst, src) in out.torques.iter_mut().zip(&d.torques) {
-                            dst.copy_from(src);
-                        }
-                        out.grip.clear();
-                        out.grip.extend_from_slice(&d.grip_wrenches);
+                        out.take(&d.alpha, problem.num_grips(), &d.torques, &d.grip_wrenches)
                     }
                     CoupledOutcome::Infeasible(reason) => out.infeasible = Some(reason.clone()),
                 }

@@ -854,3 +854,61 @@ fn a_box_too_heavy_for_the_torso_names_joints_and_the_grips_loading_them() {
         other => panic!("expected infeasible, got {other:?}"),
     }
 }
+
+/// Issue #15: mistakes in a robot's grips are scenario errors naming the key, its line and the
+/// grip: an unknown frame, a grip named twice, one frame for two grips, both shapes of the
+/// grip keys at once, and neither.
+#[test]
+fn grip_mistakes_name_the_grip_and_the_key() {
+    let path = scenario_path("torso_two_arm_carry");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let dir = UrdfSource::Directory(path.parent().unwrap().to_path_buf());
+    let load = |t: &str| load_str(t, "torso.toml", &dir);
+    let cases: [(&str, String, &[&str]); 5] = [
+        (
+            "unknown frame",
+            text.replacen("frame = \"right_tool0\"", "frame = \"right_tool9\"", 1),
+            &[
+                "robot[0].grip[1].frame",
+                "grip `right`",
+                "no frame `right_tool9`",
+            ],
+        ),
+        (
+            "a grip named twice",
+            text.replacen("name = \"right\"", "name = \"left\"", 1),
+            &["robot[0].grip[1].name", "grip `left` is named twice"],
+        ),
+        (
+            "one frame, two grips",
+            text.replacen("frame = \"right_tool0\"", "frame = \"left_tool0\"", 1),
+            &["robot[0].grip[1].frame", "already grip `left`'s"],
+        ),
+        (
+            "grip_frame with grip tables",
+            text.replacen(
+                "effort_scale = 1.0",
+                "effort_scale = 1.0\ngrip_frame = \"left_tool0\"",
+                1,
+            ),
+            &[
+                "robot[0].grip_frame",
+                "names each grip's frame in its table",
+            ],
+        ),
+        (
+            "no grip",
+            text.split("[[robot.grip]]").next().unwrap().to_string()
+                + &text[text.find("[[waypoint]]").unwrap()..],
+            &["robot[0].grip", "missing: `grip_frame` and `grip`"],
+        ),
+    ];
+    for (what, t, needles) in cases {
+        let e = load(&t).err().unwrap_or_else(|| panic!("{what}: accepted"));
+        let msg = e.to_string();
+        assert!(e.line > 0, "{what}: no line in {msg}");
+        for n in needles {
+            assert!(msg.contains(n), "{what}: `{n}` not in: {msg}");
+        }
+    }
+}
