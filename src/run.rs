@@ -8,7 +8,11 @@
 //!    step's midpoint `t_k + dt/2` (Rapier's step is semi-implicit Euler: the torque acts over
 //!    `[t_k, t_{k+1}]`; the arm states are the mean of the planned states at `t_k` and
 //!    `t_{k+1}`, the object's state is sampled there exactly) → the feed-forward `τ_ff` and
-//!    each grasp's share `α_i` and planned grip wrench `F_i`;
+//!    each grasp's share `α_i` and planned grip wrench `F_i`. When every robot has one grip this
+//!    is Choi–Lee's separable problem (the knapsack of eq. 18); when a robot has several grips
+//!    sharing joints (a dual-arm robot in one URDF) it is the coupled one
+//!    (`loadshare_solver::CoupledSolver`, `docs/coupled_distribution.md`), shares per grip and
+//!    torques per robot;
 //! 3. **feedback**: Rapier's implicit joint servo towards `q_plan(t_{k+1})`, `q̇_plan(t_{k+1})`
 //!    with gains `k_p`, `k_d` (`loadshare_world::World::set_servo`): `τ_fb = k_p (q_plan − q⁺) +
 //!    k_d (q̇_plan − q̇⁺)`; `τ = τ_ff + τ_fb` must stay within the torque bounds: when the
@@ -113,9 +117,9 @@ pub enum RunError {
 fn bytes_per_tick(spec: &CellSpec) -> (usize, usize) {
     use std::mem::size_of;
     let dofs: usize = spec.arms().iter().map(|a| a.dof()).sum();
-    let l = spec.arms().len();
+    let l: usize = spec.arms().iter().map(|a| a.grips().len()).sum();
     // Plan: q, q̇, q̈ and the object's sample; records: eight joint series, one grasp row per
-    // arm, the object and the tick.
+    // grip, the object and the tick.
     let plan = size_of::<ObjectSample>() + 3 * dofs * size_of::<f64>();
     let records = size_of::<ObjectTick>()
         + size_of::<TickInfo>()
