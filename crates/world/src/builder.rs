@@ -7,8 +7,9 @@ use std::collections::HashMap;
 use loadshare_dynamics::Placement;
 use nalgebra::Vector3;
 use rapier3d_f64::prelude::{
-    BroadPhaseBvh, CCDSolver, ColliderSet, ImpulseJointSet, IntegrationParameters, IslandManager,
-    MultibodyJointSet, NarrowPhase, PhysicsPipeline, RigidBodySet, SoftBodySet,
+    BroadPhaseBvh, CCDSolver, ColliderSet, FrictionModel, ImpulseJointSet, IntegrationParameters,
+    IslandManager, MultibodyJointSet, NarrowPhase, PhysicsPipeline, RigidBodySet, SoftBodySet,
+    SpringCoefficients,
 };
 
 use crate::collider::{ground_collider, shape_collider};
@@ -17,6 +18,7 @@ use crate::grasp::SimGrasp;
 use crate::measurement::Body;
 use crate::multibody::SimRobot;
 use crate::object::Object;
+use crate::pad::{PadHandle, PadSpec, SimPad};
 use crate::rigid_body::{dynamic_body, ground_body};
 use crate::settings::WorldSettings;
 use crate::spec::{GraspHandle, GraspSpec, RobotHandle, RobotSpec};
@@ -31,6 +33,7 @@ pub struct WorldBuilder {
     object_pose: Placement,
     robots: Vec<RobotSpec>,
     grasps: Vec<GraspSpec>,
+    pads: Vec<PadSpec>,
 }
 
 impl WorldBuilder {
@@ -43,6 +46,7 @@ impl WorldBuilder {
             object_pose,
             robots: Vec::new(),
             grasps: Vec::new(),
+            pads: Vec::new(),
         }
     }
 
@@ -58,6 +62,12 @@ impl WorldBuilder {
         GraspHandle(self.grasps.len() - 1)
     }
 
+    /// Adds a friction pad ([`crate::pad`]): no joint, the object held by its contacts.
+    pub fn pad(&mut self, spec: PadSpec) -> PadHandle {
+        self.pads.push(spec);
+        PadHandle(self.pads.len() - 1)
+    }
+
     /// Builds the Rapier world: bodies, multibodies, colliders, grasp joints; runs a zero-length
     /// step (Rapier fixes the multibody roots and merges mass properties then); zeroes Rapier's
     /// default joint damping; checks that every grasp is closed and that nothing overlaps.
@@ -68,6 +78,7 @@ impl WorldBuilder {
             object_pose: pose,
             robots: specs,
             grasps: grasp_specs,
+            pads: pad_specs,
         } = self;
         settings.validate()?;
         let mut bodies = RigidBodySet::new();
@@ -120,8 +131,16 @@ impl WorldBuilder {
             settings.mesh_collision,
         )
         .map_err(WorldError::InvalidObject)?;
+        // With pads, the pad's coefficient is the pair's: the object's own is 0 under the
+        // pads' `Max` rule (module docs of `pad`).
+        let collider = if pad_specs.is_empty() {
+            collider
+        } else {
+            collider.friction(0.0)
+        };
         let c = colliders.insert_with_parent(collider, object_body, &mut bodies);
         owners.insert(c, Body::Object);
+        let object_collider = c;
 
         let mut grasps = Vec::with_capacity(grasp_specs.len());
         for g in grasp_specs {
@@ -139,9 +158,26 @@ impl WorldBuilder {
             )?);
         }
 
+        let mut pads = Vec::with_capacity(pad_specs.len());
+        for p in &pad_specs {
+            let robot = robots.get(p.robot.0).ok_or(WorldError::RobotIndex {
+                index: p.robot.0,
+                count: robots.len(),
+            })?;
+            pads.push(SimPad::attach(&mut colliders, &mut bodies, robot, p)?);
+        }
+
         let names: Vec<&str> = robots.iter().map(|r| r.name.as_str()).collect();
-        let grasping: std::collections::HashSet<_> = grasps.iter().map(|g| g.link_body).collect();
+        // A pad's link keeps its other colliders off the object, as a grasping link does.
+        let grasping: std::collections::HashSet<_> = grasps
+            .iter()
+            .map(|g| g.link_body)
+            .chain(pads.iter().map(|p| p.link_body))
+            .collect();
         crate::filter::assign_collision_groups(&mut colliders, &owners, &names, &grasping);
+        for p in &pads {
+            crate::filter::assign_pad_groups(&mut colliders, p.collider);
+        }
 
         let mut params = IntegrationParameters {
             dt: settings.dt,
@@ -149,8 +185,19 @@ impl WorldBuilder {
             num_internal_pgs_iterations: settings.pgs_iterations,
             num_internal_stabilization_iterations: settings.stabilization_iterations,
             normalized_prediction_distance: settings.prediction_distance,
+            contact_recycling: settings.contacts.recycling,
+            friction_model: if settings.contacts.coulomb {
+                FrictionModel::Coulomb
+            } else {
+                FrictionModel::Simplified
+            },
             ..IntegrationParameters::default()
         };
+        if let Some((hz, zeta)) = settings.contacts.softness {
+            let soft = SpringCoefficients::new(hz, zeta);
+            params.contact_softness = soft;
+            params.static_contact_softness = soft;
+        }
         let mut world = World {
             settings,
             params,
@@ -167,6 +214,8 @@ impl WorldBuilder {
             robots,
             object_body,
             grasps,
+            pads,
+            object_collider,
             owners,
             contacts: Vec::new(),
             diagnostics,

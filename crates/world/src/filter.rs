@@ -28,6 +28,9 @@ use crate::measurement::Body;
 const GROUND: u32 = 1 << 0;
 const OBJECT: u32 = 1 << 1;
 const FIRST_ROBOT_BIT: u32 = 2;
+/// Friction pads: a membership no robot link filters in (the pads' filter is the object's
+/// bit, so only pad–object pairs pass `test_and`).
+const PAD: u32 = 1 << 31;
 
 /// The groups of a link of the robot with index `robot` (order of insertion), `grasping` when it
 /// is welded to the object.
@@ -77,6 +80,18 @@ pub(crate) fn assign_collision_groups(
             }
         };
         c.set_collision_groups(groups);
+    }
+}
+
+/// A friction pad's collider ([`crate::pad`]) touches the object only: member of the object's
+/// counterpart group, filtered to the object.
+pub(crate) fn assign_pad_groups(colliders: &mut ColliderSet, pad: ColliderHandle) {
+    if let Some(c) = colliders.get_mut(pad) {
+        c.set_collision_groups(InteractionGroups::new(
+            Group::from_bits_retain(PAD),
+            Group::from_bits_retain(OBJECT),
+            InteractionTestMode::And,
+        ));
     }
 }
 

@@ -32,6 +32,7 @@ mod measurement;
 mod mesh;
 mod multibody;
 mod object;
+mod pad;
 mod rigid_body;
 mod sensing;
 mod settings;
@@ -47,8 +48,10 @@ pub use mesh::{
     MAX_MESH_BYTES, MAX_MESH_TRIANGLES, MeshData, MeshFormat, mesh_hull, read_mesh, simplified,
 };
 pub use object::{Object, ObjectMass};
+pub use pad::{PadHandle, PadMeasurement, PadSpec};
 pub use settings::{
-    DEFAULT_PGS_ITERATIONS, MAX_ITERATIONS, MeshCollision, PREDICTION_SPEED, WorldSettings,
+    ContactSettings, DEFAULT_PGS_ITERATIONS, MAX_ITERATIONS, MeshCollision, PREDICTION_SPEED,
+    WorldSettings,
 };
 pub use spec::{GraspHandle, GraspSpec, RobotHandle, RobotSpec};
 pub use world::World;

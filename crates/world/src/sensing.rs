@@ -40,6 +40,17 @@ impl World {
         for g in 0..self.grasps.len() {
             self.measure_grasp(g)?;
         }
+        let (dt, substeps) = (self.settings.dt, self.settings.substeps);
+        for pad in &mut self.pads {
+            pad.sense(
+                &self.narrow_phase,
+                &self.bodies,
+                &self.colliders,
+                (self.object_body, self.object_collider),
+                dt,
+                substeps,
+            );
+        }
         self.check_object()?;
         self.update_contacts();
         Ok(())
@@ -223,6 +234,14 @@ impl World {
                 continue;
             };
             if contact.dist > 0.0 {
+                continue;
+            }
+            // A pad's contacts with the object are its grasp, not an unplanned contact.
+            if self
+                .pads
+                .iter()
+                .any(|p| p.collider == pair.collider1 || p.collider == pair.collider2)
+            {
                 continue;
             }
             // Every collider the world inserts has its owner (see `builder`).

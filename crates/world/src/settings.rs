@@ -48,6 +48,49 @@ pub struct WorldSettings {
     pub arm_dynamics_estimate: bool,
     /// How mesh collision geometry becomes a shape. Default [`MeshCollision::ConvexHull`].
     pub mesh_collision: MeshCollision,
+    /// Rapier's contact model. Default: Rapier's own (what rigid grasps need; friction grasps
+    /// need [`ContactSettings::FRICTION_GRASP`]).
+    pub contacts: ContactSettings,
+}
+
+/// Rapier's contact model (`IntegrationParameters`): what a friction grasp ([`crate::PadSpec`])
+/// needs to hold honestly (the experiment of issue #16, `friction_poc` in the shared tools).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactSettings {
+    /// Rapier's contact recycling (`contact_recycling`). On by default; a turning friction grasp
+    /// slipped 1.9 mm with it (the recycled manifolds' points go stale and the normal force
+    /// jumps when they refresh), 0.018 mm without.
+    pub recycling: bool,
+    /// Contact softness `(natural frequency (Hz), damping ratio)` of every contact
+    /// (`contact_softness` and `static_contact_softness`), `None` for Rapier's (30 Hz, ζ = 5
+    /// dynamic, which let pads sink 6–16 mm into the box).
+    pub softness: Option<(f64, f64)>,
+    /// Coulomb friction (per point, `tangent_impulse` filled) instead of Rapier's Simplified
+    /// model (one friction constraint per manifold).
+    pub coulomb: bool,
+}
+
+impl ContactSettings {
+    /// Rapier's defaults.
+    pub const RAPIER: Self = Self {
+        recycling: true,
+        softness: None,
+        coulomb: false,
+    };
+    /// What holds a friction grasp: recycling off, 300 Hz with ζ = 1, Coulomb friction
+    /// (measured: slip ≤ 0.018 mm from 1.2× to 3× the minimum squeeze, penetration ≤ 0.15 mm,
+    /// the friction ratio as theory to three digits).
+    pub const FRICTION_GRASP: Self = Self {
+        recycling: false,
+        softness: Some((300.0, 1.0)),
+        coulomb: true,
+    };
+}
+
+impl Default for ContactSettings {
+    fn default() -> Self {
+        Self::RAPIER
+    }
 }
 
 /// The speed (m/s) [`WorldSettings::prediction_distance`] is sized for: at the default 1 ms step,
@@ -98,6 +141,7 @@ impl Default for WorldSettings {
             closure_tolerance: 1e-6,
             arm_dynamics_estimate: true,
             mesh_collision: MeshCollision::ConvexHull,
+            contacts: ContactSettings::RAPIER,
         }
     }
 }

@@ -51,6 +51,10 @@ pub struct World {
     /// The object's body.
     pub(crate) object_body: RigidBodyHandle,
     pub(crate) grasps: Vec<SimGrasp>,
+    /// Friction pads (issue #16).
+    pub(crate) pads: Vec<crate::pad::SimPad>,
+    /// The object's collider.
+    pub(crate) object_collider: ColliderHandle,
     /// What each collider belongs to.
     pub(crate) owners: HashMap<ColliderHandle, Body>,
     /// Contacts after the last step.
@@ -181,7 +185,14 @@ impl World {
         &self.grasps[grasp.0].measurement
     }
 
-    /// Contacts after the last step (see [`Contact`]).
+    /// Pad `pad`'s measurement after the last step (contact wrench, normal force, centre of
+    /// pressure, slip: [`crate::PadMeasurement`]).
+    pub fn pad(&self, pad: crate::PadHandle) -> &crate::PadMeasurement {
+        &self.pads[pad.0].measurement
+    }
+
+    /// Contacts after the last step (see [`Contact`]): pad–object contacts are the grasp, not
+    /// in the list.
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
     }

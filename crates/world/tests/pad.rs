@@ -1,0 +1,198 @@
+//! Friction pads (issue #16): a free box held between two pads by squeezing alone, in Rapier,
+//! with the contact model of `ContactSettings::FRICTION_GRASP`, and the pads' contact wrenches
+//! read back from the contact manifolds.
+//!
+//! The rig: two 1-DoF pushers (a prismatic joint along the world x axis, a 1 kg rod) face each
+//! other across a 2 kg box (0.3 × 0.2 × 0.2 m, no ground); each carries a pad (8 × 8 cm) whose
+//! face touches the box's ±x face at t = 0; a constant joint force `N` pushes each pad into the
+//! box. With friction μ the box hangs still when `2 μ N ≥ m g` and slides down otherwise.
+
+use std::sync::Arc;
+
+use loadshare_dynamics::{Geometry, Model, Placement, urdf_rpy_to_rotation};
+use loadshare_world::{
+    ContactSettings, Object, ObjectMass, PadSpec, RobotSpec, World, WorldBuilder, WorldSettings,
+};
+use nalgebra::Vector3;
+
+const PUSHER: &str = r#"<robot name="pusher">
+  <link name="base"/>
+  <link name="rod"><inertial><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="slide" type="prismatic"><parent link="base"/><child link="rod"/>
+    <axis xyz="1 0 0"/><limit lower="-0.1" upper="0.1" effort="1000" velocity="10"/></joint>
+  <link name="pad"/>
+  <joint name="pad_joint" type="fixed"><parent link="rod"/><child link="pad"/>
+    <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/></joint>
+</robot>"#;
+
+const MASS: f64 = 2.0;
+const MU: f64 = 0.5;
+const G: f64 = 9.81;
+const HALF_X: f64 = 0.15;
+/// One substep: the friction reading (the last substep's tangent impulse) is then the step's.
+const SUBSTEPS: usize = 1;
+
+struct Rig {
+    world: World,
+    pads: [loadshare_world::PadHandle; 2],
+    robots: [loadshare_world::RobotHandle; 2],
+}
+
+/// The rig with each pusher pressing `squeeze` (N).
+fn rig(squeeze: f64) -> Rig {
+    let model = Arc::new(Model::from_urdf_str(PUSHER, &Default::default()).unwrap());
+    let pad_frame = model.frame_id("pad").unwrap();
+    let settings = WorldSettings {
+        ground: None,
+        substeps: SUBSTEPS,
+        pgs_iterations: 1,
+        contacts: ContactSettings::FRICTION_GRASP,
+        arm_dynamics_estimate: false,
+        ..WorldSettings::default()
+    };
+    let object = Object::new(
+        Geometry::Box {
+            size: Vector3::new(2.0 * HALF_X, 0.2, 0.2),
+        },
+        ObjectMass::Mass(MASS),
+    )
+    .unwrap();
+    let centre = Placement {
+        rotation: nalgebra::Matrix3::identity(),
+        translation: Vector3::new(0.0, 0.0, 0.5),
+    };
+    let mut b = WorldBuilder::new(settings, object, centre);
+    let mut robots = Vec::new();
+    let mut pads = Vec::new();
+    for (side, yaw) in [(-1.0, 0.0), (1.0, std::f64::consts::PI)] {
+        // Each base faces the box: its x axis (the slide) points at it.
+        let base = Placement {
+            rotation: urdf_rpy_to_rotation([0.0, 0.0, yaw]),
+            translation: Vector3::new(side * HALF_X, 0.0, 0.5),
+        };
+        let robot = b.robot(RobotSpec {
+            name: format!("pusher_{}", if side < 0.0 { "left" } else { "right" }),
+            model: Arc::clone(&model),
+            base,
+            q0: vec![0.0],
+        });
+        // The pad frame in the object frame: on the ±x face, z into the box.
+        let grip_in_object = Placement {
+            rotation: urdf_rpy_to_rotation([0.0, 0.0, yaw])
+                * urdf_rpy_to_rotation([0.0, std::f64::consts::FRAC_PI_2, 0.0]),
+            translation: Vector3::new(side * HALF_X, 0.0, 0.0),
+        };
+        pads.push(b.pad(PadSpec {
+            robot,
+            frame: pad_frame,
+            grip_in_object,
+            half_size: [0.04, 0.04],
+            thickness: 0.01,
+            friction: MU,
+        }));
+        robots.push(robot);
+    }
+    let mut world = b.build().unwrap();
+    for &r in &robots {
+        world.set_torques(r, &[squeeze]).unwrap();
+        world.set_servo(r, &[0.0], &[0.0], &[0.0], &[0.0]).unwrap();
+    }
+    Rig {
+        world,
+        pads: [pads[0], pads[1]],
+        robots: [robots[0], robots[1]],
+    }
+}
+
+/// Runs `steps` steps at a constant squeeze; the box's drop (m).
+fn hold(rig: &mut Rig, steps: usize, squeeze: f64) -> f64 {
+    let z0 = rig.world.object_state().position.z;
+    for _ in 0..steps {
+        for &r in &rig.robots {
+            rig.world.set_torques(r, &[squeeze]).unwrap();
+        }
+        rig.world.step().unwrap();
+    }
+    z0 - rig.world.object_state().position.z
+}
+
+/// Twice the minimum squeeze holds the box: it does not slide (slip and drop ≤ 0.1 mm over
+/// 0.5 s), each pad's measured normal force is the squeeze and its friction carries half the
+/// weight, and the force each pad applies on the object points into it and up.
+#[test]
+fn a_squeeze_above_the_minimum_holds_the_box_by_friction() {
+    let n_min = MASS * G / (2.0 * MU);
+    let squeeze = 2.0 * n_min;
+    let mut rig = rig(squeeze);
+    let drop = hold(&mut rig, 500, squeeze);
+    // Measured ~0.01 mm (the contact softness settling); the POC's bound, 0.1 mm, is 5 × its
+    // worst slip.
+    assert!(drop.abs() < 1e-4, "the box dropped {drop} m");
+    for (k, &p) in rig.pads.iter().enumerate() {
+        let m = *rig.world.pad(p);
+        eprintln!("pad {k}: {m:?}");
+        assert!(m.points > 0, "pad {k} lost contact");
+        // Static: the pad transmits the joint force (1 %: the pusher's own rod is massless
+        // along x in equilibrium; what is left is the softness's settling).
+        assert!(
+            (m.normal_force - squeeze).abs() < 0.01 * squeeze,
+            "pad {k}: normal force {} for a squeeze of {squeeze}",
+            m.normal_force
+        );
+        // Friction lifts the box; inside the cone with room to spare (each pad's share of the
+        // weight is statically indeterminate: a vertical shear between the pads is an
+        // internal force, so only the sum is fixed, below).
+        assert!(m.wrench[2] > 0.0, "pad {k}: vertical force {}", m.wrench[2]);
+        let ratio = m.tangential_force / (MU * m.normal_force);
+        assert!(ratio < 0.75, "pad {k}: friction ratio {ratio}");
+        // Pressing into the box: the left pad pushes +x, the right −x.
+        let sign = if k == 0 { 1.0 } else { -1.0 };
+        assert!(
+            sign * m.wrench[0] > 0.99 * squeeze,
+            "pad {k}: {:?}",
+            m.wrench
+        );
+        // The centre of pressure is inside the pad, near its centre (symmetric load).
+        assert!(m.centre_of_pressure.norm() < 0.01, "pad {k}: {:?}", m);
+        assert!(m.slip < 1e-4, "pad {k}: slip {} m", m.slip);
+    }
+    // Together the pads carry the weight (1 %: the box is at rest, up to the contact
+    // softness's settling).
+    let lift: f64 = rig.pads.iter().map(|&p| rig.world.pad(p).wrench[2]).sum();
+    assert!(
+        (lift - MASS * G).abs() < 0.01 * MASS * G,
+        "the pads lift {lift} N"
+    );
+    // No unplanned contact: pad–object contacts are the grasp.
+    assert!(
+        rig.world.contacts().is_empty(),
+        "{:?}",
+        rig.world.contacts()
+    );
+}
+
+/// Half the minimum squeeze cannot hold the box: it slides down between the pads (more than
+/// 5 mm in 60 ms: with friction μ N per pad it falls at g / 2, 8.8 mm), and the measured
+/// friction is the sliding friction μ N.
+#[test]
+fn without_enough_squeeze_the_box_slides() {
+    let n_min = MASS * G / (2.0 * MU);
+    let squeeze = 0.5 * n_min;
+    let mut rig = rig(squeeze);
+    let drop = hold(&mut rig, 60, squeeze);
+    assert!(drop > 5e-3, "the box dropped only {drop} m");
+    // Not free fall (17.7 mm in 60 ms): friction brakes it.
+    assert!(drop < 0.015, "the box fell freely: {drop} m");
+    for (k, &p) in rig.pads.iter().enumerate() {
+        let m = *rig.world.pad(p);
+        eprintln!("sliding pad {k}: {m:?}");
+        let ratio = m.tangential_force / (MU * m.normal_force);
+        // Sliding: the friction is at the cone (5 %: the solver's cone projection).
+        assert!(
+            (ratio - 1.0).abs() < 0.05,
+            "pad {k}: friction ratio {ratio}"
+        );
+        assert!(m.slip > 5e-3, "pad {k}: slip {} m", m.slip);
+    }
+}
