@@ -41,13 +41,18 @@ struct Rig {
 
 /// The rig with each pusher pressing `squeeze` (N).
 fn rig(squeeze: f64) -> Rig {
+    rig_with(squeeze, ContactSettings::FRICTION_GRASP)
+}
+
+/// The rig with contact model `contacts`.
+fn rig_with(squeeze: f64, contacts: ContactSettings) -> Rig {
     let model = Arc::new(Model::from_urdf_str(PUSHER, &Default::default()).unwrap());
     let pad_frame = model.frame_id("pad").unwrap();
     let settings = WorldSettings {
         ground: None,
         substeps: SUBSTEPS,
         pgs_iterations: 1,
-        contacts: ContactSettings::FRICTION_GRASP,
+        contacts,
         arm_dynamics_estimate: false,
         ..WorldSettings::default()
     };
@@ -195,4 +200,40 @@ fn without_enough_squeeze_the_box_slides() {
         );
         assert!(m.slip > 5e-3, "pad {k}: slip {} m", m.slip);
     }
+}
+
+/// The contact softness is what keeps a pad on the box's surface: with Rapier's default (30 Hz,
+/// made for games) the squeezed pads sink millimetres into the box (the experiment of issue #16
+/// saw 6–16 mm under a turning load), with `FRICTION_GRASP`'s 300 Hz, ζ = 1 they stay within
+/// microns. Measured on this static hold: 4.5 µm against 0.41 mm.
+#[test]
+fn the_friction_grasp_contact_model_keeps_the_pads_on_the_surface() {
+    let squeeze = 2.0 * MASS * G / (2.0 * MU);
+    let mut sink = Vec::new();
+    for contacts in [ContactSettings::FRICTION_GRASP, ContactSettings::RAPIER] {
+        let mut rig = rig_with(squeeze, contacts);
+        hold(&mut rig, 300, squeeze);
+        // Each pusher's travel past the face it started on: the pad's penetration.
+        let travel = rig
+            .robots
+            .iter()
+            .map(|&r| rig.world.joint_positions(r)[0])
+            .fold(0.0_f64, f64::max);
+        sink.push(travel);
+    }
+    eprintln!(
+        "pad travel into the box: friction grasp {} m, Rapier's default {} m",
+        sink[0], sink[1]
+    );
+    // Bounds at about 3× / a third of the measured figures.
+    assert!(
+        sink[0] < 1.5e-5,
+        "FRICTION_GRASP: the pads sank {} m",
+        sink[0]
+    );
+    assert!(
+        sink[1] > 1.5e-4,
+        "Rapier's default: the pads sank only {} m",
+        sink[1]
+    );
 }
