@@ -28,6 +28,10 @@
 //!   `Ṙ = R [ṡ θ]`, so the world angular velocity is `ω = R θ ṡ = R_k θ ṡ` (`exp(s[θ]) θ = θ`:
 //!   the axis is fixed in the world as well as in the object) and `ω̇ = R_k θ s̈` exactly.
 //!
+//! A waypoint with a `pivot` `c` makes the segment before it a rigid turn about the rotation's
+//! axis through `c` (the motion a waist gives what it holds): `ρ = R R_kᵀ (p_k − c)`,
+//! `p = c + ρ`, `v = ω × ρ`, `a = ω̇ × ρ + ω × (ω × ρ)` with the same `R`, `ω`, `ω̇`.
+//!
 //! Before the first waypoint and after the last the object holds still (zero velocity and
 //! acceleration). A single waypoint is a hold.
 //!
@@ -227,6 +231,8 @@ struct Segment {
     theta: Vector3<f64>,
     /// `R_k θ` (rad, world axes): `ω = ṡ R_k θ`.
     theta_world: Vector3<f64>,
+    /// A turn about a pivot (the later waypoint's): the pivot `c` and `p_k − c` (world, m).
+    pivot: Option<(Vector3<f64>, Vector3<f64>)>,
 }
 
 /// The object's trajectory through waypoints: quintic time scaling between consecutive ones,
@@ -251,6 +257,7 @@ impl ObjectTrajectory {
                     displacement: w[1].position - w[0].position,
                     theta,
                     theta_world: w[0].rotation * theta,
+                    pivot: w[1].pivot.map(|c| (c, w[0].position - c)),
                 }
             })
             .collect();
@@ -298,14 +305,30 @@ impl ObjectTrajectory {
         let (s, ds, dds) = quintic_scaling(tau);
         let sd = ds / seg.duration;
         let sdd = dds / (seg.duration * seg.duration);
+        let rotation = w.rotation * exp3(&(seg.theta * s));
+        let (omega, omega_dot) = (seg.theta_world * sd, seg.theta_world * sdd);
+        let (position, velocity, acceleration) = match seg.pivot {
+            None => (
+                w.position + seg.displacement * s,
+                seg.displacement * sd,
+                seg.displacement * sdd,
+            ),
+            // A rigid turn about the pivot c: ρ = R R_kᵀ (p_k − c), p = c + ρ,
+            // v = ω × ρ, a = ω̇ × ρ + ω × (ω × ρ) (module docs).
+            Some((c, d)) => {
+                let rho = rotation * w.rotation.tr_mul(&d);
+                let v = omega.cross(&rho);
+                (c + rho, v, omega_dot.cross(&rho) + omega.cross(&v))
+            }
+        };
         ObjectSample {
             t,
-            position: w.position + seg.displacement * s,
-            velocity: seg.displacement * sd,
-            acceleration: seg.displacement * sdd,
-            rotation: w.rotation * exp3(&(seg.theta * s)),
-            angular_velocity: seg.theta_world * sd,
-            angular_acceleration: seg.theta_world * sdd,
+            position,
+            velocity,
+            acceleration,
+            rotation,
+            angular_velocity: omega,
+            angular_acceleration: omega_dot,
         }
     }
 }

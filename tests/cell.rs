@@ -400,6 +400,7 @@ fn torque_margin_scales_the_bounds_the_solver_sees() {
         t: 0.0,
         position: t.centre,
         rotation: Matrix3::identity(),
+        pivot: None,
     })
     .duration(0.01);
     for b in &t.builders {
@@ -581,6 +582,7 @@ fn second_robot_error(model: &Model, arm: ArmBuilder) -> SpecError {
         t: 0.0,
         position: Vector3::new(0.0, 0.0, 0.5),
         rotation: Matrix3::identity(),
+        pivot: None,
     })
     .duration(0.01)
     .build()

@@ -58,6 +58,7 @@ fn waypoint(t: f64, position: [f64; 3], rotation: Matrix3<f64>) -> Waypoint {
         t,
         position: Vector3::from(position),
         rotation,
+        pivot: None,
     }
 }
 
@@ -836,6 +837,7 @@ fn singular_configuration_names_robot_and_time() {
         t: 2.0,
         position: tool_world.translation,
         rotation: tool_world.rotation,
+        pivot: None,
     }]);
     let mut a = ArmPlanner::new(
         &ArmBuilder::new("wrist", model, "tool0", Placement::identity())
@@ -1019,4 +1021,42 @@ fn a_robot_with_two_grips_keeps_both_on_the_object() {
         waist_end.abs() > 0.05,
         "the waist stayed at {waist_end} rad"
     );
+}
+
+/// A waypoint with a `pivot` makes the segment before it a rigid turn about the rotation's axis
+/// through the pivot (issue #15: what a waist gives the box it holds): every sample keeps its
+/// distance to the pivot axis, the velocity and acceleration are the time derivatives of the
+/// position (central differences), and a waypoint whose position the turn does not reach is
+/// refused naming the key.
+#[test]
+fn a_turn_about_a_pivot_keeps_the_object_on_its_circle() {
+    let c = Vector3::new(0.0, 0.0, 0.5);
+    let p0 = Vector3::new(0.45, 0.2, 0.9);
+    let r1 = rot_z(0.4);
+    let p1 = c + r1 * (p0 - c);
+    let mut w1 = waypoint(1.5, p1.into(), r1);
+    w1.pivot = Some(c);
+    let traj = trajectory(vec![waypoint(0.0, p0.into(), Matrix3::identity()), w1]);
+    let radius = |p: &Vector3<f64>| ((p - c).x.powi(2) + (p - c).y.powi(2)).sqrt();
+    let h = 1e-5;
+    for k in 1..30 {
+        let t = 1.5 * k as f64 / 30.0;
+        let s = traj.sample(t);
+        // On the circle: the same distance to the axis and the same height (1e-12 m: rounding).
+        assert!((radius(&s.position) - radius(&p0)).abs() < 1e-12, "t = {t}");
+        assert!((s.position.z - p0.z).abs() < 1e-12, "t = {t}");
+        let (a, b) = (traj.sample(t - h), traj.sample(t + h));
+        // Central differences: O(h²) ≈ 1e-10 of the (m/s, m/s²)-sized terms, plus rounding
+        // ε/h ≈ 1e-11 (velocity) and ε/h² ≈ 1e-6 (acceleration).
+        let v = (b.position - a.position) / (2.0 * h);
+        assert!((v - s.velocity).norm() < 1e-8, "t = {t}: v {v} vs {}", s.velocity);
+        let acc = (b.velocity - a.velocity) / (2.0 * h);
+        assert!((acc - s.acceleration).norm() < 1e-7, "t = {t}: a {acc} vs {}", s.acceleration);
+    }
+    assert!((traj.sample(1.5).position - p1).norm() < 1e-15);
+    // A waypoint the turn does not reach.
+    let mut bad = waypoint(1.5, (p1 + Vector3::new(0.0, 0.0, 1e-3)).into(), r1);
+    bad.pivot = Some(c);
+    let e = Waypoints::new(vec![waypoint(0.0, p0.into(), Matrix3::identity()), bad]).unwrap_err();
+    assert!(e.to_string().contains("waypoint[1].pivot"), "{e}");
 }

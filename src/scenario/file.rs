@@ -173,9 +173,13 @@ struct GripSection {
 #[serde(deny_unknown_fields)]
 struct WaypointSection {
     t: Spanned<f64>,
-    xyz: Spanned<[f64; 3]>,
+    /// Required, except after a turn about a `pivot` (then taken from the turn).
+    #[serde(default)]
+    xyz: Option<Spanned<[f64; 3]>>,
     #[serde(default)]
     rpy: Option<Spanned<[f64; 3]>>,
+    #[serde(default)]
+    pivot: Option<Spanned<[f64; 3]>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -660,17 +664,41 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
     }
 
     spans.put("waypoint", s.waypoints.span());
-    for (i, w) in s.waypoints.get_ref().iter().enumerate() {
-        let w = w.get_ref();
+    let mut previous: Option<(Vector3<f64>, nalgebra::Matrix3<f64>)> = None;
+    for (i, ws) in s.waypoints.get_ref().iter().enumerate() {
+        let span = ws.span();
+        let w = ws.get_ref();
+        spans.put(format!("waypoint[{i}]"), span.clone());
         spans.put(format!("waypoint[{i}].t"), w.t.span());
-        spans.put(format!("waypoint[{i}].xyz"), w.xyz.span());
+        if let Some(x) = &w.xyz {
+            spans.put(format!("waypoint[{i}].xyz"), x.span());
+        }
         if let Some(r) = &w.rpy {
             spans.put(format!("waypoint[{i}].rpy"), r.span());
         }
+        if let Some(c) = &w.pivot {
+            spans.put(format!("waypoint[{i}].pivot"), c.span());
+        }
+        let rotation = urdf_rpy_to_rotation(w.rpy.as_ref().map_or([0.0; 3], |r| *r.get_ref()));
+        let pivot = w.pivot.as_ref().map(|c| Vector3::from(*c.get_ref()));
+        let position = match (&w.xyz, pivot, previous) {
+            (Some(x), _, _) => Vector3::from(*x.get_ref()),
+            // Where the turn about the pivot takes the previous centre.
+            (None, Some(c), Some((p0, r0))) => c + rotation * r0.transpose() * (p0 - c),
+            _ => {
+                return ctx.err(
+                    format!("waypoint[{i}].xyz"),
+                    span,
+                    "missing (it may be left out only after a turn about a `pivot`)",
+                );
+            }
+        };
+        previous = Some((position, rotation));
         b = b.waypoint(Waypoint {
             t: *w.t.get_ref(),
-            position: Vector3::from(*w.xyz.get_ref()),
-            rotation: urdf_rpy_to_rotation(w.rpy.as_ref().map_or([0.0; 3], |r| *r.get_ref())),
+            position,
+            rotation,
+            pivot,
         });
     }
 

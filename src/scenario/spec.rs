@@ -251,7 +251,16 @@ pub struct Waypoint {
     pub position: Vector3<f64>,
     /// Orientation, object → world.
     pub rotation: Matrix3<f64>,
+    /// From the previous waypoint to this one, the object turns rigidly about the axis of its
+    /// rotation through this point (world, m) instead of moving its centre on a straight line:
+    /// the motion a robot's waist gives what it holds. `position` must then be where that turn
+    /// takes the centre (checked to [`PIVOT_TOLERANCE`]).
+    pub pivot: Option<Vector3<f64>>,
 }
+
+/// How far (m) a waypoint's position may be from where the turn about its pivot takes the
+/// previous waypoint's centre (a position written to 6 decimals of a metre).
+pub const PIVOT_TOLERANCE: f64 = 1e-6;
 
 /// The object's waypoints, validated: at least one, finite, times strictly increasing,
 /// rotations orthonormal with det +1 (to [`RIGID_TOLERANCE`]). Used as given (not
@@ -294,6 +303,31 @@ impl Waypoints {
                     translation: Vector3::zeros(),
                 },
             )?;
+            if let Some(c) = w.pivot {
+                let key = format!("waypoint[{i}].pivot");
+                all_finite(&key, c.as_slice())?;
+                let Some(prev) = i.checked_sub(1).map(|j| &waypoints[j]) else {
+                    return err(key, "the first waypoint has no turn to make (no previous one)");
+                };
+                let expected = c + w.rotation * prev.rotation.transpose() * (prev.position - c);
+                let off = (w.position - expected).norm();
+                if off > PIVOT_TOLERANCE {
+                    return err(
+                        key,
+                        format!(
+                            "the turn about ({}, {}, {}) takes the centre to ({}, {}, {}), {} m \
+                             from `xyz` (omit `xyz` to take it)",
+                            Num(c.x),
+                            Num(c.y),
+                            Num(c.z),
+                            Num(expected.x),
+                            Num(expected.y),
+                            Num(expected.z),
+                            Num(off)
+                        ),
+                    );
+                }
+            }
         }
         Ok(Self(waypoints))
     }

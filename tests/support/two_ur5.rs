@@ -23,6 +23,7 @@ pub fn waypoint(t: f64, xyz: [f64; 3], yaw: f64) -> Waypoint {
         t,
         position: Vector3::from(xyz),
         rotation: rz(yaw),
+        pivot: None,
     }
 }
 
