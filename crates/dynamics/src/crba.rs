@@ -17,12 +17,12 @@
 //! triangle only).
 
 use crate::data::{Data, DimensionError, check_dims};
-use crate::joint::{
-    joint_local_placement_sc, joint_sin_cos, joint_world_placement_sc, world_subspace,
-};
+use crate::joint::{joint_local_placement_sc, joint_world_placement_sc, world_subspace};
 use crate::model::Model;
+use crate::placement::Placement;
+use crate::so3::sin_cos_slice;
 use crate::spatial::CompactInertia;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Matrix3};
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
 /// every joint moves some mass) into `data.mass_matrix`. Also fills `data.world_from_joint`.
@@ -45,56 +45,123 @@ fn crba_body(model: &Model, data: &mut Data, q: &[f64]) {
     // and subspace columns are independent per joint, so they pipeline in their own loop; the
     // backward pass accumulates the composites.
     let sc = &mut data.sin_cos[..n];
-    for (i, j) in model.joints.iter().enumerate() {
-        sc[i] = joint_sin_cos(j, q[i]);
-    }
+    // Every joint's (sin q, cos q) (unused for prismatic joints), off the placement chain.
+    sin_cos_slice(&q[..n], sc);
+    // `segment[i]`: the first joint k of the run k, k+1, …, i in which each joint is the
+    // previous one's child (the whole prefix 0..=i in a serial chain).
+    let segment = &mut data.crba_segment[..n];
+    // The parent's placement is the previous joint's in a chain: kept in registers (`prev`),
+    // not reloaded from the just-written `world_from_joint` (a store-to-load round trip on
+    // the serial chain).
+    let world = &mut data.world_from_joint[..n];
+    let mut prev = Placement::identity();
     for (i, j) in model.joints.iter().enumerate() {
         let (s, c) = sc[i];
-        data.world_from_joint[i] = match j.parent {
-            Some(p) => joint_world_placement_sc(j, &data.world_from_joint[p], q[i], s, c),
+        let x = match j.parent {
+            Some(p) => {
+                let parent = if p + 1 == i { &prev } else { &world[p] };
+                if j.placement.rotation != Matrix3::identity() {
+                    // A rotated joint placement: the local placement (off the chain), then
+                    // one 3×3 product on the chain (Pinocchio's oMi = oMparent · liMi).
+                    parent.compose(&joint_local_placement_sc(j, q[i], s, c))
+                } else {
+                    joint_world_placement_sc(j, parent, q[i], s, c)
+                }
+            }
             None => joint_local_placement_sc(j, q[i], s, c),
+        };
+        world[i] = x;
+        prev = x;
+        segment[i] = match j.parent {
+            Some(p) if p + 1 == i => segment[p],
+            _ => i,
         };
     }
     let composite = &mut data.crba_composite_in_world[..n];
-    let subspace = &mut data.subspace_in_world[..n];
+    // The subspace columns S_j (world), one slice per component (v_x, v_y, v_z, ω_x, ω_y,
+    // ω_z), so that a column of D is a contiguous multiply-add over joints.
+    let (s0, rest) = data.crba_subspace[..6 * n].split_at_mut(n);
+    let (s1, rest) = rest.split_at_mut(n);
+    let (s2, rest) = rest.split_at_mut(n);
+    let (s3, rest) = rest.split_at_mut(n);
+    let (s4, s5) = rest.split_at_mut(n);
     for (i, j) in model.joints.iter().enumerate() {
         let x = &data.world_from_joint[i];
-        subspace[i] = world_subspace(j, x);
+        let sub = world_subspace(j, x);
+        s0[i] = sub.linear.x;
+        s1[i] = sub.linear.y;
+        s2[i] = sub.linear.z;
+        s3[i] = sub.angular.x;
+        s4[i] = sub.angular.y;
+        s5[i] = sub.angular.z;
         composite[i] = CompactInertia::placed(&model.bodies[i], x);
     }
+    let (s0, s1, s2, s3, s4, s5) = (&*s0, &*s1, &*s2, &*s3, &*s4, &*s5);
     let m = data.mass_matrix.as_mut_slice();
+    let mut carry = CompactInertia::default();
+    let mut carry_to = usize::MAX;
     for i in (0..n).rev() {
-        let y = composite[i];
-        let s = &subspace[i];
-        let (v, w) = (&s.linear, &s.angular);
+        // The composite: the body plus the children's composites, the child i + 1's (if i is
+        // its parent) carried in registers (`carry`), the others added in memory.
+        let mut y = composite[i];
+        if carry_to == i {
+            y.add(&carry);
+        }
+        let (v, w) = ([s0[i], s1[i], s2[i]], [s3[i], s4[i], s5[i]]);
         let h = &y.h;
         let io = &y.i;
         // F = I^c S: f = m v − h × ω, n = I_o ω + h × v.
-        let f = [
-            y.mass * v.x - (h[1] * w.z - h[2] * w.y),
-            y.mass * v.y - (h[2] * w.x - h[0] * w.z),
-            y.mass * v.z - (h[0] * w.y - h[1] * w.x),
-        ];
-        let t = [
-            io[0] * w.x + io[3] * w.y + io[4] * w.z + (h[1] * v.z - h[2] * v.y),
-            io[3] * w.x + io[1] * w.y + io[5] * w.z + (h[2] * v.x - h[0] * v.z),
-            io[4] * w.x + io[5] * w.y + io[2] * w.z + (h[0] * v.y - h[1] * v.x),
-        ];
-        // Column i (column-major: entries i·n + j), upper triangle: rows j ≤ i. Only the
-        // joints supporting i (i and its ancestors, [`Model::joint_support`]) have a non-zero
-        // entry; the others (other branches) are zeroed first — none in a serial chain. (Only
-        // "parents before children" is assumed of the joint order.)
+        let f0 = y.mass * v[0] - (h[1] * w[2] - h[2] * w[1]);
+        let f1 = y.mass * v[1] - (h[2] * w[0] - h[0] * w[2]);
+        let f2 = y.mass * v[2] - (h[0] * w[1] - h[1] * w[0]);
+        let t0 = io[0] * w[0] + io[3] * w[1] + io[4] * w[2] + (h[1] * v[2] - h[2] * v[1]);
+        let t1 = io[3] * w[0] + io[1] * w[1] + io[5] * w[2] + (h[2] * v[0] - h[0] * v[2]);
+        let t2 = io[4] * w[0] + io[5] * w[1] + io[2] * w[2] + (h[0] * v[1] - h[1] * v[0]);
+        // Column i (column-major: entries i·n + j), rows j ≤ i. Only the joints supporting i
+        // (i and its ancestors) have a non-zero entry: walked up run by run (`segment`), each
+        // run a contiguous block of rows; the rows between two runs (other branches) are
+        // zeroed — none in a serial chain. (Only "parents before children" is assumed of the
+        // joint order.)
         let column = &mut m[i * n..i * n + i + 1];
-        column[..i].fill(0.0);
-        for jdx in model.joint_support(i) {
-            let sj = &subspace[jdx];
-            column[jdx] = sj.linear.x * f[0]
-                + sj.linear.y * f[1]
-                + sj.linear.z * f[2]
-                + (sj.angular.x * t[0] + sj.angular.y * t[1] + sj.angular.z * t[2]);
+        let mut top = i;
+        loop {
+            let k = segment[top];
+            let len = top + 1 - k;
+            let (c, a0, a1, a2) = (
+                &mut column[k..=top],
+                &s0[k..=top],
+                &s1[k..=top],
+                &s2[k..=top],
+            );
+            let (a3, a4, a5) = (&s3[k..=top], &s4[k..=top], &s5[k..=top]);
+            let (c, a0, a1, a2) = (&mut c[..len], &a0[..len], &a1[..len], &a2[..len]);
+            let (a3, a4, a5) = (&a3[..len], &a4[..len], &a5[..len]);
+            for r in 0..len {
+                c[r] =
+                    (a0[r] * f0 + a1[r] * f1 + a2[r] * f2) + (a3[r] * t0 + a4[r] * t1 + a5[r] * t2);
+            }
+            match model.joints[k].parent {
+                Some(p) => {
+                    if p + 1 < k {
+                        column[p + 1..k].fill(0.0);
+                    }
+                    top = p;
+                }
+                None => {
+                    if k > 0 {
+                        column[..k].fill(0.0);
+                    }
+                    break;
+                }
+            }
         }
-        if let Some(p) = model.joints[i].parent {
-            composite[p].add(&y);
+        match model.joints[i].parent {
+            Some(p) if p + 1 == i => {
+                carry = y;
+                carry_to = p;
+            }
+            Some(p) => composite[p].add(&y),
+            None => {}
         }
     }
     // Lower triangle = upper triangle.

@@ -95,6 +95,10 @@ pub struct Data {
     pub(crate) crba_composite_in_world: Vec<CompactInertia>,
     pub(crate) sin_cos: Vec<(f64, f64)>,
     pub(crate) subspace_in_world: Vec<Motion>,
+    /// CRBA: the world subspace columns by component (`[c · n + j]`, c = v_x … ω_z).
+    pub(crate) crba_subspace: Vec<f64>,
+    /// CRBA: first joint of the parent-child run ending at each joint.
+    pub(crate) crba_segment: Vec<usize>,
     pub(crate) subspace_dot_in_world: Vec<Motion>,
     pub(crate) articulated_in_joint: Vec<ArticulatedInertia>,
     pub(crate) bias_force_in_joint: Vec<Force>,
@@ -130,6 +134,8 @@ impl Data {
             crba_composite_in_world: vec![CompactInertia::default(); n],
             sin_cos: vec![(0.0, 1.0); n],
             subspace_in_world: vec![Motion::zero(); n],
+            crba_subspace: vec![0.0; 6 * n],
+            crba_segment: vec![0; n],
             subspace_dot_in_world: vec![Motion::zero(); n],
             articulated_in_joint: vec![
                 ArticulatedInertia {

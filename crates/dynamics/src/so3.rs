@@ -37,6 +37,21 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     let n = (x * FRAC_2_PI + SHIFTER) - SHIFTER;
     // n·PIO2_k is exact (|n| < 2²⁰, each part has 33 significant bits).
     let r = (((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_3) - n * PIO2_3T;
+    let (sin_r, cos_r) = kernel_sin_cos(r);
+    // Quadrant k: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s). Random angles make a
+    // `match` here mispredict; selects and sign tables compile without branches.
+    const SIN_SIGN: [f64; 4] = [1.0, 1.0, -1.0, -1.0];
+    const COS_SIGN: [f64; 4] = [1.0, -1.0, -1.0, 1.0];
+    let k = ((n as i64) & 3) as usize;
+    let swap = k & 1 == 1;
+    let a = if swap { cos_r } else { sin_r };
+    let b = if swap { sin_r } else { cos_r };
+    (a * SIN_SIGN[k], b * COS_SIGN[k])
+}
+
+/// fdlibm's `__kernel_sin` / `__kernel_cos` of a reduced argument `r ∈ [−π/4, π/4]`.
+#[inline(always)]
+fn kernel_sin_cos(r: f64) -> (f64, f64) {
     let z = r * r;
     // fdlibm __kernel_sin / __kernel_cos on [−π/4, π/4].
     const S1: f64 = -0.16666666666666632;
@@ -57,15 +72,50 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let cos_r = w + (((1.0 - w) - hz) + z * pc);
-    // Quadrant k: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s). Random angles make a
-    // `match` here mispredict; selects and sign tables compile without branches.
-    const SIN_SIGN: [f64; 4] = [1.0, 1.0, -1.0, -1.0];
-    const COS_SIGN: [f64; 4] = [1.0, -1.0, -1.0, 1.0];
-    let k = ((n as i64) & 3) as usize;
-    let swap = k & 1 == 1;
-    let a = if swap { cos_r } else { sin_r };
-    let b = if swap { sin_r } else { cos_r };
-    (a * SIN_SIGN[k], b * COS_SIGN[k])
+    (sin_r, cos_r)
+}
+
+/// [`sin_cos`] of every `x[i]` into `out[i]`, the same values bit for bit, written so that
+/// the loop has no branch and vectorises: when every argument is below 2²⁰ in magnitude (the
+/// test is false for NaN), the quadrant comes from the low bits of the rounding sum and its
+/// signs and swap are bit masks (a negation is exact, so flipping the sign bit equals
+/// [`sin_cos`]'s multiplication by ±1); otherwise each element goes through [`sin_cos`].
+/// Panics if the slices' lengths differ.
+#[inline(always)]
+pub(crate) fn sin_cos_slice(x: &[f64], out: &mut [(f64, f64)]) {
+    assert_eq!(x.len(), out.len());
+    if !x.iter().fold(true, |ok, &v| ok & (v.abs() < 1_048_576.0)) {
+        for (o, &v) in out.iter_mut().zip(x) {
+            *o = sin_cos(v);
+        }
+        return;
+    }
+    const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
+    const PIO2_1: f64 = 1.5707963267341256;
+    const PIO2_2: f64 = 6.077100506303966e-11;
+    const PIO2_3: f64 = 2.0222662487111665e-21;
+    const PIO2_3T: f64 = 8.4784276603689e-32;
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    const SIGN: u64 = 1 << 63;
+    for (o, &v) in out.iter_mut().zip(x) {
+        let t = v * FRAC_2_PI + SHIFTER;
+        let n = t - SHIFTER;
+        // t's ulp is 1 and SHIFTER's mantissa ends in 52 − 1 zero bits: its low bits are n's.
+        let k = t.to_bits();
+        let r = (((v - n * PIO2_1) - n * PIO2_2) - n * PIO2_3) - n * PIO2_3T;
+        let (sin_r, cos_r) = kernel_sin_cos(r);
+        // Quadrant k mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s).
+        let swap = 0u64.wrapping_sub(k & 1);
+        let (sb, cb) = (sin_r.to_bits(), cos_r.to_bits());
+        let a = (cb & swap) | (sb & !swap);
+        let b = (sb & swap) | (cb & !swap);
+        let sin_sign = (k & 2) << 62;
+        let cos_sign = (k.wrapping_add(1) & 2) << 62;
+        *o = (
+            f64::from_bits(a ^ (sin_sign & SIGN)),
+            f64::from_bits(b ^ (cos_sign & SIGN)),
+        );
+    }
 }
 
 /// Rodrigues' formula `1 + sin q [a] + (1 − cos q) [a]²` for a unit axis `a`.
@@ -112,6 +162,35 @@ pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sin_cos_slice_is_sin_cos_bit_for_bit() {
+        let mut x: Vec<f64> = (-20000..20000)
+            .map(|k| k as f64 * 0.000_913_7 * 57.0)
+            .collect();
+        x.extend((-40..40).map(|k| k as f64 * std::f64::consts::FRAC_PI_2));
+        x.extend([0.0, -0.0, 1e-300, -1e-300, 1_048_575.9, -1_048_575.9]);
+        let mut out = vec![(0.0, 0.0); x.len()];
+        sin_cos_slice(&x, &mut out);
+        for (&v, &(s, c)) in x.iter().zip(&out) {
+            let (s0, c0) = sin_cos(v);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (s0.to_bits(), c0.to_bits()),
+                "x = {v}"
+            );
+        }
+        // Out of range or NaN anywhere: every element through sin_cos.
+        for bad in [f64::NAN, f64::INFINITY, 2.0e6] {
+            let x = [0.3, bad, -1.2];
+            let mut out = [(0.0, 0.0); 3];
+            sin_cos_slice(&x, &mut out);
+            for (&v, &(s, c)) in x.iter().zip(&out) {
+                let (s0, c0) = sin_cos(v);
+                assert_eq!((s.to_bits(), c.to_bits()), (s0.to_bits(), c0.to_bits()));
+            }
+        }
+    }
 
     #[test]
     fn sin_cos_matches_libm() {

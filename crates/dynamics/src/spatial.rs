@@ -114,10 +114,31 @@ impl CompactInertia {
         let r = &x.rotation;
         let ic = &b.inertia;
         let c = x.act_point(&b.com);
-        // A = R I_c (27 products), then the upper triangle of A Rᵀ (18).
-        let a = r * ic;
-        let rr = |k: usize, l: usize| {
-            a[(k, 0)] * r[(l, 0)] + a[(k, 1)] * r[(l, 1)] + a[(k, 2)] * r[(l, 2)]
+        // R I_c Rᵀ, upper triangle. A body inertia diagonal in its joint frame (principal
+        // axes along the joint frame's, as most URDF links are written) is
+        // `d₂ 1 + (d₀ − d₂) r₀ r₀ᵀ + (d₁ − d₂) r₁ r₁ᵀ` (Rᵀ R = 1; r_k the columns of R):
+        // 18 products. Otherwise A = R I_c (27 products), then the upper triangle of A Rᵀ (18).
+        let rot = if ic[(0, 1)] == 0.0 && ic[(0, 2)] == 0.0 && ic[(1, 2)] == 0.0 {
+            let d2 = ic[(2, 2)];
+            let (e0, e1) = (ic[(0, 0)] - d2, ic[(1, 1)] - d2);
+            let (r0, r1) = (r.column(0), r.column(1));
+            let w0 = [e0 * r0[0], e0 * r0[1], e0 * r0[2]];
+            let w1 = [e1 * r1[0], e1 * r1[1], e1 * r1[2]];
+            let rr = |k: usize, l: usize| w0[k] * r0[l] + w1[k] * r1[l];
+            [
+                rr(0, 0) + d2,
+                rr(1, 1) + d2,
+                rr(2, 2) + d2,
+                rr(0, 1),
+                rr(0, 2),
+                rr(1, 2),
+            ]
+        } else {
+            let a = r * ic;
+            let rr = |k: usize, l: usize| {
+                a[(k, 0)] * r[(l, 0)] + a[(k, 1)] * r[(l, 1)] + a[(k, 2)] * r[(l, 2)]
+            };
+            [rr(0, 0), rr(1, 1), rr(2, 2), rr(0, 1), rr(0, 2), rr(1, 2)]
         };
         let m = b.mass;
         let (cx, cy, cz) = (c.x, c.y, c.z);
@@ -128,12 +149,12 @@ impl CompactInertia {
             mass: m,
             h: [mx, my, mz],
             i: [
-                rr(0, 0) + (my * cy + mz * cz),
-                rr(1, 1) + (mx * cx + mz * cz),
-                rr(2, 2) + (mx * cx + my * cy),
-                rr(0, 1) - mx * cy,
-                rr(0, 2) - mx * cz,
-                rr(1, 2) - my * cz,
+                rot[0] + (my * cy + mz * cz),
+                rot[1] + (mx * cx + mz * cz),
+                rot[2] + (mx * cx + my * cy),
+                rot[3] - mx * cy,
+                rot[4] - mx * cz,
+                rot[5] - my * cz,
             ],
         }
     }
