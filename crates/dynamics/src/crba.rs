@@ -7,14 +7,30 @@
 //! supports the other.
 //!
 //! In world coordinates the composite inertias add without any transform (Pinocchio's
-//! `crba` with `Convention::WORLD`). Each inertia is kept in compact form — mass `m`, first
-//! moment `h = m c` and the 6 entries of the symmetric rotational inertia `I_o` about the world
-//! origin — so that the body's world inertia costs one symmetric `R I_c Rᵀ`, a composite sum 10
-//! additions, and `F_i = I^c_i S_i` two cross products and a symmetric 3×3 product:
-//! `f = m v − h × ω`, `n = I_o ω + h × v` for `S_i = (v, ω)`. The upper triangle is computed
-//! (one column per joint: `D_ji` for `j ⪯ i`, contiguous in the column-major matrix), then
-//! mirrored, so the **full symmetric** matrix is returned (Pinocchio's `crba` fills the upper
-//! triangle only).
+//! `crba` with `Convention::WORLD`; `bench_native` times Pinocchio's `Convention::LOCAL`
+//! `crba`, which like this one starts from `q`: both include the placement recursion). Each
+//! inertia is kept in compact form — mass `m`, first moment `h = m c` and the 6 entries of the
+//! symmetric rotational inertia `I_o` about the world origin — so that the body's world inertia
+//! costs one symmetric `R I_c Rᵀ` (18 products instead of 45 when `I_c` is diagonal in the
+//! joint frame), a composite sum 10 additions, and `F_i = I^c_i S_i` two cross products and a
+//! symmetric 3×3 product: `f = m v − h × ω`, `n = I_o ω + h × v` for `S_i = (v, ω)`.
+//!
+//! Passes, each a loop over the joints:
+//! 1. `(sin q_i, cos q_i)` of every joint, one branch-free (vectorisable) loop
+//!    ([`crate::so3`]'s `sin_cos_slice`, bit-identical to the scalar `sin_cos`);
+//! 2. the world placements `oMi = oMparent · liMi` (the serial chain; the parent's placement
+//!    stays in registers when it is the previous joint; a joint placement with a rotation is
+//!    first turned by the joint, off the chain, then composed, as Pinocchio's
+//!    `oMi = oMparent · liMi`), then each joint's world subspace column `S_i` (stored by
+//!    component) and body inertia `I_i`;
+//! 3. backwards, `I^c_i` (the child `i + 1`'s composite carried in registers when `i` is its
+//!    parent), `F_i`, and column `i` of the upper triangle: `D_ji = S_jᵀ F_i` for the
+//!    ancestors `j` of `i`, which come in runs of consecutive joints (`j`, `j + 1`, … each the
+//!    previous one's child): one contiguous multiply-add loop per run, zeros between runs.
+//!
+//! The upper triangle is then mirrored, so the **full symmetric** matrix is returned
+//! (Pinocchio's `crba` fills the upper triangle only). Only "parents before children" is
+//! assumed of the joint order.
 
 use crate::data::{Data, DimensionError, check_dims};
 use crate::joint::{joint_local_placement_sc, joint_world_placement_sc, world_subspace};
@@ -41,9 +57,9 @@ pub fn crba<'a>(
 #[inline(always)]
 fn crba_body(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.joints.len();
-    // Three passes: the placement recursion is a serial chain of 3×3 products; the inertias
-    // and subspace columns are independent per joint, so they pipeline in their own loop; the
-    // backward pass accumulates the composites.
+    // Separate passes (module docs): the placement recursion is a serial chain of 3×3
+    // products; the sines and cosines, the inertias and subspace columns are independent per
+    // joint, so they pipeline in their own loops; the backward pass accumulates the composites.
     let sc = &mut data.sin_cos[..n];
     // Every joint's (sin q, cos q) (unused for prismatic joints), off the placement chain.
     sin_cos_slice(&q[..n], sc);
@@ -169,5 +185,28 @@ fn crba_body(model: &Model, data: &mut Data, q: &[f64]) {
         for k in 0..i {
             m[k * n + i] = m[i * n + k];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The result does not depend on what `data.mass_matrix` held: every entry is written,
+    /// the zeros between branches (the Panda's two fingers) included.
+    #[test]
+    fn every_entry_is_written() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/urdf/panda.urdf");
+        let m = Model::from_urdf_file(path, &Default::default()).expect("panda");
+        let q: Vec<f64> = (0..m.nv()).map(|i| 0.3 * i as f64 - 1.1).collect();
+        let fresh = crba(&m, &mut Data::new(&m), &q).unwrap().clone();
+        let mut d = Data::new(&m);
+        d.mass_matrix.fill(f64::NAN);
+        let reused = crba(&m, &mut d, &q).unwrap();
+        assert_eq!(&fresh, reused);
+        // The fingers (joints 7 and 8) are in different branches.
+        assert_eq!(fresh[(7, 8)], 0.0);
+        assert_eq!(fresh[(8, 7)], 0.0);
+        assert!(fresh[(6, 8)] != 0.0);
     }
 }
