@@ -28,7 +28,6 @@ impl Placement {
     }
 
     /// Composition `self * other` (apply `other` first, then `self`).
-    #[inline]
     pub fn compose(&self, other: &Placement) -> Placement {
         Placement {
             rotation: self.rotation * other.rotation,
