@@ -334,6 +334,44 @@ pub enum SolverError {
         /// Grips of the replacement.
         found: usize,
     },
+    /// A friction problem ([`crate::FrictionProblem`]) needs one pad per robot.
+    #[error("the friction problem has {robots} robots but {pads} pads (one pad per robot)")]
+    PadCount {
+        /// Robots given.
+        robots: usize,
+        /// Pads given.
+        pads: usize,
+    },
+    /// A pad's field is NaN or infinite, or outside its range (`rule` states the range).
+    ///
+    /// Display: `robot 1, pad: mu = -0.5 is invalid (must be finite and > 0)`.
+    #[error("robot {robot}, pad: {field}{} = {} is invalid (must be {rule})", match index { Some(i) => format!("[{i}]"), None => String::new() }, Num(*value))]
+    InvalidPad {
+        /// Robot index (its one pad).
+        robot: usize,
+        /// Offending field.
+        field: PadField,
+        /// Component (half-size 0/1; rotation row-major 3·row + col), if the field has several.
+        index: Option<usize>,
+        /// The bad value.
+        value: f64,
+        /// The rule it breaks.
+        rule: &'static str,
+    },
+    /// A pad's rotation is not a rotation: `‖RᵀR − I‖_max` or `|det R − 1|` exceeds 1e-9.
+    #[error(
+        "robot {robot}, pad: rotation is not orthonormal with det +1 (max |RᵀR - I| = {}, det = {})",
+        Num(*orthonormality_error),
+        Num(*determinant)
+    )]
+    PadRotationInvalid {
+        /// Robot index.
+        robot: usize,
+        /// `max_kl |(RᵀR − I)_kl|`.
+        orthonormality_error: f64,
+        /// `det R`.
+        determinant: f64,
+    },
     /// The active-set solver of the coupled QP did not terminate within its iteration limit
     /// (cycling on a degenerate vertex; never observed, reported instead of looping).
     #[error(
@@ -343,6 +381,33 @@ pub enum SolverError {
         /// Iterations used.
         iterations: usize,
     },
+}
+
+/// Which field of a pad contact ([`crate::PadContact`]) an error refers to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PadField {
+    /// The pad frame's rotation (pad frame → world, column 2 the inward normal).
+    Rotation,
+    /// The half-sizes (a, b) of the rectangle along the pad's x and y axes (m).
+    HalfSize,
+    /// The friction coefficient μ.
+    Mu,
+    /// The safety margin (planned cone μ' = μ / (1 + margin)).
+    Margin,
+    /// The minimum normal force (N).
+    MinNormalForce,
+}
+
+impl std::fmt::Display for PadField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            PadField::Rotation => "rotation",
+            PadField::HalfSize => "half_size",
+            PadField::Mu => "mu",
+            PadField::Margin => "margin",
+            PadField::MinNormalForce => "min_normal_force",
+        })
+    }
 }
 
 /// Errors of the grasp / internal-force / linearised-model code. Each names the offending

@@ -36,6 +36,16 @@
 //! [`CoupledOutcome`]: a [`CoupledDistribution`] or a [`CoupledInfeasibility`] naming robot,
 //! joint, bound and the grips that load the joint ([`GripNames`]).
 //!
+//! # Pads held by friction (issue #16)
+//! Robots pressing flat rectangular pads on the object ([`PadContact`]: pad frame, half-sizes,
+//! μ, safety margin, minimum normal force) in a [`FrictionProblem`]; [`FrictionSolver`] minimises
+//! Choi–Lee's torque cost (eq. 8) with each pad's four corner forces in their margined Coulomb
+//! cones (second-order cones, Clarabel), the Newton–Euler equation and the torque bounds. It
+//! returns a [`FrictionOutcome`]: a [`FrictionDistribution`] (per pad: normal force, friction
+//! margins, centre of pressure, the squeeze) or a [`FrictionInfeasibility`] naming the binding
+//! cones and joints and the minimum μ that would work ([`MinFriction`]). See
+//! `docs/friction_distribution.md`.
+//!
 //! # Grasp and internal forces (Mercorelli)
 //! [`GraspMatrix`], the internal-force projectors ([`InternalForceProjector`],
 //! [`internal_force_report`]), the linearised model's reachable subspaces ([`LinearisedModel`])
@@ -53,6 +63,8 @@ mod clarabel;
 mod clarabel_reduced;
 mod coupled;
 mod coupled_solver;
+mod friction;
+mod friction_solver;
 mod full_qp;
 mod infeasibility;
 mod knapsack;
@@ -97,6 +109,13 @@ pub use coupled_solver::{
     CoupledDistribution, CoupledInfeasibility, CoupledOutcome, CoupledSolver, GripNames,
     JointConflict,
 };
+// Pads held by friction (issue #16): the friction-cone distribution.
+pub use friction::{FrictionProblem, PadContact};
+pub use friction_solver::{
+    BindingConstraint, CERTIFICATE_WEIGHT_TOL, FrictionConstraint, FrictionDescribe,
+    FrictionDistribution, FrictionInfeasibility, FrictionOutcome, FrictionSettings, FrictionSolver,
+    MinFriction, PadReport,
+};
 // Back-ends.
 pub use backend::{FullQpSolver, FullStatus, ReducedQpSolver, ReducedStatus};
 pub use clarabel_reduced::ClarabelReducedSolver;
@@ -126,4 +145,4 @@ pub use subspace::{
 };
 
 // Errors.
-pub use error::{GraspError, ObjectField, RobotField, SolverError};
+pub use error::{GraspError, ObjectField, PadField, RobotField, SolverError};
