@@ -18,6 +18,13 @@
 //!   which takes today's knapsack path; `coupled/active_set_two_arms`: that separable instance
 //!   through the active set (shortcut off), for the cost of the QP itself.
 //!
+//! * `friction/two_pads_tick`: the friction distribution ([`FrictionSolver`], issue #16) of two
+//!   6-joint robots holding a 2 kg box by pads on opposite faces (SOCP: 24 corner-force
+//!   variables, 8 cones, finite torque bounds), one tick with the problem data overwritten in
+//!   Clarabel (`update_*`, no rebuild), default settings (tolerance 1e-10);
+//!   `friction/two_pads_tick_tol1e-8`: the same at Clarabel's default 1e-8;
+//!   `friction/two_pads_rebuild`: a fresh solver per tick (Clarabel setup included).
+//!
 //! Run: `cargo bench -p loadshare-solver --bench solver --
 //! --warm-up-time 1 --measurement-time 3` (`-- coupled` for the coupled group only).
 
@@ -277,5 +284,85 @@ fn coupled_benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(solver_benches, benches, coupled_benches);
+/// The friction bench instance: a 2 kg box accelerating (0.3 m/s² along y, 0.4 up), held at
+/// x = ±0.15 m by two 8 × 6 cm pads (μ = 0.6, margin 0.1, f_min = 2 N) of two 6-joint robots
+/// with random well-conditioned Jacobians and bounds of ±80 N·m.
+fn friction_instance() -> FrictionProblem {
+    let mut rng = StdRng::seed_from_u64(5);
+    let mut robot = |side: f64| {
+        let mut j = DMatrix::from_fn(6, 6, |_, _| rng.random_range(-1.0..1.0));
+        for k in 0..6 {
+            j[(k, k)] += 2.0;
+        }
+        let mut r = RobotTerms::unbounded(
+            j,
+            Vector3::new(side * 0.15, 0.0, 0.0),
+            DVector::from_fn(6, |_, _| rng.random_range(-2.0..2.0)),
+        );
+        r.tau_min = DVector::from_element(6, -80.0);
+        r.tau_max = DVector::from_element(6, 80.0);
+        r
+    };
+    let robots = vec![robot(1.0), robot(-1.0)];
+    let pad = |side: f64| {
+        PadContact::from_normal(
+            Vector3::new(-side, 0.0, 0.0),
+            Vector3::z(),
+            [0.04, 0.03],
+            0.6,
+            0.1,
+            2.0,
+        )
+        .expect("valid pad")
+    };
+    let mut object = ObjectState::at_rest(2.0, nalgebra::Matrix3::from_diagonal_element(0.02));
+    object.acceleration = Vector3::new(0.0, 0.3, 0.4);
+    FrictionProblem::new(
+        object,
+        Vector3::new(0.0, 0.0, -9.81),
+        robots,
+        vec![pad(1.0), pad(-1.0)],
+    )
+    .expect("valid friction problem")
+}
+
+fn friction_benches(c: &mut Criterion) {
+    let problem = friction_instance();
+    let mut g = c.benchmark_group("friction");
+    let mut solver = FrictionSolver::new(FrictionSettings::default());
+    assert!(
+        solver.solve(&problem).unwrap().optimal().is_some(),
+        "bench instance is feasible"
+    );
+    g.bench_function("two_pads_tick", |b| {
+        b.iter(|| {
+            let out = solver.solve(black_box(&problem)).unwrap();
+            black_box(out.optimal().map(|d| d.cost))
+        })
+    });
+    let loose = FrictionSettings {
+        clarabel: ClarabelSettings {
+            tolerance: 1e-8,
+            ..ClarabelSettings::default()
+        },
+        ..FrictionSettings::default()
+    };
+    let mut solver8 = FrictionSolver::new(loose);
+    g.bench_function("two_pads_tick_tol1e-8", |b| {
+        b.iter(|| {
+            let out = solver8.solve(black_box(&problem)).unwrap();
+            black_box(out.optimal().map(|d| d.cost))
+        })
+    });
+    g.bench_function("two_pads_rebuild", |b| {
+        b.iter(|| {
+            let mut s = FrictionSolver::new(FrictionSettings::default());
+            let out = s.solve(black_box(&problem)).unwrap();
+            black_box(out.optimal().map(|d| d.cost))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(solver_benches, benches, coupled_benches, friction_benches);
 criterion_main!(solver_benches);
