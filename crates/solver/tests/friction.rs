@@ -684,6 +684,13 @@ fn infeasible_hold_reports_minimum_mu_and_what_binds() {
             FrictionConstraint::Cone { .. } => {}
         }
     }
+    // Exactly the two pushing bounds (the opposite bounds of joint 0 are slack).
+    let torques = why
+        .binding
+        .iter()
+        .filter(|b| matches!(b.constraint, FrictionConstraint::Torque { .. }))
+        .count();
+    assert_eq!(torques, 2, "{text}");
     let sum: f64 = why.binding.iter().map(|b| b.weight).sum();
     assert!(sum <= 1.0 + 1e-12 && sum > 0.9, "weights {sum}");
     // Names render.
