@@ -23,11 +23,15 @@
 //!   variables, 8 cones, finite torque bounds), one tick with the problem data overwritten in
 //!   Clarabel (`update_*`, no rebuild), default settings (tolerance 1e-10);
 //!   `friction/two_pads_tick_tol1e-8`: the same at Clarabel's default 1e-8;
-//!   `friction/two_pads_rebuild`: a fresh solver per tick (Clarabel setup included).
+//!   `friction/two_pads_rebuild`: a fresh solver per tick (Clarabel setup included);
+//!   `friction/cwc_qp_clarabel_solve`: the smaller formulation for comparison, Clarabel's
+//!   `solve` alone on the 6-D pad-wrench QP with Caron's 16-row CWC per pad (12 variables,
+//!   linear cones; built once here, not a crate API).
 //!
 //! Run: `cargo bench -p loadshare-solver --bench solver --
 //! --warm-up-time 1 --measurement-time 3` (`-- coupled` for the coupled group only).
 
+use clarabel::solver::IPSolver;
 use criterion::{Criterion, criterion_group, criterion_main};
 use loadshare_solver::*;
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
@@ -334,6 +338,10 @@ fn friction_benches(c: &mut Criterion) {
         solver.solve(&problem).unwrap().optimal().is_some(),
         "bench instance is feasible"
     );
+    eprintln!(
+        "friction bench instance: {} Clarabel iterations",
+        solver.iterations()
+    );
     g.bench_function("two_pads_tick", |b| {
         b.iter(|| {
             let out = solver.solve(black_box(&problem)).unwrap();
@@ -361,7 +369,122 @@ fn friction_benches(c: &mut Criterion) {
             black_box(out.optimal().map(|d| d.cost))
         })
     });
+    let mut cwc = cwc_qp(&problem);
+    cwc.solve();
+    eprintln!("CWC QP: {} Clarabel iterations", cwc.solution.iterations);
+    g.bench_function("cwc_qp_clarabel_solve", |b| {
+        b.iter(|| {
+            cwc.solve();
+            black_box(cwc.solution.obj_val)
+        })
+    });
     g.finish();
+}
+
+/// The 6-D formulation: variables the pad wrenches F_i (world), cost Σ τᵀQτ, Σ R_i F_i = F,
+/// torque bounds, and per pad Caron et al.'s CWC rows (pyramidal corners, μ'/√2: the inner
+/// approximation of the corner cones) plus the minimum normal force.
+fn cwc_qp(problem: &FrictionProblem) -> clarabel::solver::DefaultSolver<f64> {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, SupportedConeT};
+    let robots = problem.robots();
+    let nx = 6 * robots.len();
+    let mut p = DMatrix::zeros(nx, nx);
+    let mut q = vec![0.0; nx];
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut b = Vec::new();
+    for k in 0..6 {
+        let mut row = vec![0.0; nx];
+        for (i, r) in robots.iter().enumerate() {
+            let ri = wrench_transfer(&r.offset);
+            for c in 0..6 {
+                row[6 * i + c] = ri[(k, c)];
+            }
+        }
+        rows.push(row);
+        b.push(problem.wrench()[k]);
+    }
+    for (i, (r, pad)) in robots.iter().zip(problem.pads()).enumerate() {
+        let jt = r.jacobian.transpose();
+        let qd = DMatrix::from_diagonal(&r.weights);
+        p.view_mut((6 * i, 6 * i), (6, 6))
+            .copy_from(&(jt.transpose() * &qd * &jt * 2.0));
+        let g = jt.transpose() * &qd * &r.bias * 2.0;
+        q[6 * i..6 * i + 6].copy_from_slice(g.as_slice());
+        for j in 0..r.dof() {
+            for (sign, lim) in [(1.0, r.tau_max[j]), (-1.0, r.tau_min[j])] {
+                if lim.is_finite() {
+                    let mut row = vec![0.0; nx];
+                    for c in 0..6 {
+                        row[6 * i + c] = sign * jt[(j, c)];
+                    }
+                    rows.push(row);
+                    b.push(sign * (lim - r.bias[j]));
+                }
+            }
+        }
+        let (x, y, mu) = (
+            pad.half_size[0],
+            pad.half_size[1],
+            pad.planned_mu() / 2f64.sqrt(),
+        );
+        let mut u = vec![
+            [-1.0, 0.0, -mu, 0.0, 0.0, 0.0],
+            [1.0, 0.0, -mu, 0.0, 0.0, 0.0],
+            [0.0, -1.0, -mu, 0.0, 0.0, 0.0],
+            [0.0, 1.0, -mu, 0.0, 0.0, 0.0],
+            [0.0, 0.0, -y, -1.0, 0.0, 0.0],
+            [0.0, 0.0, -y, 1.0, 0.0, 0.0],
+            [0.0, 0.0, -x, 0.0, -1.0, 0.0],
+            [0.0, 0.0, -x, 0.0, 1.0, 0.0],
+        ];
+        for s1 in [-1.0, 1.0] {
+            for s2 in [-1.0, 1.0] {
+                u.push([s1 * y, s2 * x, -mu * (x + y), -s1 * mu, -s2 * mu, -1.0]);
+                u.push([s1 * y, s2 * x, -mu * (x + y), s1 * mu, s2 * mu, 1.0]);
+            }
+        }
+        u.push([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]);
+        let rt = pad.rotation.transpose();
+        for (k, uk) in u.iter().enumerate() {
+            let mut row = vec![0.0; nx];
+            for c in 0..6 {
+                // Pad-frame wrench = blockdiag(Rᵀ, Rᵀ) F_i.
+                let (blk, cc) = (c / 3, c % 3);
+                row[6 * i + c] = (0..3).map(|m| uk[3 * blk + m] * rt[(m, cc)]).sum();
+            }
+            rows.push(row);
+            b.push(if k == 16 { -pad.min_normal_force } else { 0.0 });
+        }
+    }
+    let a = DMatrix::from_fn(rows.len(), nx, |r, c| rows[r][c]);
+    let csc = |m: &DMatrix<f64>, upper: bool| {
+        let mut colptr = vec![0];
+        let (mut rv, mut nz) = (Vec::new(), Vec::new());
+        for c in 0..m.ncols() {
+            for r in 0..m.nrows() {
+                if (!upper || r <= c) && m[(r, c)] != 0.0 {
+                    rv.push(r);
+                    nz.push(m[(r, c)]);
+                }
+            }
+            colptr.push(rv.len());
+        }
+        CscMatrix::new(m.nrows(), m.ncols(), colptr, rv, nz)
+    };
+    let cones = [
+        SupportedConeT::ZeroConeT(6),
+        SupportedConeT::NonnegativeConeT(b.len() - 6),
+    ];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .tol_feas(1e-10)
+        .build()
+        .expect("valid settings");
+    DefaultSolver::new(&csc(&p, true), &q, &csc(&a, false), &b, &cones, settings)
+        .expect("valid CWC QP")
 }
 
 criterion_group!(solver_benches, benches, coupled_benches, friction_benches);
