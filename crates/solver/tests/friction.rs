@@ -836,4 +836,41 @@ proptest! {
             prop_assert!(rep.friction_margin >= -1e-8 * (1.0 + predicted));
         }
     }
+
+    /// Dynamic hold with a full 3-D box acceleration (also along the pads' normals), f_min = 0,
+    /// J = I, unbounded: feasible ⇒ every cone kept; the x-balance n_1 − n_0 = m a_x holds (the
+    /// pad at −x pushes +x); the normals add up to at least m ‖a_t − g_t‖ / μ' (each pad's
+    /// tangential force is at most μ' n_i and they add up to the tangential resultant); and
+    /// the problem is homogeneous in m (F ∝ m, u = 0, no bound, f_min = 0), so doubling the mass
+    /// doubles every normal force. Tolerances 1e-6 relative (as above) and 1e-9 × scale for the
+    /// balance (Clarabel's feasibility tolerance).
+    #[test]
+    fn dynamic_hold_balance_bound_and_mass_scaling(
+        mass in 0.1f64..10.0,
+        mu in 0.2f64..1.5,
+        margin in 0.0f64..0.5,
+        ax in -3.0f64..3.0,
+        ay in -3.0f64..3.0,
+        az in -3.0f64..3.0,
+    ) {
+        let acc = Vector3::new(ax, ay, az);
+        let mut solver = FrictionSolver::new(FrictionSettings::default());
+        let p1 = two_pad_problem(mass, acc, mu, margin, 0.0);
+        let d1 = solver.solve(&p1).unwrap().optimal().unwrap().clone();
+        check_consistency(&p1, &d1);
+        let p2 = two_pad_problem(2.0 * mass, acc, mu, margin, 0.0);
+        let d2 = solver.solve(&p2).unwrap().optimal().unwrap().clone();
+        check_consistency(&p2, &d2);
+        let mu_p = mu / (1.0 + margin);
+        let total = mass * (acc - Vector3::new(0.0, 0.0, -G));
+        let scale = 1.0 + total.norm();
+        let (n0, n1) = (d1.pads[0].normal_force, d1.pads[1].normal_force);
+        prop_assert!((n1 - n0 - mass * ax).abs() <= 1e-9 * scale, "n1 − n0 = {} vs m a_x = {}", n1 - n0, mass * ax);
+        let bound = total.yz().norm() / mu_p;
+        prop_assert!(n0 + n1 >= bound * (1.0 - 1e-6), "n0 + n1 = {} < {bound}", n0 + n1);
+        for (a, b) in d1.pads.iter().zip(&d2.pads) {
+            prop_assert!((b.normal_force - 2.0 * a.normal_force).abs() <= 1e-6 * (1.0 + b.normal_force),
+                "2m: {} vs 2 × {}", b.normal_force, a.normal_force);
+        }
+    }
 }
