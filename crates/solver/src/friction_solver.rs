@@ -39,7 +39,8 @@
 //! min_mu_rel_accuracy`; the report gives `s_hi` (feasible) and `μ_i s_hi`. Feasibility is
 //! monotone in `s` (the cones grow), so the true threshold lies in `(s_lo, s_hi]`; a solve that
 //! stops without a certificate either way counts as infeasible (so the reported μ is never below
-//! a certified-infeasible one).
+//! a certified-infeasible one). Each search solve builds its Clarabel solver afresh (its own
+//! equilibration; this path allocates), and the next tick rebuilds.
 
 use crate::clarabel::ClarabelSettings;
 use crate::error::SolverError;
@@ -766,13 +767,35 @@ impl FrictionSolver {
 
     /// Doubling then geometric bisection on the common scale of μ (module docs).
     fn search_min_mu(&mut self, problem: &FrictionProblem) -> Result<MinFriction, SolverError> {
-        let max_scale = self.settings.min_mu_max_scale.max(1.0);
-        let rel = self.settings.min_mu_rel_accuracy.max(1e-12);
+        // Settings sanitised (never loop on NaN or ∞): scale in [1, 1e12], accuracy ≥ 1e-12.
+        let max_scale = match self.settings.min_mu_max_scale {
+            s if s.is_finite() => s.clamp(1.0, 1e12),
+            _ => 1e12,
+        };
+        let rel = match self.settings.min_mu_rel_accuracy {
+            r if r.is_finite() => r.max(1e-12),
+            _ => 1e-4,
+        };
+        let result = self.bracket_min_mu(problem, max_scale, rel);
+        // The searched SOCPs were built for other cone scales (Clarabel's equilibration is
+        // computed at build time): the next tick rebuilds.
+        self.solver = None;
+        result
+    }
+
+    fn bracket_min_mu(
+        &mut self,
+        problem: &FrictionProblem,
+        max_scale: f64,
+        rel: f64,
+    ) -> Result<MinFriction, SolverError> {
         let mut solves = 0;
         let mut lo = 1.0;
         let mut hi = 2.0_f64.min(max_scale);
         loop {
             solves += 1;
+            // Each search solve is built afresh (its own equilibration, robust at large scales).
+            self.solver = None;
             if self.run(problem, hi)? == RunStatus::Optimal {
                 break;
             }
@@ -785,6 +808,7 @@ impl FrictionSolver {
         while hi / lo > 1.0 + rel {
             let mid = (lo * hi).sqrt();
             solves += 1;
+            self.solver = None;
             if self.run(problem, mid)? == RunStatus::Optimal {
                 hi = mid;
             } else {

@@ -713,6 +713,35 @@ fn infeasible_hold_reports_minimum_mu_and_what_binds() {
 }
 
 #[test]
+fn minimum_mu_far_above_the_given_one() {
+    // The given μ is 1/150 of the needed one: the doubling reaches scale 256, then bisects. Same
+    // closed form and 2e-4 tolerance as above.
+    let (margin, n_max) = (0.1, 15.0);
+    let analytic = (1.0 + margin) * 2.0 * G / (2.0 * n_max);
+    let problem = bounded_hold(analytic / 150.0, margin, n_max);
+    let mut solver = FrictionSolver::new(FrictionSettings::default());
+    let why = solver
+        .solve(&problem)
+        .unwrap()
+        .infeasibility()
+        .unwrap()
+        .clone();
+    let MinFriction::Found { mu, solves, .. } = &why.min_friction else {
+        panic!("{why}")
+    };
+    println!("μ_min {} (analytic {analytic}), {solves} solves", mu[0]);
+    assert!(
+        (mu[0] - analytic).abs() <= 2e-4 * analytic,
+        "{} vs {analytic}",
+        mu[0]
+    );
+    // The solver is usable afterwards (rebuilt): the feasible hold solves.
+    let ok = bounded_hold(analytic * 1.01, margin, n_max);
+    let d = solver.solve(&ok).unwrap().optimal().unwrap().clone();
+    check_consistency(&ok, &d);
+}
+
+#[test]
 fn no_squeeze_no_hold() {
     // With the internal part forced to zero (F = G⁺ F: each pad carries m g / 2 upwards and
     // presses with nothing), a pad hold is infeasible for every finite μ: a tangential force
