@@ -1049,9 +1049,17 @@ fn a_turn_about_a_pivot_keeps_the_object_on_its_circle() {
         // Central differences: O(h²) ≈ 1e-10 of the (m/s, m/s²)-sized terms, plus rounding
         // ε/h ≈ 1e-11 (velocity) and ε/h² ≈ 1e-6 (acceleration).
         let v = (b.position - a.position) / (2.0 * h);
-        assert!((v - s.velocity).norm() < 1e-8, "t = {t}: v {v} vs {}", s.velocity);
+        assert!(
+            (v - s.velocity).norm() < 1e-8,
+            "t = {t}: v {v} vs {}",
+            s.velocity
+        );
         let acc = (b.velocity - a.velocity) / (2.0 * h);
-        assert!((acc - s.acceleration).norm() < 1e-7, "t = {t}: a {acc} vs {}", s.acceleration);
+        assert!(
+            (acc - s.acceleration).norm() < 1e-7,
+            "t = {t}: a {acc} vs {}",
+            s.acceleration
+        );
     }
     assert!((traj.sample(1.5).position - p1).norm() < 1e-15);
     // A waypoint the turn does not reach.

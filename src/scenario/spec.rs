@@ -307,7 +307,10 @@ impl Waypoints {
                 let key = format!("waypoint[{i}].pivot");
                 all_finite(&key, c.as_slice())?;
                 let Some(prev) = i.checked_sub(1).map(|j| &waypoints[j]) else {
-                    return err(key, "the first waypoint has no turn to make (no previous one)");
+                    return err(
+                        key,
+                        "the first waypoint has no turn to make (no previous one)",
+                    );
                 };
                 let expected = c + w.rotation * prev.rotation.transpose() * (prev.position - c);
                 let off = (w.position - expected).norm();
