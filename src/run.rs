@@ -56,9 +56,10 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use loadshare_solver::{
-    CoupledInfeasibility, CoupledOutcome, CoupledProblem, CoupledSolver, GraspError, GraspMatrix,
+    CoupledInfeasibility, CoupledOutcome, CoupledProblem, CoupledSolver, FrictionOutcome,
+    FrictionProblem, FrictionSettings, FrictionSolver, GraspError, GraspMatrix,
     InternalForceProjector, LoadMethod, LoadOutcome, LoadProblem, LoadSolver, MultiGripRobot,
-    ObjectState, RobotTerms, SolverError, SolverSettings,
+    ObjectState, PadContact, RobotTerms, SolverError, SolverSettings,
 };
 use loadshare_world::{
     GraspHandle, GraspSpec, Object, RobotHandle, RobotSpec, World, WorldBuilder, WorldError,
@@ -90,6 +91,9 @@ pub enum RunError {
     /// The solver rejected the problem at t = 0 (not an infeasibility: an invalid input).
     #[error(transparent)]
     Solver(#[from] SolverError),
+    /// A combination the closed loop does not run yet (named in the message).
+    #[error("not supported yet: {0}")]
+    Unsupported(String),
     /// The internal-force projectors of the grasp could not be built or applied.
     #[error("internal-force projector")]
     Grasp(#[from] GraspError),
@@ -299,18 +303,86 @@ enum Engine {
         solver: CoupledSolver,
         bridge: CoupledSolver,
     },
+    /// Friction pads (issue #16): the distribution inside the pads' friction cones
+    /// (`loadshare_solver::FrictionSolver`, Clarabel); no bridge (a pseudo-inverse ignores the
+    /// cones). The last infeasibility's text is kept (its typed reason borrows the solver).
+    Friction {
+        problem: FrictionProblem,
+        scratch: Vec<RobotTerms>,
+        solver: Box<FrictionSolver>,
+        pads: Vec<loadshare_scenario_pad::Pad>,
+        why: String,
+    },
+}
+
+mod loadshare_scenario_pad {
+    use nalgebra::Matrix3;
+
+    /// A pad as the friction problem needs it each tick: its grasp and its pose on the object.
+    #[derive(Clone, Debug)]
+    pub(super) struct Pad {
+        pub(super) grasp: crate::scenario::PadGrasp,
+        /// The grip frame's rotation in the object frame (object ← pad).
+        pub(super) in_object: Matrix3<f64>,
+    }
+}
+
+/// The friction problem's pad `pad` for the object at rotation `r` (world ← object).
+fn pad_contact(pad: &loadshare_scenario_pad::Pad, r: &Matrix3<f64>) -> PadContact {
+    let g = &pad.grasp;
+    PadContact {
+        rotation: r * pad.in_object,
+        half_size: [0.5 * g.size[0], 0.5 * g.size[1]],
+        mu: g.mu,
+        margin: g.margin,
+        min_normal_force: g.min_normal_force,
+    }
 }
 
 impl Engine {
+    /// `rotation`: the object's (world ← object) at this instant, for the pads' frames.
     fn new(
         spec: &CellSpec,
         cell: &mut CooperativeCell,
         object: ObjectState,
         reference: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
         states: &[JointState<'_>],
     ) -> Result<Self, RunError> {
         let g = spec.gravity();
         let settings = SolverSettings::default();
+        let pads = spec
+            .arms()
+            .iter()
+            .flat_map(|a| a.grips())
+            .filter(|g| g.pad().is_some())
+            .count();
+        if pads > 0 {
+            if pads != spec.arms().len() {
+                return Err(RunError::Unsupported(
+                    "friction pads and welds in one cell, or pads on robots with several grips \
+                     (every robot's only grip must be a pad, or none)"
+                        .into(),
+                ));
+            }
+            let pads: Vec<loadshare_scenario_pad::Pad> = spec
+                .arms()
+                .iter()
+                .map(|a| loadshare_scenario_pad::Pad {
+                    grasp: *a.grips()[0].pad().expect("counted above"),
+                    in_object: a.grips()[0].grip_in_object().rotation,
+                })
+                .collect();
+            let lp = cell.problem(object.clone(), reference, g, states)?;
+            let contacts = pads.iter().map(|p| pad_contact(p, rotation)).collect();
+            return Ok(Engine::Friction {
+                problem: FrictionProblem::new(object, *g, lp.robots().to_vec(), contacts)?,
+                scratch: Vec::new(),
+                solver: Box::new(FrictionSolver::new(FrictionSettings::default())),
+                pads,
+                why: String::new(),
+            });
+        }
         Ok(if spec.arms().iter().all(|a| a.grips().len() == 1) {
             Engine::Separable {
                 problem: cell.problem(object, reference, g, states)?,
@@ -328,16 +400,45 @@ impl Engine {
         })
     }
 
-    /// Refills the problem for a new instant.
+    /// Refills the problem for a new instant (`rotation`: the object's, world ← object).
     fn update(
         &mut self,
         cell: &mut CooperativeCell,
         object: ObjectState,
         reference: &Vector3<f64>,
+        rotation: &Matrix3<f64>,
         g: &Vector3<f64>,
         states: &[JointState<'_>],
     ) -> Result<(), RunError> {
         match self {
+            Engine::Friction {
+                problem,
+                scratch,
+                pads,
+                ..
+            } => {
+                if scratch.len() != pads.len() {
+                    scratch.clear();
+                    scratch.extend(problem.robots().iter().cloned());
+                }
+                for (i, (robot, state)) in cell.robots_mut().iter_mut().zip(states).enumerate() {
+                    robot.terms_into(state, reference, g, &mut scratch[i])?;
+                    let fresh = std::mem::replace(
+                        &mut scratch[i],
+                        RobotTerms {
+                            jacobian: DMatrix::zeros(0, 0),
+                            offset: Vector3::zeros(),
+                            bias: DVector::zeros(0),
+                            tau_min: DVector::zeros(0),
+                            tau_max: DVector::zeros(0),
+                            weights: DVector::zeros(0),
+                        },
+                    );
+                    scratch[i] = problem.set_robot(i, fresh)?;
+                    problem.set_pad(i, pad_contact(&pads[i], rotation))?;
+                }
+                problem.set_object(object, *g)?;
+            }
             Engine::Separable {
                 problem, scratch, ..
             } => cell.update_problem(problem, scratch, object, reference, g, states)?,
@@ -354,6 +455,29 @@ impl Engine {
     fn distribute(&mut self, bridge: bool, out: &mut TickDistribution) -> Result<(), SolverError> {
         out.infeasible = None;
         match self {
+            Engine::Friction {
+                problem,
+                solver,
+                why,
+                ..
+            } => match solver.solve(problem)? {
+                FrictionOutcome::Optimal(d) => {
+                    // No shares: the pads' wrenches include the squeeze (internal forces).
+                    out.alpha.iter_mut().for_each(|a| *a = f64::NAN);
+                    for (dst, src) in out.torques.iter_mut().zip(&d.torques) {
+                        dst.copy_from(src);
+                    }
+                    for (dst, p) in out.grip.iter_mut().zip(&d.pads) {
+                        *dst = p.wrench;
+                    }
+                }
+                FrictionOutcome::Infeasible(reason) => {
+                    *why = reason.to_string();
+                    out.infeasible = Some(CoupledInfeasibility::NoDistribution {
+                        backend: "friction",
+                    });
+                }
+            },
             Engine::Separable {
                 problem,
                 solver,
@@ -391,6 +515,7 @@ impl Engine {
     /// `reason` in words, robots, joints and grips named by `cell`.
     fn describe(&self, reason: &CoupledInfeasibility, cell: &CooperativeCell) -> String {
         match (self, reason) {
+            (Engine::Friction { why, .. }, _) => why.clone(),
             (_, CoupledInfeasibility::Separable(r)) => r.describe(cell).to_string(),
             (Engine::Coupled { problem, .. }, r) => r.describe(Some(problem), cell).to_string(),
             (Engine::Separable { .. }, r) => r.describe(None, cell).to_string(),
@@ -415,8 +540,8 @@ pub struct Runner<'c> {
     world: World,
     /// Arm `i`'s handle in the world.
     world_robots: Vec<RobotHandle>,
-    /// Grip `k`'s grasp handle in the world (grips robot by robot, [`Records::grips`] order).
-    world_grasps: Vec<GraspHandle>,
+    /// Grip `k`'s grasp in the world (grips robot by robot, [`Records::grips`] order).
+    world_grasps: Vec<WorldGrip>,
     /// The ticks not yet handed to `sink` (every tick of an in-memory run).
     records: Records,
     /// Where a streaming run hands its records, [`CHUNK_TICKS`] at a time.
@@ -436,6 +561,13 @@ pub struct Runner<'c> {
     /// steps from it).
     prev_q: Vec<Vec<f64>>,
     prev_qd: Vec<Vec<f64>>,
+}
+
+/// A grip in the world: a weld, or a friction pad (issue #16).
+#[derive(Clone, Copy, Debug)]
+enum WorldGrip {
+    Weld(GraspHandle),
+    Pad(loadshare_world::PadHandle),
 }
 
 /// Whether a run goes on after a tick.
@@ -493,6 +625,7 @@ impl<'c> Runner<'c> {
             &mut cell,
             object_state(spec.object(), &s_mid),
             &s_mid.position,
+            &s_mid.rotation,
             &states,
         )?;
         drop(states);
@@ -532,6 +665,17 @@ impl<'c> Runner<'c> {
                 // Estimated after the run from the recorded states (`finish`), off the tick.
                 arm_dynamics_estimate: false,
                 mesh_collision: spec.mesh_collision(),
+                // Pads need the contact model that holds a friction grasp (`loadshare_world::pad`).
+                contacts: if spec
+                    .arms()
+                    .iter()
+                    .flat_map(|a| a.grips())
+                    .any(|g| g.pad().is_some())
+                {
+                    loadshare_world::ContactSettings::FRICTION_GRASP
+                } else {
+                    loadshare_world::ContactSettings::RAPIER
+                },
                 gravity: g,
                 ground: spec.ground(),
                 ..WorldSettings::default()
@@ -552,22 +696,26 @@ impl<'c> Runner<'c> {
                 })
             })
             .collect();
-        let world_grasps: Vec<GraspHandle> = spec
-            .arms()
-            .iter()
-            .zip(&world_robots)
-            .flat_map(|(a, &robot)| {
-                a.grips()
-                    .iter()
-                    .map(move |g| GraspSpec {
+        let mut world_grasps: Vec<WorldGrip> = Vec::with_capacity(n_grips);
+        for (a, &robot) in spec.arms().iter().zip(&world_robots) {
+            for g in a.grips() {
+                world_grasps.push(match g.pad() {
+                    None => WorldGrip::Weld(builder.grasp(GraspSpec {
                         robot,
                         frame: g.frame(),
                         grip_in_object: *g.grip_in_object(),
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .map(|g| builder.grasp(g))
-            .collect();
+                    })),
+                    Some(p) => WorldGrip::Pad(builder.pad(loadshare_world::PadSpec {
+                        robot,
+                        frame: g.frame(),
+                        grip_in_object: *g.grip_in_object(),
+                        half_size: [0.5 * p.size[0], 0.5 * p.size[1]],
+                        thickness: p.thickness,
+                        friction: p.mu,
+                    })),
+                });
+            }
+        }
         let mut world = builder.build()?;
         for (arm, &h) in plan.arms().iter().zip(&world_robots) {
             world.set_joint_state(h, arm.q(0), arm.qd(0))?;
@@ -750,6 +898,7 @@ impl<'c> Runner<'c> {
                 &mut self.cell,
                 object_state(spec.object(), &s_mid),
                 &s_mid.position,
+                &s_mid.rotation,
                 &g,
                 slice,
             )?;
@@ -875,6 +1024,7 @@ impl<'c> Runner<'c> {
             &mut self.cell,
             object_state(spec.object(), &s0),
             &s0.position,
+            &s0.rotation,
             &g,
             &states,
         )?;
@@ -1026,16 +1176,26 @@ impl<'c> Runner<'c> {
             a.tau.extend_from_slice(world.applied_torques(h));
         }
         for (i, &h) in self.world_grasps.iter().enumerate() {
-            let gm = *world.grasp(h);
-            self.measured[i] = gm.wrench_joint;
+            // A pad's "closure" is its slip over the object and its twist about the normal.
+            let (wrench, distance, angle) = match h {
+                WorldGrip::Weld(h) => {
+                    let gm = world.grasp(h);
+                    (gm.wrench_joint, gm.closure_distance, gm.closure_angle)
+                }
+                WorldGrip::Pad(h) => {
+                    let pm = world.pad(h);
+                    (pm.wrench, pm.slip, pm.twist.abs())
+                }
+            };
+            self.measured[i] = wrench;
             records.grasps.push(GraspTick {
                 alpha: self.dist.alpha[i],
                 planned: self.dist.grip[i],
-                measured: gm.wrench_joint,
+                measured: wrench,
                 // Filled in by `finish` from the recorded states.
                 measured_dynamics: Vector6::zeros(),
-                closure_distance: gm.closure_distance,
-                closure_angle: gm.closure_angle,
+                closure_distance: distance,
+                closure_angle: angle,
             });
         }
         let (pe, ps) = self

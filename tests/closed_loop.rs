@@ -912,3 +912,60 @@ fn grip_mistakes_name_the_grip_and_the_key() {
         }
     }
 }
+
+/// Issue #16: two arms carry the box between friction pads, no weld (`two_arm_pad_carry`): the
+/// planned squeeze holds it through the lift and turn. Measured: 140 µm, 377 µrad, slip
+/// 0.054 mm, twist 0.49 mrad, pad forces within 0.19 % of the plan (of the largest), moments
+/// 1.9 %. The issue's bounds: slip ≤ 0.5 mm, tracking ≤ 1 mm and 1 mrad, pad normal forces within
+/// 5 % of the plan, the measured forces inside the true friction cone on every tick.
+#[test]
+fn two_arms_carry_the_box_between_pads_by_friction() {
+    let config = scenario("two_arm_pad_carry");
+    let out = run(&config, |_, _| {}).unwrap();
+    assert_eq!(out.status, RunStatus::Completed);
+    let s = summarize(&out.records, &out.status, config.settle());
+    eprintln!(
+        "pads: position {:e} m, orientation {:e} rad, slip {:e} m, twist {:e} rad, force {:e}",
+        s.max_position_error,
+        s.max_orientation_error,
+        s.max_closure.0,
+        s.max_closure.1,
+        s.max_grip_force_error_rel
+    );
+    assert!(s.max_position_error <= 1e-3 && s.max_orientation_error <= 1e-3);
+    assert!(s.max_closure.0 <= 5e-4, "slip {} m", s.max_closure.0);
+    assert_eq!(s.contact_ticks, 0, "{:?}", s.contact_pairs);
+    let r = &out.records;
+    let mu = 0.8;
+    let mut least_margin = f64::INFINITY;
+    for k in 0..r.len() {
+        let o = &r.object[k];
+        let q = o.sim_quaternion;
+        let rot = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            q[0], q[1], q[2], q[3],
+        ));
+        for (i, arm) in config.arms().iter().enumerate() {
+            let g = r.grasp(k, i);
+            // The pad's inward normal in the world: the grip frame's z on the object.
+            let n = rot * arm.grip_in_object().rotation.column(2).into_owned();
+            let (fp, fm) = (
+                g.planned.fixed_rows::<3>(0).into_owned(),
+                g.measured.fixed_rows::<3>(0).into_owned(),
+            );
+            let (np, nm) = (fp.dot(&n), fm.dot(&n));
+            assert!(nm > 0.0, "tick {k} pad {i}: no pressure");
+            assert!(
+                (nm - np).abs() <= 0.05 * np,
+                "tick {k} pad {i}: normal {nm} vs plan {np}"
+            );
+            let tangential = (fm - n * nm).norm();
+            least_margin = least_margin.min(mu * nm - tangential);
+        }
+    }
+    // The measured force of each pad (its corners' sum) inside the true cone, with room.
+    assert!(
+        least_margin > 0.0,
+        "a pad left its friction cone: margin {least_margin} N"
+    );
+    eprintln!("least friction margin of the measured pad forces: {least_margin} N");
+}

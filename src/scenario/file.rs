@@ -148,6 +148,28 @@ struct RobotSection {
     /// This robot's package directories, searched before the scenario's.
     #[serde(default)]
     package_dirs: Option<Spanned<Vec<String>>>,
+    /// The robot's only grip is a friction pad (issue #16).
+    #[serde(default)]
+    pad: Option<Spanned<PadSection>>,
+}
+
+/// `pad = { size = [a, b], thickness = t, mu = μ, margin = m, min_normal_force = f }`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PadSection {
+    size: [f64; 2],
+    #[serde(default = "default_pad_thickness")]
+    thickness: f64,
+    mu: f64,
+    #[serde(default)]
+    margin: f64,
+    #[serde(default)]
+    min_normal_force: f64,
+}
+
+/// Default pad thickness (m): a 1 cm plate.
+fn default_pad_thickness() -> f64 {
+    0.01
 }
 
 /// `grip`: the pose of a robot's only grip, or the array of its grips.
@@ -625,6 +647,17 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         };
         if let Some(p) = path {
             a = a.urdf(p);
+        }
+        if let Some(p) = &r.pad {
+            spans.put(key("pad"), p.span());
+            let p = p.get_ref();
+            a = a.pad(crate::scenario::PadGrasp {
+                size: p.size,
+                thickness: p.thickness,
+                mu: p.mu,
+                margin: p.margin,
+                min_normal_force: p.min_normal_force,
+            });
         }
         if let Some(l) = &r.lock {
             spans.put(key("lock"), l.span());

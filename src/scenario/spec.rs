@@ -178,6 +178,16 @@ pub const EFFORT_SCALE: Limit = Limit::new(0.0, true, 1e3, false, "");
 pub const GAIN: Limit = Limit::new(0.0, false, f64::INFINITY, false, "");
 /// Fraction of each torque bound left to the feedback.
 pub const TORQUE_MARGIN: Limit = Limit::new(0.0, false, 0.5, true, "");
+/// A friction pad's side (m): 5 mm to 1 m.
+pub const PAD_SIZE: Limit = Limit::new(5e-3, false, 1.0, false, "m");
+/// A friction pad's thickness (m).
+pub const PAD_THICKNESS: Limit = Limit::new(1e-3, false, 0.1, false, "m");
+/// A friction coefficient: positive, at most 5 (rubber on rubber is about 1–2).
+pub const FRICTION: Limit = Limit::new(0.0, true, 5.0, false, "");
+/// A pad's safety margin on friction: the plan stays in the cone of μ / (1 + margin).
+pub const FRICTION_MARGIN: Limit = Limit::new(0.0, false, 10.0, false, "");
+/// A pad's minimum normal force (N).
+pub const MIN_NORMAL_FORCE: Limit = Limit::new(0.0, false, 1e4, false, "N");
 /// Contact stiffness (N/m, N·m/rad).
 pub const STIFFNESS: Limit = Limit::new(0.0, true, f64::INFINITY, false, "");
 /// |g| (m/s²): ten Earth gravities; beyond it nothing here is physical.
@@ -415,6 +425,25 @@ pub struct GripSpec {
     frame: FrameId,
     frame_name: String,
     grip_in_object: Placement,
+    pad: Option<PadGrasp>,
+}
+
+/// A friction grasp (issue #16): a rectangular pad pressed on the object's face instead of a
+/// weld; the grip frame is the pad's contact face, its +z the inward normal (pad → object).
+/// Validated ranges: [`PAD_SIZE`], [`PAD_THICKNESS`], [`FRICTION`], [`FRICTION_MARGIN`],
+/// [`MIN_NORMAL_FORCE`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadGrasp {
+    /// Sides of the contact face along the grip frame's x and y (m).
+    pub size: [f64; 2],
+    /// Thickness behind the face (m).
+    pub thickness: f64,
+    /// Friction coefficient μ of the pad on the object.
+    pub mu: f64,
+    /// Safety margin: the planned contact forces stay in the cone of μ / (1 + margin).
+    pub margin: f64,
+    /// Least normal force the plan keeps on the pad (N).
+    pub min_normal_force: f64,
 }
 
 impl GripSpec {
@@ -437,6 +466,11 @@ impl GripSpec {
     /// The grip frame's pose in the object frame (*object ← grip*).
     pub fn grip_in_object(&self) -> &Placement {
         &self.grip_in_object
+    }
+
+    /// The friction pad, when this grip is one (else a rigid weld).
+    pub fn pad(&self) -> Option<&PadGrasp> {
+        self.pad.as_ref()
     }
 }
 
@@ -557,6 +591,8 @@ pub struct ArmBuilder {
     base: Placement,
     /// `(name, frame, object ← grip)`; the first is named after the robot unless given.
     grips: Vec<(Option<String>, String, Placement)>,
+    /// The friction pad of the robot's only grip, if it is one.
+    pad: Option<PadGrasp>,
     seed: Option<Vec<f64>>,
     weights: Option<Vec<f64>>,
     effort_scale: Option<f64>,
@@ -582,6 +618,7 @@ impl ArmBuilder {
             lock: Vec::new(),
             base: Placement::identity(),
             grips: vec![(None, grip_frame.into(), grip_in_object)],
+            pad: None,
             seed: None,
             weights: None,
             effort_scale: None,
@@ -608,6 +645,12 @@ impl ArmBuilder {
         let mut b = Self::new(name, model, String::new(), Placement::identity());
         b.grips = grips.into_iter().map(|(n, f, p)| (Some(n), f, p)).collect();
         b
+    }
+
+    /// Makes the robot's only grip a friction pad (issue #16) instead of a weld.
+    pub fn pad(mut self, pad: PadGrasp) -> Self {
+        self.pad = Some(pad);
+        self
     }
 
     /// Freezes joint `joint` at `value` (rad, m): it leaves the model.
@@ -801,7 +844,30 @@ impl ArmBuilder {
                 frame: id,
                 frame_name: frame.clone(),
                 grip_in_object: *pose,
+                pad: None,
             });
+        }
+        if let Some(p) = self.pad {
+            if grips.len() != 1 {
+                return err(
+                    key("pad"),
+                    "a friction pad is a robot's only grip (pads on robots with several grips \
+                     are not supported yet)",
+                );
+            }
+            for &x in &p.size {
+                limited(&key("pad.size"), &PAD_SIZE, "", x)?;
+            }
+            limited(&key("pad.thickness"), &PAD_THICKNESS, "", p.thickness)?;
+            limited(&key("pad.mu"), &FRICTION, "", p.mu)?;
+            limited(&key("pad.margin"), &FRICTION_MARGIN, "", p.margin)?;
+            limited(
+                &key("pad.min_normal_force"),
+                &MIN_NORMAL_FORCE,
+                "",
+                p.min_normal_force,
+            )?;
+            grips[0].pad = Some(p);
         }
         let sized = |k: &str, v: &[f64]| {
             if v.len() == n {
