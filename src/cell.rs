@@ -523,6 +523,25 @@ impl CooperativeCell {
             scratch.clear();
             scratch.extend(problem.robots().iter().cloned());
         }
+        self.swap_terms_into(scratch, reference, gravity_world, states, |i, fresh| {
+            problem.set_robot(i, fresh)
+        })?;
+        problem.set_object(object, *gravity_world)?;
+        Ok(())
+    }
+
+    /// Writes each robot's terms at `states` into `scratch` (one per robot, sized by the
+    /// caller) and swaps them into a problem through `set` (its validating per-robot setter:
+    /// `LoadProblem::set_robot`, `FrictionProblem::set_robot`), keeping the problem's previous
+    /// terms as the next scratch: no allocation.
+    pub fn swap_terms_into(
+        &mut self,
+        scratch: &mut [RobotTerms],
+        reference: &Vector3<f64>,
+        gravity_world: &Vector3<f64>,
+        states: &[JointState<'_>],
+        mut set: impl FnMut(usize, RobotTerms) -> Result<RobotTerms, SolverError>,
+    ) -> Result<(), CellError> {
         for (i, (robot, state)) in self.robots.iter_mut().zip(states).enumerate() {
             robot.terms_into(state, reference, gravity_world, &mut scratch[i])?;
             let fresh = std::mem::replace(
@@ -536,9 +555,8 @@ impl CooperativeCell {
                     weights: DVector::zeros(0),
                 },
             );
-            scratch[i] = problem.set_robot(i, fresh)?;
+            scratch[i] = set(i, fresh)?;
         }
-        problem.set_object(object, *gravity_world)?;
         Ok(())
     }
 }

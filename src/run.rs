@@ -421,21 +421,11 @@ impl Engine {
                     scratch.clear();
                     scratch.extend(problem.robots().iter().cloned());
                 }
-                for (i, (robot, state)) in cell.robots_mut().iter_mut().zip(states).enumerate() {
-                    robot.terms_into(state, reference, g, &mut scratch[i])?;
-                    let fresh = std::mem::replace(
-                        &mut scratch[i],
-                        RobotTerms {
-                            jacobian: DMatrix::zeros(0, 0),
-                            offset: Vector3::zeros(),
-                            bias: DVector::zeros(0),
-                            tau_min: DVector::zeros(0),
-                            tau_max: DVector::zeros(0),
-                            weights: DVector::zeros(0),
-                        },
-                    );
-                    scratch[i] = problem.set_robot(i, fresh)?;
-                    problem.set_pad(i, pad_contact(&pads[i], rotation))?;
+                cell.swap_terms_into(scratch, reference, g, states, |i, fresh| {
+                    problem.set_robot(i, fresh)
+                })?;
+                for (i, pad) in pads.iter().enumerate() {
+                    problem.set_pad(i, pad_contact(pad, rotation))?;
                 }
                 problem.set_object(object, *g)?;
             }
