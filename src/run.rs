@@ -305,13 +305,13 @@ enum Engine {
     },
     /// Friction pads (issue #16): the distribution inside the pads' friction cones
     /// (`loadshare_solver::FrictionSolver`, Clarabel); no bridge (a pseudo-inverse ignores the
-    /// cones). The last infeasibility's text is kept (its typed reason borrows the solver).
+    /// cones). The last infeasibility is kept (the outcome borrows the solver), for its text.
     Friction {
         problem: FrictionProblem,
         scratch: Vec<RobotTerms>,
         solver: Box<FrictionSolver>,
         pads: Vec<loadshare_scenario_pad::Pad>,
-        why: String,
+        why: Option<loadshare_solver::FrictionInfeasibility>,
     },
 }
 
@@ -380,7 +380,7 @@ impl Engine {
                 scratch: Vec::new(),
                 solver: Box::new(FrictionSolver::new(FrictionSettings::default())),
                 pads,
-                why: String::new(),
+                why: None,
             });
         }
         Ok(if spec.arms().iter().all(|a| a.grips().len() == 1) {
@@ -462,7 +462,7 @@ impl Engine {
                     }
                 }
                 FrictionOutcome::Infeasible(reason) => {
-                    *why = reason.to_string();
+                    *why = Some(reason.clone());
                     out.infeasible = Some(CoupledInfeasibility::NoDistribution {
                         backend: "friction",
                     });
@@ -505,7 +505,8 @@ impl Engine {
     /// `reason` in words, robots, joints and grips named by `cell`.
     fn describe(&self, reason: &CoupledInfeasibility, cell: &CooperativeCell) -> String {
         match (self, reason) {
-            (Engine::Friction { why, .. }, _) => why.clone(),
+            (Engine::Friction { why: Some(w), .. }, _) => w.describe(cell).to_string(),
+            (Engine::Friction { why: None, .. }, r) => r.describe(None, cell).to_string(),
             (_, CoupledInfeasibility::Separable(r)) => r.describe(cell).to_string(),
             (Engine::Coupled { problem, .. }, r) => r.describe(Some(problem), cell).to_string(),
             (Engine::Separable { .. }, r) => r.describe(None, cell).to_string(),

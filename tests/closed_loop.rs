@@ -969,3 +969,48 @@ fn two_arms_carry_the_box_between_pads_by_friction() {
     );
     eprintln!("least friction margin of the measured pad forces: {least_margin} N");
 }
+
+/// Issue #16: pads too slippery for the torque bounds are infeasible at the first tick, and the
+/// diagnostic names the robots' pad cones and the smallest friction coefficient that would do
+/// (μ_min ≈ 0.048 for the given 0.02, margins kept), which then works.
+#[test]
+fn pads_too_slippery_stop_naming_the_minimum_friction() {
+    let config = scenario("pads_too_slippery");
+    let out = run(&config, |_, _| {}).unwrap();
+    let RunStatus::Infeasible { tick, text, .. } = &out.status else {
+        panic!("expected infeasible, got {:?}", out.status);
+    };
+    assert_eq!(*tick, 0);
+    for needle in [
+        "robot `left`",
+        "robot `right`",
+        "friction cone",
+        "smallest friction coefficient",
+    ] {
+        assert!(text.contains(needle), "`{needle}` not in: {text}");
+    }
+    // The μ it names, read back from the text, holds the box at rest (5 % above it: the search
+    // is to 1e-4, the run's first ticks move).
+    let at = text.find("mu = ").unwrap() + 5;
+    let mu: f64 = text[at..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(mu > 0.02 && mu < 0.2, "μ_min = {mu}");
+    let enough = scenario_edited(
+        "pads_too_slippery",
+        &[
+            ("mu = 0.02", &format!("mu = {}", 1.05 * mu)),
+            ("mu = 0.02", &format!("mu = {}", 1.05 * mu)),
+        ],
+    )
+    .with_max_ticks(5);
+    let ok = run(&enough, |_, _| {}).unwrap();
+    assert!(
+        !matches!(ok.status, RunStatus::Infeasible { .. }),
+        "μ = {} is still infeasible",
+        1.05 * mu
+    );
+}
