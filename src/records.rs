@@ -38,6 +38,16 @@ pub enum RunStatus {
         /// What the world reported.
         reason: String,
     },
+    /// A friction pad slipped beyond the scenario's `slip_limit` or lost contact at tick `tick`
+    /// (recorded): the friction grasp did not hold.
+    Slip {
+        /// Tick index.
+        tick: usize,
+        /// Time at the end of the tick (s).
+        time: f64,
+        /// Which grip, how far, the limit (or "lost contact").
+        reason: String,
+    },
     /// The run was stopped from outside (SIGINT, SIGTERM) before tick `tick`: every tick before
     /// it ran and is recorded.
     Interrupted {
@@ -51,12 +61,13 @@ pub enum RunStatus {
 }
 
 impl RunStatus {
-    /// `completed`, `infeasible`, `diverged` or `interrupted`.
+    /// `completed`, `infeasible`, `diverged`, `slip` or `interrupted`.
     pub fn name(&self) -> &'static str {
         match self {
             RunStatus::Completed => "completed",
             RunStatus::Infeasible { .. } => "infeasible",
             RunStatus::Diverged { .. } => "diverged",
+            RunStatus::Slip { .. } => "slip",
             RunStatus::Interrupted { .. } => "interrupted",
         }
     }
@@ -70,6 +81,7 @@ impl RunStatus {
                 tick, time, text, ..
             } => Some((*tick, *time, text)),
             RunStatus::Diverged { tick, time, reason }
+            | RunStatus::Slip { tick, time, reason }
             | RunStatus::Interrupted { tick, time, reason } => Some((*tick, *time, reason)),
         }
     }

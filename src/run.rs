@@ -944,7 +944,36 @@ impl<'c> Runner<'c> {
         }
         self.record(k, t, solver_ns, infeasible, clamps)?;
         self.tick += 1;
+        self.check_pads(k, t + dt);
         Ok(())
+    }
+
+    /// Stops the run with [`RunStatus::Slip`] when a friction pad slipped beyond the scenario's
+    /// `slip_limit` over the object, or lost contact, in the tick just recorded.
+    fn check_pads(&mut self, k: usize, time: f64) {
+        let limit = self.spec.slip_limit();
+        for (i, grip) in self.world_grasps.iter().enumerate() {
+            let WorldGrip::Pad(h) = *grip else { continue };
+            let m = self.world.pad(h);
+            let name = &self.records.grips[i].name;
+            let why = if m.points == 0 || m.normal_force <= 0.0 {
+                format!("pad `{name}` lost contact with the object")
+            } else if m.slip > limit {
+                format!(
+                    "pad `{name}` slipped {} mm over the object, beyond the slip_limit of {} mm",
+                    loadshare_numfmt::significant(1e3 * m.slip, 3),
+                    loadshare_numfmt::significant(1e3 * limit, 3)
+                )
+            } else {
+                continue;
+            };
+            self.status = Some(RunStatus::Slip {
+                tick: k,
+                time,
+                reason: why,
+            });
+            return;
+        }
     }
 
     /// Stage 3: the commands of every arm for the next step: the feed-forward torques of

@@ -28,9 +28,10 @@ pub const STATUS: Figure = Figure {
     name: "status",
     unit: "",
     json: &["status", "stop"],
-    meaning: "How the run ended: `completed`, or `infeasible`, `diverged` or `interrupted` \
-              (SIGINT, SIGTERM) at the tick named (`stop`); a stopped run keeps everything \
-              recorded up to the stop.",
+    meaning: "How the run ended: `completed`, or `infeasible`, `diverged`, `slip` (a friction \
+              pad slipped beyond `slip_limit` or lost contact) or `interrupted` (SIGINT, \
+              SIGTERM) at the tick named (`stop`); a stopped run keeps everything recorded up to \
+              the stop.",
 };
 
 /// Ticks and simulated time.

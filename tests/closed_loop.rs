@@ -915,7 +915,7 @@ fn grip_mistakes_name_the_grip_and_the_key() {
 
 /// Issue #16: two arms carry the box between friction pads, no weld (`two_arm_pad_carry`): the
 /// planned squeeze holds it through the lift and turn. Measured: 140 µm, 377 µrad, slip
-/// 0.054 mm, twist 0.49 mrad, pad forces within 0.19 % of the plan (of the largest), moments
+/// 0.031 mm, twist 0.18 mrad, pad forces within 0.19 % of the plan (of the largest), moments
 /// 1.9 %. The issue's bounds: slip ≤ 0.5 mm, tracking ≤ 1 mm and 1 mrad, pad normal forces within
 /// 5 % of the plan, the measured forces inside the true friction cone on every tick.
 #[test]
@@ -1013,4 +1013,42 @@ fn pads_too_slippery_stop_naming_the_minimum_friction() {
         "μ = {} is still infeasible",
         1.05 * mu
     );
+}
+
+/// Issue #16: the slip check fires. `two_arm_pad_carry` slips 0.031 mm over the run; with a
+/// `slip_limit` of 10 µm the run stops with status `slip`, naming the pad, at the tick where a
+/// pad passed the limit, with every tick up to it recorded.
+#[test]
+fn a_pad_slipping_beyond_the_limit_stops_the_run() {
+    let config = scenario_edited(
+        "two_arm_pad_carry",
+        &[("pre_roll = 0.1 ", "pre_roll = 0.1\nslip_limit = 1e-5 ")],
+    );
+    assert_eq!(config.slip_limit(), 1e-5);
+    let out = run(&config, |_, _| {}).unwrap();
+    let RunStatus::Slip { tick, reason, .. } = &out.status else {
+        panic!("expected slip, got {:?}", out.status);
+    };
+    assert!(
+        reason.contains("pad `left`") || reason.contains("pad `right`"),
+        "{reason}"
+    );
+    assert!(
+        reason.contains("beyond the slip_limit of 0.01 mm"),
+        "{reason}"
+    );
+    // The tick that slipped is the last recorded, and the slip there is past the limit.
+    assert_eq!(out.records.len(), tick + 1);
+    let last = out.records.len() - 1;
+    let worst = (0..2)
+        .map(|i| out.records.grasp(last, i).closure_distance)
+        .fold(0.0_f64, f64::max);
+    assert!(worst > 1e-5, "slip {worst} m at the stop");
+    // Earlier ticks were within it (the slip counts from the clock's start, after the
+    // pre-roll).
+    assert!(last > 0, "stopped at the first tick");
+    let before = (0..2)
+        .map(|i| out.records.grasp(last - 1, i).closure_distance)
+        .fold(0.0_f64, f64::max);
+    assert!(before <= 1e-5, "slip {before} m before the stop");
 }

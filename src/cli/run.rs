@@ -2,7 +2,7 @@
 //! Rapier world with the planned torques and print what an engineer needs to trust the plan.
 //!
 //! Exit status: 0 when the run completed and the plan validated, 1 when it stopped (infeasible
-//! tick, diverged simulation) or completed only through ticks bridged by the pseudo-inverse (the
+//! tick, diverged simulation, a friction pad that slipped) or completed only through ticks bridged by the pseudo-inverse (the
 //! summary is printed and, with `--out`, everything recorded up to the stop is written), 2 for
 //! bad input (scenario file, URDF, unreachable trajectory, an unusable `--out`; nothing is run
 //! or written), 130 / 143 when SIGINT / SIGTERM stopped it (what was simulated is summarised
@@ -151,6 +151,9 @@ pub fn run(
         ))),
         RunStatus::Diverged { tick, time, reason } => Err(CliError::Stopped(format!(
             "the simulation diverged at tick {tick} (t = {time:.3} s): {reason}"
+        ))),
+        RunStatus::Slip { tick, time, reason } => Err(CliError::Stopped(format!(
+            "a friction grasp slipped at tick {tick} (t = {time:.3} s): {reason}"
         ))),
         RunStatus::Interrupted { tick, time, reason } => Err(CliError::Interrupted {
             signal: signals.number().unwrap_or(signal_hook::consts::SIGINT),

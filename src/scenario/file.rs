@@ -89,6 +89,7 @@ struct SimulationSection {
     gravity: Option<Spanned<[f64; 3]>>,
     settle: Option<Spanned<f64>>,
     pre_roll: Option<Spanned<f64>>,
+    slip_limit: Option<Spanned<f64>>,
     mesh_collision: Option<Spanned<String>>,
     ground: Option<bool>,
 }
@@ -515,6 +516,10 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
         if let Some(x) = &sim.pre_roll {
             spans.put("simulation.pre_roll", x.span());
             b = b.pre_roll(*x.get_ref());
+        }
+        if let Some(x) = &sim.slip_limit {
+            spans.put("simulation.slip_limit", x.span());
+            b = b.slip_limit(*x.get_ref());
         }
         if let Some(m) = &sim.mesh_collision {
             let kind = match m.get_ref().as_str() {

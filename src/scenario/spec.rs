@@ -53,6 +53,10 @@ pub const DEFAULT_DT: f64 = 1e-3;
 pub const DEFAULT_SETTLE: f64 = 0.0;
 /// Default [`CellSpec::pre_roll`] (s).
 pub const DEFAULT_PRE_ROLL: f64 = 0.1;
+/// Default [`CellSpec::slip_limit`] (m): half a millimetre, the bound on a pad carry.
+pub const DEFAULT_SLIP_LIMIT: f64 = 5e-4;
+/// A friction pad's slip limit (m): 1 µm to 10 cm.
+pub const SLIP_LIMIT: Limit = Limit::new(1e-6, false, 0.1, false, "m");
 /// Default [`CellSpec::pgs_iterations`].
 pub const DEFAULT_PGS_ITERATIONS: i64 = loadshare_world::DEFAULT_PGS_ITERATIONS as i64;
 /// Default [`CellSpec::stabilization_iterations`].
@@ -993,6 +997,7 @@ pub struct CellSpec {
     ground: Option<f64>,
     settle: f64,
     pre_roll: f64,
+    slip_limit: f64,
     mesh_collision: MeshCollision,
     object: Object,
     arms: Vec<ArmSpec>,
@@ -1042,6 +1047,13 @@ impl CellSpec {
     /// How mesh collision geometry becomes a shape in the world (convex hull by default).
     pub fn mesh_collision(&self) -> MeshCollision {
         self.mesh_collision
+    }
+
+    /// How far (m) a friction pad may slip over the object before the run stops with
+    /// [`crate::records::RunStatus::Slip`] (default [`DEFAULT_SLIP_LIMIT`]; no effect without
+    /// pads).
+    pub fn slip_limit(&self) -> f64 {
+        self.slip_limit
     }
 
     /// Pre-roll ticks: `round(pre_roll / dt)`.
@@ -1159,6 +1171,7 @@ pub struct CellBuilder {
     ground: Option<f64>,
     settle: Option<f64>,
     pre_roll: Option<f64>,
+    slip_limit: Option<f64>,
     mesh_collision: MeshCollision,
     shape: Geometry,
     mass: ObjectMass,
@@ -1187,6 +1200,7 @@ impl CellBuilder {
             ground: Some(0.0),
             settle: None,
             pre_roll: None,
+            slip_limit: None,
             mesh_collision: MeshCollision::ConvexHull,
             shape,
             mass,
@@ -1234,6 +1248,12 @@ impl CellBuilder {
     /// Seconds of static hold before the clock starts.
     pub fn pre_roll(mut self, s: f64) -> Self {
         self.pre_roll = Some(s);
+        self
+    }
+
+    /// A friction pad's slip limit (m).
+    pub fn slip_limit(mut self, m: f64) -> Self {
+        self.slip_limit = Some(m);
         self
     }
 
@@ -1354,6 +1374,10 @@ impl CellBuilder {
             Some(v) => limited("simulation.pre_roll", &PRE_ROLL, "", v)?,
             None => DEFAULT_PRE_ROLL,
         };
+        let slip_limit = match self.slip_limit {
+            Some(v) => limited("simulation.slip_limit", &SLIP_LIMIT, "", v)?,
+            None => DEFAULT_SLIP_LIMIT,
+        };
         if let Some(z) = self.ground {
             all_finite("simulation.ground", &[z])?;
         }
@@ -1456,6 +1480,7 @@ impl CellBuilder {
             ground: self.ground,
             settle,
             pre_roll,
+            slip_limit,
             mesh_collision: self.mesh_collision,
             object,
             arms,

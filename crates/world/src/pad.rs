@@ -68,10 +68,11 @@ pub struct PadMeasurement {
     pub centre_of_pressure: Vector2<f64>,
     /// Contact points in the step's manifolds.
     pub points: usize,
-    /// The pad's slip over the object since the world was built: the drift of the grip frame's
-    /// origin in the object frame, tangential to the pad (m).
+    /// The pad's slip over the object since the world was built or its clock restarted
+    /// ([`crate::World::restart_clock`]): the drift of the grip frame's origin in the object
+    /// frame, tangential to the pad (m).
     pub slip: f64,
-    /// The pad's rotation about its normal relative to the object since the world was built
+    /// The pad's rotation about its normal relative to the object, since the same reference
     /// (rad).
     pub twist: f64,
 }
@@ -161,6 +162,16 @@ impl SimPad {
             object_from_grip0: spec.grip_in_object,
             measurement: PadMeasurement::zero(),
         })
+    }
+
+    /// Makes the pad's present pose on the object the reference of its slip (the clock's
+    /// restart, after a pre-roll).
+    pub(crate) fn restart_slip(&mut self, bodies: &RigidBodySet, object: RigidBodyHandle) {
+        let link = crate::convert::pose_from_glam(bodies[self.link_body].position());
+        let o = crate::convert::pose_from_glam(bodies[object].position());
+        self.object_from_grip0 = o.inverse().compose(&link.compose(&self.link_from_grip));
+        self.measurement.slip = 0.0;
+        self.measurement.twist = 0.0;
     }
 
     /// Reads the pad's contact forces of the last step (module docs).

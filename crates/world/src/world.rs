@@ -132,6 +132,10 @@ impl World {
     pub fn restart_clock(&mut self) {
         self.tick = 0;
         self.time = 0.0;
+        // A pad's slip counts from here: where the pads sit on the object now.
+        for pad in &mut self.pads {
+            pad.restart_slip(&self.bodies, self.object_body);
+        }
     }
 
     /// Steps taken since the world was built or its clock restarted.
