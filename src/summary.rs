@@ -158,7 +158,8 @@ pub const GRASP_CLOSURE: Figure = Figure {
     unit: "m, rad",
     json: &["max_closure_m", "max_closure_rad"],
     meaning: "Largest opening of a grasp joint over the run: distance and angle between the \
-              grip frame and its place on the object.",
+              grip frame and its place on the object; for a friction pad, its slip over the \
+              object and its twist about the normal since t = 0.",
 };
 
 /// Speed of the loop.
