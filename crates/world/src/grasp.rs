@@ -12,6 +12,32 @@ use crate::measurement::GraspMeasurement;
 use crate::multibody::SimRobot;
 use crate::spec::RobotHandle;
 
+/// The body that carries robot `robot`'s frame `frame` and the frame's placement in it (the
+/// grasp's or the pad's attachment). Errors when `frame` is not a frame of the robot's model, or
+/// is welded to its fixed base: a grip there would make a fixed–fixed joint, whose impulses are
+/// not the wrench's components (and which cannot move the object), or a pad that cannot press.
+pub(crate) fn grip_carrier(
+    robot: &SimRobot,
+    frame: FrameId,
+) -> Result<(RigidBodyHandle, Placement), WorldError> {
+    let f = robot
+        .model
+        .frames
+        .get(frame.index())
+        .ok_or_else(|| WorldError::FrameIndex {
+            robot: robot.name.clone(),
+            index: frame.index(),
+            count: robot.model.frames.len(),
+        })?;
+    let Some(carrier) = f.parent_joint else {
+        return Err(WorldError::GripOnBase {
+            robot: robot.name.clone(),
+            frame: f.name.clone(),
+        });
+    };
+    Ok((robot.bodies[carrier], f.placement))
+}
+
 /// A grasp in the world.
 #[derive(Clone, Debug)]
 pub(crate) struct SimGrasp {
@@ -43,25 +69,7 @@ impl SimGrasp {
         object: RigidBodyHandle,
         grip_in_object: Placement,
     ) -> Result<SimGrasp, WorldError> {
-        let f = robot
-            .model
-            .frames
-            .get(frame.index())
-            .ok_or_else(|| WorldError::FrameIndex {
-                robot: robot.name.clone(),
-                index: frame.index(),
-                count: robot.model.frames.len(),
-            })?;
-        // A grip frame welded to the fixed base would make a fixed–fixed joint, whose
-        // impulses are not the wrench's components (and which cannot move the object).
-        let Some(carrier) = f.parent_joint else {
-            return Err(WorldError::GripOnBase {
-                robot: robot.name.clone(),
-                frame: f.name.clone(),
-            });
-        };
-        let link_body = robot.bodies[carrier];
-        let link_from_grip = f.placement;
+        let (link_body, link_from_grip) = grip_carrier(robot, frame)?;
         // Body 1 = the arm's link, body 2 = the object: with a multibody link on one side
         // the impulses are the wrench components (see `sensing`).
         let joint = FixedJointBuilder::new()

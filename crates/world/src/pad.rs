@@ -112,22 +112,8 @@ impl SimPad {
         robot: &SimRobot,
         spec: &PadSpec,
     ) -> Result<SimPad, WorldError> {
-        let f =
-            robot
-                .model
-                .frames
-                .get(spec.frame.index())
-                .ok_or_else(|| WorldError::FrameIndex {
-                    robot: robot.name.clone(),
-                    index: spec.frame.index(),
-                    count: robot.model.frames.len(),
-                })?;
-        let Some(carrier) = f.parent_joint else {
-            return Err(WorldError::GripOnBase {
-                robot: robot.name.clone(),
-                frame: f.name.clone(),
-            });
-        };
+        let (link_body, link_from_grip) = crate::grasp::grip_carrier(robot, spec.frame)?;
+        let frame = &robot.model.frames[spec.frame.index()].name;
         let [a, b] = spec.half_size;
         let t = spec.thickness;
         if !([a, b, t, spec.friction]
@@ -137,11 +123,9 @@ impl SimPad {
             return Err(WorldError::InvalidObject(format!(
                 "pad on `{}` of robot `{}`: half-sizes, thickness and friction must be finite \
                  and > 0",
-                f.name, robot.name
+                frame, robot.name
             )));
         }
-        let link_body = robot.bodies[carrier];
-        let link_from_grip = f.placement;
         // The box behind the face: centre at −t/2 along the grip frame's z.
         let centre = link_from_grip.compose(&Placement {
             rotation: nalgebra::Matrix3::identity(),
