@@ -310,25 +310,21 @@ enum Engine {
         problem: FrictionProblem,
         scratch: Vec<RobotTerms>,
         solver: Box<FrictionSolver>,
-        pads: Vec<loadshare_scenario_pad::Pad>,
+        pads: Vec<PlannedPad>,
         why: Option<loadshare_solver::FrictionInfeasibility>,
     },
 }
 
-mod loadshare_scenario_pad {
-    use nalgebra::Matrix3;
-
-    /// A pad as the friction problem needs it each tick: its grasp and its pose on the object.
-    #[derive(Clone, Debug)]
-    pub(super) struct Pad {
-        pub(super) grasp: crate::scenario::PadGrasp,
-        /// The grip frame's rotation in the object frame (object ← pad).
-        pub(super) in_object: Matrix3<f64>,
-    }
+/// A pad as the friction problem needs it each tick: its grasp and its pose on the object.
+#[derive(Clone, Debug)]
+struct PlannedPad {
+    grasp: crate::scenario::PadGrasp,
+    /// The grip frame's rotation in the object frame (object ← pad).
+    in_object: Matrix3<f64>,
 }
 
 /// The friction problem's pad `pad` for the object at rotation `r` (world ← object).
-fn pad_contact(pad: &loadshare_scenario_pad::Pad, r: &Matrix3<f64>) -> PadContact {
+fn pad_contact(pad: &PlannedPad, r: &Matrix3<f64>) -> PadContact {
     let g = &pad.grasp;
     PadContact {
         rotation: r * pad.in_object,
@@ -365,10 +361,10 @@ impl Engine {
                         .into(),
                 ));
             }
-            let pads: Vec<loadshare_scenario_pad::Pad> = spec
+            let pads: Vec<PlannedPad> = spec
                 .arms()
                 .iter()
-                .map(|a| loadshare_scenario_pad::Pad {
+                .map(|a| PlannedPad {
                     grasp: *a.grips()[0].pad().expect("counted above"),
                     in_object: a.grips()[0].grip_in_object().rotation,
                 })
