@@ -123,7 +123,9 @@ fn coupled_solve_allocates_nothing_after_warm_up() {
     // (Buffers of the in-place update below, allocated before counting.)
     let mut tick = coupled[0].clone();
     let mut spare = tick.robots()[0].clone();
-    let before = alloc_counter::allocations();
+    // This thread's allocations only: the solve runs here, and the test harness's own thread
+    // may allocate meanwhile on a loaded machine (CI saw 4 once with the global count).
+    let before = alloc_counter::thread_allocations();
     let runs = [
         (&mut coupled_solver, &coupled),
         (&mut separable_solver, &separable),
@@ -152,7 +154,7 @@ fn coupled_solve_allocates_nothing_after_warm_up() {
         tick.set_wrench(*p.wrench()).unwrap();
         coupled_solver.solve(&tick).unwrap();
     }
-    let after = alloc_counter::allocations();
+    let after = alloc_counter::thread_allocations();
     assert!(
         optimal > 10 && infeasible > 5,
         "{optimal} optimal, {infeasible} infeasible: both paths must run"

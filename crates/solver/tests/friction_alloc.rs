@@ -49,20 +49,20 @@ fn friction_tick_allocations() {
     for p in &ticks {
         assert!(solver.solve(p).unwrap().optimal().is_some());
     }
-    let before = alloc_counter::allocations();
+    let before = alloc_counter::thread_allocations();
     for p in &ticks {
         assert!(solver.solve(p).unwrap().optimal().is_some());
     }
-    let per_tick = (alloc_counter::allocations() - before) as f64 / ticks.len() as f64;
+    let per_tick = (alloc_counter::thread_allocations() - before) as f64 / ticks.len() as f64;
     println!("allocations per tick (update path): {per_tick}");
     let mut fresh_count = 0;
-    let before = alloc_counter::allocations();
+    let before = alloc_counter::thread_allocations();
     for p in &ticks[..5] {
         let mut s = FrictionSolver::new(FrictionSettings::default());
         assert!(s.solve(p).unwrap().optimal().is_some());
         fresh_count += 1;
     }
-    let rebuild = (alloc_counter::allocations() - before) as f64 / fresh_count as f64;
+    let rebuild = (alloc_counter::thread_allocations() - before) as f64 / fresh_count as f64;
     println!("allocations per tick (fresh solver): {rebuild}");
     assert!(
         per_tick < rebuild / 10.0,
