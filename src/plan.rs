@@ -643,14 +643,7 @@ impl ArmPlanner {
     }
 
     fn check_sample(&self, sample: &ObjectSample) -> Result<(), PlanError> {
-        if sample.is_finite() {
-            Ok(())
-        } else {
-            Err(PlanError::NonFiniteSample {
-                robot: self.arm.name().to_string(),
-                t: sample.t,
-            })
-        }
+        check_sample(self.arm.name(), sample)
     }
 
     fn unreachable(&self, t: f64, source: IkError) -> PlanError {
@@ -809,6 +802,18 @@ impl ArmPlanner {
                 threshold: self.settings.singular_threshold,
             },
         }
+    }
+}
+
+/// [`PlanError::NonFiniteSample`] for robot `robot` unless every number of `sample` is finite.
+fn check_sample(robot: &str, sample: &ObjectSample) -> Result<(), PlanError> {
+    if sample.is_finite() {
+        Ok(())
+    } else {
+        Err(PlanError::NonFiniteSample {
+            robot: robot.to_string(),
+            t: sample.t,
+        })
     }
 }
 
@@ -1172,14 +1177,7 @@ impl MultiGripPlanner {
     }
 
     fn check_sample(&self, sample: &ObjectSample) -> Result<(), PlanError> {
-        if sample.is_finite() {
-            Ok(())
-        } else {
-            Err(PlanError::NonFiniteSample {
-                robot: self.arm.name().to_string(),
-                t: sample.t,
-            })
-        }
+        check_sample(self.arm.name(), sample)
     }
 
     /// The stacked IK did not reach the grips' poses: `residual` is `|e|` of the stacked

@@ -207,9 +207,7 @@ impl CoupledProblem {
         gravity: Vector3<f64>,
         robots: Vec<MultiGripRobot>,
     ) -> Result<Self, SolverError> {
-        object.validate(&gravity)?;
-        let wrench = object.required_wrench(&gravity);
-        check_wrench(&wrench, true)?;
+        let wrench = object.checked_wrench(&gravity)?;
         Self::build(Some((object, gravity)), wrench, robots)
     }
 
@@ -344,9 +342,7 @@ impl CoupledProblem {
         object: ObjectState,
         gravity: Vector3<f64>,
     ) -> Result<(), SolverError> {
-        object.validate(&gravity)?;
-        let wrench = object.required_wrench(&gravity);
-        check_wrench(&wrench, true)?;
+        let wrench = object.checked_wrench(&gravity)?;
         self.wrench = wrench;
         self.object = Some((object, gravity));
         Ok(())

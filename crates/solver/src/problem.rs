@@ -67,6 +67,18 @@ impl ObjectState {
         Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z)
     }
 
+    /// F (eq. 2) of this object under `gravity`, both validated ([`Self::validate`]) and F
+    /// checked finite: what every problem's constructor and `set_object` take.
+    pub(crate) fn checked_wrench(
+        &self,
+        gravity: &Vector3<f64>,
+    ) -> Result<Vector6<f64>, SolverError> {
+        self.validate(gravity)?;
+        let wrench = self.required_wrench(gravity);
+        check_wrench(&wrench, true)?;
+        Ok(wrench)
+    }
+
     /// Validate the object and the gravity vector: finite numbers, m ≥ 0, inertia symmetric
     /// (relative 1e-9) and positive definite (smallest eigenvalue > 1e-12 × largest).
     pub fn validate(&self, gravity: &Vector3<f64>) -> Result<(), SolverError> {
@@ -318,9 +330,7 @@ impl LoadProblem {
         gravity: Vector3<f64>,
         robots: Vec<RobotTerms>,
     ) -> Result<Self, SolverError> {
-        object.validate(&gravity)?;
-        let wrench = object.required_wrench(&gravity);
-        check_wrench(&wrench, true)?;
+        let wrench = object.checked_wrench(&gravity)?;
         let mut p = Self {
             object: Some((object, gravity)),
             wrench,
@@ -459,9 +469,7 @@ impl LoadProblem {
         object: ObjectState,
         gravity: Vector3<f64>,
     ) -> Result<(), SolverError> {
-        object.validate(&gravity)?;
-        let wrench = object.required_wrench(&gravity);
-        check_wrench(&wrench, true)?;
+        let wrench = object.checked_wrench(&gravity)?;
         self.wrench = wrench;
         self.object = Some((object, gravity));
         Ok(())
