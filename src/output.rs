@@ -7,11 +7,11 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `summary.json` | [`summary_json`]: the figures of [`crate::summary`] (keys [`SUMMARY_KEYS`], plus `stop` when the run stopped) |
+//! | `summary.json` | [`summary_json`]: the figures of [`crate::summary`] (keys [`SUMMARY_KEYS`], plus `stop` when the run stopped and `pads` when it has friction pads) |
 //! | `scenario.json` | [`scenario_json`]: the resolved scenario, every default filled in |
 //! | `object.csv` | one row per tick, columns [`OBJECT_COLUMNS`] |
 //! | `joints.csv` | one row per tick and joint (long format), columns [`JOINT_COLUMNS`] |
-//! | `grips.csv` | one row per tick and grasp (long format), columns [`GRIP_COLUMNS`] |
+//! | `grips.csv` | one row per tick and grasp (long format), columns [`GRIP_COLUMNS`], then [`PAD_COLUMNS`] for a run with friction pads |
 //! | `alpha.svg`, `torques_<robot>.svg`, `grip_wrenches.svg`, `internal.svg`, `tracking.svg` | the plots of `crate::plots` |
 //! | `report.html` | `crate::report`: one self-contained page, summary, plots and a 3D replay |
 //!
@@ -27,7 +27,17 @@
 //! * Grips: the wrench the robot applies **on** the object, world axes, at the grip point
 //!   (Choi–Lee eq. 1–4): `plan_*` the solver's, `sim_*` the grasp joint's impulse reading,
 //!   `dyn_*` the estimate from the arm's own dynamics; forces N, moments N·m; `alpha` the
-//!   share α_i of Choi–Lee eq. 10.
+//!   share α_i of Choi–Lee eq. 10 (NaN for friction pads: their wrenches include the
+//!   squeeze, so they are no shares of F).
+//! * Friction pads ([`PAD_COLUMNS`], `crate::records::PadTick`): the pad's normal force
+//!   `n · f` (N), planned and measured; the friction margin `μ (n · f) − ‖f_t‖` of its
+//!   resultant force with the true μ (N; below 0 the force left its cone), planned and
+//!   measured; the plan's least margin over the pad's four corner forces (N); the squeeze,
+//!   the pad's part of the Euclidean internal force along `n` (N), planned and measured; the
+//!   centre of pressure in the pad frame (`*_cop_x`, `*_cop_y`, m), planned and measured; the
+//!   slip of the pad over the object (m) and its twist about `n` (rad) since t = 0. `n` is the
+//!   pad's inward normal (grip frame z). The planned columns are the solve's, at the step's
+//!   midpoint `t − dt/2` like `plan_*` ([`crate::run`](mod@crate::run)).
 //!
 //! Numbers in the CSV files are written with `{}` of `f64`: the shortest text that parses
 //! back to the same number (full precision). Every number of `summary.json` is finite: a
@@ -82,6 +92,10 @@ pub const SUMMARY_KEYS: &[&str] = &[
     "wall_time_s",
 ];
 
+/// Top-level keys of `summary.json` present only in some runs: `stop` when the run stopped
+/// early, `pads` when it has friction pads.
+pub const OPTIONAL_SUMMARY_KEYS: &[&str] = &["stop", "pads"];
+
 /// Columns of `object.csv` (module docs for frames and units).
 pub const OBJECT_COLUMNS: &[&str] = &[
     "t", "plan_px", "plan_py", "plan_pz", "plan_qw", "plan_qx", "plan_qy", "plan_qz", "plan_vx",
@@ -101,6 +115,24 @@ pub const GRIP_COLUMNS: &[&str] = &[
     "t", "robot", "grip", "alpha", "plan_fx", "plan_fy", "plan_fz", "plan_mx", "plan_my",
     "plan_mz", "sim_fx", "sim_fy", "sim_fz", "sim_mx", "sim_my", "sim_mz", "dyn_fx", "dyn_fy",
     "dyn_fz", "dyn_mx", "dyn_my", "dyn_mz",
+];
+
+/// Columns `grips.csv` gains after [`GRIP_COLUMNS`] when the run has friction pads
+/// (`crate::records::PadTick`; N, and the slip in m and twist in rad since t = 0).
+pub const PAD_COLUMNS: &[&str] = &[
+    "plan_normal_force",
+    "sim_normal_force",
+    "plan_friction_margin",
+    "sim_friction_margin",
+    "plan_corner_margin",
+    "plan_squeeze",
+    "sim_squeeze",
+    "plan_cop_x",
+    "plan_cop_y",
+    "sim_cop_x",
+    "sim_cop_y",
+    "slip",
+    "twist",
 ];
 
 /// The files [`write_outputs`] always writes, besides one `torques_<robot>.svg` per robot
@@ -198,7 +230,9 @@ fn internal(
 /// `summary.json` of scenario `scenario`: every figure of [`Summary`] (see
 /// [`crate::summary`] for how each is computed), units in the key names (`_m`, `_rad`, `_s`,
 /// `_n`, `_nm`; `_rel` is relative to the run's largest planned grip force or moment), `dt`
-/// in s. Keys: [`SUMMARY_KEYS`] in that order, `stop` = `{tick, time_s, reason}` after
+/// in s. Keys: [`SUMMARY_KEYS`] in that order, `pads` (the [`crate::summary::PadFigures`],
+/// keys in [`crate::summary::FRICTION_PADS`]) after `max_closure_rad` for a run with friction
+/// pads, `stop` = `{tick, time_s, reason}` after
 /// `status` when the run stopped; `max_internal_*` are objects keyed by definition
 /// (`euclidean`, and `stiffness_weighted` when a contact stiffness was given), each
 /// `{force_n, moment_nm}`; `torque_bound_violations` counts the clamped joint-ticks;
@@ -271,6 +305,24 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
         "max_closure_rad".into(),
         num("max_closure_rad", s.max_closure.1)?,
     );
+    if let Some(p) = &s.pads {
+        let mut pads = Map::new();
+        for (key, x) in [
+            ("max_slip_m", p.max_slip),
+            ("max_twist_rad", p.max_twist),
+            ("min_friction_margin_n", p.min_friction_margin),
+            (
+                "min_planned_friction_margin_n",
+                p.min_planned_friction_margin,
+            ),
+            ("max_squeeze_planned_n", p.max_squeeze_planned),
+            ("max_squeeze_measured_n", p.max_squeeze_measured),
+            ("max_normal_force_error_rel", p.max_normal_force_error_rel),
+        ] {
+            pads.insert(key.into(), num(&format!("pads.{key}"), x)?);
+        }
+        m.insert("pads".into(), Value::Object(pads));
+    }
     m.insert(
         "realtime_factor".into(),
         num("realtime_factor", s.realtime_factor)?,
@@ -497,16 +549,26 @@ pub struct CsvStream {
     object: CsvFile,
     joints: CsvFile,
     grips: CsvFile,
+    /// `grips.csv` has the [`PAD_COLUMNS`].
+    pads: bool,
     error: Option<OutputError>,
 }
 
 impl CsvStream {
-    /// Creates the three files in `dir` (which exists), headers written.
-    pub fn create(dir: &Path) -> Result<Self, OutputError> {
+    /// Creates the three files of `config`'s run in `dir` (which exists), headers written
+    /// (`grips.csv` with [`PAD_COLUMNS`] when the cell has friction pads).
+    pub fn create(dir: &Path, config: &CellSpec) -> Result<Self, OutputError> {
+        let pads = config.has_pads();
+        let grip_columns: Vec<&str> = GRIP_COLUMNS
+            .iter()
+            .chain(if pads { PAD_COLUMNS } else { &[] })
+            .copied()
+            .collect();
         Ok(Self {
             object: CsvFile::create(dir.join("object.csv"), OBJECT_COLUMNS)?,
             joints: CsvFile::create(dir.join("joints.csv"), JOINT_COLUMNS)?,
-            grips: CsvFile::create(dir.join("grips.csv"), GRIP_COLUMNS)?,
+            grips: CsvFile::create(dir.join("grips.csv"), &grip_columns)?,
+            pads,
             error: None,
         })
     }
@@ -525,7 +587,7 @@ impl CsvStream {
         check_records(r)?;
         write_object_rows(&mut self.object, r)?;
         write_joint_rows(&mut self.joints, r)?;
-        write_grip_rows(&mut self.grips, r)
+        write_grip_rows(&mut self.grips, r, self.pads)
     }
 }
 
@@ -602,11 +664,12 @@ fn write_joint_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
     Ok(())
 }
 
-/// `grips.csv`'s rows (columns [`GRIP_COLUMNS`]): tick-major, then grip (robot by robot; a
-/// robot's only grip is named after the robot).
-fn write_grip_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
+/// `grips.csv`'s rows (columns [`GRIP_COLUMNS`], then [`PAD_COLUMNS`] if `pads`; NaN there for
+/// a weld): tick-major, then grip (robot by robot; a robot's only grip is named after the
+/// robot).
+fn write_grip_rows(f: &mut CsvFile, r: &Records, pads: bool) -> Result<(), OutputError> {
     let l = r.num_grasps();
-    let mut row = Vec::with_capacity(GRIP_COLUMNS.len());
+    let mut row = Vec::with_capacity(GRIP_COLUMNS.len() + PAD_COLUMNS.len());
     for (k, tick) in r.ticks.iter().enumerate() {
         let t = tick.t.to_string();
         for i in 0..l {
@@ -616,6 +679,26 @@ fn write_grip_rows(f: &mut CsvFile, r: &Records) -> Result<(), OutputError> {
             row.extend_from_slice(g.planned.as_slice());
             row.extend_from_slice(g.measured.as_slice());
             row.extend_from_slice(g.measured_dynamics.as_slice());
+            if pads {
+                match &g.pad {
+                    Some(p) => row.extend_from_slice(&[
+                        p.plan_normal_force,
+                        p.sim_normal_force,
+                        p.plan_friction_margin,
+                        p.sim_friction_margin,
+                        p.plan_corner_margin,
+                        p.plan_squeeze,
+                        p.sim_squeeze,
+                        p.plan_centre_of_pressure[0],
+                        p.plan_centre_of_pressure[1],
+                        p.sim_centre_of_pressure[0],
+                        p.sim_centre_of_pressure[1],
+                        g.closure_distance,
+                        g.closure_angle,
+                    ]),
+                    None => row.extend(PAD_COLUMNS.iter().map(|_| f64::NAN)),
+                }
+            }
             let g = &r.grips[i];
             f.row(&[&t, &r.robots[g.robot], &g.name], &row)?;
         }
@@ -655,7 +738,7 @@ pub fn write_outputs(
         path: dir.to_path_buf(),
         source,
     })?;
-    let mut csv = CsvStream::create(dir)?;
+    let mut csv = CsvStream::create(dir, config)?;
     csv.write(&out.records)?;
     csv.finish()?;
     write_summaries(dir, &summary_value, &scenario_value)?;

@@ -763,8 +763,82 @@ pub fn tracking_svg(records: &Records) -> Result<String, PlotError> {
     render("tracking.svg", &figure, time_range(r))
 }
 
-/// Every plot of a run, in report order: tracking, α, grip wrenches, internal wrench, one
-/// torque plot per robot.
+/// `pads.svg`, for a run with friction pads (issue #16): per pad (in its grip's robot colour),
+/// the normal force `n · f` (N), planned (wide) and measured (thin); the friction margin
+/// `μ (n · f) − ‖f_t‖` of the pad's resultant force with the true μ (N; 0 is the cone's
+/// boundary), planned and measured; and the measured slip over the object (mm) since t = 0,
+/// against the scenario's `slip_limit` `slip_limit` (m) in the panel's title.
+pub fn pads_svg(records: &Records, slip_limit: f64) -> Result<String, PlotError> {
+    let r = records;
+    let l = r.num_grasps();
+    let mut normal = Panel::new("normal force n · f", "force (N)");
+    let mut margin = Panel::new(
+        "friction margin μ (n · f) − ‖f_t‖ (true μ; below 0 the force leaves its cone)",
+        "margin (N)",
+    );
+    let mut slip = Panel::new(
+        format!(
+            "slip over the object since t = 0 (the run stops past {} mm)",
+            loadshare_numfmt::significant(1e3 * slip_limit, 3)
+        ),
+        "slip (mm)",
+    );
+    normal.include_zero = true;
+    margin.include_zero = true;
+    slip.include_zero = true;
+    margin.legend = false;
+    for i in 0..l {
+        if r.grasps.first().is_none_or(|_| r.grasp(0, i).pad.is_none()) {
+            continue;
+        }
+        let name = r.grip_label(i);
+        let color = PALETTE[r.grips[i].robot % PALETTE.len()];
+        // Column `c` of the pad's record: planned / measured normal force, then margin.
+        let value = |k: usize, c: usize| {
+            r.grasp(k, i).pad.map_or(f64::NAN, |p| {
+                [
+                    p.plan_normal_force,
+                    p.sim_normal_force,
+                    p.plan_friction_margin,
+                    p.sim_friction_margin,
+                ][c]
+            })
+        };
+        for (panel, c) in [(&mut normal, 0), (&mut margin, 2)] {
+            panel.lines.push(
+                Line::new(
+                    format!("`{name}` planned"),
+                    color,
+                    series(r, |k| value(k, c)),
+                )
+                .planned(),
+            );
+            panel.lines.push(
+                Line::new(
+                    format!("`{name}` measured"),
+                    color,
+                    series(r, |k| value(k, c + 1)),
+                )
+                .thin(),
+            );
+        }
+        slip.lines.push(Line::new(
+            format!("`{name}`"),
+            color,
+            series(r, |k| 1e3 * r.grasp(k, i).closure_distance),
+        ));
+    }
+    let figure = Figure {
+        title: "Friction pads: planned (wide) vs measured (thin)".into(),
+        cols: 1,
+        panel_size: (900, 300),
+        panels: vec![normal, margin, slip],
+    };
+    render("pads.svg", &figure, time_range(r))
+}
+
+/// Every plot of a run, in report order: tracking, α, grip wrenches, internal wrench, the
+/// friction pads (a run with pads), one torque plot per robot.
 pub fn all_plots(config: &CellSpec, records: &Records) -> Result<Vec<Plot>, PlotError> {
     let mut plots = vec![
         Plot {
@@ -802,6 +876,18 @@ pub fn all_plots(config: &CellSpec, records: &Records) -> Result<Vec<Plot>, Plot
             svg: internal_svg(records, config.settle())?,
         },
     ];
+    if config.has_pads() {
+        plots.push(Plot {
+            file: "pads.svg".into(),
+            title: "Friction pads".into(),
+            caption: "Each pad's normal force (N) and the friction margin μ f_n − ‖f_t‖ of its \
+                      resultant force with the true μ (N; the cone's boundary is 0), planned \
+                      (wide, translucent) and measured from Rapier's contact manifolds (thin), \
+                      and its measured slip over the object (mm)."
+                .into(),
+            svg: pads_svg(records, config.slip_limit())?,
+        });
+    }
     for (i, file) in torque_plot_files(&records.robots).into_iter().enumerate() {
         plots.push(Plot {
             file,

@@ -150,6 +150,41 @@ pub struct GraspTick {
     pub closure_distance: f64,
     /// Grasp closure: angle (rad).
     pub closure_angle: f64,
+    /// A friction pad's forces, margins and squeeze (issue #16); `None` for a weld.
+    pub pad: Option<PadTick>,
+}
+
+/// A friction pad at one tick (issue #16): what the plan asked of its contact and what Rapier's
+/// contact manifolds gave. Forces in N. The friction margins use the pad's true μ (not the
+/// margined μ' the plan is held to), so a measured margin below 0 means that the contact force
+/// left its friction cone; the planned one is at least `margin / (1 + margin)` of μ times the
+/// normal force by construction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadTick {
+    /// Planned normal force `n · f_plan` (the corners' `Σ c_jz`).
+    pub plan_normal_force: f64,
+    /// Measured normal force `n · f_sim` (the manifolds' impulses over the step, along the
+    /// simulated pad's inward normal).
+    pub sim_normal_force: f64,
+    /// Planned friction margin of the pad's resultant force: `μ (n · f) − ‖f − n (n · f)‖`.
+    pub plan_friction_margin: f64,
+    /// Measured friction margin of the pad's resultant force, the same formula on the
+    /// measured force. (How Rapier splits a flat contact over its manifold points is not
+    /// unique, so the per-corner margin is only defined for the plan.)
+    pub sim_friction_margin: f64,
+    /// Planned per-corner friction margin: `min_j (μ c_jz − ‖(c_jx, c_jy)‖)` over the pad's four
+    /// corner forces (`loadshare_solver::PadReport::true_friction_margin`), ≤ the resultant's.
+    pub plan_corner_margin: f64,
+    /// Planned squeeze: `n · f_int`, the pad's part of the Euclidean internal component
+    /// `(I − G⁺G) F` of the planned grip wrenches, along the inward normal.
+    pub plan_squeeze: f64,
+    /// Measured squeeze: the same of the measured grip wrenches.
+    pub sim_squeeze: f64,
+    /// Planned centre of pressure in the pad frame (x, y; m).
+    pub plan_centre_of_pressure: [f64; 2],
+    /// Measured centre of pressure in the pad frame (x, y; m): the manifold points weighted by
+    /// their normal force.
+    pub sim_centre_of_pressure: [f64; 2],
 }
 
 /// Per-tick data that is not per robot.
@@ -598,6 +633,7 @@ mod tests {
                 measured_dynamics: Vector6::repeat(x),
                 closure_distance: 0.0,
                 closure_angle: 0.0,
+                pad: None,
             });
         }
         r

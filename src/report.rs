@@ -205,8 +205,10 @@ struct ReplayNotes {
 /// `ground` (z, m, or `null`); `gripRobots` (the robot of each grip); `forceScale` (m per N of
 /// the arrows); `t` (s, one per frame);
 /// per frame `poses` (7 numbers per shape: world position, then quaternion `w, x, y, z`),
-/// `objectPoses` (the same for the object) and `grips` (6 per grip: grip point, then the
-/// measured force on the object, N), world axes.
+/// `objectPoses` (the same for the object), `grips` (6 per grip: grip point, then the
+/// measured force on the object, N), world axes, and `pads` (4 per friction pad: its measured
+/// centre of pressure, world, then its friction margin's share of μ f_n, 0 at the cone's edge,
+/// −1 without contact; empty without pads). A pad's shape has `pad`, its index there.
 fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNotes), OutputError> {
     let r = &out.records;
     let n = r.len();
@@ -302,6 +304,32 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
             }
         }
     }
+    // Friction pads (issue #16): the world's thin box behind each pad's face (the grip frame,
+    // z into the object), coloured by the page per frame from its friction margin.
+    let mut pads: Vec<(usize, Option<usize>, loadshare_dynamics::Placement, f64)> = Vec::new();
+    for (i, rc) in config.arms().iter().enumerate() {
+        for g in rc.grips() {
+            let (Some(pad), Some(frame)) = (g.pad(), rc.model().frame(g.frame())) else {
+                continue;
+            };
+            let behind = loadshare_dynamics::Placement {
+                rotation: nalgebra::Matrix3::identity(),
+                translation: Vector3::new(0.0, 0.0, -0.5 * pad.thickness),
+            };
+            let mut s = format!("{{\"robot\":{i},\"pad\":{},", pads.len());
+            let _ = push_shape(
+                &mut s,
+                &Geometry::Box {
+                    size: Vector3::new(pad.size[0], pad.size[1], pad.thickness),
+                },
+                Look::Collision,
+            );
+            s.push('}');
+            push_listed(&mut js_shapes, &s);
+            shapes.push((i, frame.parent_joint, frame.placement.compose(&behind)));
+            pads.push((i, frame.parent_joint, frame.placement, pad.mu));
+        }
+    }
     js.push_str(&js_shapes);
     js.push_str("],\"object\":{");
     // The object is never a mesh (`Object::new` refuses one).
@@ -324,6 +352,8 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
     let mut grips = String::new();
     let mut frame = Vec::with_capacity(7 * shapes.len());
     let mut grip_frame = Vec::with_capacity(6 * l);
+    let mut pad_frame = Vec::with_capacity(4 * pads.len());
+    let mut pad_states = String::new();
     let mut max_force: f64 = 0.0;
     let mut scene_radius: f64 = 0.2;
     for &k in &ticks {
@@ -361,7 +391,34 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
             grip_frame.extend_from_slice(p.as_slice());
             grip_frame.extend_from_slice(f.as_slice());
         }
-        let finite = frame.iter().chain(&grip_frame).all(|x| x.is_finite())
+        // Per pad: the measured centre of pressure (world) and the friction margin's share of
+        // μ f_n, `1 − ‖f_t‖ / (μ f_n)` (0 at the cone's edge; −1 without pressure).
+        pad_frame.clear();
+        let pad_grips = (0..r.num_grasps()).filter(|&g| r.grasp(k, g).pad.is_some());
+        for (&(i, joint, placement, mu), g) in pads.iter().zip(pad_grips) {
+            let Some(p) = r.grasp(k, g).pad else {
+                continue;
+            };
+            let rc = &config.arms()[i];
+            let at = match joint {
+                Some(j) => rc.base().compose(&data[i].world_from_joint[j]),
+                None => *rc.base(),
+            }
+            .compose(&placement);
+            let [x, y] = p.sim_centre_of_pressure;
+            let c = at.act_point(&Vector3::new(x, y, 0.0));
+            let share = if p.sim_normal_force > 0.0 {
+                (p.sim_friction_margin / (mu * p.sim_normal_force)).clamp(-1.0, 1.0)
+            } else {
+                -1.0
+            };
+            pad_frame.extend_from_slice(&[c.x, c.y, c.z, share]);
+        }
+        let finite = frame
+            .iter()
+            .chain(&grip_frame)
+            .chain(&pad_frame)
+            .all(|x| x.is_finite())
             && o.sim_position.iter().all(|x| x.is_finite())
             && q.iter().all(|x| x.is_finite());
         if !finite {
@@ -394,7 +451,15 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
             scene_radius = (0.5 * (hi - lo).norm()).max(0.2);
         }
         times.push(r.ticks[k].t);
-        for (buf, xs) in [(&mut poses, &frame[..]), (&mut grips, &grip_frame[..])] {
+        let with_pads = if pads.is_empty() { 2 } else { 3 };
+        for (buf, xs) in [
+            (&mut poses, &frame[..]),
+            (&mut grips, &grip_frame[..]),
+            (&mut pad_states, &pad_frame[..]),
+        ]
+        .into_iter()
+        .take(with_pads)
+        {
             if !buf.is_empty() {
                 buf.push(',');
             }
@@ -427,7 +492,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
     push_array(&mut js, &times);
     let _ = write!(
         js,
-        ",\"poses\":[{poses}],\"objectPoses\":[{object_poses}],\"grips\":[{grips}]}}"
+        ",\"poses\":[{poses}],\"objectPoses\":[{object_poses}],\"grips\":[{grips}],\"pads\":[{pad_states}]}}"
     );
     // Inside <script>: no `<` may appear (JSON has it only in strings, where \u003c is the
     // same character).
@@ -584,6 +649,9 @@ fn summary_table(html: &mut String, config: &CellSpec, s: &Summary) {
         significant(1e3 * s.max_closure.1, 3)
     );
     row(html, &summary::GRASP_CLOSURE, "", &closure, "");
+    if let Some(p) = &s.pads {
+        row(html, &summary::FRICTION_PADS, "", &esc(&p.to_string()), "");
+    }
     let rtf = format!("{}×", significant(s.realtime_factor, 3));
     row(html, &summary::REALTIME_FACTOR, "", &rtf, "");
     let solver = format!("{} µs", significant(s.solver_ns_median as f64 / 1e3, 3));
@@ -784,7 +852,7 @@ pub fn report_html(
         .collect();
     let _ = writeln!(
         html,
-        "<p class=\"hint\">{}{} · <span class=\"swatch\" style=\"background:rgb(222,170,60)\"></span>object · arrows: measured force of each robot on the object at its grip, 10 cm = {} N · drag: orbit, wheel: zoom, double-click: reset view · {} frames every {} ms</p>",
+        "<p class=\"hint\">{}{} · <span class=\"swatch\" style=\"background:rgb(222,170,60)\"></span>object · arrows: measured force of each robot on the object at its grip, 10 cm = {} N{} · drag: orbit, wheel: zoom, double-click: reset view · {} frames every {} ms</p>",
         legend.join(" "),
         if notes.urdf_coloured > 0 {
             " (arrows; links in their URDF colours where given)"
@@ -792,6 +860,13 @@ pub fn report_html(
             ""
         },
         significant(notes.force_per_10cm, 3),
+        if config.has_pads() {
+            " · friction pads coloured by their measured friction margin (green: half of μ f_n \
+             or more to spare, yellow: a quarter, red: at the cone's edge), the dot on each: \
+             its measured centre of pressure"
+        } else {
+            ""
+        },
         notes.frames,
         significant(
             1e3 * replay_stride(&out.records) as f64 * out.records.record_period(),

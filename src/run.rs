@@ -71,8 +71,8 @@ use thiserror::Error;
 use crate::cell::{CellError, CooperativeCell, JointState};
 use crate::plan::{ObjectSample, Plan, PlanError};
 use crate::records::{
-    ArmSeries, ContactEvent, GraspTick, GripName, InternalNorms, ObjectTick, RecordSink, Records,
-    RunOutput, RunStatus, TickInfo,
+    ArmSeries, ContactEvent, GraspTick, GripName, InternalNorms, ObjectTick, PadTick, RecordSink,
+    Records, RunOutput, RunStatus, TickInfo,
 };
 use crate::scenario::{CellSpec, OnInfeasible};
 
@@ -177,6 +177,8 @@ struct InternalProjectors {
     euclidean: InternalForceProjector,
     stiffness: Option<InternalForceProjector>,
     stacked: Vec<f64>,
+    /// The last [`InternalProjectors::norms`]' Euclidean internal part (object axes, stacked).
+    euclidean_out: Vec<f64>,
     out: Vec<f64>,
 }
 
@@ -209,8 +211,16 @@ impl InternalProjectors {
             euclidean,
             stiffness,
             stacked: vec![0.0; n],
+            euclidean_out: vec![0.0; n],
             out: vec![0.0; n],
         })
+    }
+
+    /// Grip `i`'s Euclidean internal force of the last [`InternalProjectors::norms`] along the
+    /// object-frame direction `n` (a pad's inward normal: its squeeze, N).
+    fn internal_force_along(&self, i: usize, n: &Vector3<f64>) -> f64 {
+        let f = &self.euclidean_out[6 * i..6 * i + 3];
+        n.x * f[0] + n.y * f[1] + n.z * f[2]
     }
 
     /// Norms of the internal part of `wrenches` (world axes) for an object at rotation `r`.
@@ -236,8 +246,9 @@ impl InternalProjectors {
                 moment: n.moment.sqrt(),
             }
         };
-        self.euclidean.project_into(&self.stacked, &mut self.out)?;
-        let e = norms(&self.out);
+        self.euclidean
+            .project_into(&self.stacked, &mut self.euclidean_out)?;
+        let e = norms(&self.euclidean_out);
         let s = match &self.stiffness {
             Some(p) => {
                 p.project_into(&self.stacked, &mut self.out)?;
@@ -259,6 +270,9 @@ struct TickDistribution {
     torques: Vec<DVector<f64>>,
     /// Per grip.
     grip: Vec<Vector6<f64>>,
+    /// Per grip, for friction pads: the solver's report of the pad (normal force, corner
+    /// margins); empty for a cell of welds.
+    pads: Vec<loadshare_solver::PadReport>,
 }
 
 impl TickDistribution {
@@ -456,6 +470,8 @@ impl Engine {
                     for (dst, p) in out.grip.iter_mut().zip(&d.pads) {
                         *dst = p.wrench;
                     }
+                    out.pads.clear();
+                    out.pads.extend_from_slice(&d.pads);
                 }
                 FrictionOutcome::Infeasible(reason) => {
                     *why = Some(reason.clone());
@@ -524,6 +540,10 @@ pub struct Runner<'c> {
     engine: Engine,
     dist: TickDistribution,
     projectors: InternalProjectors,
+    /// Per grip: a friction pad's μ (0 for a weld) and its inward normal in the object frame
+    /// (the grip frame's z), for the pad columns of the records.
+    pad_mu: Vec<f64>,
+    pad_normals: Vec<Vector3<f64>>,
     world: World,
     /// Arm `i`'s handle in the world.
     world_robots: Vec<RobotHandle>,
@@ -638,6 +658,7 @@ impl<'c> Runner<'c> {
                 .map(|a| DVector::zeros(a.dof()))
                 .collect(),
             grip: vec![Vector6::zeros(); n_grips],
+            pads: Vec::with_capacity(n_grips),
         };
         let projectors = InternalProjectors::new(spec)?;
 
@@ -653,12 +674,7 @@ impl<'c> Runner<'c> {
                 arm_dynamics_estimate: false,
                 mesh_collision: spec.mesh_collision(),
                 // Pads need the contact model that holds a friction grasp (`loadshare_world::pad`).
-                contacts: if spec
-                    .arms()
-                    .iter()
-                    .flat_map(|a| a.grips())
-                    .any(|g| g.pad().is_some())
-                {
+                contacts: if spec.has_pads() {
                     loadshare_world::ContactSettings::FRICTION_GRASP
                 } else {
                     loadshare_world::ContactSettings::RAPIER
@@ -754,6 +770,20 @@ impl<'c> Runner<'c> {
             engine,
             dist,
             projectors,
+            pad_mu: spec
+                .arms()
+                .iter()
+                .flat_map(|a| a.grips().iter().map(|g| g.pad().map_or(0.0, |p| p.mu)))
+                .collect(),
+            pad_normals: spec
+                .arms()
+                .iter()
+                .flat_map(|a| {
+                    a.grips()
+                        .iter()
+                        .map(|g| g.grip_in_object().rotation.column(2).into_owned())
+                })
+                .collect(),
             world,
             world_robots,
             world_grasps,
@@ -1204,6 +1234,25 @@ impl<'c> Runner<'c> {
                 }
             };
             self.measured[i] = wrench;
+            let pad = match (h, self.dist.pads.get(i)) {
+                (WorldGrip::Pad(h), Some(plan)) => {
+                    let (pm, mu) = (world.pad(h), self.pad_mu[i]);
+                    let f = &plan.pad_frame_wrench;
+                    Some(PadTick {
+                        plan_normal_force: plan.normal_force,
+                        sim_normal_force: pm.normal_force,
+                        plan_friction_margin: mu * f[2] - f[0].hypot(f[1]),
+                        sim_friction_margin: mu * pm.normal_force - pm.tangential_force,
+                        plan_corner_margin: plan.true_friction_margin,
+                        // Filled in below, from the internal parts.
+                        plan_squeeze: 0.0,
+                        sim_squeeze: 0.0,
+                        plan_centre_of_pressure: plan.centre_of_pressure,
+                        sim_centre_of_pressure: [pm.centre_of_pressure.x, pm.centre_of_pressure.y],
+                    })
+                }
+                _ => None,
+            };
             records.grasps.push(GraspTick {
                 alpha: self.dist.alpha[i],
                 planned: self.dist.grip[i],
@@ -1212,14 +1261,35 @@ impl<'c> Runner<'c> {
                 measured_dynamics: Vector6::zeros(),
                 closure_distance: distance,
                 closure_angle: angle,
+                pad,
             });
         }
+        let l = self.world_grasps.len();
+        let first = records.grasps.len() - l;
         let (pe, ps) = self
             .projectors
             .norms(&s1.rotation, self.dist.grip.iter().copied())?;
+        for (i, (g, n)) in records.grasps[first..]
+            .iter_mut()
+            .zip(&self.pad_normals)
+            .enumerate()
+        {
+            if let Some(p) = &mut g.pad {
+                p.plan_squeeze = self.projectors.internal_force_along(i, n);
+            }
+        }
         let (me, ms) = self
             .projectors
             .norms(&o.rotation, self.measured.iter().copied())?;
+        for (i, (g, n)) in records.grasps[first..]
+            .iter_mut()
+            .zip(&self.pad_normals)
+            .enumerate()
+        {
+            if let Some(p) = &mut g.pad {
+                p.sim_squeeze = self.projectors.internal_force_along(i, n);
+            }
+        }
         let contacts = world.contacts();
         for c in contacts {
             match records

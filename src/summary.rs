@@ -162,6 +162,27 @@ pub const GRASP_CLOSURE: Figure = Figure {
               object and its twist about the normal since t = 0.",
 };
 
+/// Friction pads.
+pub const FRICTION_PADS: Figure = Figure {
+    name: "friction pads",
+    unit: "m, rad, N",
+    json: &[
+        "pads.max_slip_m",
+        "pads.max_twist_rad",
+        "pads.min_friction_margin_n",
+        "pads.min_planned_friction_margin_n",
+        "pads.max_squeeze_planned_n",
+        "pads.max_squeeze_measured_n",
+        "pads.max_normal_force_error_rel",
+    ],
+    meaning: "Only for a run with friction pads: the largest slip of a pad over the object and \
+              twist about its normal since t = 0; the least friction margin μ f_n − ‖f_t‖ of a \
+              pad's contact force (true μ; below 0 the force left its cone), measured and \
+              planned; the largest squeeze n · f_int (the pad's part of the \
+              Euclidean internal force along its normal), planned and measured; the largest \
+              |f_n,meas − f_n,plan| over the largest planned normal force.",
+};
+
 /// Speed of the loop.
 pub const REALTIME_FACTOR: Figure = Figure {
     name: "real-time factor",
@@ -204,6 +225,7 @@ pub const FIGURES: &[Figure] = &[
     INFEASIBLE_TICKS,
     CONTACTS,
     GRASP_CLOSURE,
+    FRICTION_PADS,
     REALTIME_FACTOR,
     SOLVER_TIME,
     WALL_TIME,
@@ -269,8 +291,90 @@ pub struct Summary {
     pub plan_time: f64,
     /// Largest grasp closure error (m, rad).
     pub max_closure: (f64, f64),
+    /// The friction pads' figures, for a run with pads.
+    pub pads: Option<PadFigures>,
     /// How the run ended.
     pub status: RunStatus,
+}
+
+/// The summary's figures of a run with friction pads ([`FRICTION_PADS`]); per pad and tick,
+/// the extreme over the run (`crate::records::PadTick` for each quantity).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PadFigures {
+    /// Largest slip over the object (m).
+    pub max_slip: f64,
+    /// Largest twist about the normal (rad).
+    pub max_twist: f64,
+    /// Least friction margin of a measured pad force, true μ (N).
+    pub min_friction_margin: f64,
+    /// Least friction margin of a planned pad force, true μ (N).
+    pub min_planned_friction_margin: f64,
+    /// Largest planned squeeze (N).
+    pub max_squeeze_planned: f64,
+    /// Largest measured squeeze (N).
+    pub max_squeeze_measured: f64,
+    /// Largest |measured − planned| normal force over the largest planned normal force.
+    pub max_normal_force_error_rel: f64,
+}
+
+/// One line, as the text table and the report show the figures.
+impl std::fmt::Display for PadFigures {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use loadshare_numfmt::si_prefixed;
+        write!(
+            f,
+            "slip {}, twist {}; least friction margin measured {:.2} N, planned {:.2} N; squeeze planned {:.2} N, measured {:.2} N; normal force error {:.2} %",
+            si_prefixed(self.max_slip, "m"),
+            si_prefixed(self.max_twist, "rad"),
+            self.min_friction_margin,
+            self.min_planned_friction_margin,
+            self.max_squeeze_planned,
+            self.max_squeeze_measured,
+            100.0 * self.max_normal_force_error_rel
+        )
+    }
+}
+
+/// The running extremes behind [`PadFigures`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PadExtremes {
+    max_slip: f64,
+    max_twist: f64,
+    min_margin: f64,
+    min_planned: f64,
+    max_squeeze_planned: f64,
+    max_squeeze_measured: f64,
+    max_normal_error: f64,
+    max_normal_planned: f64,
+}
+
+impl PadExtremes {
+    const EMPTY: Self = Self {
+        max_slip: 0.0,
+        max_twist: 0.0,
+        min_margin: f64::INFINITY,
+        min_planned: f64::INFINITY,
+        max_squeeze_planned: f64::NEG_INFINITY,
+        max_squeeze_measured: f64::NEG_INFINITY,
+        max_normal_error: 0.0,
+        max_normal_planned: 0.0,
+    };
+
+    fn figures(&self) -> PadFigures {
+        PadFigures {
+            max_slip: self.max_slip,
+            max_twist: self.max_twist,
+            min_friction_margin: self.min_margin,
+            min_planned_friction_margin: self.min_planned,
+            max_squeeze_planned: self.max_squeeze_planned,
+            max_squeeze_measured: self.max_squeeze_measured,
+            max_normal_force_error_rel: if self.max_normal_planned > 0.0 {
+                self.max_normal_error / self.max_normal_planned
+            } else {
+                self.max_normal_error
+            },
+        }
+    }
 }
 
 fn max_norms(a: InternalNorms, b: InternalNorms) -> InternalNorms {
@@ -328,6 +432,7 @@ pub struct SummaryAccumulator {
     infeasible: usize,
     contact_ticks: usize,
     max_closure: (f64, f64),
+    pads: Option<PadExtremes>,
     solver_ns: NsHistogram,
 }
 
@@ -361,6 +466,7 @@ impl SummaryAccumulator {
             infeasible: 0,
             contact_ticks: 0,
             max_closure: (0.0, 0.0),
+            pads: None,
             solver_ns: NsHistogram::default(),
         }
     }
@@ -423,6 +529,7 @@ impl SummaryAccumulator {
             wall_time: end.wall_time,
             plan_time: end.plan_time,
             max_closure: self.max_closure,
+            pads: self.pads.map(|p| p.figures()),
             status: status.clone(),
         }
     }
@@ -469,6 +576,19 @@ impl RecordSink for SummaryAccumulator {
                     self.max_closure.0.max(g.closure_distance),
                     self.max_closure.1.max(g.closure_angle),
                 );
+                if let Some(p) = &g.pad {
+                    let e = self.pads.get_or_insert(PadExtremes::EMPTY);
+                    e.max_slip = e.max_slip.max(g.closure_distance);
+                    e.max_twist = e.max_twist.max(g.closure_angle);
+                    e.min_margin = e.min_margin.min(p.sim_friction_margin);
+                    e.min_planned = e.min_planned.min(p.plan_friction_margin);
+                    e.max_squeeze_planned = e.max_squeeze_planned.max(p.plan_squeeze);
+                    e.max_squeeze_measured = e.max_squeeze_measured.max(p.sim_squeeze);
+                    e.max_normal_planned = e.max_normal_planned.max(p.plan_normal_force);
+                    e.max_normal_error = e
+                        .max_normal_error
+                        .max((p.sim_normal_force - p.plan_normal_force).abs());
+                }
             }
             self.internal_planned =
                 max_norms(self.internal_planned, tick.internal_planned_euclidean);

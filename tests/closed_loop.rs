@@ -968,6 +968,12 @@ fn two_arms_carry_the_box_between_pads_by_friction() {
         "a pad left its friction cone: margin {least_margin} N"
     );
     eprintln!("least friction margin of the measured pad forces: {least_margin} N");
+    // The summary's pad figures say the same: inside the cone (measured 20.2 N), normal forces
+    // within 5 % of the plan (measured 0.18 %), slip the grasp closure's.
+    let p = s.pads.expect("a pad run has pad figures");
+    assert!(p.min_friction_margin > 0.0 && p.min_planned_friction_margin > 0.0);
+    assert!(p.max_normal_force_error_rel <= 0.05, "{p:?}");
+    assert_eq!(p.max_slip, s.max_closure.0);
 }
 
 /// Issue #16: pads too slippery for the torque bounds are infeasible at the first tick, and the

@@ -647,3 +647,111 @@ fn a_meshed_robot_is_drawn_in_the_replay() {
         "faces drawn per robot: {faces:?}"
     );
 }
+
+/// Issue #16: a run with friction pads writes the pads' columns in `grips.csv`, their figures
+/// in `summary.json` (the extremes of those columns, bit for bit), `pads.svg`, and a replay
+/// that draws each pad's centre of pressure in its margin colour in a real browser.
+#[test]
+fn a_pad_run_writes_its_pad_columns_figures_plot_and_replay() {
+    use loadshare::output::PAD_COLUMNS;
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/two_arm_pad_carry.toml");
+    // 0.4 s: into the lift's acceleration, where the squeeze and the margins change.
+    let config = loadshare::scenario::load_file(&path)
+        .unwrap()
+        .with_max_ticks(400);
+    let out = run(&config, |_, _| {}).unwrap();
+    assert_eq!(out.status, RunStatus::Completed);
+    let summary = summarize(&out.records, &out.status, config.settle());
+    let tmp = TempDir::new("pads");
+    let dir = tmp.0.join("out");
+    write_outputs(&dir, &config, &out, &summary).unwrap();
+
+    let (header, rows) = csv(&dir.join("grips.csv"));
+    let want: Vec<&str> = GRIP_COLUMNS.iter().chain(PAD_COLUMNS).copied().collect();
+    assert_eq!(header, want.join(","));
+    assert_eq!(rows.len(), 2 * 400);
+    let col = |name: &str| want.iter().position(|c| *c == name).unwrap();
+    let value = |row: &[String], name: &str| number(&row[col(name)], name);
+    let (mut max_slip, mut min_margin, mut min_planned) = (0.0f64, f64::INFINITY, f64::INFINITY);
+    let (mut squeeze_planned, mut squeeze_measured) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for row in &rows {
+        let (np, nm) = (
+            value(row, "plan_normal_force"),
+            value(row, "sim_normal_force"),
+        );
+        // The plan's least normal force is 5 N; the shipped carry measures 0.18 % off the plan
+        // over the whole run (`two_arms_carry_the_box_between_pads_by_friction`).
+        assert!(np >= 5.0 && (nm - np).abs() <= 0.05 * np, "{row:?}");
+        // The plan keeps each corner in the cone of μ/(1 + margin): with the true μ, a margin
+        // of at least (μ − μ') Σ c_z = 0.2 μ f_n over the resultant.
+        let mu = 0.8;
+        assert!(value(row, "plan_friction_margin") >= 0.2 * mu * np * (1.0 - 1e-9));
+        assert!(value(row, "plan_corner_margin") >= -1e-6, "{row:?}");
+        // The centre of pressure inside the 8 × 8 cm pad: the plan's within rounding (it sits
+        // on the upper edge, x = 0.04 m, here), the measured one within 0.1 mm (its points are
+        // on the object's face, up to the contact's 0.15 mm penetration off the pad's plane).
+        for (c, tol) in [
+            ("plan_cop_x", 1e-9),
+            ("plan_cop_y", 1e-9),
+            ("sim_cop_x", 1e-4),
+            ("sim_cop_y", 1e-4),
+        ] {
+            assert!(value(row, c).abs() <= 0.04 + tol, "{c}: {row:?}");
+        }
+        max_slip = max_slip.max(value(row, "slip"));
+        min_margin = min_margin.min(value(row, "sim_friction_margin"));
+        min_planned = min_planned.min(value(row, "plan_friction_margin"));
+        squeeze_planned = squeeze_planned.max(value(row, "plan_squeeze"));
+        squeeze_measured = squeeze_measured.max(value(row, "sim_squeeze"));
+    }
+    assert!(min_margin > 0.0, "a measured force left its cone");
+    let s = summary_json(config.name(), &summary).unwrap();
+    let pads = &s["pads"];
+    for (key, x) in [
+        ("max_slip_m", max_slip),
+        ("min_friction_margin_n", min_margin),
+        ("min_planned_friction_margin_n", min_planned),
+        ("max_squeeze_planned_n", squeeze_planned),
+        ("max_squeeze_measured_n", squeeze_measured),
+    ] {
+        assert_eq!(pads[key].as_f64(), Some(x), "summary.json pads.{key}");
+    }
+    assert_eq!(s["max_closure_m"].as_f64(), Some(max_slip));
+    // Two opposite pads carry the box's weight by friction: the squeeze is their normal force.
+    assert!(squeeze_planned > 40.0 && (squeeze_measured - squeeze_planned).abs() < 1.0);
+    let written: Value = serde_json::from_str(&read(&dir.join("summary.json"))).unwrap();
+    assert_eq!(written["pads"], *pads);
+
+    let svg = read(&dir.join("pads.svg"));
+    assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
+    assert!(svg.contains("friction margin") && svg.contains("slip"));
+    let html = read(&dir.join("report.html"));
+    assert!(html.contains("pads.svg") || html.contains("Friction pads"));
+    assert_eq!(html.matches("\"pad\":").count(), 2, "two pad shapes");
+
+    let Some(chromium) = chromium() else {
+        return;
+    };
+    let url = format!("file://{}", dir.join("report.html").display());
+    let dom = headless(
+        &chromium,
+        &tmp.0.join("profile-pads"),
+        &["--dump-dom".into()],
+        &url,
+    );
+    assert_eq!(body_attribute(&dom, "data-replay"), Some("drawn"));
+    assert_eq!(body_attribute(&dom, "data-replay-pad-dots"), Some("2"));
+    // The first frame's margin shares, 1 − ‖f_t‖ / (μ f_n): about 0.58 at t = 0.001 s (20.9 N
+    // of μ f_n = 35.7 N), well inside the planned floor of margin / (1 + margin) = 0.2.
+    let shares: Vec<f64> = body_attribute(&dom, "data-replay-pad-shares")
+        .unwrap()
+        .split(',')
+        .map(|x| number(x, "share"))
+        .collect();
+    assert_eq!(shares.len(), 2);
+    assert!(
+        shares.iter().all(|&x| (0.2..1.0).contains(&x)),
+        "{shares:?}"
+    );
+}

@@ -424,7 +424,8 @@ fn every_summary_key_belongs_to_one_figure() {
     for (i, k) in keys.iter().enumerate() {
         assert!(!keys[..i].contains(k), "`{k}` is in two figures");
         assert!(
-            top(k) == "stop" || loadshare::output::SUMMARY_KEYS.contains(&top(k).as_str()),
+            loadshare::output::OPTIONAL_SUMMARY_KEYS.contains(&top(k).as_str())
+                || loadshare::output::SUMMARY_KEYS.contains(&top(k).as_str()),
             "`{k}` is not a summary.json key"
         );
     }

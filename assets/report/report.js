@@ -113,7 +113,16 @@
     canvas.width = Math.round(W * dpr);
     canvas.height = Math.round(H * dpr);
     var nFrames = D.t.length;
-    var shapes = D.shapes.map(function (s) { return { mesh: meshOf(s), color: s.color || D.robots[s.robot].color, robot: s.robot }; });
+    var shapes = D.shapes.map(function (s) { return { mesh: meshOf(s), color: s.color || D.robots[s.robot].color, robot: s.robot, pad: s.pad }; });
+    var pads = D.pads || [];
+    // A friction pad's colour from its margin's share of mu f_n: red at the cone's edge (0),
+    // through yellow, to green from 0.5 up; grey without contact (-1).
+    function marginColor(share) {
+      if (share < -0.5) { return [150, 150, 150]; }
+      var t = Math.max(0, Math.min(1, share / 0.5)), a, b, u;
+      if (t < 0.5) { a = [214, 39, 40]; b = [235, 190, 30]; u = 2 * t; } else { a = [235, 190, 30]; b = [44, 160, 44]; u = 2 * t - 1; }
+      return [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]), a[2] + u * (b[2] - a[2])];
+    }
     var objMesh = meshOf(D.object), objColor = [222, 170, 60];
 
     function placed(mesh, pose) {
@@ -122,11 +131,17 @@
     }
     function eachShape(k, fn) {
       var P = D.poses[k];
-      shapes.forEach(function (s, j) { fn(s.mesh, P.slice(7 * j, 7 * j + 7), s.color, s.robot); });
+      shapes.forEach(function (s, j) {
+        var color = s.color;
+        if (s.pad !== undefined && pads[k]) { color = marginColor(pads[k][4 * s.pad + 3]); }
+        fn(s.mesh, P.slice(7 * j, 7 * j + 7), color, s.robot);
+      });
       fn(objMesh, D.objectPoses[k], objColor, -1);
     }
     // Faces drawn in the last frame, per robot (for headless checks: a robot is on screen).
     var facesDrawn = D.robots.map(function () { return 0; });
+    // Friction pads' centres of pressure drawn in the last frame.
+    var padDots = 0;
 
     // The initial view: the scene's bounding sphere at frame 0, seen from the front right.
     var lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
@@ -239,6 +254,16 @@
           var p = [G[6 * i], G[6 * i + 1], G[6 * i + 2]], f = [G[6 * i + 3], G[6 * i + 4], G[6 * i + 5]];
           arrow(cam, p, add(p, mul(f, D.forceScale)), rgb(D.robots[ri].color, 0.6));
         });
+        // Each pad's measured centre of pressure, in its margin colour, ringed in black.
+        var S = pads[k] || [];
+        padDots = 0;
+        for (var q = 0; q + 3 < S.length; q += 4) {
+          var c = project(cam, [S[q], S[q + 1], S[q + 2]]);
+          if (!c) { continue; }
+          padDots++;
+          ctx.fillStyle = rgb(marginColor(S[q + 3]), 1); ctx.strokeStyle = '#111'; ctx.lineWidth = 1.5;
+          ctx.beginPath(); ctx.arc(c[0], c[1], 5, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
+        }
       }
       ctx.fillStyle = '#222';
       ctx.font = '13px sans-serif';
@@ -321,6 +346,8 @@
       body.dataset.replayColoured = String(coloured);
       body.dataset.replayPixels = String(canvas.width * canvas.height);
       body.dataset.replayRobotFaces = facesDrawn.join(',');
+      body.dataset.replayPadDots = String(padDots);
+      body.dataset.replayPadShares = (pads[frame] || []).filter(function (x, i) { return i % 4 === 3; }).join(',');
     } catch (e) { /* a tainted canvas cannot be read: the drawing still stands */ }
     body.dataset.replay = 'drawn';
   }

@@ -72,7 +72,7 @@ pub fn run(
         summary: SummaryAccumulator::new(config.settle()),
         files: match &result_dir {
             Some(dir) => Some((
-                CsvStream::create(dir.staging())
+                CsvStream::create(dir.staging(), &config)
                     .map_err(|e| CliError::Output(dir.in_destination(e)))?,
                 History::new(HISTORY_TICKS),
             )),
@@ -350,6 +350,11 @@ fn figure_rows(config: &CellSpec, s: &Summary) -> Vec<(String, String)> {
                 format!("{} ticks: {}", s.contact_ticks, s.contact_pairs.join("; "))
             },
         ),
+    ]);
+    if let Some(p) = &s.pads {
+        rows.push((summary::FRICTION_PADS.name.into(), p.to_string()));
+    }
+    rows.extend([
         (
             summary::REALTIME_FACTOR.name.into(),
             format!(

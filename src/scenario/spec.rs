@@ -1097,6 +1097,13 @@ impl CellSpec {
         &self.arms
     }
 
+    /// Whether a grip is a friction pad (issue #16; then every grip is, see `run`).
+    pub fn has_pads(&self) -> bool {
+        self.arms
+            .iter()
+            .any(|a| a.grips().iter().any(|g| g.pad().is_some()))
+    }
+
     /// The object's waypoints (object frame = centre of mass).
     pub fn waypoints(&self) -> &Waypoints {
         &self.waypoints
