@@ -1058,3 +1058,46 @@ fn a_pad_slipping_beyond_the_limit_stops_the_run() {
         .fold(0.0_f64, f64::max);
     assert!(before <= 1e-5, "slip {before} m before the stop");
 }
+
+/// Issue #16: the slip check fires on a grasp that is feasible on paper but planned without a
+/// safety margin (`pads_shaken_without_margin`: margin 0, a 3 cm shake at 1.8 g). Every tick
+/// solves, the planned pad forces reach the cone's edge (least planned margin ≈ 0), and the
+/// box slides past the 0.5 mm limit during the first downward stroke faster than gravity
+/// (measured: stop at tick 331, t = 0.332 s, slip 0.529 mm). The same shake planned with the
+/// shipped margin of 0.25 completes (measured: slip 0.361 mm).
+#[test]
+fn a_margin_holds_the_shake_that_slips_without_it() {
+    let config = scenario("pads_shaken_without_margin");
+    let out = run(&config, |_, _| {}).unwrap();
+    let RunStatus::Slip { tick, time, reason } = &out.status else {
+        panic!("expected slip, got {:?}", out.status);
+    };
+    assert!(
+        reason.contains("beyond the slip_limit of 0.5 mm"),
+        "{reason}"
+    );
+    // The shake starts at t = 0.2 s: the hold before it does not slip.
+    assert!(*tick > 200 && *time > 0.2, "stopped at tick {tick}");
+    let s = summarize(&out.records, &out.status, config.settle());
+    assert_eq!(s.infeasible_ticks, 0, "feasible on paper");
+    let p = s.pads.expect("pad figures");
+    // On the cone's edge: 1e-6 N is the solver's tolerance on ~10 N forces.
+    assert!(p.min_planned_friction_margin.abs() < 1e-6, "{p:?}");
+    assert!(p.max_slip > 5e-4);
+
+    let margined = scenario_edited(
+        "pads_shaken_without_margin",
+        &[
+            ("margin = 0.0,", "margin = 0.25,"),
+            ("margin = 0.0,", "margin = 0.25,"),
+        ],
+    );
+    let out = run(&margined, |_, _| {}).unwrap();
+    assert_eq!(out.status, RunStatus::Completed);
+    let s = summarize(&out.records, &out.status, margined.settle());
+    let p = s.pads.expect("pad figures");
+    eprintln!("the shake with margin 0.25: {p}");
+    // The margin keeps 0.2 μ f_n in reserve; the pads slip 0.361 mm, under the limit.
+    assert!(p.min_planned_friction_margin > 0.5, "{p:?}");
+    assert!(p.max_slip < 5e-4, "{p:?}");
+}

@@ -88,6 +88,7 @@ fn every_shipped_scenario_runs_with_its_exit_status() {
         ("torso_two_arm_carry", 0, "completed"),
         ("two_arm_pad_carry", 0, "completed"),
         ("pads_too_slippery", 1, "infeasible"),
+        ("pads_shaken_without_margin", 1, "slip"),
     ];
     // Every scenario file shipped is in the list.
     for e in std::fs::read_dir(root().join("assets/scenarios")).unwrap() {
