@@ -1101,3 +1101,49 @@ fn a_margin_holds_the_shake_that_slips_without_it() {
     assert!(p.min_planned_friction_margin > 0.5, "{p:?}");
     assert!(p.max_slip < 5e-4, "{p:?}");
 }
+
+proptest::proptest! {
+    // Each case is a whole closed-loop run (about 1–2 s of simulation at ~1 ms a tick).
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(8))]
+
+    /// Issue #16: whenever the planner finds the pad carry feasible with a safety margin of at
+    /// least 0.2, Rapier's friction contacts hold it: no slip past the 0.5 mm limit. Over the
+    /// box's mass, the pads' μ and margin, and the lift-and-turn (up to 15 cm and 0.5 rad in
+    /// 0.6–1.5 s: peaks up to 2.4 m/s² and 5.5 rad/s²).
+    #[test]
+    fn a_pad_carry_planned_with_a_margin_does_not_slip(
+        mass in 1.0f64..5.0,
+        mu in 0.5f64..1.2,
+        margin in 0.2f64..0.6,
+        rise in 0.0f64..0.15,
+        turn in -0.5f64..0.5,
+        duration in 0.6f64..1.5,
+    ) {
+        let pad = format!("mu = {mu}, margin = {margin},");
+        let config = scenario_edited(
+            "two_arm_pad_carry",
+            &[
+                ("mass = 3.0 ", &format!("mass = {mass} ")),
+                ("mu = 0.8, margin = 0.25,", &pad),
+                ("mu = 0.8, margin = 0.25,", &pad),
+                ("duration = 2.5 ", &format!("duration = {} ", duration + 0.3)),
+                (
+                    "t = 1.5\nxyz = [0.0, 0.0, 0.65]\nrpy = [0.0, 0.0, 0.4]",
+                    &format!("t = {duration}\nxyz = [0.0, 0.0, {}]\nrpy = [0.0, 0.0, {turn}]", 0.5 + rise),
+                ),
+                (
+                    "t = 2.5\nxyz = [0.0, 0.0, 0.65]\nrpy = [0.0, 0.0, 0.4]",
+                    &format!("t = {}\nxyz = [0.0, 0.0, {}]\nrpy = [0.0, 0.0, {turn}]", duration + 0.3, 0.5 + rise),
+                ),
+            ],
+        );
+        let out = run(&config, |_, _| {}).unwrap();
+        // Only what the planner calls feasible is claimed.
+        proptest::prop_assume!(!matches!(out.status, RunStatus::Infeasible { .. }));
+        proptest::prop_assert_eq!(&out.status, &RunStatus::Completed);
+        let s = summarize(&out.records, &out.status, config.settle());
+        let p = s.pads.expect("pad figures");
+        eprintln!("mass {mass:.2} kg, μ {mu:.2}, margin {margin:.2}, rise {rise:.3} m, turn {turn:.2} rad in {duration:.2} s: {p}");
+        proptest::prop_assert!(p.max_slip <= 5e-4, "{}", p);
+    }
+}
