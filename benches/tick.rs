@@ -12,6 +12,7 @@ use loadshare::plan::{ArmPlanner, ObjectTrajectory};
 use loadshare::run::{Runner, run};
 use loadshare::scenario::{DEFAULT_SCENARIO, UrdfSource, load_default, load_str};
 use loadshare::solver::{LoadSolver, ObjectState};
+use loadshare::summary::SummaryAccumulator;
 use loadshare::world::{GraspSpec, RobotSpec, WorldBuilder, WorldSettings};
 use std::hint::black_box;
 
@@ -146,14 +147,31 @@ fn bench(c: &mut Criterion) {
     )
     .expect("embedded scenario");
     assert_eq!(one_pgs.pgs_iterations(), 1);
+    // And with one iteration of Rapier's relax pass (its own default; ours is 0).
+    let relaxed = load_str(
+        &DEFAULT_SCENARIO.replacen(
+            "pgs_iterations = 4",
+            "pgs_iterations = 4\nstabilization_iterations = 1",
+            1,
+        ),
+        "two_ur5_lift_turn, 1 stabilisation iteration",
+        &UrdfSource::Embedded,
+    )
+    .expect("embedded scenario");
+    assert_eq!(relaxed.stabilization_iterations(), 1);
     for (name, cfg) in [
         ("runner_tick_two_ur5", &config),
         ("runner_tick_two_ur5_pgs1", &one_pgs),
+        ("runner_tick_two_ur5_stab1", &relaxed),
     ] {
         c.bench_function(name, |bch| {
             bch.iter_custom(|iters| {
                 let cfg = cfg.clone().with_ticks(iters.max(1) as usize).unwrap();
-                let mut runner = Runner::new(&cfg).unwrap();
+                // Streaming to the summary, as `loadshare run` does: the records' buffers are
+                // reused chunk after chunk (an in-memory run's growing records would add the
+                // kernel's first-touch page faults to every tick).
+                let mut sink = SummaryAccumulator::new(0.0);
+                let mut runner = Runner::streaming(&cfg, &mut sink).unwrap();
                 let start = std::time::Instant::now();
                 for _ in 0..iters {
                     black_box(runner.tick().unwrap());
@@ -162,6 +180,18 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+
+    // The bare Rapier step of the runner's own world (its settings, after some ticks of the
+    // run): tick / this is the tick's overhead ratio (issue #17 asks ≤ 1.15).
+    c.bench_function("runner_rapier_step_two_ur5", |bch| {
+        let cfg = config.clone().with_ticks(200).unwrap();
+        let mut sink = SummaryAccumulator::new(0.0);
+        let mut runner = Runner::streaming(&cfg, &mut sink).unwrap();
+        for _ in 0..100 {
+            runner.tick().unwrap();
+        }
+        bch.iter(|| runner.step_rapier_only())
+    });
 
     // A whole run (2.5 s simulated): the real-time factor.
     let mut group = c.benchmark_group("whole_run");

@@ -829,6 +829,15 @@ impl<'c> Runner<'c> {
         &self.world
     }
 
+    /// One bare Rapier step of this run's world with the last tick's commands
+    /// ([`World::step_rapier_only`]): no plan, solve, actuation, sensing or recording, and no
+    /// tick counted. For benchmarks only (`cargo bench --bench tick`,
+    /// `runner_rapier_step_two_ur5`): the denominator of the tick's overhead ratio, on the
+    /// same world and settings as the tick.
+    pub fn step_rapier_only(&mut self) {
+        self.world.step_rapier_only();
+    }
+
     /// The records not yet handed to the sink: every tick so far of an in-memory run.
     pub fn records(&self) -> &Records {
         &self.records

@@ -25,13 +25,16 @@ struct Measured {
     feedback: f64,
 }
 
-/// The default scenario, measured: 8.3 µm, 17.5 µrad, 0.25 %, 9.0e-5 (before issue #12:
-/// 10.3 µm, 18.7 µrad, 1.44 % after 50 ms, 4.5e-4).
+/// The default scenario, measured: 9.45 µm, 17.0 µrad, 0.16 %, 7.5e-5 without Rapier's relax
+/// pass (the default since issue #12's second session; with it 8.3 µm, 17.5 µrad, 0.25 %,
+/// 9.0e-5; before issue #12: 10.3 µm, 18.7 µrad, 1.44 % after 50 ms, 4.5e-4). The position
+/// bound stays on the lower 8.3 µm of before (3× it holds 9.45 µm): a bound is tightened,
+/// never loosened.
 const DEFAULT_MEASURED: Measured = Measured {
     position: 8.303e-6,
-    orientation: 1.754e-5,
-    grip: 0.002466,
-    feedback: 9.028e-5,
+    orientation: 1.702e-5,
+    grip: 0.001581,
+    feedback: 7.469e-5,
 };
 
 /// A validated plan against what was measured on it: tracking, grip wrench error and feedback
@@ -76,11 +79,13 @@ fn two_ur5_lift_and_turn() {
     // Measured (this test's `--nocapture` output, 4 PGS iterations, 0.1 s pre-roll, the whole
     // run): 5.8 µm, 11.3 µrad, 0.18 %, 7.3e-5 (before issue #12: 6.4 µm, 13.0 µrad, 0.84 % after
     // 50 ms, 3.3e-4).
+    // Without the relax pass (the default since): 6.4 µm, 11.2 µrad, 0.14 %, 6.6e-5; the
+    // position bound stays on the lower 5.8 µm.
     let m = Measured {
         position: 5.757e-6,
-        orientation: 1.128e-5,
-        grip: 0.001820,
-        feedback: 7.292e-5,
+        orientation: 1.117e-5,
+        grip: 0.001383,
+        feedback: 6.645e-5,
     };
     assert_validated(&config, &m);
 }
@@ -128,8 +133,10 @@ fn two_pandas_carry_a_box() {
     // Measured: 18.9 µm, 34.2 µrad, 0.42 %, 2.0e-4 (before issue #12: 29.1 µm, 31.2 µrad,
     // 0.51 % after 50 ms, 3.3e-4). The orientation bound stays on the lower 31.2 µrad of
     // before (3× it still holds 34.2 µrad): a bound is tightened, never loosened.
+    // Without the relax pass (the default since): 18.8 µm, 34.7 µrad, 0.424 %, 2.05e-4; the
+    // orientation, grip and feedback bounds stay on the lower figures with it.
     let m = Measured {
-        position: 1.891e-5,
+        position: 1.885e-5,
         orientation: 3.124e-5,
         grip: 0.004211,
         feedback: 2.047e-4,
@@ -142,11 +149,13 @@ fn three_arms_carry_a_plate() {
     let config = scenario("three_arm_plate");
     // Measured: 7.5 µm, 12.5 µrad, 0.20 %, 1.0e-4 (before issue #12: 6.4 µm, 13.2 µrad, 0.56 %
     // after 50 ms, 3.0e-4). The position bound stays on the lower 6.4 µm of before.
+    // Without the relax pass (the default since): 8.7 µm, 12.7 µrad, 0.15 %, 9.5e-5; the
+    // position and orientation bounds stay on the lower figures of before.
     let m = Measured {
         position: 6.422e-6,
         orientation: 1.246e-5,
-        grip: 0.001969,
-        feedback: 1.043e-4,
+        grip: 0.001517,
+        feedback: 9.506e-5,
     };
     let s = assert_validated(&config, &m);
     assert!(s.max_internal_planned_stiffness.is_some());
@@ -381,14 +390,14 @@ fn grip_errors(config: &CellSpec) -> (f64, f64) {
 #[test]
 fn shipped_scenarios_start_converged_and_stay_converged() {
     // (scenario, measured first-tick error, measured whole-run error), from this test's
-    // `--nocapture` output (release build, 4 PGS iterations, 0.1 s pre-roll).
+    // `--nocapture` output (release build, 4 PGS iterations, no relax pass, 0.1 s pre-roll).
     let measured: [(&str, f64, f64); 6] = [
-        ("torso_two_arm_carry", 8.7e-5, 9.68e-4),
-        ("two_ur5_lift_turn", 7.2e-5, 2.47e-3),
-        ("two_ur5_meshed", 7.2e-5, 2.47e-3),
-        ("three_arm_plate", 9.5e-5, 1.97e-3),
-        ("two_panda_carry", 3.8e-4, 4.21e-3),
-        ("saturating_wrist", 2.3e-4, 5.52e-3),
+        ("torso_two_arm_carry", 8.6e-5, 9.67e-4),
+        ("two_ur5_lift_turn", 6.7e-5, 1.58e-3),
+        ("two_ur5_meshed", 6.7e-5, 1.58e-3),
+        ("three_arm_plate", 9.2e-5, 1.52e-3),
+        ("two_panda_carry", 3.9e-4, 4.24e-3),
+        ("saturating_wrist", 2.4e-4, 4.68e-3),
     ];
     for (name, first, whole) in measured {
         let (got_first, got_whole) = grip_errors(&scenario(name));
@@ -396,20 +405,44 @@ fn shipped_scenarios_start_converged_and_stay_converged() {
             got_first <= (3.0 * first).min(0.01),
             "{name}: first-tick grip wrench error {got_first:e} (measured {first:e})"
         );
-        // saturating_wrist's 0.55 % is the time discretisation, not the constraint solve: it
-        // is proportional to dt (0.34 % at 0.5 ms, 0.55 % at 1 ms, 0.88 % at 2 ms) and the
-        // same with 8 PGS iterations or more stabilisation (README, "Solver effort"). Its goal
-        // bound is the measured figure plus 5 % of it; the others are held to 0.5 %.
-        let goal = if name == "saturating_wrist" {
-            1.05 * whole
-        } else {
-            0.005
-        };
         assert!(
-            got_whole <= (3.0 * whole).min(goal),
+            got_whole <= (3.0 * whole).min(0.005),
             "{name}: grip wrench error over the run {got_whole:e} (measured {whole:e})"
         );
     }
+}
+
+/// Rapier's relax pass (`stabilization_iterations = 1`, its own default) moves the grip
+/// wrenches away from the plan: on `saturating_wrist` the whole-run error is 0.55 % with it and
+/// 0.47 % without (the default), and the arm-dynamics estimate, which does not read the joint
+/// impulses, moves the same way (0.89 % against 0.78 %). Both must stay measurably worse with
+/// the pass, by more than 5 % of the default's figure, or the default has lost its reason.
+#[test]
+fn the_relax_pass_moves_the_grip_wrenches_off_the_plan() {
+    let default = scenario("saturating_wrist");
+    assert_eq!(default.stabilization_iterations(), 0);
+    let relaxed = scenario_edited(
+        "saturating_wrist",
+        &[(
+            "pre_roll = 0.1",
+            "pre_roll = 0.1\nstabilization_iterations = 1",
+        )],
+    );
+    let figures = |config: &CellSpec| {
+        let out = run(config, |_, _| {}).unwrap();
+        assert_eq!(out.status, RunStatus::Completed);
+        let s = summarize(&out.records, &out.status, config.settle());
+        (
+            s.max_grip_wrench_error_rel,
+            s.max_grip_wrench_error_rel_dynamics,
+        )
+    };
+    let (joint, dynamics) = figures(&default);
+    let (joint_relaxed, dynamics_relaxed) = figures(&relaxed);
+    eprintln!(
+        "saturating_wrist: joint {joint:e} / relaxed {joint_relaxed:e}, arm dynamics {dynamics:e} / relaxed {dynamics_relaxed:e}"
+    );
+    assert!(joint_relaxed > 1.05 * joint && dynamics_relaxed > 1.05 * dynamics);
 }
 
 /// Without the pre-roll the run starts from the exact planned state and the first ticks' grip
@@ -613,14 +646,15 @@ fn a_streaming_run_records_what_the_in_memory_run_records() {
     );
 }
 
-/// `torso_two_arm_carry` (issue #15), measured: 6.39 µm, 26.9 µrad, 0.097 %, 2.8e-4 (with the
+/// `torso_two_arm_carry` (issue #15), measured: 6.16 µm, 26.9 µrad, 0.097 %, 2.75e-4 without
+/// Rapier's relax pass, the default since (6.39 µm, 26.9 µrad, 0.097 %, 2.8e-4 with it; with the
 /// arms' gains on the waist too, 236 µrad: its 0.7 Hz servo mode rang; the scenario's waist
 /// gains damp it).
 const TORSO_MEASURED: Measured = Measured {
-    position: 6.395e-6,
+    position: 6.161e-6,
     orientation: 2.693e-5,
-    grip: 9.679e-4,
-    feedback: 2.780e-4,
+    grip: 9.672e-4,
+    feedback: 2.751e-4,
 };
 
 /// Issue #15: one robot with two grips (two UR5-class arms on one waist) carries the box

@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
 # The solver-effort sweep of README "Solver effort" (issue #12): every shipped scenario x PGS
-# iterations x pre-roll (x stabilisation iterations), settle = 0, through target/release/loadshare.
-#   python3 tools/sweep_solver_effort.py [PGS,..] [PRE_ROLL,..] [STAB,..]   (REPS=3, OUT=sweep.json)
+# iterations x pre-roll (x stabilisation iterations), settle = 0, through target/release/loadshare
+# (every assets/scenarios/*.toml).
+#   python3 tools/sweep_solver_effort.py [PGS,..] [PRE_ROLL,..] [STAB,..]   (REPS=3, OUT=sweep.json,
+#   LOADSHARE_BIN=target/release/loadshare)
 import json, re, subprocess, sys, os, itertools
 import pathlib; root=str(pathlib.Path(__file__).resolve().parent.parent)
-scen=['two_ur5_lift_turn','three_arm_plate','two_panda_carry','saturating_wrist','too_heavy']
+scen=sorted(f[:-5] for f in os.listdir(f'{root}/assets/scenarios') if f.endswith('.toml') and not f.startswith('_'))
 pgs=[int(x) for x in sys.argv[1].split(',')] if len(sys.argv)>1 else [1,2,4,8]
 pre=[float(x) for x in sys.argv[2].split(',')] if len(sys.argv)>2 else [0.0,0.1]
 stab=[int(x) for x in sys.argv[3].split(',')] if len(sys.argv)>3 else [1]
@@ -19,11 +21,13 @@ for s in scen:
         open(f,'w').write(txt)
         best=None
         for _ in range(reps):
-            out=subprocess.run([f'{root}/target/release/loadshare','run',f,'--json'],capture_output=True,text=True)
+            out=subprocess.run([os.environ.get('LOADSHARE_BIN',f'{root}/target/release/loadshare'),'run',f,'--json'],capture_output=True,text=True)
             j=json.loads(out.stdout)
+            if j['ticks']==0: break
             us=j['wall_time_s']/max(j['ticks'],1)*1e6
             if best is None or us<best[0]: best=(us,j)
         os.remove(f)
+        if best is None: best=(0.0,j)
         us,j=best
         rows.append(dict(scenario=s,pgs=p,pre_roll=r,stab=st,status=j['status'],ticks=j['ticks'],tick_us=us,
             pos_um=j['max_position_error_m']*1e6, grip=j['max_grip_wrench_error_rel']*100,

@@ -12,7 +12,7 @@
 //! dt = 0.001                    # control period = Rapier step, s (default 0.001)
 //! substeps = 1                  # Rapier substeps per tick (default 1)
 //! pgs_iterations = 4            # Rapier PGS iterations per substep: converges the grasp welds (default 4)
-//! stabilization_iterations = 1  # Rapier position-stabilisation iterations per substep (default 1)
+//! stabilization_iterations = 0  # iterations of Rapier's unbiased relax pass per substep (default 0, 1 with friction pads; README "Solver effort")
 //! pre_roll = 0.1                # s of static hold simulated, not recorded, before t = 0 (default 0.1)
 //! mesh_collision = "convex_hull" # or "convex_decomposition": how collision meshes become shapes (default convex_hull)
 //! duration = 2.0                # s (default: last waypoint time − first)

@@ -59,8 +59,15 @@ pub const DEFAULT_SLIP_LIMIT: f64 = 5e-4;
 pub const SLIP_LIMIT: Limit = Limit::new(1e-6, false, 0.1, false, "m");
 /// Default [`CellSpec::pgs_iterations`].
 pub const DEFAULT_PGS_ITERATIONS: i64 = loadshare_world::DEFAULT_PGS_ITERATIONS as i64;
-/// Default [`CellSpec::stabilization_iterations`].
-pub const DEFAULT_STABILIZATION_ITERATIONS: i64 = 1;
+/// Default [`CellSpec::stabilization_iterations`] of a cell of welds: no relax pass
+/// (`loadshare_world::WorldSettings::stabilization_iterations`; README "Solver effort").
+pub const DEFAULT_STABILIZATION_ITERATIONS: i64 =
+    loadshare_world::DEFAULT_STABILIZATION_ITERATIONS as i64;
+/// Default [`CellSpec::stabilization_iterations`] of a cell with friction pads: one relax
+/// pass, so that Rapier solves friction without the position bias (its "no friction when
+/// applying bias" rule). Without it the pads' statically indeterminate split of the load
+/// drifts into a shear between them (`loadshare_world::ContactSettings::FRICTION_GRASP`).
+pub const DEFAULT_PAD_STABILIZATION_ITERATIONS: i64 = 1;
 
 /// A key that cannot be used, with the scenario-file path of the key (`robot[1].weights`).
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -1030,8 +1037,10 @@ impl CellSpec {
         self.pgs_iterations
     }
 
-    /// Rapier's position-stabilisation iterations per substep
-    /// (`num_internal_stabilization_iterations`).
+    /// Iterations of Rapier's unbiased relax pass per substep
+    /// (`num_internal_stabilization_iterations`): [`DEFAULT_STABILIZATION_ITERATIONS`] for
+    /// welds, [`DEFAULT_PAD_STABILIZATION_ITERATIONS`] with friction pads, unless the scenario
+    /// says.
     pub fn stabilization_iterations(&self) -> usize {
         self.stabilization_iterations
     }
@@ -1354,12 +1363,6 @@ impl CellBuilder {
             self.pgs_iterations,
             DEFAULT_PGS_ITERATIONS,
         )?;
-        let stabilization_iterations = counted(
-            "simulation.stabilization_iterations",
-            &STABILIZATION_ITERATIONS,
-            self.stabilization_iterations,
-            DEFAULT_STABILIZATION_ITERATIONS,
-        )?;
         let gravity = match self.gravity {
             Some(g) => {
                 all_finite("simulation.gravity", g.as_slice())?;
@@ -1414,6 +1417,20 @@ impl CellBuilder {
             }
             arms.push(arm);
         }
+        // Friction pads keep Rapier's relax pass (friction solved without the bias).
+        let pads = arms
+            .iter()
+            .any(|a| a.grips().iter().any(|g| g.pad().is_some()));
+        let stabilization_iterations = counted(
+            "simulation.stabilization_iterations",
+            &STABILIZATION_ITERATIONS,
+            self.stabilization_iterations,
+            if pads {
+                DEFAULT_PAD_STABILIZATION_ITERATIONS
+            } else {
+                DEFAULT_STABILIZATION_ITERATIONS
+            },
+        )?;
 
         let waypoints = Waypoints::new(self.waypoints)?;
         // Two waypoints less than a tick apart cannot be told apart by the run.

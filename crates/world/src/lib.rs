@@ -50,8 +50,8 @@ pub use mesh::{
 pub use object::{Object, ObjectMass};
 pub use pad::{PadHandle, PadMeasurement, PadSpec};
 pub use settings::{
-    ContactSettings, DEFAULT_PGS_ITERATIONS, MAX_ITERATIONS, MeshCollision, PREDICTION_SPEED,
-    WorldSettings,
+    ContactSettings, DEFAULT_PGS_ITERATIONS, DEFAULT_STABILIZATION_ITERATIONS, MAX_ITERATIONS,
+    MeshCollision, PREDICTION_SPEED, WorldSettings,
 };
 pub use spec::{GraspHandle, GraspSpec, RobotHandle, RobotSpec};
 pub use world::World;

@@ -17,9 +17,14 @@ pub struct WorldSettings {
     /// which Rapier does not warm-start: each step's solve starts from zero, so one iteration
     /// leaves the grip wrench under-converged (README, "Solver effort"). Default 4.
     pub pgs_iterations: usize,
-    /// Position-stabilisation iterations in every substep (Rapier's
-    /// `num_internal_stabilization_iterations`): the pass that removes the constraint drift.
-    /// Default 1.
+    /// Iterations of Rapier's unbiased "relax" pass in every substep
+    /// (`num_internal_stabilization_iterations`): after the positions are integrated, it solves
+    /// the constraints again without their position-error bias, removing the velocity the bias
+    /// added (with 0, that velocity stays, and friction is solved in the biased pass). The
+    /// position drift itself is corrected by the biased solve either way. Default 0: on every
+    /// shipped weld scenario the relax pass's impulses moved both grip-wrench readings away
+    /// from the plan (the joint's and the arm-dynamics estimate) and made the servo work
+    /// harder, at one more solve per step (README, "Solver effort").
     pub stabilization_iterations: usize,
     /// Rapier's prediction distance (m; `normalized_prediction_distance`, the length unit is 1 m):
     /// colliders closer than this get speculative contact constraints, which for a multibody
@@ -79,7 +84,11 @@ impl ContactSettings {
     };
     /// What holds a friction grasp: recycling off, 300 Hz with ζ = 1, Coulomb friction
     /// (measured: slip ≤ 0.018 mm from 1.2× to 3× the minimum squeeze, penetration ≤ 0.15 mm,
-    /// the friction ratio as theory to three digits).
+    /// the friction ratio as theory to three digits). Use it with at least one iteration of
+    /// Rapier's relax pass ([`WorldSettings::stabilization_iterations`] ≥ 1), so that friction
+    /// is solved without the position bias: with none, the pads' statically indeterminate
+    /// split of a held box's weight drifts to 0.76 / 0.24 with a tilting shear between them
+    /// (`crates/world/tests/pad.rs`).
     pub const FRICTION_GRASP: Self = Self {
         recycling: false,
         softness: Some((300.0, 1.0)),
@@ -122,8 +131,12 @@ impl MeshCollision {
 /// Default [`WorldSettings::pgs_iterations`] (the sweep in the README, "Solver effort").
 pub const DEFAULT_PGS_ITERATIONS: usize = 4;
 
+/// Default [`WorldSettings::stabilization_iterations`] (the sweep in the README, "Solver
+/// effort").
+pub const DEFAULT_STABILIZATION_ITERATIONS: usize = 0;
+
 /// The accepted range of [`WorldSettings::substeps`], [`WorldSettings::pgs_iterations`] and
-/// [`WorldSettings::stabilization_iterations`] (the latter may be 0: no position correction).
+/// [`WorldSettings::stabilization_iterations`] (the latter may be 0: no relax pass).
 pub const MAX_ITERATIONS: usize = 1000;
 
 impl Default for WorldSettings {
@@ -132,7 +145,7 @@ impl Default for WorldSettings {
             dt: 1e-3,
             substeps: 1,
             pgs_iterations: DEFAULT_PGS_ITERATIONS,
-            stabilization_iterations: 1,
+            stabilization_iterations: DEFAULT_STABILIZATION_ITERATIONS,
             prediction_distance: PREDICTION_SPEED * 1e-3,
             gravity: Vector3::new(0.0, 0.0, -9.81),
             ground: Some(0.0),

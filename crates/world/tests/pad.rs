@@ -44,14 +44,21 @@ fn rig(squeeze: f64) -> Rig {
     rig_with(squeeze, ContactSettings::FRICTION_GRASP)
 }
 
-/// The rig with contact model `contacts`.
+/// The rig with contact model `contacts` and one iteration of Rapier's relax pass (what
+/// `ContactSettings::FRICTION_GRASP` asks for).
 fn rig_with(squeeze: f64, contacts: ContactSettings) -> Rig {
+    rig_relaxed(squeeze, contacts, 1)
+}
+
+/// The rig with contact model `contacts` and `relax` iterations of Rapier's relax pass.
+fn rig_relaxed(squeeze: f64, contacts: ContactSettings, relax: usize) -> Rig {
     let model = Arc::new(Model::from_urdf_str(PUSHER, &Default::default()).unwrap());
     let pad_frame = model.frame_id("pad").unwrap();
     let settings = WorldSettings {
         ground: None,
         substeps: SUBSTEPS,
         pgs_iterations: 1,
+        stabilization_iterations: relax,
         contacts,
         arm_dynamics_estimate: false,
         ..WorldSettings::default()
@@ -235,5 +242,40 @@ fn the_friction_grasp_contact_model_keeps_the_pads_on_the_surface() {
         sink[1] > 1.5e-4,
         "Rapier's default: the pads sank only {} m",
         sink[1]
+    );
+}
+
+/// Why `FRICTION_GRASP` wants Rapier's relax pass: without it, friction is solved in the
+/// biased pass, and the pads' statically indeterminate split of the weight drifts from about
+/// half each (0.47 / 0.53 measured with the pass) to 0.76 / 0.24, held by a tilting shear that
+/// pushes each pad's centre of pressure 2 cm off its centre.
+#[test]
+fn without_the_relax_pass_the_pads_share_the_weight_unevenly() {
+    let squeeze = 2.0 * MASS * G / (2.0 * MU);
+    let shares = |relax: usize| {
+        let mut rig = rig_relaxed(squeeze, ContactSettings::FRICTION_GRASP, relax);
+        hold(&mut rig, 500, squeeze);
+        let lifts: Vec<f64> = rig
+            .pads
+            .iter()
+            .map(|&p| rig.world.pad(p).wrench[2])
+            .collect();
+        let cop = rig
+            .pads
+            .iter()
+            .map(|&p| rig.world.pad(p).centre_of_pressure.norm())
+            .fold(0.0_f64, f64::max);
+        eprintln!("relax {relax}: lifts {lifts:?} N, centre of pressure up to {cop} m");
+        (lifts[0].max(lifts[1]) / (MASS * G), cop)
+    };
+    let (with, cop_with) = shares(1);
+    let (without, cop_without) = shares(0);
+    assert!(
+        with < 0.65 && cop_with < 0.01,
+        "with the pass: {with}, {cop_with} m"
+    );
+    assert!(
+        without > 0.7 && cop_without > 0.01,
+        "without: {without}, {cop_without} m"
     );
 }

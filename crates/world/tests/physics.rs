@@ -533,7 +533,14 @@ fn contacts_outside_the_chain_are_reported() {
     // A UR5 without torques collapses under gravity onto the ground plane: the contact is
     // reported (link and ground named), not silently resolved.
     let model = ur5();
-    let (mut world, _) = one_arm(model, &Q_UR5, WorldSettings::default());
+    // A collapsing arm spins its wrist past the speed limit before it lands (7.0 rad/s
+    // against 6.28 at 0.21 s, without Rapier's relax pass): the overspeed check is not what
+    // this test is about, so it is widened.
+    let settings = WorldSettings {
+        overspeed_factor: 10.0,
+        ..WorldSettings::default()
+    };
+    let (mut world, _) = one_arm(model, &Q_UR5, settings);
     assert!(world.contacts().is_empty(), "{:?}", world.contacts());
     let mut seen = None;
     for _ in 0..3000 {
