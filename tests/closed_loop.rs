@@ -491,10 +491,9 @@ fn one_pgs_iteration_is_measurably_worse_than_the_default() {
 
 /// Issue #17: the collision groups keep the pairs that cannot meet (links of one arm, a grasping
 /// link and the object) out of the narrow phase. The default cell tracked 41 pairs before them.
-/// Measured: 19, i.e. the ground (a half-space, paired with every moving body) with the 12 moving
-/// links and the object, and the 6 links whose boxes come near the object's (forearms and
-/// wrists 1–2). Before the collision groups: 41.
-const PAIRS_MEASURED: usize = 19;
+/// Measured: 8, with the ground a bounded slab (19 with the ground a half-space, which the
+/// broad phase pairs with every moving body; 41 before the collision groups).
+const PAIRS_MEASURED: usize = 8;
 
 #[test]
 fn the_default_cell_tracks_only_pairs_that_can_meet() {

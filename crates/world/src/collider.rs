@@ -76,15 +76,17 @@ pub(crate) fn shape_collider(
     Ok(builder.position(pose_to_glam(&pose)).density(0.0))
 }
 
-/// The ground plane's collider: the half-space `z ≤ 0` of its (fixed) body, massless. Its
-/// bounding box is unbounded, so the broad phase pairs it with every moving link; those pairs
-/// are cheap (one support point each). A thick slab (a bounded box whose top face is the plane)
-/// was tried and changed the outcome of `contacts_outside_the_chain_are_reported` (the falling
-/// arm overspeeds a tick before any contact is reported) for a reason not found, so the exact
-/// plane stays.
+/// Half the side of the ground slab (m): a 1 km square, far beyond any cell's reach.
+pub const GROUND_HALF_SIZE: f64 = 500.0;
+
+/// The ground plane's collider: a fixed, massless slab whose top face is the plane `z = 0` of
+/// its body, [`GROUND_HALF_SIZE`] m to each side and 1 m thick. Bounded, so that the broad
+/// phase pairs it only with what comes near the floor; the exact half-space (Rapier's
+/// `halfspace`) has an unbounded box that the broad phase pairs with every moving link, and
+/// each of those pairs went through the narrow phase every step (19 tracked pairs on the
+/// default cell instead of 8).
 pub(crate) fn ground_collider() -> ColliderBuilder {
-    ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(
-        to_glam(&Vector3::z()),
-    ))
-    .density(0.0)
+    ColliderBuilder::cuboid(GROUND_HALF_SIZE, GROUND_HALF_SIZE, 0.5)
+        .translation(to_glam(&Vector3::new(0.0, 0.0, -0.5)))
+        .density(0.0)
 }

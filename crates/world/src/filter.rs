@@ -13,7 +13,7 @@
 //!
 //! Every other pair keeps its test: arm–arm (across robots), arm–object away from the grip, and
 //! anything–ground (base links sit on fixed bodies, like the ground, and Rapier never pairs two
-//! fixed bodies; the ground is a half-space, so every moving link is paired with it). The groups: bit 0 the ground, bit 1 the object, bits 2–31 one per robot.
+//! fixed bodies; the ground is a bounded slab, so the broad phase pairs it only with what comes near the floor). The groups: bit 0 the ground, bit 1 the object, bits 2–31 one per robot.
 //! Robots past the 30th share the "unfiltered" treatment (their same-robot pairs go to the narrow
 //! phase, as without groups): correct, only slower.
 
