@@ -185,6 +185,10 @@ impl WorldBuilder {
             num_internal_pgs_iterations: settings.pgs_iterations,
             num_internal_stabilization_iterations: settings.stabilization_iterations,
             normalized_prediction_distance: settings.prediction_distance,
+            // No CCD: the prediction distance already covers what a body can travel in a step
+            // at the speeds the overspeed check allows (`WorldSettings::prediction_distance`),
+            // and Rapier's CCD tested every moving body for fast motion on every step.
+            max_ccd_substeps: 0,
             contact_recycling: settings.contacts.recycling,
             friction_model: if settings.contacts.coulomb {
                 FrictionModel::Coulomb
