@@ -517,13 +517,73 @@ impl Engine {
     /// `reason` in words, robots, joints and grips named by `cell`.
     fn describe(&self, reason: &CoupledInfeasibility, cell: &CooperativeCell) -> String {
         match (self, reason) {
-            (Engine::Friction { why: Some(w), .. }, _) => w.describe(cell).to_string(),
+            (
+                Engine::Friction {
+                    why: Some(w),
+                    problem,
+                    ..
+                },
+                _,
+            ) => {
+                let mut text = w.describe(cell).to_string();
+                if let Some(joints) = joints_at_bounds_at_min_mu(problem, w, cell) {
+                    text.push_str(&joints);
+                }
+                text
+            }
             (Engine::Friction { why: None, .. }, r) => r.describe(None, cell).to_string(),
             (_, CoupledInfeasibility::Separable(r)) => r.describe(cell).to_string(),
             (Engine::Coupled { problem, .. }, r) => r.describe(Some(problem), cell).to_string(),
             (Engine::Separable { .. }, r) => r.describe(None, cell).to_string(),
         }
     }
+}
+
+/// What binds besides the cones of an infeasible friction tick: the joints at their torque
+/// bounds in the optimal distribution at the smallest friction coefficient that works (the
+/// certificate's search, `MinFriction::Found`), as "; at that mu, at their torque bounds:
+/// robot `left` joint `wrist_1_joint` at tau_max, …". `None` when no μ was found or nothing
+/// is at a bound. A joint is at its bound within 1e-3 of the bound's magnitude (at least
+/// 1e-3 N·m): the search brackets the smallest μ to 1e-4 relative, so the torques there sit
+/// that close to what binds.
+fn joints_at_bounds_at_min_mu(
+    problem: &FrictionProblem,
+    why: &loadshare_solver::FrictionInfeasibility,
+    names: &CooperativeCell,
+) -> Option<String> {
+    use loadshare_solver::{MinFriction, Names};
+    let MinFriction::Found { scale, .. } = &why.min_friction else {
+        return None;
+    };
+    let mut at_min = problem.clone();
+    for i in 0..at_min.pads().len() {
+        let mut pad = at_min.pads()[i];
+        pad.mu *= scale;
+        at_min.set_pad(i, pad).ok()?;
+    }
+    let mut solver = FrictionSolver::new(FrictionSettings {
+        search_min_mu: false,
+        ..FrictionSettings::default()
+    });
+    let FrictionOutcome::Optimal(d) = solver.solve(&at_min).ok()? else {
+        return None;
+    };
+    let mut found = Vec::new();
+    for (r, (terms, tau)) in at_min.robots().iter().zip(&d.torques).enumerate() {
+        for j in 0..tau.len() {
+            for (bound, limit) in [("tau_min", terms.tau_min[j]), ("tau_max", terms.tau_max[j])] {
+                if limit.is_finite() && (tau[j] - limit).abs() <= 1e-3 * limit.abs().max(1.0) {
+                    found.push(format!(
+                        "robot `{}` joint `{}` at {bound}",
+                        names.robot(r).unwrap_or("?"),
+                        names.joint(r, j).unwrap_or("?")
+                    ));
+                }
+            }
+        }
+    }
+    (!found.is_empty())
+        .then(|| format!("; at that mu, at their torque bounds: {}", found.join(", ")))
 }
 
 /// The closed loop of one run, tick by tick (module docs): built by [`Runner::new`] (plans the

@@ -1010,8 +1010,9 @@ fn two_arms_carry_the_box_between_pads_by_friction() {
 }
 
 /// Issue #16: pads too slippery for the torque bounds are infeasible at the first tick, and the
-/// diagnostic names the robots' pad cones and the smallest friction coefficient that would do
-/// (μ_min ≈ 0.048 for the given 0.02, margins kept), which then works.
+/// diagnostic names the robots' pad cones, the smallest friction coefficient that would do
+/// (μ_min ≈ 0.048 for the given 0.02, margins kept), which then works, and the joints at their
+/// torque bounds there.
 #[test]
 fn pads_too_slippery_stop_naming_the_minimum_friction() {
     let config = scenario("pads_too_slippery");
@@ -1020,11 +1021,16 @@ fn pads_too_slippery_stop_naming_the_minimum_friction() {
         panic!("expected infeasible, got {:?}", out.status);
     };
     assert_eq!(*tick, 0);
+    // What binds besides the cones: at the smallest μ, both arms' shoulder-lift joints at
+    // tau_max and wrist-1 joints at tau_min (the squeeze they can give).
     for needle in [
         "robot `left`",
         "robot `right`",
         "friction cone",
         "smallest friction coefficient",
+        "at their torque bounds",
+        "robot `left` joint `shoulder_lift_joint` at tau_max",
+        "robot `right` joint `wrist_1_joint` at tau_min",
     ] {
         assert!(text.contains(needle), "`{needle}` not in: {text}");
     }
