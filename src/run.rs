@@ -216,11 +216,21 @@ impl InternalProjectors {
         })
     }
 
-    /// Grip `i`'s Euclidean internal force of the last [`InternalProjectors::norms`] along the
-    /// object-frame direction `n` (a pad's inward normal: its squeeze, N).
-    fn internal_force_along(&self, i: usize, n: &Vector3<f64>) -> f64 {
-        let f = &self.euclidean_out[6 * i..6 * i + 3];
-        n.x * f[0] + n.y * f[1] + n.z * f[2]
+    /// Each pad's squeeze from the last [`InternalProjectors::norms`]: grip `i`'s Euclidean
+    /// internal force along its inward normal `normals[i]` (object frame, N), into the field
+    /// `field` picks of `grasps[i]`'s pad record (welds are left alone).
+    fn fill_squeezes(
+        &self,
+        grasps: &mut [GraspTick],
+        normals: &[Vector3<f64>],
+        field: impl Fn(&mut PadTick) -> &mut f64,
+    ) {
+        for (i, (g, n)) in grasps.iter_mut().zip(normals).enumerate() {
+            if let Some(p) = &mut g.pad {
+                let f = &self.euclidean_out[6 * i..6 * i + 3];
+                *field(p) = n.x * f[0] + n.y * f[1] + n.z * f[2];
+            }
+        }
     }
 
     /// Norms of the internal part of `wrenches` (world axes) for an object at rotation `r`.
@@ -1338,27 +1348,17 @@ impl<'c> Runner<'c> {
         let (pe, ps) = self
             .projectors
             .norms(&s1.rotation, self.dist.grip.iter().copied())?;
-        for (i, (g, n)) in records.grasps[first..]
-            .iter_mut()
-            .zip(&self.pad_normals)
-            .enumerate()
-        {
-            if let Some(p) = &mut g.pad {
-                p.plan_squeeze = self.projectors.internal_force_along(i, n);
-            }
-        }
+        self.projectors
+            .fill_squeezes(&mut records.grasps[first..], &self.pad_normals, |p| {
+                &mut p.plan_squeeze
+            });
         let (me, ms) = self
             .projectors
             .norms(&o.rotation, self.measured.iter().copied())?;
-        for (i, (g, n)) in records.grasps[first..]
-            .iter_mut()
-            .zip(&self.pad_normals)
-            .enumerate()
-        {
-            if let Some(p) = &mut g.pad {
-                p.sim_squeeze = self.projectors.internal_force_along(i, n);
-            }
-        }
+        self.projectors
+            .fill_squeezes(&mut records.grasps[first..], &self.pad_normals, |p| {
+                &mut p.sim_squeeze
+            });
         let contacts = world.contacts();
         for c in contacts {
             match records
