@@ -45,6 +45,7 @@
 use crate::clarabel::ClarabelSettings;
 use crate::error::SolverError;
 use crate::friction::FrictionProblem;
+use crate::friction_reach::{SqueezeReachability, squeeze_reachability};
 use crate::infeasibility::{Fixed, Indices, Names, TorqueBound, v4};
 use crate::transfer::wrench_transfer;
 use clarabel::algebra::CscMatrix;
@@ -128,6 +129,10 @@ pub struct FrictionDistribution {
     pub cost: f64,
     /// Euclidean norm of the stacked internal part (`InternalForceProjector::euclidean`).
     pub internal_norm: f64,
+    /// Whether that internal part (the squeeze) lies in the reachable internal-force subspace
+    /// of Mercorelli's Theorem 1 (K = I), with the projection's residual
+    /// ([`crate::squeeze_reachability`]).
+    pub squeeze_reachability: SqueezeReachability,
     /// Clarabel iterations.
     pub iterations: u32,
 }
@@ -683,6 +688,16 @@ impl FrictionSolver {
             norm2 += rep.internal_wrench.norm_squared();
         }
         d.internal_norm = norm2.sqrt();
+        let mut internal = [Vector6::zeros(); 8];
+        d.squeeze_reachability = if l <= internal.len() {
+            for (dst, rep) in internal.iter_mut().zip(&d.pads) {
+                *dst = rep.internal_wrench;
+            }
+            squeeze_reachability(problem, &internal[..l])
+        } else {
+            let internal: Vec<_> = d.pads.iter().map(|p| p.internal_wrench).collect();
+            squeeze_reachability(problem, &internal)
+        };
     }
 
     /// The binding constraints from Clarabel's certificate (after an infeasible run).

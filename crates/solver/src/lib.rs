@@ -64,6 +64,7 @@ mod clarabel_reduced;
 mod coupled;
 mod coupled_solver;
 mod friction;
+mod friction_reach;
 mod friction_solver;
 mod full_qp;
 mod infeasibility;
@@ -111,6 +112,9 @@ pub use coupled_solver::{
 };
 // Pads held by friction (issue #16): the friction-cone distribution.
 pub use friction::{FrictionProblem, PadContact};
+pub use friction_reach::{
+    REACHABILITY_TOL, Reachability, SqueezeReachability, squeeze_reachability,
+};
 pub use friction_solver::{
     BindingConstraint, CERTIFICATE_WEIGHT_TOL, FrictionConstraint, FrictionDescribe,
     FrictionDistribution, FrictionInfeasibility, FrictionOutcome, FrictionSettings, FrictionSolver,
