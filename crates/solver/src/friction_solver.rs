@@ -45,6 +45,7 @@
 use crate::clarabel::ClarabelSettings;
 use crate::error::SolverError;
 use crate::friction::FrictionProblem;
+use crate::friction_dense::{DenseIpm, LinRow};
 use crate::friction_reach::{SqueezeReachability, squeeze_reachability};
 use crate::infeasibility::{Fixed, Indices, Names, TorqueBound, v4};
 use crate::transfer::wrench_transfer;
@@ -75,6 +76,12 @@ pub struct FrictionSettings {
     pub min_mu_rel_accuracy: f64,
     /// Largest scale of μ tried. Default 1e6.
     pub min_mu_max_scale: f64,
+    /// Solve each tick with the dense interior-point method (`friction_dense`: Nesterov–Todd
+    /// scaling, Mehrotra predictor–corrector, one 12 × 12 Cholesky per pad), to the same
+    /// tolerance as Clarabel; Clarabel solves when it fails (infeasible ticks, the certificate,
+    /// the minimum-μ search) and with `zero_internal_force`. Default true; false: Clarabel
+    /// always (the reference).
+    pub dense_ipm: bool,
 }
 
 impl Default for FrictionSettings {
@@ -85,6 +92,7 @@ impl Default for FrictionSettings {
             search_min_mu: true,
             min_mu_rel_accuracy: 1e-4,
             min_mu_max_scale: 1e6,
+            dense_ipm: true,
         }
     }
 }
@@ -133,8 +141,20 @@ pub struct FrictionDistribution {
     /// of Mercorelli's Theorem 1 (K = I), with the projection's residual
     /// ([`crate::squeeze_reachability`]).
     pub squeeze_reachability: SqueezeReachability,
-    /// Clarabel iterations.
+    /// Interior-point iterations (of the method in `backend`).
     pub iterations: u32,
+    /// Which method solved this tick.
+    pub backend: FrictionBackend,
+}
+
+/// The method that solved a friction tick ([`FrictionSettings::dense_ipm`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrictionBackend {
+    /// The dense interior-point method (`friction_dense`).
+    Dense,
+    /// Clarabel (the reference; the fallback of the dense method).
+    #[default]
+    Clarabel,
 }
 
 /// A constraint of the friction problem, as named in an infeasibility certificate.
@@ -282,6 +302,10 @@ pub struct FrictionSolver {
     a_nzval: Vec<f64>,
     b: Vec<f64>,
     iterations: u32,
+    // The Clarabel solver's pattern is stale (the key changed since it was built).
+    pattern_dirty: bool,
+    dense: DenseIpm,
+    xbuf: Vec<f64>,
     distribution: FrictionDistribution,
     infeasibility: FrictionInfeasibility,
 }
@@ -330,6 +354,9 @@ impl FrictionSolver {
             a_nzval: Vec::new(),
             b: Vec::new(),
             iterations: 0,
+            pattern_dirty: true,
+            dense: DenseIpm::default(),
+            xbuf: Vec::new(),
             distribution: FrictionDistribution::default(),
             infeasibility: FrictionInfeasibility {
                 binding: Vec::new(),
@@ -359,9 +386,19 @@ impl FrictionSolver {
     /// friction coefficient when [`FrictionSettings::search_min_mu`]). Errors only when
     /// Clarabel fails (no solution and no certificate) on the problem as given.
     pub fn solve(&mut self, problem: &FrictionProblem) -> Result<FrictionOutcome<'_>, SolverError> {
+        if self.settings.dense_ipm && !self.settings.zero_internal_force {
+            self.prepare(problem);
+            if self.solve_dense(problem) {
+                self.recover(problem, FrictionBackend::Dense);
+                return Ok(FrictionOutcome::Optimal(&self.distribution));
+            }
+        }
         match self.run(problem, 1.0)? {
             RunStatus::Optimal => {
-                self.recover(problem);
+                let x = &self.solver.as_ref().expect("solved").solution.x;
+                self.xbuf.clear();
+                self.xbuf.extend_from_slice(x);
+                self.recover(problem, FrictionBackend::Clarabel);
                 Ok(FrictionOutcome::Optimal(&self.distribution))
             }
             RunStatus::Infeasible => {
@@ -388,8 +425,81 @@ impl FrictionSolver {
         if self.zero_internal { 6 + 6 * l } else { 6 }
     }
 
-    /// Assemble the SOCP for cone scale `scale` (μ'_i · scale), update or build Clarabel, solve.
-    fn run(&mut self, problem: &FrictionProblem, scale: f64) -> Result<RunStatus, SolverError> {
+    /// The dense method on the tick's data (after [`Self::prepare`]); true when it converged
+    /// (the corner forces are then in `xbuf`).
+    fn solve_dense(&mut self, problem: &FrictionProblem) -> bool {
+        let robots = problem.robots();
+        let pads = problem.pads();
+        let l = robots.len();
+        let dn = &mut self.dense;
+        dn.resize(l, self.rows.len() + l);
+        for (i, (r, pad)) in robots.iter().zip(pads).enumerate() {
+            let m = &self.m[i];
+            for k in 0..12 {
+                for c in 0..=k {
+                    let mut s = 0.0;
+                    for j in 0..r.dof() {
+                        s += r.weights[j] * m[(j, c)] * m[(j, k)];
+                    }
+                    dn.p[i][(c, k)] = 2.0 * s;
+                    dn.p[i][(k, c)] = 2.0 * s;
+                }
+                let mut g = 0.0;
+                for j in 0..r.dof() {
+                    g += r.weights[j] * m[(j, k)] * r.bias[j];
+                }
+                dn.q[i][k] = 2.0 * g;
+            }
+            dn.a[i] = self.rw[i];
+            dn.mu[i] = pad.planned_mu();
+        }
+        dn.lin.clear();
+        for tr in &self.rows {
+            let r = &robots[tr.robot];
+            let m = &self.m[tr.robot];
+            let (sign, h) = if tr.upper {
+                (1.0, r.tau_max[tr.joint] - r.bias[tr.joint])
+            } else {
+                (-1.0, r.bias[tr.joint] - r.tau_min[tr.joint])
+            };
+            let mut g = nalgebra::SVector::<f64, 12>::zeros();
+            for k in 0..12 {
+                g[k] = sign * m[(tr.joint, k)];
+            }
+            dn.lin.push(LinRow {
+                robot: tr.robot,
+                g,
+                h,
+            });
+        }
+        for (i, pad) in pads.iter().enumerate() {
+            let mut g = nalgebra::SVector::<f64, 12>::zeros();
+            for j in 0..4 {
+                g[3 * j + 2] = -1.0;
+            }
+            dn.lin.push(LinRow {
+                robot: i,
+                g,
+                h: -pad.min_normal_force,
+            });
+        }
+        dn.b = *problem.wrench();
+        match dn.solve(self.settings.clarabel.tolerance) {
+            Some(iterations) => {
+                self.iterations = iterations;
+                self.xbuf.clear();
+                for x in &dn.x {
+                    self.xbuf.extend(x.iter());
+                }
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The pattern key and the per-robot maps `W_i`, `R_i W_i`, `M_i` (marks Clarabel's
+    /// pattern stale when the key changed).
+    fn prepare(&mut self, problem: &FrictionProblem) {
         let robots = problem.robots();
         let pads = problem.pads();
         let l = robots.len();
@@ -413,12 +523,12 @@ impl FrictionSolver {
                 }
             }
         }
-        let same_key = self.solver.is_some()
-            && self.rows == self.rows_scratch
+        let same_key = self.rows == self.rows_scratch
             && self.zero_internal == self.settings.zero_internal_force
             && self.dofs.len() == l
             && self.dofs.iter().zip(robots).all(|(&d, r)| d == r.dof());
         if !same_key {
+            self.pattern_dirty = true;
             std::mem::swap(&mut self.rows, &mut self.rows_scratch);
             self.zero_internal = self.settings.zero_internal_force;
             self.dofs.clear();
@@ -435,6 +545,12 @@ impl FrictionSolver {
             self.rw[i] = wrench_transfer(&r.offset) * self.w[i];
             self.m[i].gemm_tr(1.0, &r.jacobian, &self.w[i], 0.0);
         }
+    }
+
+    /// Assemble the SOCP for cone scale `scale` (μ'_i · scale), update or build Clarabel, solve.
+    fn run(&mut self, problem: &FrictionProblem, scale: f64) -> Result<RunStatus, SolverError> {
+        self.prepare(problem);
+        let same_key = self.solver.is_some() && !self.pattern_dirty;
         self.assemble(problem, scale);
         match self.solver.as_mut() {
             Some(solver) if same_key => {
@@ -498,6 +614,7 @@ impl FrictionSolver {
             message: e.to_string(),
         })?;
         self.solver = Some(solver);
+        self.pattern_dirty = false;
         Ok(())
     }
 
@@ -616,14 +733,15 @@ impl FrictionSolver {
         debug_assert_eq!(self.b.len(), n_rows);
     }
 
-    /// The distribution from Clarabel's x (after an optimal run).
-    fn recover(&mut self, problem: &FrictionProblem) {
+    /// The distribution from the corner forces in `xbuf` (after an optimal solve).
+    fn recover(&mut self, problem: &FrictionProblem, backend: FrictionBackend) {
         let robots = problem.robots();
         let pads = problem.pads();
         let l = robots.len();
-        let x = &self.solver.as_ref().expect("solved").solution.x;
+        let x = &self.xbuf;
         let d = &mut self.distribution;
         d.iterations = self.iterations;
+        d.backend = backend;
         d.wrench = *problem.wrench();
         d.pads.resize(l, PadReport::default());
         if d.torques.len() != l

@@ -64,6 +64,7 @@ mod clarabel_reduced;
 mod coupled;
 mod coupled_solver;
 mod friction;
+mod friction_dense;
 mod friction_reach;
 mod friction_solver;
 mod full_qp;
@@ -116,9 +117,9 @@ pub use friction_reach::{
     REACHABILITY_TOL, Reachability, SqueezeReachability, squeeze_reachability,
 };
 pub use friction_solver::{
-    BindingConstraint, CERTIFICATE_WEIGHT_TOL, FrictionConstraint, FrictionDescribe,
-    FrictionDistribution, FrictionInfeasibility, FrictionOutcome, FrictionSettings, FrictionSolver,
-    MinFriction, PadReport,
+    BindingConstraint, CERTIFICATE_WEIGHT_TOL, FrictionBackend, FrictionConstraint,
+    FrictionDescribe, FrictionDistribution, FrictionInfeasibility, FrictionOutcome,
+    FrictionSettings, FrictionSolver, MinFriction, PadReport,
 };
 // Back-ends.
 pub use backend::{FullQpSolver, FullStatus, ReducedQpSolver, ReducedStatus};

@@ -1,8 +1,8 @@
 //! The friction tick's allocations, counted (this binary holds a single test, so
 //! `alloc_counter::allocations` sees only it). After a warm-up, a tick with changing data of the
-//! same shape takes the update path (Clarabel's `update_P/q/A/b`, no rebuild): the count is
-//! bounded at the 1 per tick seen, so that a regression (e.g. a rebuild per tick, ~200
-//! allocations) fails.
+//! same shape is solved by the dense interior-point method (`FrictionBackend::Dense`) in buffers
+//! sized at the first tick: no allocation at all (asserted; it was 1 per tick inside Clarabel's
+//! `solve` on the Clarabel update path), against ~60 for a fresh solver.
 
 use loadshare_solver::*;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -51,7 +51,12 @@ fn friction_tick_allocations() {
     }
     let before = alloc_counter::thread_allocations();
     for p in &ticks {
-        assert!(solver.solve(p).unwrap().optimal().is_some());
+        let d = solver.solve(p).unwrap().optimal().unwrap();
+        assert_eq!(
+            d.backend,
+            FrictionBackend::Dense,
+            "the dense method solves the ticks"
+        );
     }
     let per_tick = (alloc_counter::thread_allocations() - before) as f64 / ticks.len() as f64;
     println!("allocations per tick (update path): {per_tick}");
@@ -64,6 +69,7 @@ fn friction_tick_allocations() {
     }
     let rebuild = (alloc_counter::thread_allocations() - before) as f64 / fresh_count as f64;
     println!("allocations per tick (fresh solver): {rebuild}");
+    assert_eq!(per_tick, 0.0, "the dense tick allocates nothing");
     assert!(
         per_tick < rebuild / 10.0,
         "update path {per_tick} vs rebuild {rebuild}"
