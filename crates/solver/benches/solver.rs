@@ -20,10 +20,12 @@
 //!
 //! * `friction/two_pads_tick`: the friction distribution ([`FrictionSolver`], issue #16) of two
 //!   6-joint robots holding a 2 kg box by pads on opposite faces (SOCP: 24 corner-force
-//!   variables, 8 cones, finite torque bounds), one tick with the problem data overwritten in
-//!   Clarabel (`update_*`, no rebuild), default settings (tolerance 1e-10);
-//!   `friction/two_pads_tick_tol1e-8`: the same at Clarabel's default 1e-8;
-//!   `friction/two_pads_rebuild`: a fresh solver per tick (Clarabel setup included);
+//!   variables, 8 cones, finite torque bounds), one tick with the default settings: the dense
+//!   interior-point method (`friction_dense`, tolerance 1e-10);
+//!   `friction/two_pads_tick_clarabel`: the same tick on Clarabel (`dense_ipm: false`, data
+//!   overwritten in Clarabel with `update_*`, no rebuild; the path before the dense method);
+//!   `friction/two_pads_tick_tol1e-8`: the Clarabel tick at Clarabel's default 1e-8;
+//!   `friction/two_pads_rebuild`: a fresh Clarabel solver per tick (setup included);
 //!   `friction/cwc_qp_clarabel_solve`: the smaller formulation for comparison, Clarabel's
 //!   `solve` alone on the 6-D pad-wrench QP with Caron's 16-row CWC per pad (12 variables,
 //!   linear cones; built once here, not a crate API).
@@ -348,6 +350,23 @@ fn friction_benches(c: &mut Criterion) {
             black_box(out.optimal().map(|d| d.cost))
         })
     });
+    let clarabel_only = FrictionSettings {
+        dense_ipm: false,
+        ..FrictionSettings::default()
+    };
+    let mut solver_cl = FrictionSolver::new(clarabel_only);
+    assert!(solver_cl.solve(&problem).unwrap().optimal().is_some());
+    eprintln!(
+        "friction bench instance: {} dense iterations, {} Clarabel iterations",
+        solver.iterations(),
+        solver_cl.iterations()
+    );
+    g.bench_function("two_pads_tick_clarabel", |b| {
+        b.iter(|| {
+            let out = solver_cl.solve(black_box(&problem)).unwrap();
+            black_box(out.optimal().map(|d| d.cost))
+        })
+    });
     let loose = FrictionSettings {
         clarabel: ClarabelSettings {
             tolerance: 1e-8,
@@ -355,7 +374,10 @@ fn friction_benches(c: &mut Criterion) {
         },
         ..FrictionSettings::default()
     };
-    let mut solver8 = FrictionSolver::new(loose);
+    let mut solver8 = FrictionSolver::new(FrictionSettings {
+        dense_ipm: false,
+        ..loose
+    });
     g.bench_function("two_pads_tick_tol1e-8", |b| {
         b.iter(|| {
             let out = solver8.solve(black_box(&problem)).unwrap();
@@ -364,7 +386,7 @@ fn friction_benches(c: &mut Criterion) {
     });
     g.bench_function("two_pads_rebuild", |b| {
         b.iter(|| {
-            let mut s = FrictionSolver::new(FrictionSettings::default());
+            let mut s = FrictionSolver::new(clarabel_only);
             let out = s.solve(black_box(&problem)).unwrap();
             black_box(out.optimal().map(|d| d.cost))
         })

@@ -28,6 +28,10 @@
 //! a non-finite value, a failed factorisation, a stalled step or the iteration limit
 //! ([`DENSE_MAX_ITER`]) it reports failure and the caller solves with Clarabel.
 
+// The iterate, the scalings and the directions are index-parallel arrays (row r of `lin`,
+// cone k = 4 i + j of robot i): indexed loops are the clear form here.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
 /// Iteration limit of the dense method (it converges in 10–20 on the tested instances).
@@ -204,7 +208,7 @@ fn chol12(m: &mut M12) -> bool {
         if !d.is_finite() {
             return false;
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();
@@ -221,19 +225,25 @@ fn chol12(m: &mut M12) -> bool {
 }
 
 fn chol12_solve(l: &M12, b: &mut V12) {
-    for i in 0..12 {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
+    // Column-major storage: column k of L is l[12 k .. 12 k + 12]; both sweeps run down
+    // columns (contiguous), with no bounds checks in the inner loops.
+    let l = l.as_slice();
+    let x = b.as_mut_slice();
+    for k in 0..12 {
+        let col = &l[12 * k..12 * k + 12];
+        let xk = x[k] / col[k];
+        x[k] = xk;
+        for (xi, &lik) in x[k + 1..].iter_mut().zip(&col[k + 1..]) {
+            *xi -= lik * xk;
         }
-        b[i] = s / l[(i, i)];
     }
-    for i in (0..12).rev() {
-        let mut s = b[i];
-        for k in i + 1..12 {
-            s -= l[(k, i)] * b[k];
+    for k in (0..12).rev() {
+        let col = &l[12 * k..12 * k + 12];
+        let mut s = x[k];
+        for (&xi, &lik) in x[k + 1..].iter().zip(&col[k + 1..]) {
+            s -= lik * xi;
         }
-        b[i] = s / l[(i, i)];
+        x[k] = s / col[k];
     }
 }
 
@@ -462,6 +472,19 @@ impl DenseIpm {
         for k in 0..4 * l {
             self.bzt_c[k] = self.wi_c[k] * self.bz_c[k];
         }
+        // Clarabel's refinement stopping rule: stop when ‖e‖∞ ≤ 1e-12 + 1e-13 ‖b‖∞, or when a
+        // step improves ‖e‖∞ by less than 5×.
+        let mut b_norm = by.amax();
+        for v in &self.bx {
+            b_norm = b_norm.max(v.amax());
+        }
+        for v in &self.bzt_l {
+            b_norm = b_norm.max(v.abs());
+        }
+        for v in &self.bzt_c {
+            b_norm = b_norm.max(v.amax());
+        }
+        let target = 1e-12 + 1e-13 * b_norm;
         let mut uy = self.solve_scaled(by);
         let mut last = f64::INFINITY;
         for _ in 0..REFINE {
@@ -505,7 +528,7 @@ impl DenseIpm {
             for v in &self.bzt_c {
                 e = e.max(v.amax());
             }
-            if !(e < 0.5 * last) || e == 0.0 {
+            if e.is_nan() || e >= 0.5 * last || e <= target {
                 // Converged (or stagnating): keep the current solution.
                 self.dx.copy_from_slice(&self.ux_s);
                 self.dzt_l.copy_from_slice(&self.uz_l_s);
@@ -814,7 +837,7 @@ impl DenseIpm {
                 amax = soc_step(&self.z_c[k], &self.dz_c[k], amax);
             }
             let step = (0.99 * amax).min(1.0);
-            if !(step > 1e-10) {
+            if step.is_nan() || step <= 1e-10 {
                 break;
             }
             for i in 0..l {

@@ -21,10 +21,14 @@
 //!    `‖(c_ijx, c_ijy)‖ ≤ μ'_i c_ijz` with `μ'_i = μ_i / (1 + margin_i)` (which implies
 //!    `c_ijz ≥ 0`).
 //!
-//! The sparsity pattern depends only on the robots' joint counts and which bounds are finite;
-//! while it is unchanged, a tick overwrites Clarabel's data in place (`update_P/q/A/b`, presolve
-//! off, structural zeros kept) instead of building a solver: no allocation in this module on that
-//! path. The corner forces are not unique (6 of their 12 components per pad do not change the
+//! # Per tick
+//! By default ([`FrictionSettings::dense_ipm`]) the tick is solved by the dense interior-point
+//! method of `friction_dense` (same SOCP, same tolerance; no allocation after the first tick),
+//! and by Clarabel when that fails (infeasible ticks: only Clarabel certifies), with
+//! `zero_internal_force`, and in the minimum-μ search. On the Clarabel path the sparsity pattern
+//! depends only on the robots' joint counts and which bounds are finite; while it is unchanged,
+//! a tick overwrites Clarabel's data in place (`update_P/q/A/b`, presolve off, structural zeros
+//! kept) instead of building a solver. The corner forces are not unique (6 of their 12 components per pad do not change the
 //! pad wrench); the pad wrenches and the torques are, when every `M_iᵀ Q_i M_i` restricted to
 //! the wrenches is definite (n_i ≥ 6 joints with a full-rank Jacobian).
 //!
@@ -65,7 +69,8 @@ pub const CERTIFICATE_WEIGHT_TOL: f64 = 0.1;
 /// Settings of [`FrictionSolver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionSettings {
-    /// Clarabel's tolerances and iteration limit.
+    /// Clarabel's tolerances and iteration limit; the tolerance is also the dense method's (its
+    /// iteration limit is `DENSE_MAX_ITER`, 60).
     pub clarabel: ClarabelSettings,
     /// Force the Euclidean internal part of the pad wrenches to zero (`F = G⁺ F`, no squeeze):
     /// for analysis, it shows that a friction hold needs the squeeze. Default false.
@@ -377,7 +382,7 @@ impl FrictionSolver {
         self.solver = None;
     }
 
-    /// Clarabel iterations of the last SOCP solved.
+    /// Interior-point iterations of the last SOCP solved (dense method or Clarabel).
     pub fn iterations(&self) -> u32 {
         self.iterations
     }
