@@ -340,10 +340,6 @@ fn friction_benches(c: &mut Criterion) {
         solver.solve(&problem).unwrap().optimal().is_some(),
         "bench instance is feasible"
     );
-    eprintln!(
-        "friction bench instance: {} Clarabel iterations",
-        solver.iterations()
-    );
     g.bench_function("two_pads_tick", |b| {
         b.iter(|| {
             let out = solver.solve(black_box(&problem)).unwrap();
