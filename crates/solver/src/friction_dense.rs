@@ -12,21 +12,29 @@
 //! # The method
 //! Vandenberghe's primal–dual path-following method for cone QPs (CVXOPT `coneqp`, "The
 //! CVXOPT linear and quadratic cone program solvers", 2010, §§ 3–4): Nesterov–Todd scaling
-//! (`W z = W⁻¹ s = λ`; non-negative rows `W = √(s/z)`; SOC `W = η (2 w̄ w̄ᵀ − J)`,
-//! `W⁻¹ = η⁻¹ (2 J w̄ w̄ᵀ J − J)`, `J = diag(1, −1, −1)`), Mehrotra predictor–corrector with
-//! `σ = (μ_aff / μ)³`, step `0.99 ×` the largest feasible one, CVXOPT's initial point. Every
-//! block of `G` belongs to one robot and `P` is block diagonal, so the Newton system
-//! `[P Aᵀ Gᵀ; A 0 0; G 0 −W²]` reduces to one 12 × 12 Cholesky per robot
-//! (`H_i = P_i + G_iᵀ W_i⁻² G_i`, positive definite because every variable is in a cone row)
-//! and one 6 × 6 Schur complement `Σ_i A_i H_i⁻¹ A_iᵀ`. Fixed-size (stack) matrices; the
-//! buffers are resized when the shape changes and reused after, so a tick allocates nothing.
+//! (`W z = W⁻¹ s = λ`; non-negative rows `W = √(s/z)`; SOC, from the scaling point `w̄`
+//! (`w̄ᵀ J w̄ = 1`) and `η = (det s / det z)^{1/4}`: `W = η (2 v vᵀ − J)`,
+//! `W⁻¹ = η⁻¹ (2 J v vᵀ J − J)`, `v = (w̄ + e) / √(2 (w̄_0 + 1))`, `J = diag(1, −1, −1)`, so
+//! that `W² z = s`; tested), Mehrotra predictor–corrector with `σ = (μ_aff / μ)³`, step `0.99 ×`
+//! the largest feasible one, CVXOPT's initial point. Every block of `G` belongs to one robot and
+//! `P` is block diagonal, so the Newton system `[P Aᵀ Gᵀ; A 0 0; G 0 −W²]`, solved in CVXOPT's
+//! scaled form (`G̃ = W⁻¹ G`, `ũ_z = W u_z`), reduces to one 12 × 12 Cholesky per robot of
+//! `H_i = P_i + G̃_iᵀ G̃_i` (positive definite: every variable is in a cone row) and one 6 × 6
+//! Schur complement `Σ_i A_i H_i⁻¹ A_iᵀ`. Numerical safeguards, each needed on the random
+//! comparison (`tests/friction_dense.rs`): `Δs = −r_z − G Δx` from the primal row; iterative
+//! refinement on the scaled unreduced system; a symmetric diagonal equilibration of `H_i`; a
+//! regularisation of the equilibrated matrix only when its factorisation fails (`factor`).
+//! Fixed-size (stack) matrices; the buffers are resized when the shape changes and reused
+//! after, so a tick allocates nothing.
 //!
 //! # Stopping and failure
 //! Converged when (Clarabel's criteria, infinity norms, `ε` = the settings' tolerance) the
 //! equality and cone residuals are `≤ ε · max(1, ‖data‖, ‖terms‖)`, the dual residual
-//! likewise, and the gap `sᵀz ≤ ε · max(1, |objective|)`. It cannot certify infeasibility: on
-//! a non-finite value, a failed factorisation, a stalled step or the iteration limit
-//! ([`DENSE_MAX_ITER`]) it reports failure and the caller solves with Clarabel.
+//! likewise, and the gap `sᵀz ≤ ε · max(1, |objective|)`. On a stall (a failed factorisation,
+//! a cone iterate on the boundary by rounding, a vanishing step) an iterate that met
+//! [`DENSE_RELAXED_TOL`] is accepted. It cannot certify infeasibility: otherwise, and at the
+//! iteration limit ([`DENSE_MAX_ITER`]), it reports failure and the caller solves with
+//! Clarabel.
 
 // The iterate, the scalings and the directions are index-parallel arrays (row r of `lin`,
 // cone k = 4 i + j of robot i): indexed loops are the clear form here.
@@ -34,8 +42,9 @@
 
 use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
-/// Iteration limit of the dense method (it converges in 10–20 on the tested instances).
-pub const DENSE_MAX_ITER: u32 = 60;
+/// Iteration limit of the dense method (median 14, at most 24 on the 358 optimal random
+/// instances of `tests/friction_dense.rs`); past it, Clarabel solves the tick.
+pub const DENSE_MAX_ITER: u32 = 40;
 
 /// Relaxed tolerance: when the method stalls (a factorisation fails in floating point, a cone
 /// iterate reaches the boundary by rounding, or the step vanishes) after the residuals and the

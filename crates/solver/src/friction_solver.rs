@@ -70,7 +70,7 @@ pub const CERTIFICATE_WEIGHT_TOL: f64 = 0.1;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionSettings {
     /// Clarabel's tolerances and iteration limit; the tolerance is also the dense method's (its
-    /// iteration limit is `DENSE_MAX_ITER`, 60).
+    /// iteration limit is `DENSE_MAX_ITER`, 40).
     pub clarabel: ClarabelSettings,
     /// Force the Euclidean internal part of the pad wrenches to zero (`F = G⁺ F`, no squeeze):
     /// for analysis, it shows that a friction hold needs the squeeze. Default false.
