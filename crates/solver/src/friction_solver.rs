@@ -21,10 +21,14 @@
 //!    `‖(c_ijx, c_ijy)‖ ≤ μ'_i c_ijz` with `μ'_i = μ_i / (1 + margin_i)` (which implies
 //!    `c_ijz ≥ 0`).
 //!
-//! The sparsity pattern depends only on the robots' joint counts and which bounds are finite;
-//! while it is unchanged, a tick overwrites Clarabel's data in place (`update_P/q/A/b`, presolve
-//! off, structural zeros kept) instead of building a solver: no allocation in this module on that
-//! path. The corner forces are not unique (6 of their 12 components per pad do not change the
+//! # Per tick
+//! By default ([`FrictionSettings::dense_ipm`]) the tick is solved by the dense interior-point
+//! method of `friction_dense` (same SOCP, same tolerance; no allocation after the first tick),
+//! and by Clarabel when that fails (infeasible ticks: only Clarabel certifies), with
+//! `zero_internal_force`, and in the minimum-μ search. On the Clarabel path the sparsity pattern
+//! depends only on the robots' joint counts and which bounds are finite; while it is unchanged,
+//! a tick overwrites Clarabel's data in place (`update_P/q/A/b`, presolve off, structural zeros
+//! kept) instead of building a solver. The corner forces are not unique (6 of their 12 components per pad do not change the
 //! pad wrench); the pad wrenches and the torques are, when every `M_iᵀ Q_i M_i` restricted to
 //! the wrenches is definite (n_i ≥ 6 joints with a full-rank Jacobian).
 //!
@@ -45,6 +49,8 @@
 use crate::clarabel::ClarabelSettings;
 use crate::error::SolverError;
 use crate::friction::FrictionProblem;
+use crate::friction_dense::{DenseIpm, LinRow};
+use crate::friction_reach::{SqueezeReachability, squeeze_reachability};
 use crate::infeasibility::{Fixed, Indices, Names, TorqueBound, v4};
 use crate::transfer::wrench_transfer;
 use clarabel::algebra::CscMatrix;
@@ -63,7 +69,8 @@ pub const CERTIFICATE_WEIGHT_TOL: f64 = 0.1;
 /// Settings of [`FrictionSolver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionSettings {
-    /// Clarabel's tolerances and iteration limit.
+    /// Clarabel's tolerances and iteration limit; the tolerance is also the dense method's (its
+    /// iteration limit is `DENSE_MAX_ITER`, 40).
     pub clarabel: ClarabelSettings,
     /// Force the Euclidean internal part of the pad wrenches to zero (`F = G⁺ F`, no squeeze):
     /// for analysis, it shows that a friction hold needs the squeeze. Default false.
@@ -74,6 +81,12 @@ pub struct FrictionSettings {
     pub min_mu_rel_accuracy: f64,
     /// Largest scale of μ tried. Default 1e6.
     pub min_mu_max_scale: f64,
+    /// Solve each tick with the dense interior-point method (`friction_dense`: Nesterov–Todd
+    /// scaling, Mehrotra predictor–corrector, one 12 × 12 Cholesky per pad), to the same
+    /// tolerance as Clarabel; Clarabel solves when it fails (infeasible ticks, the certificate,
+    /// the minimum-μ search) and with `zero_internal_force`. Default true; false: Clarabel
+    /// always (the reference).
+    pub dense_ipm: bool,
 }
 
 impl Default for FrictionSettings {
@@ -84,6 +97,7 @@ impl Default for FrictionSettings {
             search_min_mu: true,
             min_mu_rel_accuracy: 1e-4,
             min_mu_max_scale: 1e6,
+            dense_ipm: true,
         }
     }
 }
@@ -128,8 +142,24 @@ pub struct FrictionDistribution {
     pub cost: f64,
     /// Euclidean norm of the stacked internal part (`InternalForceProjector::euclidean`).
     pub internal_norm: f64,
-    /// Clarabel iterations.
+    /// Whether that internal part (the squeeze) lies in the reachable internal-force subspace
+    /// of Mercorelli's Theorem 1 (K = I), with the projection's residual
+    /// ([`crate::squeeze_reachability`]).
+    pub squeeze_reachability: SqueezeReachability,
+    /// Interior-point iterations (of the method in `backend`).
     pub iterations: u32,
+    /// Which method solved this tick.
+    pub backend: FrictionBackend,
+}
+
+/// The method that solved a friction tick ([`FrictionSettings::dense_ipm`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrictionBackend {
+    /// The dense interior-point method (`friction_dense`).
+    Dense,
+    /// Clarabel (the reference; the fallback of the dense method).
+    #[default]
+    Clarabel,
 }
 
 /// A constraint of the friction problem, as named in an infeasibility certificate.
@@ -277,6 +307,10 @@ pub struct FrictionSolver {
     a_nzval: Vec<f64>,
     b: Vec<f64>,
     iterations: u32,
+    // The Clarabel solver's pattern is stale (the key changed since it was built).
+    pattern_dirty: bool,
+    dense: DenseIpm,
+    xbuf: Vec<f64>,
     distribution: FrictionDistribution,
     infeasibility: FrictionInfeasibility,
 }
@@ -325,6 +359,9 @@ impl FrictionSolver {
             a_nzval: Vec::new(),
             b: Vec::new(),
             iterations: 0,
+            pattern_dirty: true,
+            dense: DenseIpm::default(),
+            xbuf: Vec::new(),
             distribution: FrictionDistribution::default(),
             infeasibility: FrictionInfeasibility {
                 binding: Vec::new(),
@@ -345,7 +382,7 @@ impl FrictionSolver {
         self.solver = None;
     }
 
-    /// Clarabel iterations of the last SOCP solved.
+    /// Interior-point iterations of the last SOCP solved (dense method or Clarabel).
     pub fn iterations(&self) -> u32 {
         self.iterations
     }
@@ -354,9 +391,19 @@ impl FrictionSolver {
     /// friction coefficient when [`FrictionSettings::search_min_mu`]). Errors only when
     /// Clarabel fails (no solution and no certificate) on the problem as given.
     pub fn solve(&mut self, problem: &FrictionProblem) -> Result<FrictionOutcome<'_>, SolverError> {
+        if self.settings.dense_ipm && !self.settings.zero_internal_force {
+            self.prepare(problem);
+            if self.solve_dense(problem) {
+                self.recover(problem, FrictionBackend::Dense);
+                return Ok(FrictionOutcome::Optimal(&self.distribution));
+            }
+        }
         match self.run(problem, 1.0)? {
             RunStatus::Optimal => {
-                self.recover(problem);
+                let x = &self.solver.as_ref().expect("solved").solution.x;
+                self.xbuf.clear();
+                self.xbuf.extend_from_slice(x);
+                self.recover(problem, FrictionBackend::Clarabel);
                 Ok(FrictionOutcome::Optimal(&self.distribution))
             }
             RunStatus::Infeasible => {
@@ -383,8 +430,81 @@ impl FrictionSolver {
         if self.zero_internal { 6 + 6 * l } else { 6 }
     }
 
-    /// Assemble the SOCP for cone scale `scale` (μ'_i · scale), update or build Clarabel, solve.
-    fn run(&mut self, problem: &FrictionProblem, scale: f64) -> Result<RunStatus, SolverError> {
+    /// The dense method on the tick's data (after [`Self::prepare`]); true when it converged
+    /// (the corner forces are then in `xbuf`).
+    fn solve_dense(&mut self, problem: &FrictionProblem) -> bool {
+        let robots = problem.robots();
+        let pads = problem.pads();
+        let l = robots.len();
+        let dn = &mut self.dense;
+        dn.resize(l, self.rows.len() + l);
+        for (i, (r, pad)) in robots.iter().zip(pads).enumerate() {
+            let m = &self.m[i];
+            for k in 0..12 {
+                for c in 0..=k {
+                    let mut s = 0.0;
+                    for j in 0..r.dof() {
+                        s += r.weights[j] * m[(j, c)] * m[(j, k)];
+                    }
+                    dn.p[i][(c, k)] = 2.0 * s;
+                    dn.p[i][(k, c)] = 2.0 * s;
+                }
+                let mut g = 0.0;
+                for j in 0..r.dof() {
+                    g += r.weights[j] * m[(j, k)] * r.bias[j];
+                }
+                dn.q[i][k] = 2.0 * g;
+            }
+            dn.a[i] = self.rw[i];
+            dn.mu[i] = pad.planned_mu();
+        }
+        dn.lin.clear();
+        for tr in &self.rows {
+            let r = &robots[tr.robot];
+            let m = &self.m[tr.robot];
+            let (sign, h) = if tr.upper {
+                (1.0, r.tau_max[tr.joint] - r.bias[tr.joint])
+            } else {
+                (-1.0, r.bias[tr.joint] - r.tau_min[tr.joint])
+            };
+            let mut g = nalgebra::SVector::<f64, 12>::zeros();
+            for k in 0..12 {
+                g[k] = sign * m[(tr.joint, k)];
+            }
+            dn.lin.push(LinRow {
+                robot: tr.robot,
+                g,
+                h,
+            });
+        }
+        for (i, pad) in pads.iter().enumerate() {
+            let mut g = nalgebra::SVector::<f64, 12>::zeros();
+            for j in 0..4 {
+                g[3 * j + 2] = -1.0;
+            }
+            dn.lin.push(LinRow {
+                robot: i,
+                g,
+                h: -pad.min_normal_force,
+            });
+        }
+        dn.b = *problem.wrench();
+        match dn.solve(self.settings.clarabel.tolerance) {
+            Some(iterations) => {
+                self.iterations = iterations;
+                self.xbuf.clear();
+                for x in &dn.x {
+                    self.xbuf.extend(x.iter());
+                }
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The pattern key and the per-robot maps `W_i`, `R_i W_i`, `M_i` (marks Clarabel's
+    /// pattern stale when the key changed).
+    fn prepare(&mut self, problem: &FrictionProblem) {
         let robots = problem.robots();
         let pads = problem.pads();
         let l = robots.len();
@@ -408,12 +528,12 @@ impl FrictionSolver {
                 }
             }
         }
-        let same_key = self.solver.is_some()
-            && self.rows == self.rows_scratch
+        let same_key = self.rows == self.rows_scratch
             && self.zero_internal == self.settings.zero_internal_force
             && self.dofs.len() == l
             && self.dofs.iter().zip(robots).all(|(&d, r)| d == r.dof());
         if !same_key {
+            self.pattern_dirty = true;
             std::mem::swap(&mut self.rows, &mut self.rows_scratch);
             self.zero_internal = self.settings.zero_internal_force;
             self.dofs.clear();
@@ -430,6 +550,12 @@ impl FrictionSolver {
             self.rw[i] = wrench_transfer(&r.offset) * self.w[i];
             self.m[i].gemm_tr(1.0, &r.jacobian, &self.w[i], 0.0);
         }
+    }
+
+    /// Assemble the SOCP for cone scale `scale` (μ'_i · scale), update or build Clarabel, solve.
+    fn run(&mut self, problem: &FrictionProblem, scale: f64) -> Result<RunStatus, SolverError> {
+        self.prepare(problem);
+        let same_key = self.solver.is_some() && !self.pattern_dirty;
         self.assemble(problem, scale);
         match self.solver.as_mut() {
             Some(solver) if same_key => {
@@ -493,6 +619,7 @@ impl FrictionSolver {
             message: e.to_string(),
         })?;
         self.solver = Some(solver);
+        self.pattern_dirty = false;
         Ok(())
     }
 
@@ -611,14 +738,15 @@ impl FrictionSolver {
         debug_assert_eq!(self.b.len(), n_rows);
     }
 
-    /// The distribution from Clarabel's x (after an optimal run).
-    fn recover(&mut self, problem: &FrictionProblem) {
+    /// The distribution from the corner forces in `xbuf` (after an optimal solve).
+    fn recover(&mut self, problem: &FrictionProblem, backend: FrictionBackend) {
         let robots = problem.robots();
         let pads = problem.pads();
         let l = robots.len();
-        let x = &self.solver.as_ref().expect("solved").solution.x;
+        let x = &self.xbuf;
         let d = &mut self.distribution;
         d.iterations = self.iterations;
+        d.backend = backend;
         d.wrench = *problem.wrench();
         d.pads.resize(l, PadReport::default());
         if d.torques.len() != l
@@ -683,6 +811,16 @@ impl FrictionSolver {
             norm2 += rep.internal_wrench.norm_squared();
         }
         d.internal_norm = norm2.sqrt();
+        let mut internal = [Vector6::zeros(); 8];
+        d.squeeze_reachability = if l <= internal.len() {
+            for (dst, rep) in internal.iter_mut().zip(&d.pads) {
+                *dst = rep.internal_wrench;
+            }
+            squeeze_reachability(problem, &internal[..l])
+        } else {
+            let internal: Vec<_> = d.pads.iter().map(|p| p.internal_wrench).collect();
+            squeeze_reachability(problem, &internal)
+        };
     }
 
     /// The binding constraints from Clarabel's certificate (after an infeasible run).
