@@ -34,7 +34,9 @@
 //!   resultant force with the true μ (N; below 0 the force left its cone), planned and
 //!   measured; the plan's least margin over the pad's four corner forces (N); the squeeze,
 //!   the pad's part of the Euclidean internal force along `n` (N), planned and measured; the
-//!   centre of pressure in the pad frame (`*_cop_x`, `*_cop_y`, m), planned and measured; the
+//!   centre of pressure in the pad frame (`*_cop_x`, `*_cop_y`, m), planned and measured;
+//!   `squeeze_reachable` (1 or 0): the planned squeeze lies in the internal forces the arms'
+//!   torques can produce (Mercorelli's Theorem 1, `loadshare_solver::SqueezeReachability`); the
 //!   slip of the pad over the object (m) and its twist about `n` (rad) since t = 0. `n` is the
 //!   pad's inward normal (grip frame z). The planned columns are the solve's, at the step's
 //!   midpoint `t − dt/2` like `plan_*` ([`crate::run`](mod@crate::run)).
@@ -131,6 +133,7 @@ pub const PAD_COLUMNS: &[&str] = &[
     "plan_cop_y",
     "sim_cop_x",
     "sim_cop_y",
+    "squeeze_reachable",
     "slip",
     "twist",
 ];
@@ -321,6 +324,10 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
         ] {
             pads.insert(key.into(), num(&format!("pads.{key}"), x)?);
         }
+        pads.insert(
+            "squeeze_unreachable_ticks".into(),
+            json!(p.squeeze_unreachable_ticks),
+        );
         m.insert("pads".into(), Value::Object(pads));
     }
     m.insert(
@@ -693,6 +700,7 @@ fn write_grip_rows(f: &mut CsvFile, r: &Records, pads: bool) -> Result<(), Outpu
                         p.plan_centre_of_pressure[1],
                         p.sim_centre_of_pressure[0],
                         p.sim_centre_of_pressure[1],
+                        f64::from(u8::from(p.squeeze_reachable)),
                         g.closure_distance,
                         g.closure_angle,
                     ]),

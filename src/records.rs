@@ -185,6 +185,10 @@ pub struct PadTick {
     /// Measured centre of pressure in the pad frame (x, y; m): the manifold points weighted by
     /// their normal force.
     pub sim_centre_of_pressure: [f64; 2],
+    /// The planned squeeze (the whole grasp set's internal part) lies in the internal forces
+    /// the arms' torques can produce (Mercorelli's Theorem 1 with K = I,
+    /// `loadshare_solver::SqueezeReachability`); the same for every pad of a tick.
+    pub squeeze_reachable: bool,
 }
 
 /// Per-tick data that is not per robot.

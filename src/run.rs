@@ -283,6 +283,8 @@ struct TickDistribution {
     /// Per grip, for friction pads: the solver's report of the pad (normal force, corner
     /// margins); empty for a cell of welds.
     pads: Vec<loadshare_solver::PadReport>,
+    /// For friction pads: the planned squeeze is reachable (Theorem 1).
+    squeeze_reachable: bool,
 }
 
 impl TickDistribution {
@@ -482,6 +484,8 @@ impl Engine {
                     }
                     out.pads.clear();
                     out.pads.extend_from_slice(&d.pads);
+                    out.squeeze_reachable =
+                        d.squeeze_reachability.verdict == loadshare_solver::Reachability::Reachable;
                 }
                 FrictionOutcome::Infeasible(reason) => {
                     *why = Some(reason.clone());
@@ -729,6 +733,7 @@ impl<'c> Runner<'c> {
                 .collect(),
             grip: vec![Vector6::zeros(); n_grips],
             pads: Vec::with_capacity(n_grips),
+            squeeze_reachable: true,
         };
         let projectors = InternalProjectors::new(spec)?;
 
@@ -1328,6 +1333,7 @@ impl<'c> Runner<'c> {
                         sim_squeeze: 0.0,
                         plan_centre_of_pressure: plan.centre_of_pressure,
                         sim_centre_of_pressure: [pm.centre_of_pressure.x, pm.centre_of_pressure.y],
+                        squeeze_reachable: self.dist.squeeze_reachable,
                     })
                 }
                 _ => None,

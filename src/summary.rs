@@ -174,13 +174,16 @@ pub const FRICTION_PADS: Figure = Figure {
         "pads.max_squeeze_planned_n",
         "pads.max_squeeze_measured_n",
         "pads.max_normal_force_error_rel",
+        "pads.squeeze_unreachable_ticks",
     ],
     meaning: "Only for a run with friction pads: the largest slip of a pad over the object and \
               twist about its normal since t = 0; the least friction margin μ f_n − ‖f_t‖ of a \
               pad's contact force (true μ; below 0 the force left its cone), measured and \
               planned; the largest squeeze n · f_int (the pad's part of the \
               Euclidean internal force along its normal), planned and measured; the largest \
-              |f_n,meas − f_n,plan| over the largest planned normal force.",
+              |f_n,meas − f_n,plan| over the largest planned normal force; the ticks whose \
+              planned squeeze the arms' torques cannot produce (Mercorelli's Theorem 1; 0 means \
+              every squeeze was reachable).",
 };
 
 /// Speed of the loop.
@@ -315,6 +318,8 @@ pub struct PadFigures {
     pub max_squeeze_measured: f64,
     /// Largest |measured − planned| normal force over the largest planned normal force.
     pub max_normal_force_error_rel: f64,
+    /// Ticks whose planned squeeze is not reachable (Theorem 1).
+    pub squeeze_unreachable_ticks: usize,
 }
 
 /// One line, as the text table and the report show the figures.
@@ -323,14 +328,17 @@ impl std::fmt::Display for PadFigures {
         use loadshare_numfmt::si_prefixed;
         write!(
             f,
-            "slip {}, twist {}; least friction margin measured {:.2} N, planned {:.2} N; squeeze planned {:.2} N, measured {:.2} N; normal force error {:.2} %",
+            "slip {}, twist {}; least friction margin measured {:.2} N, planned {:.2} N; \
+             squeeze planned {:.2} N, measured {:.2} N; normal force error {:.2} %; \
+             unreachable squeeze on {} ticks",
             si_prefixed(self.max_slip, "m"),
             si_prefixed(self.max_twist, "rad"),
             self.min_friction_margin,
             self.min_planned_friction_margin,
             self.max_squeeze_planned,
             self.max_squeeze_measured,
-            100.0 * self.max_normal_force_error_rel
+            100.0 * self.max_normal_force_error_rel,
+            self.squeeze_unreachable_ticks
         )
     }
 }
@@ -346,6 +354,7 @@ struct PadExtremes {
     max_squeeze_measured: f64,
     max_normal_error: f64,
     max_normal_planned: f64,
+    unreachable_ticks: usize,
 }
 
 impl PadExtremes {
@@ -358,6 +367,7 @@ impl PadExtremes {
         max_squeeze_measured: f64::NEG_INFINITY,
         max_normal_error: 0.0,
         max_normal_planned: 0.0,
+        unreachable_ticks: 0,
     };
 
     fn figures(&self) -> PadFigures {
@@ -373,6 +383,7 @@ impl PadExtremes {
             } else {
                 self.max_normal_error
             },
+            squeeze_unreachable_ticks: self.unreachable_ticks,
         }
     }
 }
@@ -577,7 +588,12 @@ impl RecordSink for SummaryAccumulator {
                     self.max_closure.1.max(g.closure_angle),
                 );
                 if let Some(p) = &g.pad {
+                    // The verdict is the grasp set's: counted once per tick, at its first pad.
+                    let first_pad = (0..i).all(|j| chunk.grasp(k, j).pad.is_none());
                     let e = self.pads.get_or_insert(PadExtremes::EMPTY);
+                    if first_pad && !p.squeeze_reachable {
+                        e.unreachable_ticks += 1;
+                    }
                     e.max_slip = e.max_slip.max(g.closure_distance);
                     e.max_twist = e.max_twist.max(g.closure_angle);
                     e.min_margin = e.min_margin.min(p.sim_friction_margin);

@@ -718,6 +718,10 @@ fn a_pad_run_writes_its_pad_columns_figures_plot_and_replay() {
         assert_eq!(pads[key].as_f64(), Some(x), "summary.json pads.{key}");
     }
     assert_eq!(s["max_closure_m"].as_f64(), Some(max_slip));
+    // Two opposite pads squeeze along the line between them, which the arms can push along
+    // (Theorem 1): every tick's squeeze is reachable, in the file and in the summary.
+    assert!(rows.iter().all(|r| value(r, "squeeze_reachable") == 1.0));
+    assert_eq!(pads["squeeze_unreachable_ticks"], 0);
     // Two opposite pads carry the box's weight by friction: the squeeze is their normal force.
     assert!(squeeze_planned > 40.0 && (squeeze_measured - squeeze_planned).abs() < 1.0);
     let written: Value = serde_json::from_str(&read(&dir.join("summary.json"))).unwrap();
