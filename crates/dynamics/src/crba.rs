@@ -31,6 +31,12 @@
 //! The upper triangle is then mirrored, so the **full symmetric** matrix is returned
 //! (Pinocchio's `crba` fills the upper triangle only). Only "parents before children" is
 //! assumed of the joint order.
+//!
+//! On x86-64 CPUs with AVX2 and FMA (checked at run time, `is_x86_feature_detected!`) the same
+//! code runs compiled for those features, with the products-and-sums of passes 2 and 3 fused
+//! (`a b + c` in one rounding, [`mac`]): a few ulps from the portable build's result (tested
+//! to 1e-14 relative), which is what every other CPU runs, bit for bit the arithmetic of the
+//! code before the AVX2/FMA build existed.
 
 use crate::data::{Data, DimensionError, check_dims};
 use crate::joint::{joint_local_placement_sc, joint_world_placement_sc, world_subspace};
@@ -38,7 +44,7 @@ use crate::model::Model;
 use crate::placement::Placement;
 use crate::so3::sin_cos_slice;
 use crate::spatial::CompactInertia;
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
 /// every joint moves some mass) into `data.mass_matrix`. Also fills `data.world_from_joint`.
@@ -49,13 +55,74 @@ pub fn crba<'a>(
     q: &[f64],
 ) -> Result<&'a DMatrix<f64>, DimensionError> {
     check_dims(model, data, &[("q", q.len())])?;
-    crba_body(model, data, q);
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: `crba_avx2_fma` only requires the CPU to support AVX2 and FMA, checked
+        // just above.
+        unsafe { crba_avx2_fma(model, data, q) };
+        return Ok(&data.mass_matrix);
+    }
+    crba_body::<false>(model, data, q);
     Ok(&data.mass_matrix)
 }
 
-/// The algorithm (module docs), dimensions already checked.
+/// [`crba_body`] compiled for AVX2 and FMA (runtime dispatch in [`crba`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn crba_avx2_fma(model: &Model, data: &mut Data, q: &[f64]) {
+    crba_body::<true>(model, data, q);
+}
+
+/// `a b + c`: one fused multiply-add (one rounding) when `FMA`, else a product and a sum
+/// (two roundings, the portable code's result).
 #[inline(always)]
-fn crba_body(model: &Model, data: &mut Data, q: &[f64]) {
+pub(crate) fn mac<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// `a · b` ([`Placement::compose`]), with fused multiply-adds when `FMA`: `R = R_a R_b`,
+/// `p = R_a p_b + p_a`. Without `FMA` it is `compose` itself (the same bits).
+#[inline(always)]
+fn compose<const FMA: bool>(a: &Placement, b: &Placement) -> Placement {
+    if !FMA {
+        return a.compose(b);
+    }
+    let (ra, rb, pb) = (&a.rotation, &b.rotation, &b.translation);
+    let dot = |k: usize, x: [f64; 3], c: f64| {
+        mac::<FMA>(
+            ra[(k, 2)],
+            x[2],
+            mac::<FMA>(ra[(k, 1)], x[1], mac::<FMA>(ra[(k, 0)], x[0], c)),
+        )
+    };
+    let col = |l: usize| [rb[(0, l)], rb[(1, l)], rb[(2, l)]];
+    let (c0, c1, c2) = (col(0), col(1), col(2));
+    let pbv = [pb.x, pb.y, pb.z];
+    Placement {
+        rotation: Matrix3::new(
+            dot(0, c0, 0.0),
+            dot(0, c1, 0.0),
+            dot(0, c2, 0.0),
+            dot(1, c0, 0.0),
+            dot(1, c1, 0.0),
+            dot(1, c2, 0.0),
+            dot(2, c0, 0.0),
+            dot(2, c1, 0.0),
+            dot(2, c2, 0.0),
+        ),
+        translation: Vector3::new(
+            dot(0, pbv, a.translation.x),
+            dot(1, pbv, a.translation.y),
+            dot(2, pbv, a.translation.z),
+        ),
+    }
+}
+
+/// The algorithm (module docs), dimensions already checked. `FMA`: fused multiply-adds
+/// ([`mac`]) in the placements, inertias, `F_i` and the columns (only in the AVX2/FMA build,
+/// where they are single instructions); otherwise the portable arithmetic.
+#[inline(always)]
+fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.joints.len();
     // Separate passes (module docs): the placement recursion is a serial chain of 3×3
     // products; the sines and cosines, the inertias and subspace columns are independent per
@@ -79,7 +146,7 @@ fn crba_body(model: &Model, data: &mut Data, q: &[f64]) {
                 if j.placement.rotation != Matrix3::identity() {
                     // A rotated joint placement: the local placement (off the chain), then
                     // one 3×3 product on the chain (Pinocchio's oMi = oMparent · liMi).
-                    parent.compose(&joint_local_placement_sc(j, q[i], s, c))
+                    compose::<FMA>(parent, &joint_local_placement_sc(j, q[i], s, c))
                 } else {
                     joint_world_placement_sc(j, parent, q[i], s, c)
                 }
@@ -110,7 +177,7 @@ fn crba_body(model: &Model, data: &mut Data, q: &[f64]) {
         s3[i] = sub.angular.x;
         s4[i] = sub.angular.y;
         s5[i] = sub.angular.z;
-        composite[i] = CompactInertia::placed(&model.bodies[i], x);
+        composite[i] = CompactInertia::placed::<FMA>(&model.bodies[i], x);
     }
     let (s0, s1, s2, s3, s4, s5) = (&*s0, &*s1, &*s2, &*s3, &*s4, &*s5);
     let m = data.mass_matrix.as_mut_slice();
@@ -127,12 +194,18 @@ fn crba_body(model: &Model, data: &mut Data, q: &[f64]) {
         let h = &y.h;
         let io = &y.i;
         // F = I^c S: f = m v − h × ω, n = I_o ω + h × v.
-        let f0 = y.mass * v[0] - (h[1] * w[2] - h[2] * w[1]);
-        let f1 = y.mass * v[1] - (h[2] * w[0] - h[0] * w[2]);
-        let f2 = y.mass * v[2] - (h[0] * w[1] - h[1] * w[0]);
-        let t0 = io[0] * w[0] + io[3] * w[1] + io[4] * w[2] + (h[1] * v[2] - h[2] * v[1]);
-        let t1 = io[3] * w[0] + io[1] * w[1] + io[5] * w[2] + (h[2] * v[0] - h[0] * v[2]);
-        let t2 = io[4] * w[0] + io[5] * w[1] + io[2] * w[2] + (h[0] * v[1] - h[1] * v[0]);
+        // (Written with `mac`, in the portable build the same operations in the same order as
+        // `m v₀ − (h₁ ω₂ − h₂ ω₁)`, `I₀₀ ω₀ + I₀₁ ω₁ + I₀₂ ω₂ + (h₁ v₂ − h₂ v₁)`, ….)
+        let ma = mac::<FMA>;
+        // a b − c d
+        let cross = |a: f64, b: f64, c: f64, d: f64| ma(a, b, -(c * d));
+        let f0 = ma(y.mass, v[0], -cross(h[1], w[2], h[2], w[1]));
+        let f1 = ma(y.mass, v[1], -cross(h[2], w[0], h[0], w[2]));
+        let f2 = ma(y.mass, v[2], -cross(h[0], w[1], h[1], w[0]));
+        let sym = |a: f64, b: f64, c: f64| ma(c, w[2], ma(b, w[1], a * w[0]));
+        let t0 = sym(io[0], io[3], io[4]) + cross(h[1], v[2], h[2], v[1]);
+        let t1 = sym(io[3], io[1], io[5]) + cross(h[2], v[0], h[0], v[2]);
+        let t2 = sym(io[4], io[5], io[2]) + cross(h[0], v[1], h[1], v[0]);
         // Column i (column-major: entries i·n + j), rows j ≤ i. Only the joints supporting i
         // (i and its ancestors) have a non-zero entry: walked up run by run (`segment`), each
         // run a contiguous block of rows; the rows between two runs (other branches) are
@@ -152,9 +225,27 @@ fn crba_body(model: &Model, data: &mut Data, q: &[f64]) {
             let (a3, a4, a5) = (&s3[k..=top], &s4[k..=top], &s5[k..=top]);
             let (c, a0, a1, a2) = (&mut c[..len], &a0[..len], &a1[..len], &a2[..len]);
             let (a3, a4, a5) = (&a3[..len], &a4[..len], &a5[..len]);
-            for r in 0..len {
-                c[r] =
-                    (a0[r] * f0 + a1[r] * f1 + a2[r] * f2) + (a3[r] * t0 + a4[r] * t1 + a5[r] * t2);
+            // D_ji = S_jᵀ F_i = (v_j · f) + (ω_j · n).
+            let entry = |r: usize| {
+                ma(a2[r], f2, ma(a1[r], f1, a0[r] * f0)) + ma(a5[r], t2, ma(a4[r], t1, a3[r] * t0))
+            };
+            if len >= 4 {
+                // Blocks of 4 rows (one vector each with AVX2), the last block ending at the
+                // run's end (overlapping the previous one: rows computed twice, same value).
+                let mut r = 0;
+                loop {
+                    let r0 = r.min(len - 4);
+                    let block: [f64; 4] = std::array::from_fn(|l| entry(r0 + l));
+                    c[r0..r0 + 4].copy_from_slice(&block);
+                    if r0 == len - 4 {
+                        break;
+                    }
+                    r += 4;
+                }
+            } else {
+                for (r, x) in c.iter_mut().enumerate() {
+                    *x = entry(r);
+                }
             }
             match model.joints[k].parent {
                 Some(p) => {
@@ -208,5 +299,56 @@ mod tests {
         assert_eq!(fresh[(7, 8)], 0.0);
         assert_eq!(fresh[(8, 7)], 0.0);
         assert!(fresh[(6, 8)] != 0.0);
+    }
+
+    /// The AVX2/FMA build (fused multiply-adds, so not the same bits) and the portable one
+    /// agree to 1e-14 relative (entry-wise, against the largest entry of `D`), on the UR5 and
+    /// the Panda (9 DoF and with the fingers locked). Where the CPU lacks AVX2 or FMA only the
+    /// portable path runs (and is what `crba` calls).
+    #[test]
+    fn simd_and_portable_builds_agree() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/urdf/");
+        let ur5 = Model::from_urdf_file(format!("{dir}ur5.urdf"), &Default::default()).unwrap();
+        let panda = Model::from_urdf_file(format!("{dir}panda.urdf"), &Default::default()).unwrap();
+        let panda7 = panda
+            .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
+            .unwrap();
+        for m in [&ur5, &panda, &panda7] {
+            let n = m.nv();
+            let (mut portable, mut dispatched) = (Data::new(m), Data::new(m));
+            for k in 0..200 {
+                let q: Vec<f64> = (0..n)
+                    .map(|i| (0.37 * (k * n + i) as f64 + 0.1 * k as f64).sin() * 3.0)
+                    .collect();
+                crba_body::<false>(m, &mut portable, &q);
+                let simd = {
+                    #[cfg(target_arch = "x86_64")]
+                    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+                    {
+                        // SAFETY: AVX2 and FMA are supported (checked just above).
+                        unsafe { crba_avx2_fma(m, &mut dispatched, &q) };
+                        true
+                    } else {
+                        false
+                    }
+                    #[cfg(not(target_arch = "x86_64"))]
+                    false
+                };
+                let d = crba(m, &mut Data::new(m), &q).unwrap().clone();
+                if !simd {
+                    assert_eq!(d, portable.mass_matrix);
+                    continue;
+                }
+                assert_eq!(
+                    d, dispatched.mass_matrix,
+                    "crba dispatches to the AVX2/FMA build"
+                );
+                let (a, b) = (&portable.mass_matrix, &dispatched.mass_matrix);
+                let scale = a.amax();
+                for (x, y) in a.iter().zip(b.iter()) {
+                    assert!((x - y).abs() <= 1e-14 * scale, "{x} vs {y} (scale {scale})");
+                }
+            }
+        }
     }
 }

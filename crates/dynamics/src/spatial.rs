@@ -109,11 +109,19 @@ pub(crate) struct CompactInertia {
 impl CompactInertia {
     /// Body `b` (given in the frame of placement `x`, *world ← joint*) about the world origin:
     /// `c' = R c + p`, `I_o = R I_c Rᵀ + m (|c'|² 1 − c' c'ᵀ)` (parallel-axis theorem).
+    /// `FMA`: fused multiply-adds ([`crate::crba::mac`]); otherwise the portable arithmetic.
     #[inline(always)]
-    pub(crate) fn placed(b: &Inertia, x: &Placement) -> Self {
+    pub(crate) fn placed<const FMA: bool>(b: &Inertia, x: &Placement) -> Self {
+        let ma = crate::crba::mac::<FMA>;
         let r = &x.rotation;
         let ic = &b.inertia;
-        let c = x.act_point(&b.com);
+        let c = if FMA {
+            let (p, t) = (&b.com, &x.translation);
+            let row = |k: usize| ma(r[(k, 2)], p.z, ma(r[(k, 1)], p.y, ma(r[(k, 0)], p.x, t[k])));
+            Vector3::new(row(0), row(1), row(2))
+        } else {
+            x.act_point(&b.com)
+        };
         // R I_c Rᵀ, upper triangle. A body inertia diagonal in its joint frame (principal
         // axes along the joint frame's, as most URDF links are written) is
         // `d₂ 1 + (d₀ − d₂) r₀ r₀ᵀ + (d₁ − d₂) r₁ r₁ᵀ` (Rᵀ R = 1; r_k the columns of R):
@@ -124,7 +132,7 @@ impl CompactInertia {
             let (r0, r1) = (r.column(0), r.column(1));
             let w0 = [e0 * r0[0], e0 * r0[1], e0 * r0[2]];
             let w1 = [e1 * r1[0], e1 * r1[1], e1 * r1[2]];
-            let rr = |k: usize, l: usize| w0[k] * r0[l] + w1[k] * r1[l];
+            let rr = |k: usize, l: usize| ma(w1[k], r1[l], w0[k] * r0[l]);
             [
                 rr(0, 0) + d2,
                 rr(1, 1) + d2,
@@ -134,9 +142,23 @@ impl CompactInertia {
                 rr(1, 2),
             ]
         } else {
-            let a = r * ic;
+            let a = if FMA {
+                Matrix3::from_fn(|k, l| {
+                    ma(
+                        r[(k, 2)],
+                        ic[(2, l)],
+                        ma(r[(k, 1)], ic[(1, l)], r[(k, 0)] * ic[(0, l)]),
+                    )
+                })
+            } else {
+                r * ic
+            };
             let rr = |k: usize, l: usize| {
-                a[(k, 0)] * r[(l, 0)] + a[(k, 1)] * r[(l, 1)] + a[(k, 2)] * r[(l, 2)]
+                ma(
+                    a[(k, 2)],
+                    r[(l, 2)],
+                    ma(a[(k, 1)], r[(l, 1)], a[(k, 0)] * r[(l, 0)]),
+                )
             };
             [rr(0, 0), rr(1, 1), rr(2, 2), rr(0, 1), rr(0, 2), rr(1, 2)]
         };
@@ -149,12 +171,12 @@ impl CompactInertia {
             mass: m,
             h: [mx, my, mz],
             i: [
-                rot[0] + (my * cy + mz * cz),
-                rot[1] + (mx * cx + mz * cz),
-                rot[2] + (mx * cx + my * cy),
-                rot[3] - mx * cy,
-                rot[4] - mx * cz,
-                rot[5] - my * cz,
+                rot[0] + ma(mz, cz, my * cy),
+                rot[1] + ma(mz, cz, mx * cx),
+                rot[2] + ma(my, cy, mx * cx),
+                ma(-mx, cy, rot[3]),
+                ma(-mx, cz, rot[4]),
+                ma(-my, cz, rot[5]),
             ],
         }
     }
