@@ -160,32 +160,40 @@ pub(crate) fn joint_world_placement_sc(
 }
 
 /// `r · Rot(axis, angle)` given `(sin, cos)` of the angle; coordinate axes mix two columns.
+/// (The other column is copied and the two new ones written in place: `Matrix3::from_columns`
+/// is an out-of-line call through an iterator here, on the placement chain of every
+/// algorithm.)
 #[inline(always)]
 fn rotate_about_axis(r: &Matrix3<f64>, axis: &Axis, s: f64, c: f64) -> Matrix3<f64> {
+    let mut m = *r;
     match axis {
         Axis::X => {
             let c1 = r.column(1);
             let c2 = r.column(2);
             let n1 = c1 * c + c2 * s;
             let n2 = c2 * c - c1 * s;
-            Matrix3::from_columns(&[r.column(0).into_owned(), n1, n2])
+            m.set_column(1, &n1);
+            m.set_column(2, &n2);
         }
         Axis::Y => {
             let c0 = r.column(0);
             let c2 = r.column(2);
             let n0 = c0 * c - c2 * s;
             let n2 = c0 * s + c2 * c;
-            Matrix3::from_columns(&[n0, r.column(1).into_owned(), n2])
+            m.set_column(0, &n0);
+            m.set_column(2, &n2);
         }
         Axis::Z => {
             let c0 = r.column(0);
             let c1 = r.column(1);
             let n0 = c0 * c + c1 * s;
             let n1 = c1 * c - c0 * s;
-            Matrix3::from_columns(&[n0, n1, r.column(2).into_owned()])
+            m.set_column(0, &n0);
+            m.set_column(1, &n1);
         }
-        Axis::Other(a) => r * axis_rotation(a, s, c),
+        Axis::Other(a) => m = r * axis_rotation(a, s, c),
     }
+    m
 }
 
 /// The joint motion `S q̇` in the joint frame (`S = (0, a)` revolute, `(a, 0)` prismatic).
