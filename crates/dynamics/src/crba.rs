@@ -142,7 +142,9 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
         let (s, c) = sc[i];
         let x = match j.parent {
             Some(p) => {
-                let parent = if p + 1 == i { &prev } else { &world[p] };
+                // By value: a reference to `prev` would keep it in memory (a store and a reload
+                // on the chain).
+                let parent = &if p + 1 == i { prev } else { world[p] };
                 if j.placement.rotation != Matrix3::identity() {
                     // A rotated joint placement: the local placement (off the chain), then
                     // one 3×3 product on the chain (Pinocchio's oMi = oMparent · liMi).
