@@ -28,8 +28,8 @@
 //!    ancestors `j` of `i`, which come in runs of consecutive joints (`j`, `j + 1`, … each the
 //!    previous one's child): one contiguous multiply-add loop per run, zeros between runs.
 //!
-//! The upper triangle is then mirrored, so the **full symmetric** matrix is returned
-//! (Pinocchio's `crba` fills the upper triangle only). Only "parents before children" is
+//! Each entry is written to both triangles as it is computed (`D_ij = D_ji`), so the **full
+//! symmetric** matrix is returned (Pinocchio's `crba` fills the upper triangle only). Only "parents before children" is
 //! assumed of the joint order.
 //!
 //! On x86-64 CPUs with AVX2 and FMA (checked at run time, `is_x86_feature_detected!`) the same
@@ -213,19 +213,15 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
         // run a contiguous block of rows; the rows between two runs (other branches) are
         // zeroed — none in a serial chain. (Only "parents before children" is assumed of the
         // joint order.)
-        let column = &mut m[i * n..i * n + i + 1];
+        // Each entry is also written to its mirror D_ij (row i, column j: m[j·n + i]).
+        let col0 = i * n;
         let mut top = i;
         loop {
             let k = segment[top];
             let len = top + 1 - k;
-            let (c, a0, a1, a2) = (
-                &mut column[k..=top],
-                &s0[k..=top],
-                &s1[k..=top],
-                &s2[k..=top],
-            );
+            let (a0, a1, a2) = (&s0[k..=top], &s1[k..=top], &s2[k..=top]);
             let (a3, a4, a5) = (&s3[k..=top], &s4[k..=top], &s5[k..=top]);
-            let (c, a0, a1, a2) = (&mut c[..len], &a0[..len], &a1[..len], &a2[..len]);
+            let (a0, a1, a2) = (&a0[..len], &a1[..len], &a2[..len]);
             let (a3, a4, a5) = (&a3[..len], &a4[..len], &a5[..len]);
             // D_ji = S_jᵀ F_i = (v_j · f) + (ω_j · n).
             let entry = |r: usize| {
@@ -238,27 +234,34 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
                 loop {
                     let r0 = r.min(len - 4);
                     let block: [f64; 4] = std::array::from_fn(|l| entry(r0 + l));
-                    c[r0..r0 + 4].copy_from_slice(&block);
+                    m[col0 + k + r0..col0 + k + r0 + 4].copy_from_slice(&block);
+                    for (l, &x) in block.iter().enumerate() {
+                        m[(k + r0 + l) * n + i] = x;
+                    }
                     if r0 == len - 4 {
                         break;
                     }
                     r += 4;
                 }
             } else {
-                for (r, x) in c.iter_mut().enumerate() {
-                    *x = entry(r);
+                for r in 0..len {
+                    let x = entry(r);
+                    m[col0 + k + r] = x;
+                    m[(k + r) * n + i] = x;
                 }
             }
             match model.joints[k].parent {
                 Some(p) => {
-                    if p + 1 < k {
-                        column[p + 1..k].fill(0.0);
+                    for r in p + 1..k {
+                        m[col0 + r] = 0.0;
+                        m[r * n + i] = 0.0;
                     }
                     top = p;
                 }
                 None => {
-                    if k > 0 {
-                        column[..k].fill(0.0);
+                    for r in 0..k {
+                        m[col0 + r] = 0.0;
+                        m[r * n + i] = 0.0;
                     }
                     break;
                 }
@@ -271,12 +274,6 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
             }
             Some(p) => composite[p].add(&y),
             None => {}
-        }
-    }
-    // Lower triangle = upper triangle.
-    for i in 0..n {
-        for k in 0..i {
-            m[k * n + i] = m[i * n + k];
         }
     }
 }
