@@ -185,6 +185,11 @@ pub struct PadTick {
     /// Measured centre of pressure in the pad frame (x, y; m): the manifold points weighted by
     /// their normal force.
     pub sim_centre_of_pressure: [f64; 2],
+    /// Measured contact points in the pad frame (x, y; m): the first `sim_points` of them
+    /// (at most `loadshare_world::MAX_PAD_POINTS`) are the step's manifold points.
+    pub sim_contact_points: [[f64; 2]; loadshare_world::MAX_PAD_POINTS],
+    /// How many of `sim_contact_points` are set.
+    pub sim_points: usize,
     /// The planned squeeze (the whole grasp set's internal part) lies in the internal forces
     /// the arms' torques can produce (Mercorelli's Theorem 1 with K = I,
     /// `loadshare_solver::SqueezeReachability`); the same for every pad of a tick.

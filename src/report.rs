@@ -208,7 +208,9 @@ struct ReplayNotes {
 /// `objectPoses` (the same for the object), `grips` (6 per grip: grip point, then the
 /// measured force on the object, N), world axes, and `pads` (4 per friction pad: its measured
 /// centre of pressure, world, then its friction margin's share of μ f_n, 0 at the cone's edge,
-/// −1 without contact; empty without pads). A pad's shape has `pad`, its index there.
+/// −1 without contact; empty without pads) and `padPoints` (4 per measured contact point of
+/// any pad: its position, world, then its pad's share). A pad's shape has `pad`, its index
+/// there.
 fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNotes), OutputError> {
     let r = &out.records;
     let n = r.len();
@@ -354,6 +356,8 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
     let mut grip_frame = Vec::with_capacity(6 * l);
     let mut pad_frame = Vec::with_capacity(4 * pads.len());
     let mut pad_states = String::new();
+    let mut point_frame = Vec::new();
+    let mut pad_points = String::new();
     let mut max_force: f64 = 0.0;
     let mut scene_radius: f64 = 0.2;
     for &k in &ticks {
@@ -394,6 +398,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         // Per pad: the measured centre of pressure (world) and the friction margin's share of
         // μ f_n, `1 − ‖f_t‖ / (μ f_n)` (0 at the cone's edge; −1 without pressure).
         pad_frame.clear();
+        point_frame.clear();
         let pad_grips = (0..r.num_grasps()).filter(|&g| r.grasp(k, g).pad.is_some());
         for (&(i, joint, placement, mu), g) in pads.iter().zip(pad_grips) {
             let Some(p) = r.grasp(k, g).pad else {
@@ -413,6 +418,10 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
                 -1.0
             };
             pad_frame.extend_from_slice(&[c.x, c.y, c.z, share]);
+            for [x, y] in &p.sim_contact_points[..p.sim_points] {
+                let c = at.act_point(&Vector3::new(*x, *y, 0.0));
+                point_frame.extend_from_slice(&[c.x, c.y, c.z, share]);
+            }
         }
         let finite = frame
             .iter()
@@ -451,11 +460,12 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
             scene_radius = (0.5 * (hi - lo).norm()).max(0.2);
         }
         times.push(r.ticks[k].t);
-        let with_pads = if pads.is_empty() { 2 } else { 3 };
+        let with_pads = if pads.is_empty() { 2 } else { 4 };
         for (buf, xs) in [
             (&mut poses, &frame[..]),
             (&mut grips, &grip_frame[..]),
             (&mut pad_states, &pad_frame[..]),
+            (&mut pad_points, &point_frame[..]),
         ]
         .into_iter()
         .take(with_pads)
@@ -492,7 +502,7 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
     push_array(&mut js, &times);
     let _ = write!(
         js,
-        ",\"poses\":[{poses}],\"objectPoses\":[{object_poses}],\"grips\":[{grips}],\"pads\":[{pad_states}]}}"
+        ",\"poses\":[{poses}],\"objectPoses\":[{object_poses}],\"grips\":[{grips}],\"pads\":[{pad_states}],\"padPoints\":[{pad_points}]}}"
     );
     // Inside <script>: no `<` may appear (JSON has it only in strings, where \u003c is the
     // same character).
@@ -862,8 +872,8 @@ pub fn report_html(
         significant(notes.force_per_10cm, 3),
         if config.has_pads() {
             " · friction pads coloured by their measured friction margin (green: half of μ f_n \
-             or more to spare, yellow: a quarter, red: at the cone's edge), the dot on each: \
-             its measured centre of pressure"
+             or more to spare, yellow: a quarter, red: at the cone's edge), with their measured \
+             contact points (small dots) and centres of pressure (ringed)"
         } else {
             ""
         },

@@ -1334,6 +1334,8 @@ impl<'c> Runner<'c> {
                         plan_centre_of_pressure: plan.centre_of_pressure,
                         sim_centre_of_pressure: [pm.centre_of_pressure.x, pm.centre_of_pressure.y],
                         squeeze_reachable: self.dist.squeeze_reachable,
+                        sim_contact_points: pm.contact_points.map(|p| [p.x, p.y]),
+                        sim_points: pm.points.min(loadshare_world::MAX_PAD_POINTS),
                     })
                 }
                 _ => None,

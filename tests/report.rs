@@ -746,6 +746,8 @@ fn a_pad_run_writes_its_pad_columns_figures_plot_and_replay() {
     );
     assert_eq!(body_attribute(&dom, "data-replay"), Some("drawn"));
     assert_eq!(body_attribute(&dom, "data-replay-pad-dots"), Some("2"));
+    // And each pad's contact points: a flat face on a flat face, 4 manifold points a pad.
+    assert_eq!(body_attribute(&dom, "data-replay-contact-dots"), Some("8"));
     // The first frame's margin shares, 1 − ‖f_t‖ / (μ f_n): about 0.58 at t = 0.001 s (20.9 N
     // of μ f_n = 35.7 N), well inside the planned floor of margin / (1 + margin) = 0.2.
     let shares: Vec<f64> = body_attribute(&dom, "data-replay-pad-shares")

@@ -114,7 +114,7 @@
     canvas.height = Math.round(H * dpr);
     var nFrames = D.t.length;
     var shapes = D.shapes.map(function (s) { return { mesh: meshOf(s), color: s.color || D.robots[s.robot].color, robot: s.robot, pad: s.pad }; });
-    var pads = D.pads || [];
+    var pads = D.pads || [], padPoints = D.padPoints || [];
     // A friction pad's colour from its margin's share of mu f_n: red at the cone's edge (0),
     // through yellow, to green from 0.5 up; grey without contact (-1).
     function marginColor(share) {
@@ -141,7 +141,7 @@
     // Faces drawn in the last frame, per robot (for headless checks: a robot is on screen).
     var facesDrawn = D.robots.map(function () { return 0; });
     // Friction pads' centres of pressure drawn in the last frame.
-    var padDots = 0;
+    var padDots = 0, contactDots = 0;
 
     // The initial view: the scene's bounding sphere at frame 0, seen from the front right.
     var lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
@@ -254,7 +254,17 @@
           var p = [G[6 * i], G[6 * i + 1], G[6 * i + 2]], f = [G[6 * i + 3], G[6 * i + 4], G[6 * i + 5]];
           arrow(cam, p, add(p, mul(f, D.forceScale)), rgb(D.robots[ri].color, 0.6));
         });
-        // Each pad's measured centre of pressure, in its margin colour, ringed in black.
+        // Each pad's measured contact points (small, in its margin colour), then its centre of
+        // pressure (ringed in black).
+        var Q = padPoints[k] || [];
+        contactDots = 0;
+        for (var u = 0; u + 3 < Q.length; u += 4) {
+          var pq = project(cam, [Q[u], Q[u + 1], Q[u + 2]]);
+          if (!pq) { continue; }
+          contactDots++;
+          ctx.fillStyle = rgb(marginColor(Q[u + 3]), 0.85);
+          ctx.beginPath(); ctx.arc(pq[0], pq[1], 3, 0, 2 * Math.PI); ctx.fill();
+        }
         var S = pads[k] || [];
         padDots = 0;
         for (var q = 0; q + 3 < S.length; q += 4) {
@@ -347,6 +357,7 @@
       body.dataset.replayPixels = String(canvas.width * canvas.height);
       body.dataset.replayRobotFaces = facesDrawn.join(',');
       body.dataset.replayPadDots = String(padDots);
+      body.dataset.replayContactDots = String(contactDots);
       body.dataset.replayPadShares = (pads[frame] || []).filter(function (x, i) { return i % 4 === 3; }).join(',');
     } catch (e) { /* a tainted canvas cannot be read: the drawing still stands */ }
     body.dataset.replay = 'drawn';

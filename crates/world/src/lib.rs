@@ -48,7 +48,7 @@ pub use mesh::{
     MAX_MESH_BYTES, MAX_MESH_TRIANGLES, MeshData, MeshFormat, mesh_hull, read_mesh, simplified,
 };
 pub use object::{Object, ObjectMass};
-pub use pad::{PadHandle, PadMeasurement, PadSpec};
+pub use pad::{MAX_PAD_POINTS, PadHandle, PadMeasurement, PadSpec};
 pub use settings::{
     ContactSettings, DEFAULT_PGS_ITERATIONS, DEFAULT_STABILIZATION_ITERATIONS, MAX_ITERATIONS,
     MeshCollision, PREDICTION_SPEED, WorldSettings,

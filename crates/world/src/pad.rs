@@ -68,6 +68,9 @@ pub struct PadMeasurement {
     pub centre_of_pressure: Vector2<f64>,
     /// Contact points in the step's manifolds.
     pub points: usize,
+    /// The first [`MAX_PAD_POINTS`] of them in the pad frame (x, y; m), in the manifolds'
+    /// order; the entries past `points` are zero.
+    pub contact_points: [Vector2<f64>; MAX_PAD_POINTS],
     /// The pad's slip over the object since the world was built or its clock restarted
     /// ([`crate::World::restart_clock`]): the drift of the grip frame's origin in the object
     /// frame, tangential to the pad (m).
@@ -77,6 +80,10 @@ pub struct PadMeasurement {
     pub twist: f64,
 }
 
+/// Most contact points of a pad kept in [`PadMeasurement::contact_points`]: a flat face on a flat
+/// face gives one manifold of up to 4 points; two manifolds at an edge, 8.
+pub const MAX_PAD_POINTS: usize = 8;
+
 impl PadMeasurement {
     pub(crate) fn zero() -> Self {
         Self {
@@ -85,6 +92,7 @@ impl PadMeasurement {
             tangential_force: 0.0,
             centre_of_pressure: Vector2::zeros(),
             points: 0,
+            contact_points: [Vector2::zeros(); MAX_PAD_POINTS],
             slip: 0.0,
             twist: 0.0,
         }
@@ -175,6 +183,7 @@ impl SimPad {
         let mut moment = Vector3::zeros();
         let mut weighted = Vector2::zeros();
         let mut points = 0;
+        let mut contact_points = [Vector2::zeros(); MAX_PAD_POINTS];
         if let Some(pair) = narrow_phase.contact_pair(object.1, self.collider) {
             // Rapier's normal points from collider 1 to collider 2 and the normal impulse
             // pushes collider 2 along it; the tangent impulse (`warmstart_tangent_world`) is the
@@ -198,6 +207,9 @@ impl SimPad {
                     let local = grip.rotation.tr_mul(&r);
                     let fn_along = f.dot(&normal);
                     weighted += Vector2::new(local.x, local.y) * fn_along;
+                    if points < MAX_PAD_POINTS {
+                        contact_points[points] = Vector2::new(local.x, local.y);
+                    }
                     points += 1;
                 }
             }
@@ -221,6 +233,7 @@ impl SimPad {
                 Vector2::zeros()
             },
             points,
+            contact_points,
             slip,
             twist,
         };
