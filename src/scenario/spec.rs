@@ -275,7 +275,7 @@ pub struct Waypoint {
     /// From the previous waypoint to this one, the object turns rigidly about the axis of its
     /// rotation through this point (world, m) instead of moving its centre on a straight line:
     /// the motion a robot's waist gives what it holds. `position` must then be where that turn
-    /// takes the centre (checked to [`PIVOT_TOLERANCE`]).
+    /// takes the centre (checked to `PIVOT_TOLERANCE`).
     pub pivot: Option<Vector3<f64>>,
 }
 
@@ -441,8 +441,8 @@ pub struct GripSpec {
 
 /// A friction grasp (issue #16): a rectangular pad pressed on the object's face instead of a
 /// weld; the grip frame is the pad's contact face, its +z the inward normal (pad → object).
-/// Validated ranges: [`PAD_SIZE`], [`PAD_THICKNESS`], [`FRICTION`], [`FRICTION_MARGIN`],
-/// [`MIN_NORMAL_FORCE`].
+/// Validated ranges: `PAD_SIZE`, `PAD_THICKNESS`, `FRICTION`, `FRICTION_MARGIN`,
+/// `MIN_NORMAL_FORCE` (this module).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PadGrasp {
     /// Sides of the contact face along the grip frame's x and y (m).
@@ -1038,8 +1038,8 @@ impl CellSpec {
     }
 
     /// Iterations of Rapier's unbiased relax pass per substep
-    /// (`num_internal_stabilization_iterations`): [`DEFAULT_STABILIZATION_ITERATIONS`] for
-    /// welds, [`DEFAULT_PAD_STABILIZATION_ITERATIONS`] with friction pads, unless the scenario
+    /// (`num_internal_stabilization_iterations`): `DEFAULT_STABILIZATION_ITERATIONS` for
+    /// welds, `DEFAULT_PAD_STABILIZATION_ITERATIONS` with friction pads, unless the scenario
     /// says.
     pub fn stabilization_iterations(&self) -> usize {
         self.stabilization_iterations
@@ -1059,7 +1059,7 @@ impl CellSpec {
     }
 
     /// How far (m) a friction pad may slip over the object before the run stops with
-    /// [`crate::records::RunStatus::Slip`] (default [`DEFAULT_SLIP_LIMIT`]; no effect without
+    /// [`crate::records::RunStatus::Slip`] (default `DEFAULT_SLIP_LIMIT`, 0.5 mm; no effect without
     /// pads).
     pub fn slip_limit(&self) -> f64 {
         self.slip_limit

@@ -79,7 +79,7 @@ pub enum ModelError {
         found: usize,
     },
     /// A finite number outside the physically meaningful range the loader accepts (see
-    /// the [`crate::urdf`] module docs, "Magnitude bounds").
+    /// the `urdf` module docs, "Magnitude bounds").
     #[error(
         "URDF {element}: attribute {attribute}=\"{value}\" is outside the accepted range |x| <= {}{unit}",
         Num(*limit)

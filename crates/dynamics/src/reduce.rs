@@ -26,7 +26,7 @@ use crate::placement::Placement;
 
 impl Model {
     /// A new model with the joints named in `locked` frozen at the given values (rad or m,
-    /// one number per joint, also for continuous joints); see the [module docs](crate::reduce).
+    /// one number per joint, also for continuous joints); see the `reduce` module docs.
     ///
     /// Errors: [`ModelError::UnknownJoint`] for a name that is not a moving joint,
     /// [`ModelError::DuplicateLock`] for a joint given twice, [`ModelError::NonFiniteLock`]

@@ -156,7 +156,7 @@ pub const MAX_MASS: f64 = 1e9;
 pub const MAX_INERTIA: f64 = 1e12;
 
 /// Size limits of the loader, checked by a linear byte scan before any XML parser runs (see the
-/// [module docs](crate::urdf), "Limits"). `UrdfLimits::default()` is what every loader function
+/// `urdf` module docs, "Limits"). `UrdfLimits::default()` is what every loader function
 /// without options uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct UrdfLimits {
@@ -223,7 +223,7 @@ impl Default for UrdfOptions {
 }
 
 impl Model {
-    /// Loads a fixed-base model from a URDF file (see the [module docs](crate::urdf) for the
+    /// Loads a fixed-base model from a URDF file (see the `urdf` module docs for the
     /// conventions). Relative mesh paths are resolved against `options.mesh_dir`, by default
     /// the file's directory.
     ///
@@ -269,7 +269,7 @@ impl Model {
         load(&text, dir, options).map_err(in_file)
     }
 
-    /// Loads a fixed-base model from URDF text (see the [module docs](crate::urdf)). Relative
+    /// Loads a fixed-base model from URDF text (see the `urdf` module docs). Relative
     /// mesh paths are resolved against `options.mesh_dir` (by default not at all: a diagnostic
     /// says so).
     pub fn from_urdf_str(urdf: &str, options: &UrdfOptions) -> Result<Model, ModelError> {

@@ -62,7 +62,7 @@ impl WorldBuilder {
         GraspHandle(self.grasps.len() - 1)
     }
 
-    /// Adds a friction pad ([`crate::pad`]): no joint, the object held by its contacts.
+    /// Adds a friction pad (the `pad` module): no joint, the object held by its contacts.
     pub fn pad(&mut self, spec: PadSpec) -> PadHandle {
         self.pads.push(spec);
         PadHandle(self.pads.len() - 1)
