@@ -181,10 +181,10 @@ fn saturating_wrist_moves_alpha_off_the_optimum() {
         s.torque_clamps, 0,
         "the 5 % margin leaves room for the feedback"
     );
-    // Measured 0.55 % over the whole run (`loadshare run saturating_wrist.toml --json`; 0.67 %
-    // after 50 ms before issue #12): 3× that.
+    // Measured 0.47 % over the whole run (`loadshare run saturating_wrist.toml --json`; 0.55 %
+    // with Rapier's relax pass, 0.67 % after 50 ms before issue #12): 3× that.
     assert!(
-        s.max_grip_wrench_error_rel <= 3.0 * 0.005523,
+        s.max_grip_wrench_error_rel <= 3.0 * 0.004684,
         "{}",
         s.max_grip_wrench_error_rel
     );
@@ -471,8 +471,8 @@ fn without_the_pre_roll_the_start_transient_returns() {
 }
 
 /// Rapier's default of one PGS iteration leaves the grasp welds under-converged: on the default
-/// scenario the grip wrench error over the run is 1.44 % with one iteration and 0.25 % with the
-/// default four (measured), so one iteration must be at least 3× worse.
+/// scenario the grip wrench error over the run is 1.44 % with one iteration and 0.16 % with the
+/// default four (measured, no relax pass), so one iteration must be at least 3× worse.
 #[test]
 fn one_pgs_iteration_is_measurably_worse_than_the_default() {
     let default = loadshare::scenario::load_default().unwrap();
