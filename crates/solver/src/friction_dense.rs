@@ -472,6 +472,22 @@ impl DenseIpm {
     /// `u_x` into `dx`, `u_z` into `dz_*` and `W u_z` into `dzt_*`, returns `u_y`. Through the
     /// scaled system (`ũ_z = W u_z`, `b̃z = W⁻¹ bz`) with `REFINE` steps of iterative
     /// refinement on it (its z block is −I: well conditioned however active the cones are).
+    /// `max(head, ‖bx‖∞, ‖b̃z_l‖∞, ‖b̃z_c‖∞)`: the right-hand side's (or, after it is
+    /// replaced by the residual, the residual's) largest entry.
+    fn rhs_amax(&self, head: f64) -> f64 {
+        let mut m = head;
+        for v in &self.bx {
+            m = m.max(v.amax());
+        }
+        for v in &self.bzt_l {
+            m = m.max(v.abs());
+        }
+        for v in &self.bzt_c {
+            m = m.max(v.amax());
+        }
+        m
+    }
+
     fn solve_refined(&mut self, by: &Vector6<f64>) -> Vector6<f64> {
         const REFINE: usize = 5;
         let l = self.p.len();
@@ -483,17 +499,7 @@ impl DenseIpm {
         }
         // Clarabel's refinement stopping rule: stop when ‖e‖∞ ≤ 1e-12 + 1e-13 ‖b‖∞, or when a
         // step improves ‖e‖∞ by less than 5×.
-        let mut b_norm = by.amax();
-        for v in &self.bx {
-            b_norm = b_norm.max(v.amax());
-        }
-        for v in &self.bzt_l {
-            b_norm = b_norm.max(v.abs());
-        }
-        for v in &self.bzt_c {
-            b_norm = b_norm.max(v.amax());
-        }
-        let target = 1e-12 + 1e-13 * b_norm;
+        let target = 1e-12 + 1e-13 * self.rhs_amax(by.amax());
         let mut uy = self.solve_scaled(by);
         let mut last = f64::INFINITY;
         for _ in 0..REFINE {
@@ -527,16 +533,7 @@ impl DenseIpm {
                     self.bzt_c[k] -= self.gs_c[k] * Self::corner(&self.ux_s[i], j) - uz;
                 }
             }
-            let mut e = ey.amax();
-            for v in &self.bx {
-                e = e.max(v.amax());
-            }
-            for v in &self.bzt_l {
-                e = e.max(v.abs());
-            }
-            for v in &self.bzt_c {
-                e = e.max(v.amax());
-            }
+            let e = self.rhs_amax(ey.amax());
             if e.is_nan() || e >= 0.5 * last || e <= target {
                 // Converged (or stagnating): keep the current solution.
                 self.dx.copy_from_slice(&self.ux_s);
