@@ -904,6 +904,13 @@ impl<'c> Runner<'c> {
         &self.world
     }
 
+    /// Wall time of the simulation loop so far (s): every [`Runner::tick`]'s own work, without
+    /// the hand-overs to the sink (the arm-dynamics estimate of each chunk and the sink's own
+    /// work), which is what the real-time factor divides by.
+    pub fn loop_time(&self) -> f64 {
+        self.loop_time
+    }
+
     /// One bare Rapier step of this run's world with the last tick's commands
     /// ([`World::step_rapier_only`]): no plan, solve, actuation, sensing or recording, and no
     /// tick counted. For benchmarks only (`cargo bench --bench tick`,
