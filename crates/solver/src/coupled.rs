@@ -48,7 +48,7 @@
 
 use crate::error::{RobotField, SolverError};
 use crate::problem::{
-    LoadProblem, ObjectState, RobotTerms, check_joint_lengths, check_joint_values, check_wrench,
+    LoadProblem, ObjectLoad, ObjectState, RobotTerms, check_joint_lengths, check_joint_values,
 };
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
@@ -190,8 +190,7 @@ pub struct GripRef {
 /// or more grips. Immutable except through validating setters, so the solvers can trust it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoupledProblem {
-    object: Option<(ObjectState, Vector3<f64>)>,
-    wrench: Vector6<f64>,
+    load: ObjectLoad,
     robots: Vec<MultiGripRobot>,
     /// Global grip index → (robot, grip).
     grips: Vec<GripRef>,
@@ -207,8 +206,7 @@ impl CoupledProblem {
         gravity: Vector3<f64>,
         robots: Vec<MultiGripRobot>,
     ) -> Result<Self, SolverError> {
-        let wrench = object.checked_wrench(&gravity)?;
-        Self::build(Some((object, gravity)), wrench, robots)
+        Self::build(ObjectLoad::from_object(object, gravity)?, robots)
     }
 
     /// Build and validate from a directly given F (as [`LoadProblem::from_wrench`]).
@@ -216,15 +214,10 @@ impl CoupledProblem {
         wrench: Vector6<f64>,
         robots: Vec<MultiGripRobot>,
     ) -> Result<Self, SolverError> {
-        check_wrench(&wrench, false)?;
-        Self::build(None, wrench, robots)
+        Self::build(ObjectLoad::from_wrench(wrench)?, robots)
     }
 
-    fn build(
-        object: Option<(ObjectState, Vector3<f64>)>,
-        wrench: Vector6<f64>,
-        robots: Vec<MultiGripRobot>,
-    ) -> Result<Self, SolverError> {
+    fn build(load: ObjectLoad, robots: Vec<MultiGripRobot>) -> Result<Self, SolverError> {
         if robots.is_empty() {
             return Err(SolverError::NoRobots);
         }
@@ -237,8 +230,7 @@ impl CoupledProblem {
         }
         first_grip.push(grips.len());
         Ok(Self {
-            object,
-            wrench,
+            load,
             robots,
             grips,
             first_grip,
@@ -247,12 +239,12 @@ impl CoupledProblem {
 
     /// The resultant wrench F (eq. 2): world frame, at the reference point, force first.
     pub fn wrench(&self) -> &Vector6<f64> {
-        &self.wrench
+        self.load.wrench()
     }
 
     /// The object state and gravity vector, if the problem was built from them.
     pub fn object(&self) -> Option<(&ObjectState, &Vector3<f64>)> {
-        self.object.as_ref().map(|(o, g)| (o, g))
+        self.load.object()
     }
 
     /// The robots.
@@ -342,17 +334,13 @@ impl CoupledProblem {
         object: ObjectState,
         gravity: Vector3<f64>,
     ) -> Result<(), SolverError> {
-        let wrench = object.checked_wrench(&gravity)?;
-        self.wrench = wrench;
-        self.object = Some((object, gravity));
+        self.load = ObjectLoad::from_object(object, gravity)?;
         Ok(())
     }
 
     /// Replace F directly (forgets the object state).
     pub fn set_wrench(&mut self, wrench: Vector6<f64>) -> Result<(), SolverError> {
-        check_wrench(&wrench, false)?;
-        self.wrench = wrench;
-        self.object = None;
+        self.load = ObjectLoad::from_wrench(wrench)?;
         Ok(())
     }
 
@@ -363,11 +351,7 @@ impl CoupledProblem {
             return None;
         }
         let robots = self.robots.iter().map(single_grip_terms).collect();
-        Some(LoadProblem::from_validated(
-            self.object.clone(),
-            self.wrench,
-            robots,
-        ))
+        Some(LoadProblem::from_validated(self.load.clone(), robots))
     }
 
     /// Write this (separable) problem into `target`, reusing its buffers when the shapes agree
@@ -385,8 +369,7 @@ impl CoupledProblem {
             return;
         }
         if let Some(p) = target {
-            let object = self.object();
-            p.refill_validated(object, self.wrench, |i, t| {
+            p.refill_validated(&self.load, |i, t| {
                 let r = &self.robots[i];
                 let g = &r.grips[0];
                 t.jacobian.copy_from(&g.jacobian);
@@ -422,8 +405,7 @@ impl From<&LoadProblem> for CoupledProblem {
             .collect();
         let l = robots.len();
         Self {
-            object: p.object().map(|(o, g)| (o.clone(), *g)),
-            wrench: *p.wrench(),
+            load: p.load().clone(),
             robots,
             grips: (0..l).map(|robot| GripRef { robot, grip: 0 }).collect(),
             first_grip: (0..=l).collect(),

@@ -310,12 +310,67 @@ pub(crate) fn check_joint_values(
     Ok(())
 }
 
+/// What the object asks of the grasp: the resultant wrench F (Choi–Lee eq. 2), checked, and,
+/// when F was computed from them, the object's state and the gravity vector (world, m/s²). One
+/// value for the separable ([`LoadProblem`]) and the coupled ([`crate::CoupledProblem`])
+/// problems.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ObjectLoad {
+    object: Option<(ObjectState, Vector3<f64>)>,
+    wrench: Vector6<f64>,
+}
+
+impl ObjectLoad {
+    /// F by eq. 2 from the object's state and gravity ([`ObjectState::checked_wrench`]).
+    pub(crate) fn from_object(
+        object: ObjectState,
+        gravity: Vector3<f64>,
+    ) -> Result<Self, SolverError> {
+        let wrench = object.checked_wrench(&gravity)?;
+        Ok(Self {
+            object: Some((object, gravity)),
+            wrench,
+        })
+    }
+
+    /// A directly given F (world frame, at the reference point, force first).
+    pub(crate) fn from_wrench(wrench: Vector6<f64>) -> Result<Self, SolverError> {
+        check_wrench(&wrench, false)?;
+        Ok(Self {
+            object: None,
+            wrench,
+        })
+    }
+
+    /// F (eq. 2).
+    pub(crate) fn wrench(&self) -> &Vector6<f64> {
+        &self.wrench
+    }
+
+    /// The object state and gravity vector, if F was computed from them.
+    pub(crate) fn object(&self) -> Option<(&ObjectState, &Vector3<f64>)> {
+        self.object.as_ref().map(|(o, g)| (o, g))
+    }
+
+    /// Overwrite with `other`, in place (no allocation when both hold an object state).
+    pub(crate) fn copy_from(&mut self, other: &ObjectLoad) {
+        self.wrench = other.wrench;
+        match (&other.object, &mut self.object) {
+            (Some((o, g)), Some((mine, gm))) => {
+                mine.clone_from(o);
+                *gm = *g;
+            }
+            (Some((o, g)), slot) => *slot = Some((o.clone(), *g)),
+            (None, slot) => *slot = None,
+        }
+    }
+}
+
 /// A validated load-distribution problem: the resultant wrench F (Choi–Lee eq. 2) and l ≥ 1
 /// robots (eq. 1–8). Immutable except through validating setters, so solvers can trust it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadProblem {
-    object: Option<(ObjectState, Vector3<f64>)>,
-    wrench: Vector6<f64>,
+    load: ObjectLoad,
     robots: Vec<RobotTerms>,
     /// max |(J_i)_kj| per robot, cached at validation (a bound used by the reduction's
     /// degeneracy test, eq. 16).
@@ -330,10 +385,8 @@ impl LoadProblem {
         gravity: Vector3<f64>,
         robots: Vec<RobotTerms>,
     ) -> Result<Self, SolverError> {
-        let wrench = object.checked_wrench(&gravity)?;
         let mut p = Self {
-            object: Some((object, gravity)),
-            wrench,
+            load: ObjectLoad::from_object(object, gravity)?,
             robots,
             jacobian_max: Vec::new(),
         };
@@ -344,10 +397,8 @@ impl LoadProblem {
     /// Build and validate a problem from a directly given resultant wrench F (world frame, at the
     /// reference point, force first; the quantity of Choi–Lee eq. 2 and 6).
     pub fn from_wrench(wrench: Vector6<f64>, robots: Vec<RobotTerms>) -> Result<Self, SolverError> {
-        check_wrench(&wrench, false)?;
         let mut p = Self {
-            object: None,
-            wrench,
+            load: ObjectLoad::from_wrench(wrench)?,
             robots,
             jacobian_max: Vec::new(),
         };
@@ -368,15 +419,10 @@ impl LoadProblem {
 
     /// A problem from parts already validated by the same rules (the coupled problem's
     /// single-grip robots, [`crate::CoupledProblem`]); `jacobian_max` is recomputed.
-    pub(crate) fn from_validated(
-        object: Option<(ObjectState, Vector3<f64>)>,
-        wrench: Vector6<f64>,
-        robots: Vec<RobotTerms>,
-    ) -> Self {
+    pub(crate) fn from_validated(load: ObjectLoad, robots: Vec<RobotTerms>) -> Self {
         let jacobian_max = robots.iter().map(|r| r.jacobian.amax()).collect();
         Self {
-            object,
-            wrench,
+            load,
             robots,
             jacobian_max,
         }
@@ -387,19 +433,10 @@ impl LoadProblem {
     /// `jacobian_max`.
     pub(crate) fn refill_validated(
         &mut self,
-        object: Option<(&ObjectState, &Vector3<f64>)>,
-        wrench: Vector6<f64>,
+        load: &ObjectLoad,
         mut fill: impl FnMut(usize, &mut RobotTerms),
     ) {
-        self.wrench = wrench;
-        match (object, &mut self.object) {
-            (Some((o, g)), Some((mine, gm))) => {
-                mine.clone_from(o);
-                *gm = *g;
-            }
-            (Some((o, g)), slot) => *slot = Some((o.clone(), *g)),
-            (None, slot) => *slot = None,
-        }
+        self.load.copy_from(load);
         for (i, (r, m)) in self
             .robots
             .iter_mut()
@@ -418,12 +455,17 @@ impl LoadProblem {
 
     /// The resultant wrench F (eq. 2): world frame, at the reference point, force first.
     pub fn wrench(&self) -> &Vector6<f64> {
-        &self.wrench
+        self.load.wrench()
     }
 
     /// The object state and gravity vector, if the problem was built from them.
     pub fn object(&self) -> Option<(&ObjectState, &Vector3<f64>)> {
-        self.object.as_ref().map(|(o, g)| (o, g))
+        self.load.object()
+    }
+
+    /// F and the object state together (the coupled problem's view of this one).
+    pub(crate) fn load(&self) -> &ObjectLoad {
+        &self.load
     }
 
     /// The robots.
@@ -469,17 +511,13 @@ impl LoadProblem {
         object: ObjectState,
         gravity: Vector3<f64>,
     ) -> Result<(), SolverError> {
-        let wrench = object.checked_wrench(&gravity)?;
-        self.wrench = wrench;
-        self.object = Some((object, gravity));
+        self.load = ObjectLoad::from_object(object, gravity)?;
         Ok(())
     }
 
     /// Replace F directly (forgets the object state).
     pub fn set_wrench(&mut self, wrench: Vector6<f64>) -> Result<(), SolverError> {
-        check_wrench(&wrench, false)?;
-        self.wrench = wrench;
-        self.object = None;
+        self.load = ObjectLoad::from_wrench(wrench)?;
         Ok(())
     }
 }
