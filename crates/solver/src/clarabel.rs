@@ -34,13 +34,18 @@ impl Default for ClarabelSettings {
     }
 }
 
-fn clarabel_settings(s: &ClarabelSettings) -> DefaultSettings<f64> {
+/// Clarabel's settings for `s`: quiet, the tolerance on the gap and the feasibility, the
+/// iteration limit, structural zeros kept (Clarabel's default). `presolve` off keeps every row
+/// as given (the friction tick overwrites its data in place, so the pattern must not change).
+pub(crate) fn clarabel_settings(s: &ClarabelSettings, presolve: bool) -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .tol_gap_abs(s.tolerance)
         .tol_gap_rel(s.tolerance)
         .tol_feas(s.tolerance)
         .max_iter(s.max_iter)
+        .presolve_enable(presolve)
+        .input_sparse_dropzeros(false)
         .build()
         .expect("static Clarabel settings are valid")
 }
@@ -91,7 +96,7 @@ pub(crate) fn run_clarabel(
     if b.len() > n_eq {
         cones.push(SupportedConeT::NonnegativeConeT(b.len() - n_eq));
     }
-    let mut solver = DefaultSolver::new(&pc, q, &ac, b, &cones, clarabel_settings(settings))
+    let mut solver = DefaultSolver::new(&pc, q, &ac, b, &cones, clarabel_settings(settings, true))
         .map_err(|e| SolverError::ClarabelSetup {
             problem,
             message: e.to_string(),

@@ -54,9 +54,7 @@ use crate::friction_reach::{SqueezeReachability, squeeze_reachability};
 use crate::infeasibility::{Fixed, Indices, Names, TorqueBound, v4};
 use crate::transfer::wrench_transfer;
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, DVector, Matrix6, SMatrix, Vector3, Vector6};
 use std::fmt;
 
@@ -322,19 +320,6 @@ impl fmt::Debug for FrictionSolver {
             .field("iterations", &self.iterations)
             .finish_non_exhaustive()
     }
-}
-
-fn clarabel_settings(s: &ClarabelSettings) -> DefaultSettings<f64> {
-    DefaultSettingsBuilder::default()
-        .verbose(false)
-        .tol_gap_abs(s.tolerance)
-        .tol_gap_rel(s.tolerance)
-        .tol_feas(s.tolerance)
-        .max_iter(s.max_iter)
-        .presolve_enable(false)
-        .input_sparse_dropzeros(false)
-        .build()
-        .expect("static Clarabel settings are valid")
 }
 
 impl FrictionSolver {
@@ -612,7 +597,7 @@ impl FrictionSolver {
             &a,
             &self.b,
             &cones,
-            clarabel_settings(&self.settings.clarabel),
+            crate::clarabel::clarabel_settings(&self.settings.clarabel, false),
         )
         .map_err(|e| SolverError::ClarabelSetup {
             problem: "friction",
