@@ -60,6 +60,37 @@ impl ArmDynamicsEstimator {
         dt: f64,
         step: &ArmStep<'_>,
     ) -> Result<Option<Vector6<f64>>, DimensionError> {
+        self.joint_residual(model, world_from_base, gravity, dt, step)?;
+        let j = frame_jacobian(
+            model,
+            &mut self.data,
+            step.q_prev,
+            frame,
+            None,
+            ReferenceFrame::LocalWorldAligned,
+        )?;
+        let jjt = jacobian_gram(j, None);
+        let jb = Vector6::from_fn(|r, _| j.row(r).dot(&self.rhs.transpose()));
+        let Some(f) = jjt.lu().solve(&jb) else {
+            return Ok(None);
+        };
+        let rb = world_from_base.rotation;
+        let fl = rb * f.fixed_rows::<3>(0);
+        let fm = rb * f.fixed_rows::<3>(3);
+        Ok(Some(Vector6::new(fl.x, fl.y, fl.z, fm.x, fm.y, fm.z)))
+    }
+
+    /// `b = τ_applied − RNEA(q⁻, q̇⁻, (q̇ − q̇⁻)/dt)` over the step (module docs) into `rhs`:
+    /// the joint torques the grip wrenches must account for, `Jᵀ F = b`. Errors when a vector
+    /// does not have the model's length.
+    fn joint_residual(
+        &mut self,
+        model: &Model,
+        world_from_base: &Placement,
+        gravity: &Vector3<f64>,
+        dt: f64,
+        step: &ArmStep<'_>,
+    ) -> Result<(), DimensionError> {
         let n = model.nv();
         for (what, len) in [
             ("qd", step.qd.len()),
@@ -91,23 +122,7 @@ impl ArmDynamicsEstimator {
         for i in 0..n {
             self.rhs[i] = step.tau_applied[i] - id[i];
         }
-        let j = frame_jacobian(
-            model,
-            &mut self.data,
-            step.q_prev,
-            frame,
-            None,
-            ReferenceFrame::LocalWorldAligned,
-        )?;
-        let jjt = jacobian_gram(j, None);
-        let jb = Vector6::from_fn(|r, _| j.row(r).dot(&self.rhs.transpose()));
-        let Some(f) = jjt.lu().solve(&jb) else {
-            return Ok(None);
-        };
-        let rb = world_from_base.rotation;
-        let fl = rb * f.fixed_rows::<3>(0);
-        let fm = rb * f.fixed_rows::<3>(3);
-        Ok(Some(Vector6::new(fl.x, fl.y, fl.z, fm.x, fm.y, fm.z)))
+        Ok(())
     }
 
     /// The grip wrenches of several grips of one robot (a dual-arm robot in one URDF, whose
@@ -142,8 +157,7 @@ impl ArmDynamicsEstimator {
         if frames.is_empty() {
             return Ok(false);
         }
-        // `rhs` = b: `estimate` computes it first (its own single-grip answer is not used).
-        let _ = self.estimate(model, frames[0], world_from_base, gravity, dt, step)?;
+        self.joint_residual(model, world_from_base, gravity, dt, step)?;
         let (m, n) = (frames.len(), model.nv());
         let mut j = nalgebra::DMatrix::zeros(6 * m, n);
         for (k, &frame) in frames.iter().enumerate() {
