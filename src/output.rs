@@ -700,7 +700,7 @@ fn write_grip_rows(f: &mut CsvFile, r: &Records, pads: bool) -> Result<(), Outpu
                         p.plan_centre_of_pressure[1],
                         p.sim_centre_of_pressure[0],
                         p.sim_centre_of_pressure[1],
-                        f64::from(u8::from(p.squeeze_reachable)),
+                        f64::from(u8::from(tick.squeeze_reachable == Some(true))),
                         g.closure_distance,
                         g.closure_angle,
                     ]),

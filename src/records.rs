@@ -190,10 +190,6 @@ pub struct PadTick {
     pub sim_contact_points: [[f64; 2]; loadshare_world::MAX_PAD_POINTS],
     /// How many of `sim_contact_points` are set.
     pub sim_points: usize,
-    /// The planned squeeze (the whole grasp set's internal part) lies in the internal forces
-    /// the arms' torques can produce (Mercorelli's Theorem 1 with K = I,
-    /// `loadshare_solver::SqueezeReachability`); the same for every pad of a tick.
-    pub squeeze_reachable: bool,
 }
 
 /// Per-tick data that is not per robot.
@@ -217,6 +213,10 @@ pub struct TickInfo {
     pub internal_planned_stiffness: Option<InternalNorms>,
     /// … measured.
     pub internal_measured_stiffness: Option<InternalNorms>,
+    /// For friction pads: the planned squeeze (the grasp set's internal part) lies in the
+    /// internal forces the arms' torques can produce (Mercorelli's Theorem 1 with K = I,
+    /// `loadshare_solver::SqueezeReachability`); `None` for welds.
+    pub squeeze_reachable: Option<bool>,
 }
 
 /// One robot's joint series, each flattened tick-major (`ticks × n`).
@@ -615,6 +615,7 @@ mod tests {
                 internal_measured_euclidean: InternalNorms::default(),
                 internal_planned_stiffness: None,
                 internal_measured_stiffness: None,
+                squeeze_reachable: None,
             });
             let v = Vector3::new(x, 0.0, 0.0);
             r.object.push(ObjectTick {

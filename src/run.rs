@@ -1340,7 +1340,6 @@ impl<'c> Runner<'c> {
                         sim_squeeze: 0.0,
                         plan_centre_of_pressure: plan.centre_of_pressure,
                         sim_centre_of_pressure: [pm.centre_of_pressure.x, pm.centre_of_pressure.y],
-                        squeeze_reachable: self.dist.squeeze_reachable,
                         sim_contact_points: pm.contact_points.map(|p| [p.x, p.y]),
                         sim_points: pm.points.min(loadshare_world::MAX_PAD_POINTS),
                     })
@@ -1405,6 +1404,7 @@ impl<'c> Runner<'c> {
             internal_measured_euclidean: me,
             internal_planned_stiffness: ps,
             internal_measured_stiffness: ms,
+            squeeze_reachable: (!self.dist.pads.is_empty()).then_some(self.dist.squeeze_reachable),
         });
         Ok(())
     }

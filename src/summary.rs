@@ -588,12 +588,7 @@ impl RecordSink for SummaryAccumulator {
                     self.max_closure.1.max(g.closure_angle),
                 );
                 if let Some(p) = &g.pad {
-                    // The verdict is the grasp set's: counted once per tick, at its first pad.
-                    let first_pad = (0..i).all(|j| chunk.grasp(k, j).pad.is_none());
                     let e = self.pads.get_or_insert(PadExtremes::EMPTY);
-                    if first_pad && !p.squeeze_reachable {
-                        e.unreachable_ticks += 1;
-                    }
                     e.max_slip = e.max_slip.max(g.closure_distance);
                     e.max_twist = e.max_twist.max(g.closure_angle);
                     e.min_margin = e.min_margin.min(p.sim_friction_margin);
@@ -621,6 +616,11 @@ impl RecordSink for SummaryAccumulator {
                     self.internal_measured_stiffness.unwrap_or_default(),
                     m,
                 ));
+            }
+            if tick.squeeze_reachable == Some(false)
+                && let Some(e) = &mut self.pads
+            {
+                e.unreachable_ticks += 1;
             }
             self.clamps += tick.clamps as usize;
             self.infeasible += usize::from(tick.infeasible);
