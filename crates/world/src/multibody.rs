@@ -12,13 +12,14 @@ use std::sync::Arc;
 use loadshare_dynamics::{Data, JointType, Model, Placement, forward_kinematics};
 use nalgebra::Vector3;
 use rapier3d_f64::dynamics::{Multibody, MultibodyLink};
+use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{
     ColliderHandle, ColliderSet, GenericJointBuilder, JointAxesMask, MultibodyIndex,
     MultibodyJointSet, RigidBodyHandle, RigidBodySet,
 };
 
 use crate::collider::shape_collider;
-use crate::convert::pose_to_glam;
+use crate::convert::{pose_to_glam, to_glam};
 use crate::dynamics_estimate::ArmDynamicsEstimator;
 use crate::error::WorldError;
 use crate::measurement::Body;
@@ -50,6 +51,12 @@ pub(crate) struct SimRobot {
     pub(crate) axes: Vec<usize>,
     /// Speed limit used by the overspeed check (rad/s or m/s).
     pub(crate) speed_limit: Vec<f64>,
+    /// Each joint's axis in its own frame (= its body's frame), Rapier's vector type.
+    pub(crate) axis_in_joint: Vec<Vector>,
+    /// Actuation buffers, one per link body (model joint order): the user force (N) and
+    /// torque (N·m, about the body's centre of mass), world axes, that the next step applies.
+    pub(crate) body_force: Vec<Vector>,
+    pub(crate) body_torque: Vec<Vector>,
     // Commands.
     pub(crate) tau_cmd: Vec<f64>,
     pub(crate) kp: Vec<f64>,
@@ -249,6 +256,13 @@ impl SimRobot {
             dofs: vec![0; n],
             axes,
             speed_limit,
+            axis_in_joint: model
+                .joints
+                .iter()
+                .map(|j| to_glam(&j.axis.vector()))
+                .collect(),
+            body_force: vec![Vector::ZERO; n],
+            body_torque: vec![Vector::ZERO; n],
             tau_cmd: vec![0.0; n],
             kp: vec![0.0; n],
             kd: vec![0.0; n],

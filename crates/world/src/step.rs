@@ -13,9 +13,13 @@
 //!    divergence checks.
 
 use loadshare_dynamics::JointType;
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::prelude::RigidBodySet;
 
 use crate::convert::to_glam;
+
 use crate::error::WorldError;
+use crate::multibody::SimRobot;
 use crate::spec::RobotHandle;
 use crate::world::World;
 
@@ -78,36 +82,24 @@ impl World {
 
     /// Stage 1: remembers each robot's state before the step, and turns its commands into body
     /// torque pairs and implicit servo springs and dampers (module docs).
+    ///
+    /// Each link body's force and torque are summed first ([`SimRobot::body_loads`]) and then
+    /// set with one mutable access per body: Rapier records every mutable access to a body as a
+    /// change to process at the next step. The sums run in joint order from zero, the order in
+    /// which Rapier's own `add_torque` calls accumulated them, so the bits are the same. The
+    /// fixed base body is left alone: Rapier ignores forces on a fixed body.
     fn actuate(&mut self) -> Result<(), WorldError> {
         for robot in &mut self.robots {
             let n = robot.model.nv();
             robot.q_prev.copy_from_slice(&robot.q);
             robot.qd_prev.copy_from_slice(&robot.qd);
-            for &h in robot.bodies.iter().chain(std::iter::once(&robot.base_body)) {
+            robot.body_loads(&self.bodies);
+            for (i, &h) in robot.bodies.iter().enumerate() {
                 let b = &mut self.bodies[h];
                 b.reset_forces(false);
                 b.reset_torques(false);
-            }
-            for i in 0..n {
-                let joint = &robot.model.joints[i];
-                let tau = robot.tau_cmd[i] + robot.kd[i] * robot.qd_ref[i];
-                let child = robot.bodies[i];
-                let parent = joint.parent.map_or(robot.base_body, |p| robot.bodies[p]);
-                let pose = *self.bodies[child].position();
-                let axis_world = pose.rotation * to_glam(&joint.axis.vector());
-                match joint.joint_type {
-                    JointType::Prismatic => {
-                        // A force pair at one point (the joint origin): no couple on the
-                        // ancestors' DoFs.
-                        let point = pose.translation;
-                        self.bodies[child].add_force_at_point(axis_world * tau, point, false);
-                        self.bodies[parent].add_force_at_point(-(axis_world * tau), point, false);
-                    }
-                    _ => {
-                        self.bodies[child].add_torque(axis_world * tau, false);
-                        self.bodies[parent].add_torque(-(axis_world * tau), false);
-                    }
-                }
+                b.add_force(robot.body_force[i], false);
+                b.add_torque(robot.body_torque[i], false);
             }
             let mb = robot.multibody_mut(&mut self.multibody_joints)?;
             for i in 0..n {
@@ -140,5 +132,46 @@ impl World {
             &(),
             &(),
         );
+    }
+}
+
+impl SimRobot {
+    /// Fills [`SimRobot::body_force`] and [`SimRobot::body_torque`] from the commands (module
+    /// docs, stage 1): joint `i`'s explicit torque `τ_i + k_d,i q̇_ref,i` as `+τ a` on its body
+    /// and `−τ a` on its parent's (`a` the joint axis in world axes; the base's share is
+    /// dropped, see [`World::actuate`]), a prismatic joint's as a force pair at the joint origin
+    /// (each with its moment about that body's centre of mass, as Rapier's
+    /// `add_force_at_point` computes it).
+    fn body_loads(&mut self, bodies: &RigidBodySet) {
+        self.body_force.fill(Vector::ZERO);
+        self.body_torque.fill(Vector::ZERO);
+        for i in 0..self.model.nv() {
+            let joint = &self.model.joints[i];
+            let tau = self.tau_cmd[i] + self.kd[i] * self.qd_ref[i];
+            let pose = bodies[self.bodies[i]].position();
+            let axis_world = pose.rotation * self.axis_in_joint[i];
+            match joint.joint_type {
+                JointType::Prismatic => {
+                    // A force pair at one point (the joint origin): no couple on the
+                    // ancestors' DoFs.
+                    let point = pose.translation;
+                    let f = axis_world * tau;
+                    let com = bodies[self.bodies[i]].center_of_mass();
+                    self.body_force[i] += f;
+                    self.body_torque[i] += (point - com).cross(f);
+                    if let Some(p) = joint.parent {
+                        let com = bodies[self.bodies[p]].center_of_mass();
+                        self.body_force[p] += -f;
+                        self.body_torque[p] += (point - com).cross(-f);
+                    }
+                }
+                _ => {
+                    self.body_torque[i] += axis_world * tau;
+                    if let Some(p) = joint.parent {
+                        self.body_torque[p] += -(axis_world * tau);
+                    }
+                }
+            }
+        }
     }
 }
