@@ -65,7 +65,7 @@ use loadshare_world::{
     GraspHandle, GraspSpec, Object, RobotHandle, RobotSpec, World, WorldBuilder, WorldError,
     WorldSettings,
 };
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Quaternion, UnitQuaternion, Vector3, Vector6};
 use thiserror::Error;
 
 use crate::cell::{CellError, CooperativeCell, JointState};
@@ -635,7 +635,6 @@ pub struct Runner<'c> {
     tau_cmd: Vec<Vec<f64>>,
     kp: Vec<Vec<f64>>,
     kd: Vec<Vec<f64>>,
-    measured: Vec<Vector6<f64>>,
     loop_time: f64,
     /// Every arm's joint state before the first tick of `records`: when the clock started
     /// (after the pre-roll), then the last tick handed to the sink (the arm-dynamics estimate
@@ -871,7 +870,6 @@ impl<'c> Runner<'c> {
             tau_cmd: zeros(),
             kp: zeros(),
             kd: zeros(),
-            measured: vec![Vector6::zeros(); n_grips],
             loop_time: 0.0,
             prev_q: zeros(),
             prev_qd: zeros(),
@@ -1194,6 +1192,76 @@ impl<'c> Runner<'c> {
         Ok(())
     }
 
+    /// [`Runner::complete_records`]; its only failure, a recorded grip wrench that is not finite
+    /// (which the world's and the solver's own checks stop first), ends the run as diverged.
+    fn complete_or_diverge(&mut self) {
+        if let Err(e) = self.complete_records()
+            && !matches!(self.status, Some(RunStatus::Diverged { .. }))
+        {
+            self.status = Some(RunStatus::Diverged {
+                tick: self.tick,
+                time: self.t0 + self.tick as f64 * self.spec.dt(),
+                reason: format!("a recorded grip wrench: {e}"),
+            });
+        }
+    }
+
+    /// Fills, off the tick (at each hand-over and in [`Runner::finish`]), what [`Runner::record`]
+    /// leaves to it for the ticks not yet handed over (the last `records.len()` ticks, tick `k`
+    /// ending at plan sample `k + 1`): the planned object state and the object's tracking errors,
+    /// the planned joint states, and the norms of the internal parts of the planned and the
+    /// measured grip wrenches (with each pad's squeeze). A controller's loop logs what it
+    /// computed and measured; what the plan already holds, and what follows from the log, is
+    /// batch work.
+    fn complete_records(&mut self) -> Result<(), GraspError> {
+        let records = &mut self.records;
+        let len = records.ticks.len();
+        let first = self.tick - len;
+        let l = self.world_grasps.len();
+        for j in 0..len {
+            let k = first + j;
+            let s1 = self.plan.sample(k + 1);
+            let o = &mut records.object[j];
+            let [w, x, y, z] = o.sim_quaternion;
+            // The same unit quaternion the world measured, so the same rotation matrix.
+            let sim_rotation = UnitQuaternion::new_unchecked(Quaternion::new(w, x, y, z))
+                .to_rotation_matrix()
+                .into_inner();
+            o.plan_position = s1.position;
+            o.plan_quaternion = World::quaternion_of(&s1.rotation);
+            o.plan_velocity = s1.velocity;
+            o.plan_angular_velocity = s1.angular_velocity;
+            o.plan_acceleration = s1.acceleration;
+            o.plan_angular_acceleration = s1.angular_acceleration;
+            o.position_error = (o.sim_position - s1.position).norm();
+            o.orientation_error = rotation_angle(&s1.rotation, &sim_rotation);
+            let grasps = &mut records.grasps[j * l..(j + 1) * l];
+            let (pe, ps) = self
+                .projectors
+                .norms(&s1.rotation, grasps.iter().map(|g| g.planned))?;
+            self.projectors
+                .fill_squeezes(grasps, &self.pad_normals, |p| &mut p.plan_squeeze);
+            let (me, ms) = self
+                .projectors
+                .norms(&sim_rotation, grasps.iter().map(|g| g.measured))?;
+            self.projectors
+                .fill_squeezes(grasps, &self.pad_normals, |p| &mut p.sim_squeeze);
+            let info = &mut records.ticks[j];
+            info.internal_planned_euclidean = pe;
+            info.internal_planned_stiffness = ps;
+            info.internal_measured_euclidean = me;
+            info.internal_measured_stiffness = ms;
+        }
+        for (a, arm) in records.arms.iter_mut().zip(self.plan.arms()) {
+            for k in first..first + len {
+                a.q_plan.extend_from_slice(arm.q(k + 1));
+                a.qd_plan.extend_from_slice(arm.qd(k + 1));
+                a.qdd_plan.extend_from_slice(arm.qdd(k + 1));
+            }
+        }
+        Ok(())
+    }
+
     /// The arm-dynamics estimate of the ticks in `records` (off the tick: at each hand-over
     /// and in [`Runner::finish`]): tick `k` of arm `i` steps from the state recorded at tick
     /// `k − 1` (before the first, `prev_q`, `prev_qd`: the state the clock started from or the
@@ -1265,6 +1333,7 @@ impl<'c> Runner<'c> {
 
     /// Hands the ticks recorded to the sink (their arm-dynamics estimate first) and drops them.
     fn hand_over(&mut self) {
+        self.complete_or_diverge();
         self.estimate_grip_wrenches_from_dynamics();
         self.records.wall_time = self.loop_time;
         if let Some(sink) = self.sink.as_deref_mut() {
@@ -1273,6 +1342,10 @@ impl<'c> Runner<'c> {
         }
     }
 
+    /// Records tick `k` (ending at `t + dt`): what the tick computed or measured. What the
+    /// plan already holds (the planned object and joint states at the tick's end) and what is
+    /// derived from the recorded values (the object's tracking errors, the internal-force
+    /// norms, each pad's squeeze) are filled off the tick, by [`Runner::complete_records`].
     fn record(
         &mut self,
         k: usize,
@@ -1284,30 +1357,26 @@ impl<'c> Runner<'c> {
         let dt = self.spec.dt();
         let world = &self.world;
         let records = &mut self.records;
-        let s1 = self.plan.sample(k + 1);
         let o = world.object_state();
         records.object.push(ObjectTick {
-            plan_position: s1.position,
-            plan_quaternion: World::quaternion_of(&s1.rotation),
-            plan_velocity: s1.velocity,
-            plan_angular_velocity: s1.angular_velocity,
-            plan_acceleration: s1.acceleration,
-            plan_angular_acceleration: s1.angular_acceleration,
+            // Filled in by `complete_records`, from the plan.
+            plan_position: Vector3::zeros(),
+            plan_quaternion: [1.0, 0.0, 0.0, 0.0],
+            plan_velocity: Vector3::zeros(),
+            plan_angular_velocity: Vector3::zeros(),
+            plan_acceleration: Vector3::zeros(),
+            plan_angular_acceleration: Vector3::zeros(),
             sim_position: o.position,
             sim_quaternion: o.quaternion,
             sim_velocity: o.velocity,
             sim_angular_velocity: o.angular_velocity,
-            position_error: (o.position - s1.position).norm(),
-            orientation_error: rotation_angle(&s1.rotation, &o.rotation),
+            position_error: 0.0,
+            orientation_error: 0.0,
         });
-        for (i, arm) in self.plan.arms().iter().enumerate() {
-            let a = &mut records.arms[i];
+        for (i, a) in records.arms.iter_mut().enumerate() {
             let h = self.world_robots[i];
             a.q.extend_from_slice(world.joint_positions(h));
             a.qd.extend_from_slice(world.joint_velocities(h));
-            a.q_plan.extend_from_slice(arm.q(k + 1));
-            a.qd_plan.extend_from_slice(arm.qd(k + 1));
-            a.qdd_plan.extend_from_slice(arm.qdd(k + 1));
             a.tau_ff.extend_from_slice(self.dist.torques[i].as_slice());
             a.tau_fb.extend_from_slice(world.servo_torques(h));
             a.tau.extend_from_slice(world.applied_torques(h));
@@ -1324,7 +1393,6 @@ impl<'c> Runner<'c> {
                     (pm.wrench, pm.slip, pm.twist.abs())
                 }
             };
-            self.measured[i] = wrench;
             let pad = match (h, self.dist.pads.get(i)) {
                 (WorldGrip::Pad(h), Some(plan)) => {
                     let (pm, mu) = (world.pad(h), self.pad_mu[i]);
@@ -1335,7 +1403,7 @@ impl<'c> Runner<'c> {
                         plan_friction_margin: mu * f[2] - f[0].hypot(f[1]),
                         sim_friction_margin: mu * pm.normal_force - pm.tangential_force,
                         plan_corner_margin: plan.true_friction_margin,
-                        // Filled in below, from the internal parts.
+                        // Filled in by `complete_records`, from the internal parts.
                         plan_squeeze: 0.0,
                         sim_squeeze: 0.0,
                         plan_centre_of_pressure: plan.centre_of_pressure,
@@ -1357,22 +1425,6 @@ impl<'c> Runner<'c> {
                 pad,
             });
         }
-        let l = self.world_grasps.len();
-        let first = records.grasps.len() - l;
-        let (pe, ps) = self
-            .projectors
-            .norms(&s1.rotation, self.dist.grip.iter().copied())?;
-        self.projectors
-            .fill_squeezes(&mut records.grasps[first..], &self.pad_normals, |p| {
-                &mut p.plan_squeeze
-            });
-        let (me, ms) = self
-            .projectors
-            .norms(&o.rotation, self.measured.iter().copied())?;
-        self.projectors
-            .fill_squeezes(&mut records.grasps[first..], &self.pad_normals, |p| {
-                &mut p.sim_squeeze
-            });
         let contacts = world.contacts();
         for c in contacts {
             match records
@@ -1400,10 +1452,11 @@ impl<'c> Runner<'c> {
             infeasible,
             clamps,
             contacts: contacts.len() as u32,
-            internal_planned_euclidean: pe,
-            internal_measured_euclidean: me,
-            internal_planned_stiffness: ps,
-            internal_measured_stiffness: ms,
+            // Filled in by `complete_records`.
+            internal_planned_euclidean: InternalNorms::default(),
+            internal_measured_euclidean: InternalNorms::default(),
+            internal_planned_stiffness: None,
+            internal_measured_stiffness: None,
             squeeze_reachable: (!self.dist.pads.is_empty()).then_some(self.dist.squeeze_reachable),
         });
         Ok(())
@@ -1418,6 +1471,7 @@ impl<'c> Runner<'c> {
         if self.sink.is_some() {
             self.hand_over();
         } else {
+            self.complete_or_diverge();
             self.estimate_grip_wrenches_from_dynamics();
         }
         self.records.wall_time = self.loop_time;
