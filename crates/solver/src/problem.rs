@@ -126,6 +126,16 @@ impl ObjectState {
             });
         }
         let sym = (self.inertia + self.inertia.transpose()) * 0.5;
+        // The closed form settles every inertia that is clearly positive definite: its error is
+        // at most about √ε ≈ 1.5e-8 of the largest eigenvalue (near a double eigenvalue, where
+        // the arccosine is steep), far inside the 1e-6 margin. The iterative decomposition gives
+        // the verdict, and the eigenvalues the error reports, otherwise.
+        if let Some((lo, hi)) = symmetric3_eigen_range(&sym)
+            && hi > 0.0
+            && lo > 1e-6 * hi
+        {
+            return Ok(());
+        }
         let eig = SymmetricEigen::new(sym).eigenvalues;
         let (lo, hi) = (eig.min(), eig.max());
         if !(hi > 0.0 && lo > 1e-12 * hi) {
@@ -136,6 +146,26 @@ impl ObjectState {
         }
         Ok(())
     }
+}
+
+/// The smallest and largest eigenvalues of a symmetric 3 × 3 matrix in closed form (the
+/// trigonometric solution of the characteristic cubic, Smith 1961, *Eigenvalues of a symmetric
+/// 3 × 3 matrix*, Commun. ACM 4(4) p. 168), `None` when an entry is not finite.
+fn symmetric3_eigen_range(a: &Matrix3<f64>) -> Option<(f64, f64)> {
+    let off = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+    let (d0, d1, d2) = (a[(0, 0)], a[(1, 1)], a[(2, 2)]);
+    if off == 0.0 {
+        return Some((d0.min(d1).min(d2), d0.max(d1).max(d2)));
+    }
+    let q = (d0 + d1 + d2) / 3.0;
+    let p2 = (d0 - q).powi(2) + (d1 - q).powi(2) + (d2 - q).powi(2) + 2.0 * off;
+    let p = (p2 / 6.0).sqrt();
+    let b = (a - Matrix3::identity() * q) / p;
+    let r = (0.5 * b.determinant()).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    let hi = q + 2.0 * p * phi.cos();
+    let lo = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
 }
 
 fn check_finite3(field: ObjectField, v: &Vector3<f64>) -> Result<(), SolverError> {
@@ -541,4 +571,61 @@ pub(crate) fn check_wrench(w: &Vector6<f64>, computed: bool) -> Result<(), Solve
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The closed form agrees with nalgebra's iterative decomposition on random symmetric
+        /// matrices `R diag(d) Rᵀ`, definite or not, over six decades of eigenvalue.
+        #[test]
+        fn the_closed_form_eigen_range_matches_the_iterative_one(
+            d in prop::array::uniform3(-1e3..1e3f64),
+            scale in prop::array::uniform3(-3i32..3),
+            axis in prop::array::uniform3(-1.0..1.0f64),
+            angle in -3.0..3.0f64,
+        ) {
+            let d = Vector3::from_fn(|i, _| d[i] * 10f64.powi(scale[i]));
+            let r = nalgebra::Rotation3::new(Vector3::from(axis) * angle).into_inner();
+            let a = r * Matrix3::from_diagonal(&d) * r.transpose();
+            let a = (a + a.transpose()) * 0.5;
+            let (lo, hi) = symmetric3_eigen_range(&a).unwrap();
+            let eig = SymmetricEigen::new(a).eigenvalues;
+            // Near a double eigenvalue the arccosine is steep and the closed form loses half
+            // the digits: about √ε ≈ 1.5e-8 of the largest magnitude (3e-9 measured on a rod,
+            // d = (7e4, 0, 0)); 1e-7 leaves a 6× margin and stays 10× inside the 1e-6 margin
+            // that `ObjectState::validate` trusts it with.
+            let tol = 1e-7 * eig.amax();
+            prop_assert!((lo - eig.min()).abs() <= tol, "lo {lo} vs {}", eig.min());
+            prop_assert!((hi - eig.max()).abs() <= tol, "hi {hi} vs {}", eig.max());
+        }
+    }
+
+    #[test]
+    fn a_clearly_definite_inertia_passes_and_a_flat_one_is_named() {
+        let ok = ObjectState {
+            mass: 3.0,
+            inertia: Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)),
+            acceleration: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            angular_acceleration: Vector3::zeros(),
+        };
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        assert!(ok.validate(&g).is_ok());
+        // A rod with no inertia about its axis: the closed form cannot settle it, the
+        // iterative decomposition names its eigenvalues.
+        let r = nalgebra::Rotation3::new(Vector3::new(0.3, -0.2, 0.5)).into_inner();
+        let flat = ObjectState {
+            inertia: r * Matrix3::from_diagonal(&Vector3::new(0.0, 0.03, 0.03)) * r.transpose(),
+            ..ok
+        };
+        assert!(matches!(
+            flat.validate(&g),
+            Err(SolverError::InertiaNotPositiveDefinite { max_eigenvalue, .. })
+                if (max_eigenvalue - 0.03).abs() < 1e-12
+        ));
+    }
 }
