@@ -687,7 +687,7 @@ fn write_grip_rows(f: &mut CsvFile, r: &Records, pads: bool) -> Result<(), Outpu
             row.extend_from_slice(g.measured.as_slice());
             row.extend_from_slice(g.measured_dynamics.as_slice());
             if pads {
-                match &g.pad {
+                match r.pad(k, i) {
                     Some(p) => row.extend_from_slice(&[
                         p.plan_normal_force,
                         p.sim_normal_force,

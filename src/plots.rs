@@ -788,14 +788,14 @@ pub fn pads_svg(records: &Records, slip_limit: f64) -> Result<String, PlotError>
     slip.include_zero = true;
     margin.legend = false;
     for i in 0..l {
-        if r.grasps.first().is_none_or(|_| r.grasp(0, i).pad.is_none()) {
+        if r.grasps.first().is_none_or(|_| r.pad(0, i).is_none()) {
             continue;
         }
         let name = r.grip_label(i);
         let color = PALETTE[r.grips[i].robot % PALETTE.len()];
         // Column `c` of the pad's record: planned / measured normal force, then margin.
         let value = |k: usize, c: usize| {
-            r.grasp(k, i).pad.map_or(f64::NAN, |p| {
+            r.pad(k, i).map_or(f64::NAN, |p| {
                 [
                     p.plan_normal_force,
                     p.sim_normal_force,

@@ -150,8 +150,6 @@ pub struct GraspTick {
     pub closure_distance: f64,
     /// Grasp closure: angle (rad).
     pub closure_angle: f64,
-    /// A friction pad's forces, margins and squeeze (issue #16); `None` for a weld.
-    pub pad: Option<PadTick>,
 }
 
 /// A friction pad at one tick (issue #16): what the plan asked of its contact and what Rapier's
@@ -363,6 +361,13 @@ pub struct Records {
     /// Per tick, per grip ([`Records::grips`] order): `grasps[tick][grip]` flattened as
     /// `tick * l + k`, `l` the number of grips.
     pub grasps: Vec<GraspTick>,
+    /// The grips that are friction pads (indices into [`Records::grips`], ascending): the pads
+    /// of [`Records::pads`], in this order.
+    pub pad_grips: Vec<usize>,
+    /// Per tick, per pad grip ([`Records::pad_grips`] order), flattened as `grasps`: each
+    /// friction pad's forces, margins and squeeze (issue #16); empty in a run of welds. Read
+    /// through [`Records::pad`].
+    pub pads: Vec<PadTick>,
     /// Distinct contacts of the whole run so far (not only of these ticks).
     pub contacts: Vec<ContactEvent>,
     /// Wall time of the simulation loop (s), planning excluded.
@@ -392,6 +397,12 @@ impl Records {
     /// Grasp `k` (global grip index) at record `tick`.
     pub fn grasp(&self, tick: usize, k: usize) -> &GraspTick {
         &self.grasps[tick * self.grips.len() + k]
+    }
+
+    /// Grip `k`'s friction pad record at record `tick` (`None` for a weld).
+    pub fn pad(&self, tick: usize, k: usize) -> Option<&PadTick> {
+        let j = self.pad_grips.iter().position(|&g| g == k)?;
+        self.pads.get(tick * self.pad_grips.len() + j)
     }
 
     /// Grip `k`'s label in plots: its name, prefixed `robot/` when its robot has several grips
@@ -429,6 +440,8 @@ impl Records {
                 .map(|a| ArmSeries::with_capacity(a.n, ticks))
                 .collect(),
             grasps: Vec::with_capacity(ticks * self.grips.len()),
+            pad_grips: self.pad_grips.clone(),
+            pads: Vec::with_capacity(ticks * self.pad_grips.len()),
             contacts: self.contacts.clone(),
             wall_time: self.wall_time,
             plan_time: self.plan_time,
@@ -441,6 +454,7 @@ impl Records {
         self.ticks.clear();
         self.object.clear();
         self.grasps.clear();
+        self.pads.clear();
         for a in &mut self.arms {
             a.clear();
         }
@@ -453,6 +467,8 @@ impl Records {
         self.object.push(from.object[k]);
         self.grasps
             .extend_from_slice(&from.grasps[k * l..(k + 1) * l]);
+        let p = self.pad_grips.len();
+        self.pads.extend_from_slice(&from.pads[k * p..(k + 1) * p]);
         for (a, b) in self.arms.iter_mut().zip(&from.arms) {
             a.push_row(b, k);
         }
@@ -477,11 +493,14 @@ impl Records {
             self.ticks[w] = self.ticks[k];
             self.object[w] = self.object[k];
             self.grasps.copy_within(k * l..(k + 1) * l, w * l);
+            let p = self.pad_grips.len();
+            self.pads.copy_within(k * p..(k + 1) * p, w * p);
             w += 1;
         }
         self.ticks.truncate(w);
         self.object.truncate(w);
         self.grasps.truncate(w * l);
+        self.pads.truncate(w * self.pad_grips.len());
         for a in &mut self.arms {
             a.keep_even_rows();
         }
@@ -598,6 +617,8 @@ mod tests {
             object: Vec::new(),
             arms: vec![ArmSeries::with_capacity(2, n)],
             grasps: Vec::new(),
+            pad_grips: Vec::new(),
+            pads: Vec::new(),
             contacts: Vec::new(),
             wall_time: 0.0,
             plan_time: 0.0,
@@ -643,7 +664,6 @@ mod tests {
                 measured_dynamics: Vector6::repeat(x),
                 closure_distance: 0.0,
                 closure_angle: 0.0,
-                pad: None,
             });
         }
         r

@@ -399,9 +399,9 @@ fn replay_json(config: &CellSpec, out: &RunOutput) -> Result<(String, ReplayNote
         // μ f_n, `1 − ‖f_t‖ / (μ f_n)` (0 at the cone's edge; −1 without pressure).
         pad_frame.clear();
         point_frame.clear();
-        let pad_grips = (0..r.num_grasps()).filter(|&g| r.grasp(k, g).pad.is_some());
+        let pad_grips = (0..r.num_grasps()).filter(|&g| r.pad(k, g).is_some());
         for (&(i, joint, placement, mu), g) in pads.iter().zip(pad_grips) {
-            let Some(p) = r.grasp(k, g).pad else {
+            let Some(p) = r.pad(k, g) else {
                 continue;
             };
             let rc = &config.arms()[i];

@@ -123,12 +123,19 @@ fn bytes_per_tick(spec: &CellSpec) -> (usize, usize) {
     let dofs: usize = spec.arms().iter().map(|a| a.dof()).sum();
     let l: usize = spec.arms().iter().map(|a| a.grips().len()).sum();
     // Plan: q, q̇, q̈ and the object's sample; records: eight joint series, one grasp row per
-    // grip, the object and the tick.
+    // grip, one pad row per friction pad, the object and the tick.
     let plan = size_of::<ObjectSample>() + 3 * dofs * size_of::<f64>();
+    let pads: usize = spec
+        .arms()
+        .iter()
+        .flat_map(|a| a.grips())
+        .filter(|g| g.pad().is_some())
+        .count();
     let records = size_of::<ObjectTick>()
         + size_of::<TickInfo>()
         + 8 * dofs * size_of::<f64>()
-        + l * size_of::<GraspTick>();
+        + l * size_of::<GraspTick>()
+        + pads * size_of::<PadTick>();
     (plan, records)
 }
 
@@ -216,20 +223,19 @@ impl InternalProjectors {
         })
     }
 
-    /// Each pad's squeeze from the last [`InternalProjectors::norms`]: grip `i`'s Euclidean
-    /// internal force along its inward normal `normals[i]` (object frame, N), into the field
-    /// `field` picks of `grasps[i]`'s pad record (welds are left alone).
+    /// Each pad's squeeze from the last [`InternalProjectors::norms`]: pad `j` (of grip
+    /// `i = pad_grips[j]`) gets grip `i`'s Euclidean internal force along its inward normal
+    /// `normals[i]` (object frame, N), into the field `field` picks of `pads[j]`.
     fn fill_squeezes(
         &self,
-        grasps: &mut [GraspTick],
+        pads: &mut [PadTick],
+        pad_grips: &[usize],
         normals: &[Vector3<f64>],
         field: impl Fn(&mut PadTick) -> &mut f64,
     ) {
-        for (i, (g, n)) in grasps.iter_mut().zip(normals).enumerate() {
-            if let Some(p) = &mut g.pad {
-                let f = &self.euclidean_out[6 * i..6 * i + 3];
-                *field(p) = n.x * f[0] + n.y * f[1] + n.z * f[2];
-            }
+        for (p, &i) in pads.iter_mut().zip(pad_grips) {
+            let (f, n) = (&self.euclidean_out[6 * i..6 * i + 3], &normals[i]);
+            *field(p) = n.x * f[0] + n.y * f[1] + n.z * f[2];
         }
     }
 
@@ -722,6 +728,14 @@ impl<'c> Runner<'c> {
             })
             .collect();
         let n_grips = grips.len();
+        let pad_grips: Vec<usize> = spec
+            .arms()
+            .iter()
+            .flat_map(|a| a.grips())
+            .enumerate()
+            .filter(|(_, g)| g.pad().is_some())
+            .map(|(i, _)| i)
+            .collect();
         let dist = TickDistribution {
             infeasible: None,
             alpha: vec![0.0; n_grips],
@@ -830,6 +844,8 @@ impl<'c> Runner<'c> {
                 .map(|a| ArmSeries::with_capacity(a.dof(), reserved))
                 .collect(),
             grasps: Vec::with_capacity(reserved * n_grips),
+            pad_grips: pad_grips.clone(),
+            pads: Vec::with_capacity(reserved * pad_grips.len()),
             contacts: Vec::new(),
             wall_time: 0.0,
             plan_time,
@@ -1235,17 +1251,20 @@ impl<'c> Runner<'c> {
             o.plan_angular_acceleration = s1.angular_acceleration;
             o.position_error = (o.sim_position - s1.position).norm();
             o.orientation_error = rotation_angle(&s1.rotation, &sim_rotation);
-            let grasps = &mut records.grasps[j * l..(j + 1) * l];
+            let grasps = &records.grasps[j * l..(j + 1) * l];
             let (pe, ps) = self
                 .projectors
                 .norms(&s1.rotation, grasps.iter().map(|g| g.planned))?;
+            let pad_grips = &records.pad_grips;
+            let p = pad_grips.len();
+            let pads = &mut records.pads[j * p..(j + 1) * p];
             self.projectors
-                .fill_squeezes(grasps, &self.pad_normals, |p| &mut p.plan_squeeze);
+                .fill_squeezes(pads, pad_grips, &self.pad_normals, |p| &mut p.plan_squeeze);
             let (me, ms) = self
                 .projectors
                 .norms(&sim_rotation, grasps.iter().map(|g| g.measured))?;
             self.projectors
-                .fill_squeezes(grasps, &self.pad_normals, |p| &mut p.sim_squeeze);
+                .fill_squeezes(pads, pad_grips, &self.pad_normals, |p| &mut p.sim_squeeze);
             let info = &mut records.ticks[j];
             info.internal_planned_euclidean = pe;
             info.internal_planned_stiffness = ps;
@@ -1393,27 +1412,25 @@ impl<'c> Runner<'c> {
                     (pm.wrench, pm.slip, pm.twist.abs())
                 }
             };
-            let pad = match (h, self.dist.pads.get(i)) {
-                (WorldGrip::Pad(h), Some(plan)) => {
-                    let (pm, mu) = (world.pad(h), self.pad_mu[i]);
-                    let f = &plan.pad_frame_wrench;
-                    Some(PadTick {
-                        plan_normal_force: plan.normal_force,
-                        sim_normal_force: pm.normal_force,
-                        plan_friction_margin: mu * f[2] - f[0].hypot(f[1]),
-                        sim_friction_margin: mu * pm.normal_force - pm.tangential_force,
-                        plan_corner_margin: plan.true_friction_margin,
-                        // Filled in by `complete_records`, from the internal parts.
-                        plan_squeeze: 0.0,
-                        sim_squeeze: 0.0,
-                        plan_centre_of_pressure: plan.centre_of_pressure,
-                        sim_centre_of_pressure: [pm.centre_of_pressure.x, pm.centre_of_pressure.y],
-                        sim_contact_points: pm.contact_points.map(|p| [p.x, p.y]),
-                        sim_points: pm.points.min(loadshare_world::MAX_PAD_POINTS),
-                    })
-                }
-                _ => None,
-            };
+            if let WorldGrip::Pad(h) = h {
+                // A cell of pads plans every grip as a pad (`Engine::new`), every tick.
+                let (plan, pm, mu) = (&self.dist.pads[i], world.pad(h), self.pad_mu[i]);
+                let f = &plan.pad_frame_wrench;
+                records.pads.push(PadTick {
+                    plan_normal_force: plan.normal_force,
+                    sim_normal_force: pm.normal_force,
+                    plan_friction_margin: mu * f[2] - f[0].hypot(f[1]),
+                    sim_friction_margin: mu * pm.normal_force - pm.tangential_force,
+                    plan_corner_margin: plan.true_friction_margin,
+                    // Filled in by `complete_records`, from the internal parts.
+                    plan_squeeze: 0.0,
+                    sim_squeeze: 0.0,
+                    plan_centre_of_pressure: plan.centre_of_pressure,
+                    sim_centre_of_pressure: [pm.centre_of_pressure.x, pm.centre_of_pressure.y],
+                    sim_contact_points: pm.contact_points.map(|p| [p.x, p.y]),
+                    sim_points: pm.points.min(loadshare_world::MAX_PAD_POINTS),
+                });
+            }
             records.grasps.push(GraspTick {
                 alpha: self.dist.alpha[i],
                 planned: self.dist.grip[i],
@@ -1422,7 +1439,6 @@ impl<'c> Runner<'c> {
                 measured_dynamics: Vector6::zeros(),
                 closure_distance: distance,
                 closure_angle: angle,
-                pad,
             });
         }
         let contacts = world.contacts();

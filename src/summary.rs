@@ -587,7 +587,7 @@ impl RecordSink for SummaryAccumulator {
                     self.max_closure.0.max(g.closure_distance),
                     self.max_closure.1.max(g.closure_angle),
                 );
-                if let Some(p) = &g.pad {
+                if let Some(p) = chunk.pad(k, i) {
                     let e = self.pads.get_or_insert(PadExtremes::EMPTY);
                     e.max_slip = e.max_slip.max(g.closure_distance);
                     e.max_twist = e.max_twist.max(g.closure_angle);
