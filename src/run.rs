@@ -934,7 +934,10 @@ impl<'c> Runner<'c> {
         self.world.step_rapier_only();
     }
 
-    /// The records not yet handed to the sink: every tick so far of an in-memory run.
+    /// The records not yet handed to the sink: every tick so far of an in-memory run. Between
+    /// ticks they hold what each tick computed and measured; the planned states, the tracking
+    /// errors, the internal-force norms, the pads' squeezes and the arm-dynamics estimates are
+    /// filled at the hand-over and by [`Runner::finish`] (off the tick).
     pub fn records(&self) -> &Records {
         &self.records
     }
