@@ -10,11 +10,17 @@
 //!    `a_i = a' + S_i q̈_i`.
 
 use crate::data::{Data, DimensionError, check_dims};
+use crate::fused::{
+    act_force, act_inv_motion, articulated_apply, articulated_sub_rank_one,
+    articulated_transformed, cross_force, dispatch, inertia_apply,
+};
 use crate::joint::{
-    articulated_times_subspace, joint_local_placement, joint_motion, joint_project,
+    add_joint_motion, articulated_times_subspace, cross_joint_motion, joint_local_placement_sc,
+    joint_motion, joint_project,
 };
 use crate::model::Model;
 use crate::motion::Motion;
+use crate::so3::sin_cos_slice;
 use crate::spatial::ArticulatedInertia;
 use nalgebra::{DVector, Vector3};
 
@@ -35,20 +41,59 @@ pub fn aba<'a>(
         data,
         &[("q", q.len()), ("qd", qd.len()), ("tau", tau.len())],
     )?;
+    aba_dispatched(model, data, q, qd, tau, gravity);
+    Ok(&data.qdd)
+}
+
+dispatch! {
+    /// The algorithm into `data.qdd` (dimensions checked).
+    fn aba_dispatched / aba_avx2_fma(
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        gravity: &Vector3<f64>,
+    ) = aba_body
+}
+
+/// The three passes (module docs); `F`: the AVX2/FMA build's arithmetic ([`crate::fused`]).
+/// The sines and cosines of all joints come first, in one vectorisable pass off the
+/// recursion; the parent's velocity (pass 1) and acceleration (pass 3) stay in registers when
+/// the parent is the previous joint (a serial chain).
+#[inline(always)]
+fn aba_body<const F: bool>(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    gravity: &Vector3<f64>,
+) {
     let n = model.joints.len();
+    sin_cos_slice(&q[..n], &mut data.sin_cos[..n]);
+    let mut prev = Motion::zero();
     for i in 0..n {
         let j = &model.joints[i];
-        let li = joint_local_placement(j, q[i]);
-        let vj = joint_motion(j, qd[i]);
+        let (s, c) = data.sin_cos[i];
+        let li = joint_local_placement_sc::<F>(j, q[i], s, c);
         let v = match j.parent {
-            Some(p) => li.act_inv_motion(&data.velocity_in_joint[p]) + vj,
-            None => vj,
+            Some(p) => {
+                let vp = if p + 1 == i {
+                    prev
+                } else {
+                    data.velocity_in_joint[p]
+                };
+                add_joint_motion::<F>(&act_inv_motion::<F>(&li, &vp), j, qd[i])
+            }
+            None => joint_motion(j, qd[i]),
         };
-        data.bias_acceleration_in_joint[i] = v.cross(&vj);
+        data.bias_acceleration_in_joint[i] = cross_joint_motion::<F>(&v, j, qd[i]);
         let body = &model.bodies[i];
-        data.bias_force_in_joint[i] = v.cross_force(&body.apply(&v));
+        data.bias_force_in_joint[i] = cross_force::<F>(&v, &inertia_apply::<F>(body, &v));
         data.articulated_in_joint[i] = ArticulatedInertia::from_inertia(body);
         data.velocity_in_joint[i] = v;
+        prev = v;
         data.parent_from_joint[i] = li;
     }
     for i in (0..n).rev() {
@@ -61,28 +106,70 @@ pub fn aba<'a>(
         data.aba_tau[i] = ui;
         if let Some(p) = j.parent {
             let mut ia = data.articulated_in_joint[i];
-            ia.sub_rank_one(&u, inv_d);
+            articulated_sub_rank_one::<F>(&mut ia, &u, inv_d);
             let pa = data.bias_force_in_joint[i]
-                + ia.apply(&data.bias_acceleration_in_joint[i])
+                + articulated_apply::<F>(&ia, &data.bias_acceleration_in_joint[i])
                 + u * (ui * inv_d);
             let li = &data.parent_from_joint[i];
-            let t = ia.transformed(li);
+            let t = articulated_transformed::<F>(&ia, li);
             data.articulated_in_joint[p] += t;
-            let fp = li.act_force(&pa);
+            let fp = act_force::<F>(li, &pa);
             data.bias_force_in_joint[p] += fp;
         }
     }
     let a0 = Motion::new(-gravity, Vector3::zeros());
+    let mut prev = Motion::zero();
     for i in 0..n {
         let j = &model.joints[i];
         let li = &data.parent_from_joint[i];
         let a = match j.parent {
-            Some(p) => li.act_inv_motion(&data.acceleration_in_joint[p]),
-            None => li.act_inv_motion(&a0),
+            Some(p) => {
+                let ap = if p + 1 == i {
+                    prev
+                } else {
+                    data.acceleration_in_joint[p]
+                };
+                act_inv_motion::<F>(li, &ap)
+            }
+            None => act_inv_motion::<F>(li, &a0),
         } + data.bias_acceleration_in_joint[i];
         let qddi = (data.aba_tau[i] - a.dot(&data.aba_u_in_joint[i])) * data.aba_inv_d[i];
         data.qdd[i] = qddi;
-        data.acceleration_in_joint[i] = a + joint_motion(j, qddi);
+        let a = add_joint_motion::<F>(&a, j, qddi);
+        data.acceleration_in_joint[i] = a;
+        prev = a;
     }
-    Ok(&data.qdd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fused::testing::{Build, builds_agree};
+
+    /// The AVX2/FMA and portable builds agree (`builds_agree`) to 1e-11 of the largest
+    /// acceleration: q̈ = D⁻¹ (τ − H − G) amplifies the rounding of the articulated
+    /// inertias (~1e-16 relative, as RNEA's) by up to the condition number of the mass
+    /// matrix (~1e3 for these arms at the sampled states; the worst seen is ~6e-13).
+    #[test]
+    fn simd_and_portable_builds_agree() {
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        builds_agree("aba", 1e-11, |m, d, s, b| {
+            // τ from the sampled q̈ (portable RNEA), so that q̈ comes back.
+            let tau = crate::rnea(m, d, &s.q, &s.qd, &s.qdd, &g, &[])
+                .unwrap()
+                .as_slice()
+                .to_vec();
+            match b {
+                Build::Portable => aba_body::<false>(m, d, &s.q, &s.qd, &tau, &g),
+                // SAFETY: `builds_agree` runs the AVX2/FMA build only where the CPU has
+                // AVX2 and FMA.
+                #[cfg(target_arch = "x86_64")]
+                Build::Fused => unsafe { aba_avx2_fma(m, d, &s.q, &s.qd, &tau, &g) },
+                _ => {
+                    aba(m, d, &s.q, &s.qd, &tau, &g).unwrap();
+                }
+            }
+            d.qdd.as_slice().to_vec()
+        });
+    }
 }

@@ -39,12 +39,13 @@
 //! code before the AVX2/FMA build existed.
 
 use crate::data::{Data, DimensionError, check_dims};
+use crate::fused::{compose, mac};
 use crate::joint::{joint_local_placement_sc, joint_world_placement_sc, world_subspace};
 use crate::model::Model;
 use crate::placement::Placement;
 use crate::so3::sin_cos_slice;
 use crate::spatial::CompactInertia;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Matrix3};
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
 /// every joint moves some mass) into `data.mass_matrix`. Also fills `data.world_from_joint`.
@@ -71,51 +72,6 @@ pub fn crba<'a>(
 #[target_feature(enable = "avx2,fma")]
 fn crba_avx2_fma(model: &Model, data: &mut Data, q: &[f64]) {
     crba_body::<true>(model, data, q);
-}
-
-/// `a b + c`: one fused multiply-add (one rounding) when `FMA`, else a product and a sum
-/// (two roundings, the portable code's result).
-#[inline(always)]
-pub(crate) fn mac<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA { a.mul_add(b, c) } else { a * b + c }
-}
-
-/// `a · b` ([`Placement::compose`]), with fused multiply-adds when `FMA`: `R = R_a R_b`,
-/// `p = R_a p_b + p_a`. Without `FMA` it is `compose` itself (the same bits).
-#[inline(always)]
-fn compose<const FMA: bool>(a: &Placement, b: &Placement) -> Placement {
-    if !FMA {
-        return a.compose(b);
-    }
-    let (ra, rb, pb) = (&a.rotation, &b.rotation, &b.translation);
-    let dot = |k: usize, x: [f64; 3], c: f64| {
-        mac::<FMA>(
-            ra[(k, 2)],
-            x[2],
-            mac::<FMA>(ra[(k, 1)], x[1], mac::<FMA>(ra[(k, 0)], x[0], c)),
-        )
-    };
-    let col = |l: usize| [rb[(0, l)], rb[(1, l)], rb[(2, l)]];
-    let (c0, c1, c2) = (col(0), col(1), col(2));
-    let pbv = [pb.x, pb.y, pb.z];
-    Placement {
-        rotation: Matrix3::new(
-            dot(0, c0, 0.0),
-            dot(0, c1, 0.0),
-            dot(0, c2, 0.0),
-            dot(1, c0, 0.0),
-            dot(1, c1, 0.0),
-            dot(1, c2, 0.0),
-            dot(2, c0, 0.0),
-            dot(2, c1, 0.0),
-            dot(2, c2, 0.0),
-        ),
-        translation: Vector3::new(
-            dot(0, pbv, a.translation.x),
-            dot(1, pbv, a.translation.y),
-            dot(2, pbv, a.translation.z),
-        ),
-    }
 }
 
 /// The algorithm (module docs), dimensions already checked. `FMA`: fused multiply-adds
@@ -148,12 +104,12 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
                 if j.placement.rotation != Matrix3::identity() {
                     // A rotated joint placement: the local placement (off the chain), then
                     // one 3×3 product on the chain (Pinocchio's oMi = oMparent · liMi).
-                    compose::<FMA>(parent, &joint_local_placement_sc(j, q[i], s, c))
+                    compose::<FMA>(parent, &joint_local_placement_sc::<FMA>(j, q[i], s, c))
                 } else {
-                    joint_world_placement_sc(j, parent, q[i], s, c)
+                    joint_world_placement_sc::<FMA>(j, parent, q[i], s, c)
                 }
             }
-            None => joint_local_placement_sc(j, q[i], s, c),
+            None => joint_local_placement_sc::<FMA>(j, q[i], s, c),
         };
         world[i] = x;
         prev = x;

@@ -9,7 +9,7 @@
 use crate::model::{FrameId, Model};
 use crate::motion::{Force, Motion};
 use crate::placement::Placement;
-use crate::spatial::{ArticulatedInertia, CompactInertia, SpatialInertia};
+use crate::spatial::{ArticulatedInertia, CompactCoriolisB, CompactInertia, SpatialInertia};
 use nalgebra::{DMatrix, DVector, Matrix6};
 use thiserror::Error;
 
@@ -107,6 +107,8 @@ pub struct Data {
     pub(crate) aba_inv_d: Vec<f64>,
     pub(crate) aba_tau: Vec<f64>,
     pub(crate) coriolis_b_in_world: Vec<Matrix6<f64>>,
+    /// `coriolis_matrix`'s AVX2/FMA build: the body terms `B` in compact form.
+    pub(crate) coriolis_compact_b_in_world: Vec<CompactCoriolisB>,
     /// Joints supporting a frame, leaf first (capacity n, never reallocated).
     pub(crate) support: Vec<usize>,
 }
@@ -151,6 +153,7 @@ impl Data {
             aba_inv_d: vec![0.0; n],
             aba_tau: vec![0.0; n],
             coriolis_b_in_world: vec![Matrix6::zeros(); n],
+            coriolis_compact_b_in_world: vec![CompactCoriolisB::default(); n],
             support: Vec::with_capacity(n),
         }
     }

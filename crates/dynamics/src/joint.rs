@@ -3,6 +3,7 @@
 //! rotation `Rot(axis, q)` or translation `axis · q`), the motion subspace `S` (`(0, a)`
 //! revolute, `(a, 0)` prismatic, linear first) and its uses in the algorithms.
 
+use crate::fused::{compose, mac, mat_mul, rot_add};
 use crate::motion::{Force, Motion};
 use crate::placement::Placement;
 use crate::so3::{axis_rotation, sin_cos};
@@ -93,7 +94,7 @@ pub struct Joint {
 #[inline(always)]
 pub(crate) fn joint_local_placement(j: &Joint, q: f64) -> Placement {
     let (s, c) = joint_sin_cos(j, q);
-    joint_local_placement_sc(j, q, s, c)
+    joint_local_placement_sc::<false>(j, q, s, c)
 }
 
 /// `(sin q, cos q)` for a revolute or continuous joint, `(0, 1)` (unused) for a prismatic one.
@@ -105,17 +106,23 @@ pub(crate) fn joint_sin_cos(j: &Joint, q: f64) -> (f64, f64) {
     }
 }
 
-/// [`joint_local_placement`] with `(s, c) = joint_sin_cos(j, q)` given.
+/// [`joint_local_placement`] with `(s, c) = joint_sin_cos(j, q)` given; `F`: the AVX2/FMA
+/// build's arithmetic ([`crate::fused`]).
 #[inline(always)]
-pub(crate) fn joint_local_placement_sc(j: &Joint, q: f64, s: f64, c: f64) -> Placement {
+pub(crate) fn joint_local_placement_sc<const F: bool>(
+    j: &Joint,
+    q: f64,
+    s: f64,
+    c: f64,
+) -> Placement {
     let pl = &j.placement;
     match j.joint_type {
         JointType::Prismatic => Placement {
             rotation: pl.rotation,
-            translation: pl.translation + pl.rotation * (j.axis.vector() * q),
+            translation: rot_add::<F>(&pl.rotation, &(j.axis.vector() * q), &pl.translation),
         },
         JointType::Revolute | JointType::Continuous => Placement {
-            rotation: rotate_about_axis(&pl.rotation, &j.axis, s, c),
+            rotation: rotate_about_axis::<F>(&pl.rotation, &j.axis, s, c),
             translation: pl.translation,
         },
     }
@@ -123,17 +130,12 @@ pub(crate) fn joint_local_placement_sc(j: &Joint, q: f64, s: f64, c: f64) -> Pla
 
 /// World placement of joint `j`'s frame, `parent · placement · J(q)`, computed as
 /// `(R_parent R_placement) Rot(axis, q)` so that an identity placement rotation (most URDF
-/// joints) skips a 3×3 product and the joint rotation touches two columns only.
+/// joints) skips a 3×3 product and the joint rotation touches two columns only; with
+/// `(s, c) = joint_sin_cos(j, q)` given (so that the sines and cosines of all joints can be
+/// computed in one independent pass, off the placement chain). `F`: the AVX2/FMA build's
+/// arithmetic ([`crate::fused`]).
 #[inline(always)]
-pub(crate) fn joint_world_placement(j: &Joint, parent: &Placement, q: f64) -> Placement {
-    let (s, c) = joint_sin_cos(j, q);
-    joint_world_placement_sc(j, parent, q, s, c)
-}
-
-/// [`joint_world_placement`] with `(s, c) = joint_sin_cos(j, q)` given (so that the sines and
-/// cosines of all joints can be computed in one independent pass, off the placement chain).
-#[inline(always)]
-pub(crate) fn joint_world_placement_sc(
+pub(crate) fn joint_world_placement_sc<const F: bool>(
     j: &Joint,
     parent: &Placement,
     q: f64,
@@ -144,18 +146,37 @@ pub(crate) fn joint_world_placement_sc(
     let base = if pl.rotation == Matrix3::identity() {
         parent.rotation
     } else {
-        parent.rotation * pl.rotation
+        mat_mul::<F>(&parent.rotation, &pl.rotation)
     };
-    let translation = parent.rotation * pl.translation + parent.translation;
+    let translation = rot_add::<F>(&parent.rotation, &pl.translation, &parent.translation);
     match j.joint_type {
         JointType::Prismatic => Placement {
-            translation: translation + base * (j.axis.vector() * q),
+            translation: rot_add::<F>(&base, &(j.axis.vector() * q), &translation),
             rotation: base,
         },
         JointType::Revolute | JointType::Continuous => Placement {
-            rotation: rotate_about_axis(&base, &j.axis, s, c),
+            rotation: rotate_about_axis::<F>(&base, &j.axis, s, c),
             translation,
         },
+    }
+}
+
+/// The world placement of joint `j` on a placement chain, `oMparent · placement · J(q)`
+/// ([`joint_world_placement_sc`]); in the AVX2/FMA build (`F`) a joint placement with a
+/// rotation is first turned by the joint, off the chain, then composed with the parent
+/// (Pinocchio's `oMi = oMparent · liMi`: one 3×3 product on the chain instead of two).
+#[inline(always)]
+pub(crate) fn chain_placement<const F: bool>(
+    j: &Joint,
+    parent: &Placement,
+    q: f64,
+    s: f64,
+    c: f64,
+) -> Placement {
+    if F && j.placement.rotation != Matrix3::identity() {
+        compose::<F>(parent, &joint_local_placement_sc::<F>(j, q, s, c))
+    } else {
+        joint_world_placement_sc::<F>(j, parent, q, s, c)
     }
 }
 
@@ -164,34 +185,54 @@ pub(crate) fn joint_world_placement_sc(
 /// is an out-of-line call through an iterator here, on the placement chain of every
 /// algorithm.)
 #[inline(always)]
-fn rotate_about_axis(r: &Matrix3<f64>, axis: &Axis, s: f64, c: f64) -> Matrix3<f64> {
+fn rotate_about_axis<const F: bool>(r: &Matrix3<f64>, axis: &Axis, s: f64, c: f64) -> Matrix3<f64> {
     let mut m = *r;
+    // `x c + y s` and `y c − x s` per entry of the two columns mixed.
+    let turn = |x: f64, y: f64| (mac::<F>(x, c, y * s), mac::<F>(y, c, -(x * s)));
+    if !F {
+        match axis {
+            Axis::X => {
+                let c1 = r.column(1);
+                let c2 = r.column(2);
+                let n1 = c1 * c + c2 * s;
+                let n2 = c2 * c - c1 * s;
+                m.set_column(1, &n1);
+                m.set_column(2, &n2);
+            }
+            Axis::Y => {
+                let c0 = r.column(0);
+                let c2 = r.column(2);
+                let n0 = c0 * c - c2 * s;
+                let n2 = c0 * s + c2 * c;
+                m.set_column(0, &n0);
+                m.set_column(2, &n2);
+            }
+            Axis::Z => {
+                let c0 = r.column(0);
+                let c1 = r.column(1);
+                let n0 = c0 * c + c1 * s;
+                let n1 = c1 * c - c0 * s;
+                m.set_column(0, &n0);
+                m.set_column(1, &n1);
+            }
+            Axis::Other(a) => m = r * axis_rotation(a, s, c),
+        }
+        return m;
+    }
+    // Columns (a, b) become (a c + b s, b c − a s): (1, 2) about x, (2, 0) about y, (0, 1)
+    // about z (each a constant pair, so the entries stay in registers).
+    let mut mix = |ka: usize, kb: usize| {
+        for k in 0..3 {
+            let (na, nb) = turn(r[(k, ka)], r[(k, kb)]);
+            m[(k, ka)] = na;
+            m[(k, kb)] = nb;
+        }
+    };
     match axis {
-        Axis::X => {
-            let c1 = r.column(1);
-            let c2 = r.column(2);
-            let n1 = c1 * c + c2 * s;
-            let n2 = c2 * c - c1 * s;
-            m.set_column(1, &n1);
-            m.set_column(2, &n2);
-        }
-        Axis::Y => {
-            let c0 = r.column(0);
-            let c2 = r.column(2);
-            let n0 = c0 * c - c2 * s;
-            let n2 = c0 * s + c2 * c;
-            m.set_column(0, &n0);
-            m.set_column(2, &n2);
-        }
-        Axis::Z => {
-            let c0 = r.column(0);
-            let c1 = r.column(1);
-            let n0 = c0 * c + c1 * s;
-            let n1 = c1 * c - c0 * s;
-            m.set_column(0, &n0);
-            m.set_column(1, &n1);
-        }
-        Axis::Other(a) => m = r * axis_rotation(a, s, c),
+        Axis::X => mix(1, 2),
+        Axis::Y => mix(2, 0),
+        Axis::Z => mix(0, 1),
+        Axis::Other(a) => return mat_mul::<F>(r, &axis_rotation(a, s, c)),
     }
     m
 }
@@ -203,6 +244,50 @@ pub(crate) fn joint_motion(j: &Joint, qd: f64) -> Motion {
     match j.joint_type {
         JointType::Prismatic => Motion::new(a, Vector3::zeros()),
         _ => Motion::new(Vector3::zeros(), a),
+    }
+}
+
+/// `m + S x` (`x` a joint velocity or acceleration, [`joint_motion`]); in the AVX2/FMA build
+/// (`F`) only the components the subspace moves are added (the other sums add zeros: the
+/// same values, up to the sign of a zero).
+#[inline(always)]
+pub(crate) fn add_joint_motion<const F: bool>(m: &Motion, j: &Joint, x: f64) -> Motion {
+    if !F {
+        return *m + joint_motion(j, x);
+    }
+    let mut r = *m;
+    let v = match j.joint_type {
+        JointType::Prismatic => &mut r.linear,
+        _ => &mut r.angular,
+    };
+    match j.axis {
+        Axis::X => v.x += x,
+        Axis::Y => v.y += x,
+        Axis::Z => v.z += x,
+        Axis::Other(a) => *v += a * x,
+    }
+    r
+}
+
+/// `v × S x` ([`Motion::cross`] with the joint motion `S x`); in the AVX2/FMA build (`F`)
+/// without the products by the subspace's zero components (the same values, up to the sign
+/// of a zero): for a revolute joint about `e_k`, `(v_l × e_k x, ω × e_k x)`; prismatic,
+/// `(ω × e_k x, 0)`.
+#[inline(always)]
+pub(crate) fn cross_joint_motion<const F: bool>(v: &Motion, j: &Joint, x: f64) -> Motion {
+    if !F {
+        return v.cross(&joint_motion(j, x));
+    }
+    // a × (e_k x) for the coordinate axis k.
+    let cross_axis = |a: &Vector3<f64>| match j.axis {
+        Axis::X => Vector3::new(0.0, a.z * x, -(a.y * x)),
+        Axis::Y => Vector3::new(-(a.z * x), 0.0, a.x * x),
+        Axis::Z => Vector3::new(a.y * x, -(a.x * x), 0.0),
+        Axis::Other(e) => crate::fused::cross::<F>(a, &(e * x)),
+    };
+    match j.joint_type {
+        JointType::Prismatic => Motion::new(cross_axis(&v.angular), Vector3::zeros()),
+        _ => Motion::new(cross_axis(&v.linear), cross_axis(&v.angular)),
     }
 }
 

@@ -4,22 +4,52 @@
 //! transform of `spatial.rs`), visiting joints in model order (parents first).
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
-use crate::joint::{joint_local_placement, joint_world_placement};
+use crate::fused::dispatch;
+use crate::joint::{chain_placement, joint_local_placement_sc};
 use crate::model::{FrameId, Model};
 use crate::placement::Placement;
+use crate::so3::sin_cos_slice;
 
 /// Forward kinematics: fills `data.world_from_joint` (world placement of every joint frame,
 /// m and rotation matrices) for the configuration `q`
 /// (rad or m, model joint order).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DimensionError> {
     check_dims(model, data, &[("q", q.len())])?;
-    for (i, j) in model.joints.iter().enumerate() {
-        data.world_from_joint[i] = match j.parent {
-            Some(p) => joint_world_placement(j, &data.world_from_joint[p], q[i]),
-            None => joint_local_placement(j, q[i]),
-        };
-    }
+    placements(model, data, q);
     Ok(())
+}
+
+dispatch! {
+    /// Every joint's world placement into `data.world_from_joint` (dimensions checked).
+    fn placements / placements_avx2_fma(model: &Model, data: &mut Data, q: &[f64]) = placements_body
+}
+
+/// `oMi` of every joint (module docs); `F`: the AVX2/FMA build's arithmetic
+/// ([`crate::fused`], [`chain_placement`]). The sines and cosines first, in one vectorisable
+/// pass off the placement chain; the parent's placement stays in registers when it is the
+/// previous joint (a serial chain), instead of a store and a reload on the chain.
+#[inline(always)]
+pub(crate) fn placements_body<const F: bool>(model: &Model, data: &mut Data, q: &[f64]) {
+    let n = model.joints.len();
+    sin_cos_slice(&q[..n], &mut data.sin_cos[..n]);
+    let mut prev = Placement::identity();
+    for (i, j) in model.joints.iter().enumerate() {
+        let (s, c) = data.sin_cos[i];
+        let x = match j.parent {
+            // By value: a reference to `prev` would keep it in memory.
+            Some(p) => {
+                let parent = if p + 1 == i {
+                    prev
+                } else {
+                    data.world_from_joint[p]
+                };
+                chain_placement::<F>(j, &parent, q[i], s, c)
+            }
+            None => joint_local_placement_sc::<F>(j, q[i], s, c),
+        };
+        data.world_from_joint[i] = x;
+        prev = x;
+    }
 }
 
 /// World placement of frame `frame` from the joint placements of the last forward kinematics
@@ -49,13 +79,45 @@ pub(crate) fn frame_world_placement(model: &Model, data: &Data, frame: FrameId) 
 /// Preconditions (checked by callers): dimensions and frame index valid.
 pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], frame: FrameId) {
     support_chain(model, data, frame);
+    support_placements(model, data, q);
+}
+
+dispatch! {
+    /// The world placements of the joints in `data.support` (filled, leaf first).
+    fn support_placements / support_placements_avx2_fma(
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+    ) = support_placements_body
+}
+
+/// [`placements_body`] for the joints of `data.support` only (root first; every supporting
+/// joint's parent supports the frame too). The sines and cosines of all joints are computed
+/// (one vectorisable pass; as cheap as those of the supporting joints alone).
+#[inline(always)]
+fn support_placements_body<const F: bool>(model: &Model, data: &mut Data, q: &[f64]) {
+    let n = model.joints.len();
+    sin_cos_slice(&q[..n], &mut data.sin_cos[..n]);
+    let mut prev = Placement::identity();
+    let mut prev_i = usize::MAX;
     for s in (0..data.support.len()).rev() {
         let i = data.support[s];
         let j = &model.joints[i];
-        data.world_from_joint[i] = match j.parent {
-            Some(p) => joint_world_placement(j, &data.world_from_joint[p], q[i]),
-            None => joint_local_placement(j, q[i]),
+        let (sn, cs) = data.sin_cos[i];
+        let x = match j.parent {
+            Some(p) => {
+                let parent = if p == prev_i {
+                    prev
+                } else {
+                    data.world_from_joint[p]
+                };
+                chain_placement::<F>(j, &parent, q[i], sn, cs)
+            }
+            None => joint_local_placement_sc::<F>(j, q[i], sn, cs),
         };
+        data.world_from_joint[i] = x;
+        prev = x;
+        prev_i = i;
     }
 }
 
@@ -65,4 +127,59 @@ pub(crate) fn support_kinematics(model: &Model, data: &mut Data, q: &[f64], fram
 pub(crate) fn support_chain(model: &Model, data: &mut Data, frame: FrameId) {
     data.support.clear();
     data.support.extend(model.support(frame));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fused::testing::{Build, builds_agree};
+
+    /// Every joint's world placement (rotation and translation entries; O(1)), the
+    /// AVX2/FMA and portable builds: the same to 1e-14 (`builds_agree`), a chain of up to 9
+    /// rotations of a few roundings of ~1e-16 each. Also for the supporting joints alone
+    /// (the last joint's link frame), through `frame_jacobian`.
+    #[test]
+    fn simd_and_portable_builds_agree() {
+        let flat = |d: &Data| -> Vec<f64> {
+            d.world_from_joint
+                .iter()
+                .flat_map(|x| x.rotation.iter().chain(x.translation.iter()).copied())
+                .collect()
+        };
+        builds_agree("forward_kinematics", 1e-14, |m, d, s, b| {
+            match b {
+                Build::Portable => placements_body::<false>(m, d, &s.q),
+                // SAFETY: `builds_agree` runs the AVX2/FMA build only where the CPU has
+                // AVX2 and FMA.
+                #[cfg(target_arch = "x86_64")]
+                Build::Fused => unsafe { placements_avx2_fma(m, d, &s.q) },
+                _ => forward_kinematics(m, d, &s.q).unwrap(),
+            }
+            flat(d)
+        });
+        builds_agree("support_kinematics", 1e-14, |m, d, s, b| {
+            let last = &m.joints[m.nv() - 1].child_link;
+            let frame = m.frame_id(last).unwrap();
+            support_chain(m, d, frame);
+            match b {
+                Build::Portable => support_placements_body::<false>(m, d, &s.q),
+                // SAFETY: `builds_agree` runs the AVX2/FMA build only where the CPU has
+                // AVX2 and FMA.
+                #[cfg(target_arch = "x86_64")]
+                Build::Fused => unsafe { support_placements_avx2_fma(m, d, &s.q) },
+                _ => {
+                    crate::frame_jacobian(
+                        m,
+                        d,
+                        &s.q,
+                        frame,
+                        None,
+                        crate::ReferenceFrame::LocalWorldAligned,
+                    )
+                    .unwrap();
+                }
+            }
+            flat(d)
+        });
+    }
 }

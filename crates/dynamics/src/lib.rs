@@ -8,7 +8,8 @@
 //! from the layers below it):
 //! 1. `so3` (scalar and SO(3) helpers), `motion` (spatial motions and forces), `placement`
 //!    (rigid transforms), `inertia` (body inertias), `spatial` (spatial and articulated
-//!    inertias), `joint` (joint models) — in that order;
+//!    inertias), `fused` (their operations for the portable and the AVX2/FMA builds), `joint`
+//!    (joint models) — in that order;
 //! 2. `error`, `read_limited` (the one size-limited input reader), `model` (the immutable robot),
 //!    `urdf` (loading it), `reduce` (locking joints);
 //! 3. `data` (the workspace), then one algorithm per module: `kinematics`, `jacobian`, `drift`,
@@ -16,6 +17,7 @@
 
 // Model and its construction.
 mod error;
+mod fused;
 mod inertia;
 mod joint;
 mod model;

@@ -11,9 +11,11 @@
 //! (N·m for revolute, N for prismatic joints).
 
 use crate::data::{Data, DimensionError, check_dims, check_frame};
-use crate::joint::{joint_local_placement, joint_motion, joint_project};
+use crate::fused::{act_force, act_inv_motion, cross_force, dispatch, inertia_apply};
+use crate::joint::{add_joint_motion, cross_joint_motion, joint_local_placement_sc, joint_project};
 use crate::model::{FrameId, Model};
 use crate::motion::{Force, Motion};
+use crate::so3::sin_cos_slice;
 use nalgebra::{DVector, Vector3, Vector6};
 
 /// A wrench that **the robot applies to its environment** (e.g. to the grasped object) at a
@@ -85,9 +87,26 @@ pub fn nonlinear<'a>(
     Ok(&data.nonlinear_effects)
 }
 
-/// RNEA with optional velocity/acceleration (None = zero). Dimensions already checked.
+dispatch! {
+    /// RNEA with optional velocity/acceleration (None = zero). Dimensions already checked.
+    fn rnea_core / rnea_avx2_fma(
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        qd: Option<&[f64]>,
+        qdd: Option<&[f64]>,
+        gravity: &Vector3<f64>,
+        external: &[ExternalWrench],
+    ) = rnea_body
+}
+
+/// The algorithm (module docs), dimensions already checked; `F`: the AVX2/FMA build's
+/// arithmetic ([`crate::fused`]). The sines and cosines of all joints come first, in one
+/// vectorisable pass off the recursion; the parent's velocity and acceleration (forward) and
+/// the child's force (backward) stay in registers when the parent is the previous joint (a
+/// serial chain), instead of a store and a reload on the recursion's critical path.
 #[inline(always)]
-pub(crate) fn rnea_core(
+fn rnea_body<const F: bool>(
     model: &Model,
     data: &mut Data,
     q: &[f64],
@@ -97,37 +116,45 @@ pub(crate) fn rnea_core(
     external: &[ExternalWrench],
 ) {
     let n = model.joints.len();
+    let sc = &mut data.sin_cos[..n];
+    sin_cos_slice(&q[..n], sc);
     let a0 = Motion::new(-gravity, Vector3::zeros());
     let world = !external.is_empty();
+    let (mut prev_v, mut prev_a) = (Motion::zero(), Motion::zero());
     for i in 0..n {
         let j = &model.joints[i];
-        let li = joint_local_placement(j, q[i]);
+        let (s, c) = data.sin_cos[i];
+        let li = joint_local_placement_sc::<F>(j, q[i], s, c);
         let (v_parent, a_parent) = match j.parent {
-            Some(p) => (
-                li.act_inv_motion(&data.velocity_in_joint[p]),
-                li.act_inv_motion(&data.acceleration_in_joint[p]),
-            ),
-            None => (Motion::zero(), li.act_inv_motion(&a0)),
+            Some(p) => {
+                let (vp, ap) = if p + 1 == i {
+                    (prev_v, prev_a)
+                } else {
+                    (data.velocity_in_joint[p], data.acceleration_in_joint[p])
+                };
+                (act_inv_motion::<F>(&li, &vp), act_inv_motion::<F>(&li, &ap))
+            }
+            None => (Motion::zero(), act_inv_motion::<F>(&li, &a0)),
         };
         let (v, mut a) = match qd {
             Some(qd) => {
-                let vj = joint_motion(j, qd[i]);
-                let v = v_parent + vj;
-                (v, a_parent + v.cross(&vj))
+                let v = add_joint_motion::<F>(&v_parent, j, qd[i]);
+                (v, a_parent + cross_joint_motion::<F>(&v, j, qd[i]))
             }
             None => (Motion::zero(), a_parent),
         };
         if let Some(qdd) = qdd {
-            a += joint_motion(j, qdd[i]);
+            a = add_joint_motion::<F>(&a, j, qdd[i]);
         }
         let body = &model.bodies[i];
-        let mut f = body.apply(&a);
+        let mut f = inertia_apply::<F>(body, &a);
         if qd.is_some() {
-            f += v.cross_force(&body.apply(&v));
+            f += cross_force::<F>(&v, &inertia_apply::<F>(body, &v));
         }
         data.force_in_joint[i] = f;
         data.velocity_in_joint[i] = v;
         data.acceleration_in_joint[i] = a;
+        (prev_v, prev_a) = (v, a);
         if world {
             data.world_from_joint[i] = match j.parent {
                 Some(p) => data.world_from_joint[p].compose(&li),
@@ -151,13 +178,61 @@ pub(crate) fn rnea_core(
         );
         data.force_in_joint[i] += local;
     }
+    // The force of child i + 1 (when i is its parent) is added last, as the others were
+    // added to `force_in_joint[i]` before it (children come after their parent): the same
+    // sum in the same order.
+    let mut carry = Force::zero();
+    let mut carry_to = usize::MAX;
     for i in (0..n).rev() {
         let j = &model.joints[i];
-        let f = data.force_in_joint[i];
+        let mut f = data.force_in_joint[i];
+        if carry_to == i {
+            f += carry;
+            data.force_in_joint[i] = f;
+        }
         data.tau[i] = joint_project(j, &f);
         if let Some(p) = j.parent {
-            let fp = data.parent_from_joint[i].act_force(&f);
-            data.force_in_joint[p] += fp;
+            let fp = act_force::<F>(&data.parent_from_joint[i], &f);
+            if p + 1 == i {
+                carry = fp;
+                carry_to = p;
+            } else {
+                data.force_in_joint[p] += fp;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fused::testing::{Build, builds_agree};
+
+    /// The AVX2/FMA and portable builds agree (`builds_agree`) to 1e-14 of the largest
+    /// torque: each torque is a sum over the bodies down the chain of products of O(1)
+    /// placements, inertias and motions, a few hundred roundings of ~1e-16 each, fused or
+    /// not (the worst seen is ~2e-15).
+    #[test]
+    fn simd_and_portable_builds_agree() {
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        for (what, vel, acc) in [
+            ("rnea", true, true),
+            ("nonlinear", true, false),
+            ("gravity", false, false),
+        ] {
+            builds_agree(what, 1e-14, |m, d, s, b| {
+                let qd = vel.then_some(&s.qd[..]);
+                let qdd = acc.then_some(&s.qdd[..]);
+                match b {
+                    Build::Portable => rnea_body::<false>(m, d, &s.q, qd, qdd, &g, &[]),
+                    // SAFETY: `builds_agree` runs the AVX2/FMA build only where the CPU has
+                    // AVX2 and FMA.
+                    #[cfg(target_arch = "x86_64")]
+                    Build::Fused => unsafe { rnea_avx2_fma(m, d, &s.q, qd, qdd, &g, &[]) },
+                    _ => rnea_core(m, d, &s.q, qd, qdd, &g, &[]),
+                }
+                d.tau.as_slice().to_vec()
+            });
         }
     }
 }

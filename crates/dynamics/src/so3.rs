@@ -9,6 +9,14 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
+/// `a b + c`: one fused multiply-add (one rounding) when `F`, else a product and a sum (two
+/// roundings, the portable code's result). `F` only in code compiled with the `fma` target
+/// feature (where it is one instruction; elsewhere `mul_add` is a library call).
+#[inline(always)]
+pub(crate) fn mac<const F: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if F { a.mul_add(b, c) } else { a * b + c }
+}
+
 /// Largest deviation of a matrix from a rotation: `max(‖RᵀR − 1‖_max, |det R − 1|)`.
 pub fn rotation_deviation(r: &Matrix3<f64>) -> f64 {
     (r.transpose() * r - Matrix3::identity())

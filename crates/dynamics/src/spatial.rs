@@ -109,10 +109,10 @@ pub(crate) struct CompactInertia {
 impl CompactInertia {
     /// Body `b` (given in the frame of placement `x`, *world ← joint*) about the world origin:
     /// `c' = R c + p`, `I_o = R I_c Rᵀ + m (|c'|² 1 − c' c'ᵀ)` (parallel-axis theorem).
-    /// `FMA`: fused multiply-adds ([`crate::crba::mac`]); otherwise the portable arithmetic.
+    /// `FMA`: fused multiply-adds ([`crate::so3::mac`]); otherwise the portable arithmetic.
     #[inline(always)]
     pub(crate) fn placed<const FMA: bool>(b: &Inertia, x: &Placement) -> Self {
-        let ma = crate::crba::mac::<FMA>;
+        let ma = crate::so3::mac::<FMA>;
         let r = &x.rotation;
         let ic = &b.inertia;
         let c = if FMA {
@@ -190,6 +190,30 @@ impl CompactInertia {
         for k in 0..6 {
             self.i[k] += o.i[k];
         }
+    }
+}
+
+/// The Coriolis matrix's body term `B = ½ (İ + X(I v))` (`coriolis.rs`) in compact form, as
+/// the AVX2/FMA build keeps it: `B = [[0, [d01]], [[d10], S + [w]]]` (linear first) with `S`
+/// symmetric, `[xx, yy, zz, xy, xz, yz]`, and `[·]` the skew matrix. Sums of bodies are sums
+/// of the parameters.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct CompactCoriolisB {
+    pub(crate) d01: Vector3<f64>,
+    pub(crate) d10: Vector3<f64>,
+    pub(crate) s: [f64; 6],
+    pub(crate) w: Vector3<f64>,
+}
+
+impl AddAssign for CompactCoriolisB {
+    #[inline(always)]
+    fn add_assign(&mut self, o: CompactCoriolisB) {
+        self.d01 += o.d01;
+        self.d10 += o.d10;
+        for k in 0..6 {
+            self.s[k] += o.s[k];
+        }
+        self.w += o.w;
     }
 }
 
