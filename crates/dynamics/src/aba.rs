@@ -20,7 +20,7 @@ use crate::joint::{
 };
 use crate::model::Model;
 use crate::motion::Motion;
-use crate::so3::sin_cos_slice;
+use crate::so3::sin_cos_slice_f;
 use crate::spatial::ArticulatedInertia;
 use nalgebra::{DVector, Vector3};
 
@@ -71,7 +71,7 @@ fn aba_body<const F: bool>(
     gravity: &Vector3<f64>,
 ) {
     let n = model.joints.len();
-    sin_cos_slice(&q[..n], &mut data.sin_cos[..n]);
+    sin_cos_slice_f::<F>(&q[..n], &mut data.sin_cos[..n]);
     let mut prev = Motion::zero();
     for i in 0..n {
         let j = &model.joints[i];

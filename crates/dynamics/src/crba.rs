@@ -17,7 +17,8 @@
 //!
 //! Passes, each a loop over the joints:
 //! 1. `(sin q_i, cos q_i)` of every joint, one branch-free (vectorisable) loop
-//!    ([`crate::so3`]'s `sin_cos_slice`, bit-identical to the scalar `sin_cos`);
+//!    ([`crate::so3`]'s `sin_cos_slice_f`: in the portable build bit-identical to the scalar
+//!    `sin_cos`, in the AVX2/FMA build with fused Horner steps, within 2 ulps of `f64::sin_cos`);
 //! 2. the world placements `oMi = oMparent · liMi` (the serial chain; the parent's placement
 //!    stays in registers when it is the previous joint; a joint placement with a rotation is
 //!    first turned by the joint, off the chain, then composed, as Pinocchio's
@@ -43,7 +44,7 @@ use crate::fused::{compose, mac};
 use crate::joint::{joint_local_placement_sc, joint_world_placement_sc, world_subspace};
 use crate::model::Model;
 use crate::placement::Placement;
-use crate::so3::sin_cos_slice;
+use crate::so3::sin_cos_slice_f;
 use crate::spatial::CompactInertia;
 use nalgebra::{DMatrix, Matrix3};
 
@@ -85,7 +86,7 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     // joint, so they pipeline in their own loops; the backward pass accumulates the composites.
     let sc = &mut data.sin_cos[..n];
     // Every joint's (sin q, cos q) (unused for prismatic joints), off the placement chain.
-    sin_cos_slice(&q[..n], sc);
+    sin_cos_slice_f::<FMA>(&q[..n], sc);
     // `segment[i]`: the first joint k of the run k, k+1, …, i in which each joint is the
     // previous one's child (the whole prefix 0..=i in a serial chain).
     let segment = &mut data.crba_segment[..n];

@@ -8,7 +8,7 @@ use crate::fused::dispatch;
 use crate::joint::{chain_placement, joint_local_placement_sc};
 use crate::model::{FrameId, Model};
 use crate::placement::Placement;
-use crate::so3::sin_cos_slice;
+use crate::so3::sin_cos_slice_f;
 
 /// Forward kinematics: fills `data.world_from_joint` (world placement of every joint frame,
 /// m and rotation matrices) for the configuration `q`
@@ -31,7 +31,7 @@ dispatch! {
 #[inline(always)]
 pub(crate) fn placements_body<const F: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.joints.len();
-    sin_cos_slice(&q[..n], &mut data.sin_cos[..n]);
+    sin_cos_slice_f::<F>(&q[..n], &mut data.sin_cos[..n]);
     let mut prev = Placement::identity();
     for (i, j) in model.joints.iter().enumerate() {
         let (s, c) = data.sin_cos[i];
@@ -97,7 +97,7 @@ dispatch! {
 #[inline(always)]
 fn support_placements_body<const F: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.joints.len();
-    sin_cos_slice(&q[..n], &mut data.sin_cos[..n]);
+    sin_cos_slice_f::<F>(&q[..n], &mut data.sin_cos[..n]);
     let mut prev = Placement::identity();
     let mut prev_i = usize::MAX;
     for s in (0..data.support.len()).rev() {

@@ -15,7 +15,7 @@ use crate::fused::{act_force, act_inv_motion, cross_force, dispatch, inertia_app
 use crate::joint::{add_joint_motion, cross_joint_motion, joint_local_placement_sc, joint_project};
 use crate::model::{FrameId, Model};
 use crate::motion::{Force, Motion};
-use crate::so3::sin_cos_slice;
+use crate::so3::sin_cos_slice_f;
 use nalgebra::{DVector, Vector3, Vector6};
 
 /// A wrench that **the robot applies to its environment** (e.g. to the grasped object) at a
@@ -117,7 +117,7 @@ fn rnea_body<const F: bool>(
 ) {
     let n = model.joints.len();
     let sc = &mut data.sin_cos[..n];
-    sin_cos_slice(&q[..n], sc);
+    sin_cos_slice_f::<F>(&q[..n], sc);
     let a0 = Motion::new(-gravity, Vector3::zeros());
     let world = !external.is_empty();
     let (mut prev_v, mut prev_a) = (Motion::zero(), Motion::zero());

@@ -60,6 +60,13 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
 /// fdlibm's `__kernel_sin` / `__kernel_cos` of a reduced argument `r ∈ [−π/4, π/4]`.
 #[inline(always)]
 fn kernel_sin_cos(r: f64) -> (f64, f64) {
+    kernel_sin_cos_f::<false>(r)
+}
+
+/// [`kernel_sin_cos`], its Horner steps fused ([`mac`]) when `F` (the AVX2/FMA builds);
+/// without `F` the same operations as fdlibm's.
+#[inline(always)]
+fn kernel_sin_cos_f<const F: bool>(r: f64) -> (f64, f64) {
     let z = r * r;
     // fdlibm __kernel_sin / __kernel_cos on [−π/4, π/4].
     const S1: f64 = -0.16666666666666632;
@@ -74,23 +81,30 @@ fn kernel_sin_cos(r: f64) -> (f64, f64) {
     const C4: f64 = -2.7557314351390663e-07;
     const C5: f64 = 2.087572321298175e-09;
     const C6: f64 = -1.1359647557788195e-11;
-    let ps = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
-    let sin_r = r + (z * r) * (S1 + z * ps);
-    let pc = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+    let m = mac::<F>;
+    // S2 + z (S3 + z (S4 + z (S5 + z S6))), sin r = r + (z r) (S1 + z ps)
+    let ps = m(z, m(z, m(z, m(z, S6, S5), S4), S3), S2);
+    let sin_r = m(z * r, m(z, ps, S1), r);
+    // z (C1 + z (C2 + … + z C6)), cos r = w + (((1 − w) − z/2) + z pc), w = 1 − z/2
+    let pc = z * m(z, m(z, m(z, m(z, m(z, C6, C5), C4), C3), C2), C1);
     let hz = 0.5 * z;
     let w = 1.0 - hz;
-    let cos_r = w + (((1.0 - w) - hz) + z * pc);
+    let cos_r = w + m(z, pc, (1.0 - w) - hz);
     (sin_r, cos_r)
 }
 
-/// [`sin_cos`] of every `x[i]` into `out[i]`, the same values bit for bit, written so that
-/// the loop has no branch and vectorises: when every argument is below 2²⁰ in magnitude (the
+/// [`sin_cos`] of every `x[i]` into `out[i]`, without `F` the same values bit for bit,
+/// written so that the loop has no branch and vectorises: when every argument is below 2²⁰ in magnitude (the
 /// test is false for NaN), the quadrant comes from the low bits of the rounding sum and its
 /// signs and swap are bit masks (a negation is exact, so flipping the sign bit equals
 /// [`sin_cos`]'s multiplication by ±1); otherwise each element goes through [`sin_cos`].
 /// Panics if the slices' lengths differ.
+///
+/// `F` (the AVX2/FMA builds): the kernels' Horner steps and the reduction's multiply-subtracts
+/// fused ([`mac`]); then not the same bits as [`sin_cos`], but like it within 2 ulps of
+/// `f64::sin_cos` (tested).
 #[inline(always)]
-pub(crate) fn sin_cos_slice(x: &[f64], out: &mut [(f64, f64)]) {
+pub(crate) fn sin_cos_slice_f<const F: bool>(x: &[f64], out: &mut [(f64, f64)]) {
     assert_eq!(x.len(), out.len());
     if !x.iter().fold(true, |ok, &v| ok & (v.abs() < 1_048_576.0)) {
         for (o, &v) in out.iter_mut().zip(x) {
@@ -110,8 +124,10 @@ pub(crate) fn sin_cos_slice(x: &[f64], out: &mut [(f64, f64)]) {
         let n = t - SHIFTER;
         // t's ulp is 1 and SHIFTER's mantissa ends in 52 − 1 zero bits: its low bits are n's.
         let k = t.to_bits();
-        let r = (((v - n * PIO2_1) - n * PIO2_2) - n * PIO2_3) - n * PIO2_3T;
-        let (sin_r, cos_r) = kernel_sin_cos(r);
+        // (The products by the first three parts are exact: fused or not, the same bits.)
+        let m = mac::<F>;
+        let r = m(-n, PIO2_3T, m(-n, PIO2_3, m(-n, PIO2_2, m(-n, PIO2_1, v))));
+        let (sin_r, cos_r) = kernel_sin_cos_f::<F>(r);
         // Quadrant k mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s).
         let swap = 0u64.wrapping_sub(k & 1);
         let (sb, cb) = (sin_r.to_bits(), cos_r.to_bits());
@@ -172,14 +188,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sin_cos_slice_is_sin_cos_bit_for_bit() {
+    fn portable_sin_cos_slice_is_sin_cos_bit_for_bit() {
         let mut x: Vec<f64> = (-20000..20000)
             .map(|k| k as f64 * 0.000_913_7 * 57.0)
             .collect();
         x.extend((-40..40).map(|k| k as f64 * std::f64::consts::FRAC_PI_2));
         x.extend([0.0, -0.0, 1e-300, -1e-300, 1_048_575.9, -1_048_575.9]);
         let mut out = vec![(0.0, 0.0); x.len()];
-        sin_cos_slice(&x, &mut out);
+        sin_cos_slice_f::<false>(&x, &mut out);
         for (&v, &(s, c)) in x.iter().zip(&out) {
             let (s0, c0) = sin_cos(v);
             assert_eq!(
@@ -192,12 +208,67 @@ mod tests {
         for bad in [f64::NAN, f64::INFINITY, 2.0e6] {
             let x = [0.3, bad, -1.2];
             let mut out = [(0.0, 0.0); 3];
-            sin_cos_slice(&x, &mut out);
+            sin_cos_slice_f::<false>(&x, &mut out);
             for (&v, &(s, c)) in x.iter().zip(&out) {
                 let (s0, c0) = sin_cos(v);
                 assert_eq!((s.to_bits(), c.to_bits()), (s0.to_bits(), c0.to_bits()));
             }
         }
+    }
+
+    /// Distance in units in the last place of `b` between `a` and `b` (the spacing of
+    /// doubles at |b|; subnormal spacing near zero).
+    fn ulps(a: f64, b: f64) -> f64 {
+        let spacing = f64::from_bits(b.abs().to_bits() + 1) - b.abs();
+        (a - b).abs() / spacing.max(f64::from_bits(1))
+    }
+
+    /// Both builds of [`sin_cos_slice_f`] (portable; fused Horner steps) are within 2 ulps of
+    /// `f64::sin_cos` (glibc's, correctly rounded in practice) for every argument below 2²⁰
+    /// in magnitude, the kernel's range (fdlibm's kernels are < 1 ulp; the Cody–Waite
+    /// reduction by 3 × 33 + 53 bits of π/2 adds far less; fusing only changes roundings
+    /// inside the polynomials), and equal to it beyond (the fallback) and for non-finite
+    /// arguments. A cover of [−2²⁰, 2²⁰]: every magnitude from 1e-300, a fine grid over the
+    /// joint-angle range ±4π, the multiples of π/2 (where one result is near zero) and
+    /// random arguments (proptest).
+    #[test]
+    fn sin_cos_slice_within_two_ulps_of_std() {
+        let check = |x: &[f64]| -> f64 {
+            let mut worst: f64 = 0.0;
+            let (mut portable, mut fused) = (vec![(0.0, 0.0); x.len()], vec![(0.0, 0.0); x.len()]);
+            sin_cos_slice_f::<false>(x, &mut portable);
+            // Without the `fma` target feature `mul_add` is a (correctly rounded) library
+            // call: the same bits as the AVX2/FMA build's instruction.
+            sin_cos_slice_f::<true>(x, &mut fused);
+            for (k, &v) in x.iter().enumerate() {
+                let (s0, c0) = v.sin_cos();
+                for (s, c) in [portable[k], fused[k]] {
+                    if v.is_finite() {
+                        let e = ulps(s, s0).max(ulps(c, c0));
+                        assert!(
+                            e <= 2.0,
+                            "x = {v:e}: ({s:e}, {c:e}) vs ({s0:e}, {c0:e}), {e} ulps"
+                        );
+                        worst = worst.max(e);
+                    } else {
+                        assert!(s.is_nan() && c.is_nan());
+                    }
+                }
+            }
+            worst
+        };
+        let mut x: Vec<f64> = (-30000..=30000)
+            .map(|k| k as f64 * (4.0 * std::f64::consts::PI / 30000.0))
+            .collect();
+        x.extend((-3000..3000).map(|k| k as f64 * std::f64::consts::FRAC_PI_2));
+        x.extend((-300..20).flat_map(|e| [10f64.powi(e), -(10f64.powi(e)) * 1.37]));
+        x.extend([1_048_575.9, -1_048_575.9, 1_048_576.0, 1e300, -0.0]);
+        let worst = check(&x);
+        eprintln!("sin_cos_slice: worst {worst} ulps");
+        assert!(check(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]) == 0.0);
+        proptest::proptest!(proptest::prelude::ProptestConfig::with_cases(2000), |(v in -1_048_576.0f64..1_048_576.0, w in -7.0f64..7.0)| {
+            check(&[v, w, v * 1e-6, w * 1e-9]);
+        });
     }
 
     #[test]
