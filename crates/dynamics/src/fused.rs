@@ -149,9 +149,36 @@ pub(crate) fn compose<const F: bool>(a: &Placement, b: &Placement) -> Placement 
     if !F {
         return a.compose(b);
     }
+    // Written out entry by entry (`Matrix3::new`, as CRBA had it), not through `mat_mul`
+    // (`from_fn`): CRBA measured a few per cent faster this way.
+    let (ra, rb, pb) = (&a.rotation, &b.rotation, &b.translation);
+    let dot = |k: usize, x: [f64; 3], c: f64| {
+        mac::<F>(
+            ra[(k, 2)],
+            x[2],
+            mac::<F>(ra[(k, 1)], x[1], mac::<F>(ra[(k, 0)], x[0], c)),
+        )
+    };
+    let col = |l: usize| [rb[(0, l)], rb[(1, l)], rb[(2, l)]];
+    let (c0, c1, c2) = (col(0), col(1), col(2));
+    let pbv = [pb.x, pb.y, pb.z];
     Placement {
-        rotation: mat_mul::<F>(&a.rotation, &b.rotation),
-        translation: rot_add::<F>(&a.rotation, &b.translation, &a.translation),
+        rotation: Matrix3::new(
+            dot(0, c0, 0.0),
+            dot(0, c1, 0.0),
+            dot(0, c2, 0.0),
+            dot(1, c0, 0.0),
+            dot(1, c1, 0.0),
+            dot(1, c2, 0.0),
+            dot(2, c0, 0.0),
+            dot(2, c1, 0.0),
+            dot(2, c2, 0.0),
+        ),
+        translation: Vector3::new(
+            dot(0, pbv, a.translation.x),
+            dot(1, pbv, a.translation.y),
+            dot(2, pbv, a.translation.z),
+        ),
     }
 }
 
