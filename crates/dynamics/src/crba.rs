@@ -258,53 +258,25 @@ mod tests {
     }
 
     /// The AVX2/FMA build (fused multiply-adds, so not the same bits) and the portable one
-    /// agree to 1e-14 relative (entry-wise, against the largest entry of `D`), on the UR5 and
-    /// the Panda (9 DoF and with the fingers locked). Where the CPU lacks AVX2 or FMA only the
-    /// portable path runs (and is what `crba` calls).
+    /// agree to 1e-14 relative (entry-wise, against the largest entry of `D`: a sum of O(n²)
+    /// products of O(1) terms, each rounded once either way), on the UR5 and the Panda (9 DoF
+    /// and with the fingers locked); `crba` dispatches to the AVX2/FMA build where the CPU has
+    /// both features, to the portable one elsewhere.
     #[test]
     fn simd_and_portable_builds_agree() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/urdf/");
-        let ur5 = Model::from_urdf_file(format!("{dir}ur5.urdf"), &Default::default()).unwrap();
-        let panda = Model::from_urdf_file(format!("{dir}panda.urdf"), &Default::default()).unwrap();
-        let panda7 = panda
-            .reduced_at_zero(&["panda_finger_joint1", "panda_finger_joint2"])
-            .unwrap();
-        for m in [&ur5, &panda, &panda7] {
-            let n = m.nv();
-            let (mut portable, mut dispatched) = (Data::new(m), Data::new(m));
-            for k in 0..200 {
-                let q: Vec<f64> = (0..n)
-                    .map(|i| (0.37 * (k * n + i) as f64 + 0.1 * k as f64).sin() * 3.0)
-                    .collect();
-                crba_body::<false>(m, &mut portable, &q);
-                let simd = {
-                    #[cfg(target_arch = "x86_64")]
-                    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-                    {
-                        // SAFETY: AVX2 and FMA are supported (checked just above).
-                        unsafe { crba_avx2_fma(m, &mut dispatched, &q) };
-                        true
-                    } else {
-                        false
-                    }
-                    #[cfg(not(target_arch = "x86_64"))]
-                    false
-                };
-                let d = crba(m, &mut Data::new(m), &q).unwrap().clone();
-                if !simd {
-                    assert_eq!(d, portable.mass_matrix);
-                    continue;
-                }
-                assert_eq!(
-                    d, dispatched.mass_matrix,
-                    "crba dispatches to the AVX2/FMA build"
-                );
-                let (a, b) = (&portable.mass_matrix, &dispatched.mass_matrix);
-                let scale = a.amax();
-                for (x, y) in a.iter().zip(b.iter()) {
-                    assert!((x - y).abs() <= 1e-14 * scale, "{x} vs {y} (scale {scale})");
+        use crate::fused::testing::{Build, builds_agree};
+        builds_agree("crba", 1e-14, |m, d, s, b| {
+            match b {
+                Build::Portable => crba_body::<false>(m, d, &s.q),
+                // SAFETY: `builds_agree` runs the AVX2/FMA build only where the CPU has
+                // AVX2 and FMA.
+                #[cfg(target_arch = "x86_64")]
+                Build::Fused => unsafe { crba_avx2_fma(m, d, &s.q) },
+                _ => {
+                    crba(m, d, &s.q).unwrap();
                 }
             }
-        }
+            d.mass_matrix.as_slice().to_vec()
+        });
     }
 }
