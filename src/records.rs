@@ -399,10 +399,11 @@ impl Records {
         &self.grasps[tick * self.grips.len() + k]
     }
 
-    /// Grip `k`'s friction pad record at record `tick` (`None` for a weld).
+    /// Grip `k`'s friction pad record at record `tick` (`None` for a weld; a pad grip has a
+    /// record at every tick).
     pub fn pad(&self, tick: usize, k: usize) -> Option<&PadTick> {
         let j = self.pad_grips.iter().position(|&g| g == k)?;
-        self.pads.get(tick * self.pad_grips.len() + j)
+        Some(&self.pads[tick * self.pad_grips.len() + j])
     }
 
     /// Grip `k`'s label in plots: its name, prefixed `robot/` when its robot has several grips

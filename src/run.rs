@@ -1076,7 +1076,7 @@ impl<'c> Runner<'c> {
             });
             return Ok(());
         }
-        self.record(k, t, solver_ns, infeasible, clamps)?;
+        self.record(k, t, solver_ns, infeasible, clamps);
         self.tick += 1;
         self.check_pads(k, t + dt);
         Ok(())
@@ -1368,14 +1368,7 @@ impl<'c> Runner<'c> {
     /// plan already holds (the planned object and joint states at the tick's end) and what is
     /// derived from the recorded values (the object's tracking errors, the internal-force
     /// norms, each pad's squeeze) are filled off the tick, by [`Runner::complete_records`].
-    fn record(
-        &mut self,
-        k: usize,
-        t: f64,
-        solver_ns: u64,
-        infeasible: bool,
-        clamps: u32,
-    ) -> Result<(), RunError> {
+    fn record(&mut self, k: usize, t: f64, solver_ns: u64, infeasible: bool, clamps: u32) {
         let dt = self.spec.dt();
         let world = &self.world;
         let records = &mut self.records;
@@ -1478,7 +1471,6 @@ impl<'c> Runner<'c> {
             internal_measured_stiffness: None,
             squeeze_reachable: (!self.dist.pads.is_empty()).then_some(self.dist.squeeze_reachable),
         });
-        Ok(())
     }
 
     /// Ends the run: how it ended and everything recorded (a streaming run hands its last

@@ -53,9 +53,11 @@ pub(crate) struct SimRobot {
     pub(crate) speed_limit: Vec<f64>,
     /// Each joint's axis in its own frame (= its body's frame), Rapier's vector type.
     pub(crate) axis_in_joint: Vec<Vector>,
-    /// Actuation buffers, one per link body (model joint order): the user force (N) and
-    /// torque (N·m, about the body's centre of mass), world axes, that the next step applies.
+    /// Actuation buffer, one per link body (model joint order): the user force that the next
+    /// step applies (N, world axes).
     pub(crate) body_force: Vec<Vector>,
+    /// Actuation buffer, one per link body: the user torque that the next step applies (N·m,
+    /// world axes, about the body's centre of mass).
     pub(crate) body_torque: Vec<Vector>,
     // Commands.
     pub(crate) tau_cmd: Vec<f64>,

@@ -17,7 +17,6 @@ use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::RigidBodySet;
 
 use crate::convert::to_glam;
-
 use crate::error::WorldError;
 use crate::multibody::SimRobot;
 use crate::spec::RobotHandle;
