@@ -126,14 +126,10 @@ impl ObjectState {
             });
         }
         let sym = (self.inertia + self.inertia.transpose()) * 0.5;
-        // The closed form settles every inertia that is clearly positive definite: its error is
-        // at most about √ε ≈ 1.5e-8 of the largest eigenvalue (near a double eigenvalue, where
-        // the arccosine is steep), far inside the 1e-6 margin. The iterative decomposition gives
-        // the verdict, and the eigenvalues the error reports, otherwise.
-        if let Some((lo, hi)) = symmetric3_eigen_range(&sym)
-            && hi > 0.0
-            && lo > 1e-6 * hi
-        {
+        // Every inertia that is clearly positive definite is settled without a decomposition
+        // (`clearly_definite`); the iterative decomposition gives the verdict, and the
+        // eigenvalues the error reports, otherwise.
+        if clearly_definite(&sym) {
             return Ok(());
         }
         let eig = SymmetricEigen::new(sym).eigenvalues;
@@ -148,24 +144,19 @@ impl ObjectState {
     }
 }
 
-/// The smallest and largest eigenvalues of a symmetric 3 × 3 matrix in closed form (the
-/// trigonometric solution of the characteristic cubic, Smith 1961, *Eigenvalues of a symmetric
-/// 3 × 3 matrix*, Commun. ACM 4(4) p. 168), `None` when an entry is not finite.
-fn symmetric3_eigen_range(a: &Matrix3<f64>) -> Option<(f64, f64)> {
-    let off = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
-    let (d0, d1, d2) = (a[(0, 0)], a[(1, 1)], a[(2, 2)]);
-    if off == 0.0 {
-        return Some((d0.min(d1).min(d2), d0.max(d1).max(d2)));
-    }
-    let q = (d0 + d1 + d2) / 3.0;
-    let p2 = (d0 - q).powi(2) + (d1 - q).powi(2) + (d2 - q).powi(2) + 2.0 * off;
-    let p = (p2 / 6.0).sqrt();
-    let b = (a - Matrix3::identity() * q) / p;
-    let r = (0.5 * b.determinant()).clamp(-1.0, 1.0);
-    let phi = r.acos() / 3.0;
-    let hi = q + 2.0 * p * phi.cos();
-    let lo = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
-    (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+/// A symmetric 3 × 3 matrix whose smallest eigenvalue is certainly above 1e-6 of its largest
+/// (so above `ObjectState::validate`'s 1e-12), from the coefficients of its characteristic
+/// polynomial `λ³ − t λ² + e λ − d` (`t` the trace, `e` the sum of the principal 2 × 2 minors,
+/// `d` the determinant): when `t, e, d > 0` every eigenvalue is positive (the polynomial is
+/// negative for `λ ≤ 0`), and then `λ_min = d / (λ_mid λ_max) ≥ d / e` and `λ_max ≤ t`. So
+/// `d > 2·10⁻⁶ t e` gives `λ_min > 2·10⁻⁶ λ_max`; the extra `10⁻¹² t³` covers the rounding of
+/// `d`, `t` and `e` (a few ulp of `t³`). `false` says nothing: the caller decides then.
+fn clearly_definite(a: &Matrix3<f64>) -> bool {
+    let t = a[(0, 0)] + a[(1, 1)] + a[(2, 2)];
+    let minor = |i: usize, j: usize| a[(i, i)] * a[(j, j)] - a[(i, j)] * a[(j, i)];
+    let e = minor(0, 1) + minor(0, 2) + minor(1, 2);
+    let d = a.determinant();
+    t > 0.0 && e > 0.0 && d > 2e-6 * t * e + 1e-12 * t * t * t
 }
 
 fn check_finite3(field: ObjectField, v: &Vector3<f64>) -> Result<(), SolverError> {
@@ -579,10 +570,12 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        /// The closed form agrees with nalgebra's iterative decomposition on random symmetric
-        /// matrices `R diag(d) Rᵀ`, definite or not, over six decades of eigenvalue.
+        /// `clearly_definite` is sound: on random symmetric matrices `R diag(d) Rᵀ`, definite or
+        /// not, over six decades of eigenvalue, it holds only where nalgebra's decomposition puts
+        /// the smallest eigenvalue above 1e-6 of the largest; and it holds on every inertia
+        /// conditioned better than 1e-2 (a box or cylinder of any proportions up to 10:1).
         #[test]
-        fn the_closed_form_eigen_range_matches_the_iterative_one(
+        fn clearly_definite_holds_only_for_well_conditioned_definite_matrices(
             d in prop::array::uniform3(-1e3..1e3f64),
             scale in prop::array::uniform3(-3i32..3),
             axis in prop::array::uniform3(-1.0..1.0f64),
@@ -592,15 +585,14 @@ mod tests {
             let r = nalgebra::Rotation3::new(Vector3::from(axis) * angle).into_inner();
             let a = r * Matrix3::from_diagonal(&d) * r.transpose();
             let a = (a + a.transpose()) * 0.5;
-            let (lo, hi) = symmetric3_eigen_range(&a).unwrap();
             let eig = SymmetricEigen::new(a).eigenvalues;
-            // Near a double eigenvalue the arccosine is steep and the closed form loses half
-            // the digits: about √ε ≈ 1.5e-8 of the largest magnitude (3e-9 measured on a rod,
-            // d = (7e4, 0, 0)); 1e-7 leaves a 6× margin and stays 10× inside the 1e-6 margin
-            // that `ObjectState::validate` trusts it with.
-            let tol = 1e-7 * eig.amax();
-            prop_assert!((lo - eig.min()).abs() <= tol, "lo {lo} vs {}", eig.min());
-            prop_assert!((hi - eig.max()).abs() <= tol, "hi {hi} vs {}", eig.max());
+            let (lo, hi) = (eig.min(), eig.max());
+            if clearly_definite(&a) {
+                prop_assert!(hi > 0.0 && lo > 1e-6 * hi, "lo {lo}, hi {hi}");
+            }
+            if hi > 0.0 && lo > 1e-2 * hi {
+                prop_assert!(clearly_definite(&a), "lo {lo}, hi {hi}");
+            }
         }
     }
 
@@ -615,7 +607,7 @@ mod tests {
         };
         let g = Vector3::new(0.0, 0.0, -9.81);
         assert!(ok.validate(&g).is_ok());
-        // A rod with no inertia about its axis: the closed form cannot settle it, the
+        // A rod with no inertia about its axis: `clearly_definite` cannot settle it, the
         // iterative decomposition names its eigenvalues.
         let r = nalgebra::Rotation3::new(Vector3::new(0.3, -0.2, 0.5)).into_inner();
         let flat = ObjectState {
