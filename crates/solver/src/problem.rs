@@ -208,6 +208,16 @@ impl RobotTerms {
         self.jacobian.ncols()
     }
 
+    /// `max_kj |(J_i)_kj|`, the largest magnitude in the Jacobian (of finite, validated
+    /// entries: the same value as nalgebra's `amax`, in one plain pass over the storage; the
+    /// maximum does not depend on the order).
+    fn jacobian_max(&self) -> f64 {
+        self.jacobian
+            .as_slice()
+            .iter()
+            .fold(0.0, |m: f64, x| if x.abs() > m { x.abs() } else { m })
+    }
+
     /// Validate this robot's data; `robot` is its index, used in the error.
     pub fn validate(&self, robot: usize) -> Result<(), SolverError> {
         let (rows, n) = self.jacobian.shape();
@@ -434,14 +444,14 @@ impl LoadProblem {
         for (i, r) in self.robots.iter().enumerate() {
             r.validate(i)?;
         }
-        self.jacobian_max = self.robots.iter().map(|r| r.jacobian.amax()).collect();
+        self.jacobian_max = self.robots.iter().map(RobotTerms::jacobian_max).collect();
         Ok(())
     }
 
     /// A problem from parts already validated by the same rules (the coupled problem's
     /// single-grip robots, [`crate::CoupledProblem`]); `jacobian_max` is recomputed.
     pub(crate) fn from_validated(load: ObjectLoad, robots: Vec<RobotTerms>) -> Self {
-        let jacobian_max = robots.iter().map(|r| r.jacobian.amax()).collect();
+        let jacobian_max = robots.iter().map(RobotTerms::jacobian_max).collect();
         Self {
             load,
             robots,
@@ -465,7 +475,7 @@ impl LoadProblem {
             .enumerate()
         {
             fill(i, r);
-            *m = r.jacobian.amax();
+            *m = r.jacobian_max();
         }
     }
 
@@ -522,7 +532,7 @@ impl LoadProblem {
             });
         }
         robot.validate(i)?;
-        self.jacobian_max[i] = robot.jacobian.amax();
+        self.jacobian_max[i] = robot.jacobian_max();
         Ok(std::mem::replace(&mut self.robots[i], robot))
     }
 
