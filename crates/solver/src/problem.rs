@@ -626,6 +626,7 @@ mod tests {
         };
         assert!(matches!(
             flat.validate(&g),
+            // The decomposition's largest eigenvalue: 0.03 to a few ulp of the entries.
             Err(SolverError::InertiaNotPositiveDefinite { max_eigenvalue, .. })
                 if (max_eigenvalue - 0.03).abs() < 1e-12
         ));
