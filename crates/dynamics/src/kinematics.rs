@@ -26,29 +26,42 @@ dispatch! {
 
 /// `oMi` of every joint (module docs); `F`: the AVX2/FMA build's arithmetic
 /// ([`crate::fused`], [`chain_placement`]). The sines and cosines first, in one vectorisable
-/// pass off the placement chain; the parent's placement stays in registers when it is the
-/// previous joint (a serial chain), instead of a store and a reload on the chain.
+/// pass off the placement chain, then [`chain_placements`] over every joint.
 #[inline(always)]
 pub(crate) fn placements_body<const F: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.joints.len();
     sin_cos_slice_f::<F>(&q[..n], &mut data.sin_cos[..n]);
+    chain_placements::<F>(model, &mut data.world_from_joint, &data.sin_cos, q, 0..n);
+}
+
+/// `oMi = oM_parent · placement_i · J_i(q_i)` for `joints`, visited parents first (each
+/// joint's parent already placed, or earlier in `joints`), from the sines and cosines
+/// `sin_cos`. The parent's placement stays in registers when it is the joint placed just
+/// before (a serial chain), instead of a store and a reload on the chain.
+#[inline(always)]
+fn chain_placements<const F: bool>(
+    model: &Model,
+    world: &mut [Placement],
+    sin_cos: &[(f64, f64)],
+    q: &[f64],
+    joints: impl Iterator<Item = usize>,
+) {
     let mut prev = Placement::identity();
-    for (i, j) in model.joints.iter().enumerate() {
-        let (s, c) = data.sin_cos[i];
+    let mut prev_i = usize::MAX;
+    for i in joints {
+        let j = &model.joints[i];
+        let (s, c) = sin_cos[i];
         let x = match j.parent {
             // By value: a reference to `prev` would keep it in memory.
             Some(p) => {
-                let parent = if p + 1 == i {
-                    prev
-                } else {
-                    data.world_from_joint[p]
-                };
+                let parent = if p == prev_i { prev } else { world[p] };
                 chain_placement::<F>(j, &parent, q[i], s, c)
             }
             None => joint_local_placement_sc::<F>(j, q[i], s, c),
         };
-        data.world_from_joint[i] = x;
+        world[i] = x;
         prev = x;
+        prev_i = i;
     }
 }
 
@@ -98,27 +111,8 @@ dispatch! {
 fn support_placements_body<const F: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.joints.len();
     sin_cos_slice_f::<F>(&q[..n], &mut data.sin_cos[..n]);
-    let mut prev = Placement::identity();
-    let mut prev_i = usize::MAX;
-    for s in (0..data.support.len()).rev() {
-        let i = data.support[s];
-        let j = &model.joints[i];
-        let (sn, cs) = data.sin_cos[i];
-        let x = match j.parent {
-            Some(p) => {
-                let parent = if p == prev_i {
-                    prev
-                } else {
-                    data.world_from_joint[p]
-                };
-                chain_placement::<F>(j, &parent, q[i], sn, cs)
-            }
-            None => joint_local_placement_sc::<F>(j, q[i], sn, cs),
-        };
-        data.world_from_joint[i] = x;
-        prev = x;
-        prev_i = i;
-    }
+    let joints = data.support.iter().rev().copied();
+    chain_placements::<F>(model, &mut data.world_from_joint, &data.sin_cos, q, joints);
 }
 
 /// Fill `data.support` with the joints supporting `frame`, leaf first (no kinematics; frame
