@@ -144,8 +144,12 @@ fn bytes_per_tick(spec: &CellSpec) -> (usize, usize) {
 /// and its last tick, each with its reserve.
 const STREAMING_RECORD_TICKS: usize = 2 * (CHUNK_TICKS + crate::records::HISTORY_TICKS + 1);
 
-/// Ticks a streaming run ([`Runner::streaming`]) hands to its sink at once.
-pub const CHUNK_TICKS: usize = 4096;
+/// Ticks a streaming run ([`Runner::streaming`]) hands to its sink at once. Small enough that
+/// the chunk's buffers stay in a core's L2 cache between hand-overs (about 1.1 KB a tick for two
+/// 6-DoF arms, 2 KB for three 7-DoF arms: 0.3–0.5 MB), so the tick's recording writes to cached
+/// memory: with 4,096 ticks (4–8 MB) the recording took 1.8 % of the default tick by perf
+/// samples, with 256 ticks 1.0 % (issue #12).
+pub const CHUNK_TICKS: usize = 256;
 
 /// Whether what `spec`'s run holds can be had now: a probe allocation, released at once (under
 /// an address-space limit or without the memory, the allocator refuses it instead of aborting

@@ -627,11 +627,14 @@ impl RecordSink for SummaryAccumulator {
             self.contact_ticks += usize::from(tick.contacts > 0);
             self.solver_ns.add(tick.solver_ns);
             self.ticks += 1;
-        }
-        for a in &chunk.arms {
-            for (ff, fb) in a.tau_ff.iter().zip(&a.tau_fb) {
-                self.ff2 += ff * ff;
-                self.fb2 += fb * fb;
+            // Tick by tick (each arm's joints in turn), so that the sums do not depend on
+            // where a streaming run's chunks end.
+            for a in &chunk.arms {
+                let joints = k * a.n..(k + 1) * a.n;
+                for (ff, fb) in a.tau_ff[joints.clone()].iter().zip(&a.tau_fb[joints]) {
+                    self.ff2 += ff * ff;
+                    self.fb2 += fb * fb;
+                }
             }
         }
     }

@@ -547,17 +547,15 @@ fn the_meshed_arms_resolve_their_meshes_and_carry_the_box() {
 /// Issue #13: a streaming run (the CLI's) hands its records to its sinks in chunks and keeps
 /// none: the chunks are exactly the in-memory run's records, the arm-dynamics estimate across
 /// a chunk boundary included (it steps from the previous chunk's last tick), and the summary's
-/// accumulator gives the in-memory summary. 5,000 ticks: one boundary, at tick 4096.
+/// accumulator gives the in-memory summary. The default run's 2,500 ticks: nine boundaries
+/// (chunks of 256 ticks), the last chunk shorter.
 #[test]
 fn a_streaming_run_records_what_the_in_memory_run_records() {
     use loadshare::records::{History, RecordSink};
     use loadshare::run::{CHUNK_TICKS, Runner, TickOutcome};
     use loadshare::summary::SummaryAccumulator;
-    let config = scenario_edited(
-        "two_ur5_lift_turn",
-        &[("duration = 2.5 ", "duration = 5.0 ")],
-    );
-    assert!(config.ticks() > CHUNK_TICKS);
+    let config = scenario("two_ur5_lift_turn");
+    assert!(config.ticks() > 2 * CHUNK_TICKS && config.ticks() % CHUNK_TICKS != 0);
     let whole = run(&config, |_, _| {}).unwrap();
 
     struct Both {
@@ -587,7 +585,10 @@ fn a_streaming_run_records_what_the_in_memory_run_records() {
     let end = runner.finish();
     assert_eq!(end.status, whole.status);
     assert!(end.records.is_empty(), "the streaming run kept its ticks");
-    assert_eq!(sink.chunks, [CHUNK_TICKS, config.ticks() - CHUNK_TICKS]);
+    let full = config.ticks() / CHUNK_TICKS;
+    let mut expected = vec![CHUNK_TICKS; full];
+    expected.push(config.ticks() - full * CHUNK_TICKS);
+    assert_eq!(sink.chunks, expected);
     let streamed = sink.history.into_records(&end.records);
     let w = &whole.records;
     assert_eq!(streamed.stride, 1);
