@@ -37,8 +37,12 @@ impl World {
         for r in 0..self.robots.len() {
             self.read_joints(r)?;
         }
-        for g in 0..self.grasps.len() {
-            self.measure_grasp(g)?;
+        if !self.grasps.is_empty() {
+            // The object's placement, converted once for every grasp.
+            let world_from_object = pose_from_glam(self.bodies[self.object_body].position());
+            for g in 0..self.grasps.len() {
+                self.measure_grasp(g, &world_from_object)?;
+            }
         }
         let (dt, substeps) = (self.settings.dt, self.settings.substeps);
         for pad in &mut self.pads {
@@ -106,9 +110,14 @@ impl World {
 
     /// World placements of grasp `g`'s two frames: on the link and on the object.
     pub(crate) fn grasp_frames(&self, g: usize) -> (Placement, Placement) {
+        let world_from_object = pose_from_glam(self.bodies[self.object_body].position());
+        self.grasp_frames_at(g, &world_from_object)
+    }
+
+    /// [`World::grasp_frames`] with the object's world placement given.
+    fn grasp_frames_at(&self, g: usize, world_from_object: &Placement) -> (Placement, Placement) {
         let gr = &self.grasps[g];
         let world_from_link = pose_from_glam(self.bodies[gr.link_body].position());
-        let world_from_object = pose_from_glam(self.bodies[self.object_body].position());
         (
             world_from_link.compose(&gr.link_from_grip),
             world_from_object.compose(&gr.object_from_grip),
@@ -123,8 +132,8 @@ impl World {
 
     /// Grasp `g`'s measurement after the step (module docs), and the divergence checks
     /// (non-finite wrench or closure, grasp opened).
-    fn measure_grasp(&mut self, g: usize) -> Result<(), WorldError> {
-        let (link_frame, object_frame) = self.grasp_frames(g);
+    fn measure_grasp(&mut self, g: usize, world_from_object: &Placement) -> Result<(), WorldError> {
+        let (link_frame, object_frame) = self.grasp_frames_at(g, world_from_object);
         let (distance, angle) = closure_error(&link_frame, &object_frame);
         let h = self.params.dt / self.params.num_solver_iterations as f64;
         let gr = &self.grasps[g];
@@ -209,13 +218,11 @@ impl World {
 
     /// The object's state after the step is finite.
     fn check_object(&self) -> Result<(), WorldError> {
-        let o = self.object_state();
-        if !(o
-            .position
-            .iter()
-            .chain(o.velocity.iter())
-            .chain(o.angular_velocity.iter()))
-        .all(|x| x.is_finite())
+        // Rapier's own values (the ones `object_state` converts, without the conversion).
+        let b = &self.bodies[self.object_body];
+        if !(b.position().translation.is_finite()
+            && b.linvel().is_finite()
+            && b.angvel().is_finite())
         {
             return Err(WorldError::NonFinite {
                 tick: self.tick - 1,
