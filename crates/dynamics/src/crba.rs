@@ -19,34 +19,34 @@
 //! 1. `(sin q_i, cos q_i)` of every joint, one branch-free (vectorisable) loop
 //!    ([`crate::so3`]'s `sin_cos_slice_f`: in the portable build bit-identical to the scalar
 //!    `sin_cos`, in the AVX2/FMA build with fused Horner steps, within 2 ulps of `f64::sin_cos`);
-//! 2. the world placements `oMi = oMparent · liMi` (the serial chain; the parent's placement
-//!    stays in registers when it is the previous joint; a joint placement with a rotation is
-//!    first turned by the joint, off the chain, then composed, as Pinocchio's
-//!    `oMi = oMparent · liMi`), then each joint's world subspace column `S_i` (stored by
-//!    component) and body inertia `I_i`;
-//! 3. backwards, `I^c_i` (the child `i + 1`'s composite carried in registers when `i` is its
+//! 2. the world placements `oMi = oMparent · liMi` (the serial chain: the local placement
+//!    `liMi` off the chain, then one product by columns, [`Lanes`]; the parent's placement
+//!    stays in registers when it is the previous joint);
+//! 3. each joint's world subspace column `S_i` (stored by component), body inertia `I_i` and
+//!    world placement (`data.world_from_joint`);
+//! 4. backwards, `I^c_i` (the child `i + 1`'s composite carried in registers when `i` is its
 //!    parent), `F_i`, and column `i` of the upper triangle: `D_ji = S_jᵀ F_i` for the
 //!    ancestors `j` of `i`, which come in runs of consecutive joints (`j`, `j + 1`, … each the
 //!    previous one's child): one contiguous multiply-add loop per run, zeros between runs.
 //!
 //! Each entry is written to both triangles as it is computed (`D_ij = D_ji`), so the **full
-//! symmetric** matrix is returned (Pinocchio's `crba` fills the upper triangle only). Only "parents before children" is
-//! assumed of the joint order.
+//! symmetric** matrix is returned (Pinocchio's `crba` fills the upper triangle only). Only
+//! "parents before children" is assumed of the joint order.
 //!
 //! On x86-64 CPUs with AVX2 and FMA (checked at run time, `is_x86_feature_detected!`) the same
 //! code runs compiled for those features, with the products-and-sums of passes 2 and 3 fused
 //! (`a b + c` in one rounding, [`mac`]): a few ulps from the portable build's result (tested
-//! to 1e-14 relative), which is what every other CPU runs, bit for bit the arithmetic of the
-//! code before the AVX2/FMA build existed.
+//! to 1e-14 relative), which is what every other CPU runs.
 
 use crate::data::{Data, DimensionError, check_dims};
-use crate::fused::{compose, mac};
-use crate::joint::{joint_local_placement_sc, joint_world_placement_sc, world_subspace};
+use crate::fused::mac;
+use crate::inertia::Inertia;
+use crate::joint::{Axis, Joint, JointType, joint_local_placement_sc};
 use crate::model::Model;
 use crate::placement::Placement;
 use crate::so3::sin_cos_slice_f;
 use crate::spatial::CompactInertia;
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// Mass matrix `D(q)` (kg, kg·m, kg·m²; full symmetric, positive definite for a model whose
 /// every joint moves some mass) into `data.mass_matrix`. Also fills `data.world_from_joint`.
@@ -91,28 +91,22 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     // previous one's child (the whole prefix 0..=i in a serial chain).
     let segment = &mut data.crba_segment[..n];
     // The parent's placement is the previous joint's in a chain: kept in registers (`prev`),
-    // not reloaded from the just-written `world_from_joint` (a store-to-load round trip on
-    // the serial chain).
-    let world = &mut data.world_from_joint[..n];
-    let mut prev = Placement::identity();
+    // not reloaded from the just-written `frames` (a store-to-load round trip on the serial
+    // chain). The placements by columns (`frames`, [`Frame4`]) are stored whole, four lanes
+    // each, which is what makes the AVX2/FMA build compute them a column per instruction.
+    let frames = &mut data.crba_frames[..n];
+    let mut prev = Frame4::IDENTITY;
     for (i, j) in model.joints.iter().enumerate() {
         let (s, c) = sc[i];
-        let x = match j.parent {
-            Some(p) => {
-                // By value: a reference to `prev` would keep it in memory (a store and a reload
-                // on the chain).
-                let parent = &if p + 1 == i { prev } else { world[p] };
-                if j.placement.rotation != Matrix3::identity() {
-                    // A rotated joint placement: the local placement (off the chain), then
-                    // one 3×3 product on the chain (Pinocchio's oMi = oMparent · liMi).
-                    compose::<FMA>(parent, &joint_local_placement_sc::<FMA>(j, q[i], s, c))
-                } else {
-                    joint_world_placement_sc::<FMA>(j, parent, q[i], s, c)
-                }
-            }
-            None => joint_local_placement_sc::<FMA>(j, q[i], s, c),
+        // By value: a reference to `prev` would keep it in memory (a store and a reload on
+        // the chain).
+        let parent = match j.parent {
+            Some(p) if p + 1 == i => prev,
+            Some(p) => Frame4::load(&frames[p]),
+            None => Frame4::IDENTITY,
         };
-        world[i] = x;
+        let x = chain_step::<FMA>(j, &parent, q[i], s, c);
+        frames[i] = x.store();
         prev = x;
         segment[i] = match j.parent {
             Some(p) if p + 1 == i => segment[p],
@@ -127,16 +121,18 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     let (s2, rest) = rest.split_at_mut(n);
     let (s3, rest) = rest.split_at_mut(n);
     let (s4, s5) = rest.split_at_mut(n);
+    let world = &mut data.world_from_joint[..n];
     for (i, j) in model.joints.iter().enumerate() {
-        let x = &data.world_from_joint[i];
-        let sub = world_subspace(j, x);
-        s0[i] = sub.linear.x;
-        s1[i] = sub.linear.y;
-        s2[i] = sub.linear.z;
-        s3[i] = sub.angular.x;
-        s4[i] = sub.angular.y;
-        s5[i] = sub.angular.z;
-        composite[i] = CompactInertia::placed::<FMA>(&model.bodies[i], x);
+        let x = Frame4::load(&frames[i]);
+        world[i] = x.to_placement();
+        let (v, w) = subspace_in_world::<FMA>(j, &x);
+        s0[i] = v[0];
+        s1[i] = v[1];
+        s2[i] = v[2];
+        s3[i] = w[0];
+        s4[i] = w[1];
+        s5[i] = w[2];
+        composite[i] = body_in_world::<FMA>(&model.bodies[i], &x);
     }
     let (s0, s1, s2, s3, s4, s5) = (&*s0, &*s1, &*s2, &*s3, &*s4, &*s5);
     let m = data.mass_matrix.as_mut_slice();
@@ -232,6 +228,173 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
             Some(p) => composite[p].add(&y),
             None => {}
         }
+    }
+}
+
+/// A 3-vector in the first three of four lanes (the fourth `0`): one 256-bit register in the
+/// AVX2/FMA build, so that a column operation `a x + b` is one instruction.
+type Lanes = [f64; 4];
+
+/// `a x + b`, lane by lane (fused in the AVX2/FMA build, [`mac`]).
+#[inline(always)]
+fn lanes_mac<const F: bool>(a: &Lanes, x: f64, b: &Lanes) -> Lanes {
+    std::array::from_fn(|k| mac::<F>(a[k], x, b[k]))
+}
+
+/// `a x`, lane by lane.
+#[inline(always)]
+fn lanes_mul(a: &Lanes, x: f64) -> Lanes {
+    std::array::from_fn(|k| a[k] * x)
+}
+
+/// `M x = m₀ x₀ + m₁ x₁ + m₂ x₂` for a 3×3 matrix given by its columns `m`.
+#[inline(always)]
+fn columns_times<const F: bool>(m: &[Lanes; 3], x: [f64; 3]) -> Lanes {
+    lanes_mac::<F>(
+        &m[2],
+        x[2],
+        &lanes_mac::<F>(&m[1], x[1], &lanes_mul(&m[0], x[0])),
+    )
+}
+
+/// `M x + b`.
+#[inline(always)]
+fn columns_times_add<const F: bool>(m: &[Lanes; 3], x: [f64; 3], b: &Lanes) -> Lanes {
+    lanes_mac::<F>(
+        &m[2],
+        x[2],
+        &lanes_mac::<F>(&m[1], x[1], &lanes_mac::<F>(&m[0], x[0], b)),
+    )
+}
+
+/// A placement *world ← joint* by columns: the three columns of `R` and the translation `p`,
+/// each in [`Lanes`] (the placement chain's working form).
+#[derive(Clone, Copy)]
+struct Frame4 {
+    r: [Lanes; 3],
+    p: Lanes,
+}
+
+impl Frame4 {
+    const IDENTITY: Frame4 = Frame4 {
+        r: [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ],
+        p: [0.0; 4],
+    };
+
+    #[inline(always)]
+    fn load(x: &[Lanes; 4]) -> Self {
+        Frame4 {
+            r: [x[0], x[1], x[2]],
+            p: x[3],
+        }
+    }
+
+    #[inline(always)]
+    fn store(self) -> [Lanes; 4] {
+        [self.r[0], self.r[1], self.r[2], self.p]
+    }
+
+    #[inline(always)]
+    fn to_placement(self) -> Placement {
+        let [a, b, c] = self.r;
+        Placement {
+            rotation: Matrix3::new(a[0], b[0], c[0], a[1], b[1], c[1], a[2], b[2], c[2]),
+            translation: Vector3::new(self.p[0], self.p[1], self.p[2]),
+        }
+    }
+}
+
+/// One step of the placement chain, `oMi = oMparent · liMi` with `liMi = placement · J(q)`
+/// (`(s, c)` the joint's sine and cosine; Pinocchio's `oMi = oMparent · liMi`): the local
+/// placement first, off the chain, then composed by columns, `R_i = R_parent R_l` (column `l`
+/// is `Σ_m (R_parent)_m (R_l)_{ml}`) and `p_i = R_parent p_l + p_parent`: 12 column
+/// multiply-adds on the chain (in the AVX2/FMA build one instruction each).
+#[inline(always)]
+fn chain_step<const F: bool>(j: &Joint, parent: &Frame4, q: f64, s: f64, c: f64) -> Frame4 {
+    let local = joint_local_placement_sc::<F>(j, q, s, c);
+    let (rl, t) = (&local.rotation, &local.translation);
+    let col = |l: usize| columns_times::<F>(&parent.r, [rl[(0, l)], rl[(1, l)], rl[(2, l)]]);
+    Frame4 {
+        r: [col(0), col(1), col(2)],
+        p: columns_times_add::<F>(&parent.r, [t.x, t.y, t.z], &parent.p),
+    }
+}
+
+/// Joint `j`'s motion subspace column `S = (v, ω)` in world coordinates at the world origin,
+/// from its world placement `x = (R, p)`: revolute `(p × R a, R a)`, prismatic `(R a, 0)`
+/// ([`crate::joint::world_subspace`]; `R a` a column of `R` for a coordinate axis).
+#[inline(always)]
+fn subspace_in_world<const F: bool>(j: &Joint, x: &Frame4) -> ([f64; 3], [f64; 3]) {
+    let ra = match j.axis {
+        Axis::X => x.r[0],
+        Axis::Y => x.r[1],
+        Axis::Z => x.r[2],
+        Axis::Other(a) => columns_times::<F>(&x.r, [a.x, a.y, a.z]),
+    };
+    let ra = [ra[0], ra[1], ra[2]];
+    match j.joint_type {
+        JointType::Prismatic => (ra, [0.0; 3]),
+        _ => {
+            let p = &x.p;
+            let v = [
+                p[1] * ra[2] - p[2] * ra[1],
+                p[2] * ra[0] - p[0] * ra[2],
+                p[0] * ra[1] - p[1] * ra[0],
+            ];
+            (v, ra)
+        }
+    }
+}
+
+/// Body `b` (given in the frame of placement `x`, *world ← joint*) about the world origin, in
+/// compact form: `c' = R c + p`, `I_o = R I_c Rᵀ + m (|c'|² 1 − c' c'ᵀ)` (parallel-axis
+/// theorem), `h = m c'`. `R I_c Rᵀ` by columns: a body inertia diagonal in its joint frame
+/// (principal axes along the joint frame's, as most URDF links are written) is
+/// `d₂ 1 + (d₀ − d₂) r₀ r₀ᵀ + (d₁ − d₂) r₁ r₁ᵀ` (`Rᵀ R = 1`; `r_k` the columns of `R`):
+/// column `l` is `d₂ e_l + w₀ r₀ₗ + w₁ r₁ₗ` with `w_k = (d_k − d₂) r_k`; otherwise
+/// `A = R I_c` (column `l` is `Σ_m r_m (I_c)_{ml}`), then column `l` of `A Rᵀ` is
+/// `Σ_m a_m R_{lm}`. Only the upper triangle is kept.
+#[inline(always)]
+fn body_in_world<const F: bool>(b: &Inertia, f: &Frame4) -> CompactInertia {
+    let ma = mac::<F>;
+    let r = &f.r;
+    let ic = &b.inertia;
+    let com = [b.com.x, b.com.y, b.com.z];
+    let c = columns_times_add::<F>(r, com, &f.p);
+    let rot = if ic[(0, 1)] == 0.0 && ic[(0, 2)] == 0.0 && ic[(1, 2)] == 0.0 {
+        let d2 = ic[(2, 2)];
+        let w0 = lanes_mul(&r[0], ic[(0, 0)] - d2);
+        let w1 = lanes_mul(&r[1], ic[(1, 1)] - d2);
+        let col = |l: usize| lanes_mac::<F>(&w1, r[1][l], &lanes_mul(&w0, r[0][l]));
+        let (m0, m1, m2) = (col(0), col(1), col(2));
+        [m0[0] + d2, m1[1] + d2, m2[2] + d2, m1[0], m2[0], m2[1]]
+    } else {
+        let a = |l: usize| columns_times::<F>(r, [ic[(0, l)], ic[(1, l)], ic[(2, l)]]);
+        let a = [a(0), a(1), a(2)];
+        let col = |l: usize| columns_times::<F>(&a, [r[0][l], r[1][l], r[2][l]]);
+        let (m0, m1, m2) = (col(0), col(1), col(2));
+        [m0[0], m1[1], m2[2], m1[0], m2[0], m2[1]]
+    };
+    let m = b.mass;
+    let (cx, cy, cz) = (c[0], c[1], c[2]);
+    let mx = m * cx;
+    let my = m * cy;
+    let mz = m * cz;
+    CompactInertia {
+        mass: m,
+        h: [mx, my, mz],
+        i: [
+            rot[0] + ma(mz, cz, my * cy),
+            rot[1] + ma(mz, cz, mx * cx),
+            rot[2] + ma(my, cy, mx * cx),
+            ma(-mx, cy, rot[3]),
+            ma(-mx, cz, rot[4]),
+            ma(-my, cz, rot[5]),
+        ],
     }
 }
 

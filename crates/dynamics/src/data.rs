@@ -99,6 +99,9 @@ pub struct Data {
     pub(crate) crba_subspace: Vec<f64>,
     /// CRBA: first joint of the parent-child run ending at each joint.
     pub(crate) crba_segment: Vec<usize>,
+    /// CRBA: the world placements by columns (`R`'s three, then the translation), each
+    /// padded to four lanes.
+    pub(crate) crba_frames: Vec<[[f64; 4]; 4]>,
     pub(crate) subspace_dot_in_world: Vec<Motion>,
     pub(crate) articulated_in_joint: Vec<ArticulatedInertia>,
     pub(crate) bias_force_in_joint: Vec<Force>,
@@ -138,6 +141,7 @@ impl Data {
             subspace_in_world: vec![Motion::zero(); n],
             crba_subspace: vec![0.0; 6 * n],
             crba_segment: vec![0; n],
+            crba_frames: vec![[[0.0; 4]; 4]; n],
             subspace_dot_in_world: vec![Motion::zero(); n],
             articulated_in_joint: vec![
                 ArticulatedInertia {
