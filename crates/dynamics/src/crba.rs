@@ -19,9 +19,9 @@
 //! 1. `(sin q_i, cos q_i)` of every joint, one branch-free (vectorisable) loop
 //!    ([`crate::so3`]'s `sin_cos_slice_f`: in the portable build bit-identical to the scalar
 //!    `sin_cos`, in the AVX2/FMA build with fused Horner steps, within 2 ulps of `f64::sin_cos`);
-//! 2. the world placements `oMi = oMparent · liMi` (the serial chain: the local placement
-//!    `liMi` off the chain, then one product by columns, [`Lanes`]; the parent's placement
-//!    stays in registers when it is the previous joint);
+//! 2. the world placements `oMi = oMparent · placement · J(q)` (the serial chain, by columns,
+//!    [`Lanes`]: the product by the placement rotation, then the joint's rotation mixing two
+//!    columns; the parent's placement stays in registers when it is the previous joint);
 //! 3. each joint's world subspace column `S_i` (stored by component), body inertia `I_i` and
 //!    world placement (`data.world_from_joint`);
 //! 4. backwards, `I^c_i` (the child `i + 1`'s composite carried in registers when `i` is its
@@ -308,13 +308,47 @@ impl Frame4 {
     }
 }
 
-/// One step of the placement chain, `oMi = oMparent · liMi` with `liMi = placement · J(q)`
-/// (`(s, c)` the joint's sine and cosine; Pinocchio's `oMi = oMparent · liMi`): the local
-/// placement first, off the chain, then composed by columns, `R_i = R_parent R_l` (column `l`
-/// is `Σ_m (R_parent)_m (R_l)_{ml}`) and `p_i = R_parent p_l + p_parent`: 12 column
-/// multiply-adds on the chain (in the AVX2/FMA build one instruction each).
+/// One step of the placement chain, `oMi = oMparent · placement · J(q)` (`(s, c)` the
+/// joint's sine and cosine), by columns ([`Lanes`]: in the AVX2/FMA build one instruction per
+/// column multiply-add). The product by the constant placement rotation comes first, its
+/// entries read from the model (no work to prepare them), then the joint's rotation about a
+/// coordinate axis mixes two columns; for a prismatic joint or another axis, the local
+/// placement `liMi = placement · J(q)` first, then `R_i = R_parent R_l` (column `l` is
+/// `Σ_m (R_parent)_m (R_l)_{ml}`) and `p_i = R_parent p_l + p_parent`.
 #[inline(always)]
 fn chain_step<const F: bool>(j: &Joint, parent: &Frame4, q: f64, s: f64, c: f64) -> Frame4 {
+    if !matches!(j.joint_type, JointType::Prismatic) && !matches!(j.axis, Axis::Other(_)) {
+        // A revolute joint about a coordinate axis: `B = R_parent R_placement` (column `l` is
+        // `Σ_m (R_parent)_m (R_placement)_{ml}`, the placement's entries read from the model),
+        // then `R_i = B Rot(e_k, q)` mixes two columns of `B`, `(a, b) ↦ (a c + b s, b c − a s)`
+        // (about x columns 1 and 2, about y 2 and 0, about z 0 and 1); `p_i = R_parent p + p_parent`.
+        let (pr, t) = (&j.placement.rotation, &j.placement.translation);
+        let col = |l: usize| columns_times::<F>(&parent.r, [pr[(0, l)], pr[(1, l)], pr[(2, l)]]);
+        let b = [col(0), col(1), col(2)];
+        let p = columns_times_add::<F>(&parent.r, [t.x, t.y, t.z], &parent.p);
+        let turn = |x: &Lanes, y: &Lanes| {
+            (
+                lanes_mac::<F>(x, c, &lanes_mul(y, s)),
+                lanes_mac::<F>(y, c, &lanes_mul(x, -s)),
+            )
+        };
+        let r = match j.axis {
+            Axis::X => {
+                let (n1, n2) = turn(&b[1], &b[2]);
+                [b[0], n1, n2]
+            }
+            Axis::Y => {
+                let (n2, n0) = turn(&b[2], &b[0]);
+                [n0, b[1], n2]
+            }
+            _ => {
+                let (n0, n1) = turn(&b[0], &b[1]);
+                [n0, n1, b[2]]
+            }
+        };
+        return Frame4 { r, p };
+    }
+    // Otherwise (prismatic, or another axis) the local placement first, then the product.
     let local = joint_local_placement_sc::<F>(j, q, s, c);
     let (rl, t) = (&local.rotation, &local.translation);
     let col = |l: usize| columns_times::<F>(&parent.r, [rl[(0, l)], rl[(1, l)], rl[(2, l)]]);
