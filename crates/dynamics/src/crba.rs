@@ -85,8 +85,17 @@ fn crba_body<const FMA: bool>(model: &Model, data: &mut Data, q: &[f64]) {
     // products; the sines and cosines, the inertias and subspace columns are independent per
     // joint, so they pipeline in their own loops; the backward pass accumulates the composites.
     let sc = &mut data.sin_cos[..n];
-    // Every joint's (sin q, cos q) (unused for prismatic joints), off the placement chain.
-    sin_cos_slice_f::<FMA>(&q[..n], sc);
+    // Every joint's (sin q, cos q) (unused for prismatic joints), off the placement chain. In
+    // the AVX2/FMA build the loop runs four joints per instruction and the remainder one at a
+    // time: a remainder of 3 is one more block of four instead (zero-padded, the same bits).
+    let whole = if FMA && n % 4 == 3 { n - 3 } else { n };
+    sin_cos_slice_f::<FMA>(&q[..whole], &mut sc[..whole]);
+    if whole < n {
+        let x = [q[whole], q[whole + 1], q[whole + 2], 0.0];
+        let mut y = [(0.0, 1.0); 4];
+        sin_cos_slice_f::<FMA>(&x, &mut y);
+        sc[whole..whole + 3].copy_from_slice(&y[..3]);
+    }
     // `segment[i]`: the first joint k of the run k, k+1, …, i in which each joint is the
     // previous one's child (the whole prefix 0..=i in a serial chain).
     let segment = &mut data.crba_segment[..n];
