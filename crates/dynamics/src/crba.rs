@@ -34,7 +34,7 @@
 //! "parents before children" is assumed of the joint order.
 //!
 //! On x86-64 CPUs with AVX2 and FMA (checked at run time, `is_x86_feature_detected!`) the same
-//! code runs compiled for those features, with the products-and-sums of passes 2 and 3 fused
+//! code runs compiled for those features, with the products-and-sums of passes 2 to 4 fused
 //! (`a b + c` in one rounding, [`mac`]): a few ulps from the portable build's result (tested
 //! to 1e-14 relative), which is what every other CPU runs.
 
