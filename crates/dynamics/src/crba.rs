@@ -403,7 +403,6 @@ fn subspace_in_world<const F: bool>(j: &Joint, x: &Frame4) -> ([f64; 3], [f64; 3
 /// `Σ_m a_m R_{lm}`. Only the upper triangle is kept.
 #[inline(always)]
 fn body_in_world<const F: bool>(b: &Inertia, f: &Frame4) -> CompactInertia {
-    let ma = mac::<F>;
     let r = &f.r;
     let ic = &b.inertia;
     let com = [b.com.x, b.com.y, b.com.z];
@@ -422,23 +421,7 @@ fn body_in_world<const F: bool>(b: &Inertia, f: &Frame4) -> CompactInertia {
         let (m0, m1, m2) = (col(0), col(1), col(2));
         [m0[0], m1[1], m2[2], m1[0], m2[0], m2[1]]
     };
-    let m = b.mass;
-    let (cx, cy, cz) = (c[0], c[1], c[2]);
-    let mx = m * cx;
-    let my = m * cy;
-    let mz = m * cz;
-    CompactInertia {
-        mass: m,
-        h: [mx, my, mz],
-        i: [
-            rot[0] + ma(mz, cz, my * cy),
-            rot[1] + ma(mz, cz, mx * cx),
-            rot[2] + ma(my, cy, mx * cx),
-            ma(-mx, cy, rot[3]),
-            ma(-mx, cz, rot[4]),
-            ma(-my, cz, rot[5]),
-        ],
-    }
+    CompactInertia::about_world_origin::<F>(b.mass, [c[0], c[1], c[2]], rot)
 }
 
 #[cfg(test)]

@@ -162,8 +162,17 @@ impl CompactInertia {
             };
             [rr(0, 0), rr(1, 1), rr(2, 2), rr(0, 1), rr(0, 2), rr(1, 2)]
         };
-        let m = b.mass;
-        let (cx, cy, cz) = (c.x, c.y, c.z);
+        Self::about_world_origin::<FMA>(b.mass, [c.x, c.y, c.z], rot)
+    }
+
+    /// The parallel-axis step of [`CompactInertia::placed`] (and of CRBA's by-columns copy of
+    /// its rotation): mass `m`, centre of mass `c'` (world, m) and `R I_c Rᵀ`'s upper triangle
+    /// `rot` (`[xx, yy, zz, xy, xz, yz]`) give `h = m c'` and
+    /// `I_o = R I_c Rᵀ + m (|c'|² 1 − c' c'ᵀ)`.
+    #[inline(always)]
+    pub(crate) fn about_world_origin<const FMA: bool>(m: f64, c: [f64; 3], rot: [f64; 6]) -> Self {
+        let ma = crate::so3::mac::<FMA>;
+        let [cx, cy, cz] = c;
         let mx = m * cx;
         let my = m * cy;
         let mz = m * cz;
