@@ -146,9 +146,10 @@ const STREAMING_RECORD_TICKS: usize = 2 * (CHUNK_TICKS + crate::records::HISTORY
 
 /// Ticks a streaming run ([`Runner::streaming`]) hands to its sink at once. Small enough that
 /// the chunk's buffers stay in a core's L2 cache between hand-overs (about 1.1 KB a tick for two
-/// 6-DoF arms, 2 KB for three 7-DoF arms: 0.3–0.5 MB), so the tick's recording writes to cached
-/// memory: with 4,096 ticks (4–8 MB) the recording took 1.8 % of the default tick by perf
-/// samples, with 256 ticks 1.0 % (issue #12).
+/// 6-DoF arms, 2 KB for three 7-DoF arms: 0.3–0.5 MB) and their pages are reused: with 4,096
+/// ticks (4–8 MB) the recording took 1.5 % of the default tick by perf samples, with 256 ticks
+/// 0.6 %, and a default run's page faults went from 1508 to 670 (issue #12,
+/// `docs/measurements/issue-12/tick_share_stop23.md`).
 pub const CHUNK_TICKS: usize = 256;
 
 /// Whether what `spec`'s run holds can be had now: a probe allocation, released at once (under

@@ -555,7 +555,7 @@ fn a_streaming_run_records_what_the_in_memory_run_records() {
     use loadshare::run::{CHUNK_TICKS, Runner, TickOutcome};
     use loadshare::summary::SummaryAccumulator;
     let config = scenario("two_ur5_lift_turn");
-    assert!(config.ticks() > 2 * CHUNK_TICKS && config.ticks() % CHUNK_TICKS != 0);
+    assert!(config.ticks() > 2 * CHUNK_TICKS && !config.ticks().is_multiple_of(CHUNK_TICKS));
     let whole = run(&config, |_, _| {}).unwrap();
 
     struct Both {
