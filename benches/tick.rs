@@ -1,8 +1,10 @@
 //! Where a control tick's time goes, on the embedded default scenario (two UR5-class arms):
 //! the world step of the two-arm cell alone (constant torques; actuation, Rapier, sensing), the
 //! bare Rapier step of the same world, one planning step of both arms, one cell update + exact
-//! solve, the closed-loop tick (default solver effort and one PGS iteration), and a whole run
-//! (its real-time factor is printed).
+//! solve, the closed-loop tick (default solver effort and one PGS iteration), the runner's own
+//! world stepped bare and whole (`runner_rapier_step_two_ur5`, `runner_world_step_two_ur5`:
+//! the tick's overhead split into the world's stages and ours), and a whole run (its
+//! real-time factor is printed).
 //!
 //! `cargo bench --bench tick`
 
@@ -192,6 +194,19 @@ fn bench(c: &mut Criterion) {
             runner.tick().unwrap();
         }
         bch.iter(|| runner.step_rapier_only())
+    });
+
+    // The whole world step of the same world (actuation, Rapier, sensing) with the last
+    // tick's commands: between the bare step and the tick, the world's own share of the
+    // tick's overhead.
+    c.bench_function("runner_world_step_two_ur5", |bch| {
+        let cfg = config.clone().with_ticks(200).unwrap();
+        let mut sink = SummaryAccumulator::new(0.0);
+        let mut runner = Runner::streaming(&cfg, &mut sink).unwrap();
+        for _ in 0..100 {
+            runner.tick().unwrap();
+        }
+        bch.iter(|| runner.step_world_only().unwrap())
     });
 
     // A whole run (2.5 s simulated): the real-time factor.

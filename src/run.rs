@@ -939,6 +939,16 @@ impl<'c> Runner<'c> {
         self.world.step_rapier_only();
     }
 
+    /// One whole world step with the last tick's commands ([`World::step`]: actuation, the
+    /// Rapier step, sensing), without the plan, the solve, the servo command or the recording.
+    /// The world counts the step; the runner does not, so the run must not go on after it.
+    /// For benchmarks only (`cargo bench --bench tick`, `runner_world_step_two_ur5`): between
+    /// the bare step and the tick, it splits the tick's overhead into the world's own stages
+    /// and ours. Errors as [`World::step`] does.
+    pub fn step_world_only(&mut self) -> Result<(), WorldError> {
+        self.world.step()
+    }
+
     /// The records not yet handed to the sink: every tick so far of an in-memory run. Between
     /// ticks they hold what each tick computed and measured; the planned states, the tracking
     /// errors, the internal-force norms, the pads' squeezes and the arm-dynamics estimates are
