@@ -189,38 +189,9 @@ fn rotate_about_axis<const F: bool>(r: &Matrix3<f64>, axis: &Axis, s: f64, c: f6
     let mut m = *r;
     // `x c + y s` and `y c − x s` per entry of the two columns mixed.
     let turn = |x: f64, y: f64| (mac::<F>(x, c, y * s), mac::<F>(y, c, -(x * s)));
-    if !F {
-        match axis {
-            Axis::X => {
-                let c1 = r.column(1);
-                let c2 = r.column(2);
-                let n1 = c1 * c + c2 * s;
-                let n2 = c2 * c - c1 * s;
-                m.set_column(1, &n1);
-                m.set_column(2, &n2);
-            }
-            Axis::Y => {
-                let c0 = r.column(0);
-                let c2 = r.column(2);
-                let n0 = c0 * c - c2 * s;
-                let n2 = c0 * s + c2 * c;
-                m.set_column(0, &n0);
-                m.set_column(2, &n2);
-            }
-            Axis::Z => {
-                let c0 = r.column(0);
-                let c1 = r.column(1);
-                let n0 = c0 * c + c1 * s;
-                let n1 = c1 * c - c0 * s;
-                m.set_column(0, &n0);
-                m.set_column(1, &n1);
-            }
-            Axis::Other(a) => m = r * axis_rotation(a, s, c),
-        }
-        return m;
-    }
     // Columns (a, b) become (a c + b s, b c − a s): (1, 2) about x, (2, 0) about y, (0, 1)
-    // about z (each a constant pair, so the entries stay in registers).
+    // about z (each a constant pair, so the entries stay in registers). In the portable build
+    // these are the plain `a c + b s` and `b c − a s`, and `mat_mul` is nalgebra's product.
     let mut mix = |ka: usize, kb: usize| {
         for k in 0..3 {
             let (na, nb) = turn(r[(k, ka)], r[(k, kb)]);
