@@ -12,11 +12,30 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use loadshare::cell::{CellRobot, CooperativeCell, JointState};
 use loadshare::plan::{ArmPlanner, ObjectTrajectory};
 use loadshare::run::{Runner, run};
-use loadshare::scenario::{DEFAULT_SCENARIO, UrdfSource, load_default, load_str};
+use loadshare::scenario::{CellSpec, DEFAULT_SCENARIO, UrdfSource, load_default, load_str};
 use loadshare::solver::{LoadSolver, ObjectState};
 use loadshare::summary::SummaryAccumulator;
 use loadshare::world::{GraspSpec, RobotSpec, WorldBuilder, WorldSettings};
 use std::hint::black_box;
+
+/// Benches `step` on the runner of `config` (streaming, as `run` does) after 100 of its ticks:
+/// the run's own world and settings, in the state the tick leaves them.
+fn bench_warm_runner(
+    c: &mut Criterion,
+    name: &str,
+    config: &CellSpec,
+    mut step: impl FnMut(&mut Runner<'_>),
+) {
+    c.bench_function(name, |bch| {
+        let cfg = config.clone().with_ticks(200).unwrap();
+        let mut sink = SummaryAccumulator::new(0.0);
+        let mut runner = Runner::streaming(&cfg, &mut sink).unwrap();
+        for _ in 0..100 {
+            runner.tick().unwrap();
+        }
+        bch.iter(|| step(&mut runner))
+    });
+}
 
 fn bench(c: &mut Criterion) {
     let config = load_default().expect("embedded scenario");
@@ -186,27 +205,14 @@ fn bench(c: &mut Criterion) {
 
     // The bare Rapier step of the runner's own world (its settings, after some ticks of the
     // run): tick / this is the tick's overhead ratio (issue #17 asks ≤ 1.15).
-    c.bench_function("runner_rapier_step_two_ur5", |bch| {
-        let cfg = config.clone().with_ticks(200).unwrap();
-        let mut sink = SummaryAccumulator::new(0.0);
-        let mut runner = Runner::streaming(&cfg, &mut sink).unwrap();
-        for _ in 0..100 {
-            runner.tick().unwrap();
-        }
-        bch.iter(|| runner.step_rapier_only())
+    bench_warm_runner(c, "runner_rapier_step_two_ur5", &config, |r| {
+        r.step_rapier_only()
     });
-
     // The whole world step of the same world (actuation, Rapier, sensing) with the last
     // tick's commands: between the bare step and the tick, the world's own share of the
     // tick's overhead.
-    c.bench_function("runner_world_step_two_ur5", |bch| {
-        let cfg = config.clone().with_ticks(200).unwrap();
-        let mut sink = SummaryAccumulator::new(0.0);
-        let mut runner = Runner::streaming(&cfg, &mut sink).unwrap();
-        for _ in 0..100 {
-            runner.tick().unwrap();
-        }
-        bch.iter(|| runner.step_world_only().unwrap())
+    bench_warm_runner(c, "runner_world_step_two_ur5", &config, |r| {
+        r.step_world_only().unwrap()
     });
 
     // A whole run (2.5 s simulated): the real-time factor.
