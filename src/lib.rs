@@ -28,6 +28,7 @@ pub mod summary;
 
 // What `output` writes with.
 mod artifact;
+mod feedback;
 mod plots;
 mod report;
 

@@ -344,13 +344,16 @@ pub fn summary_json(scenario: &str, s: &Summary) -> Result<Value, OutputError> {
 /// `dt`, `duration`, `settle`, `pre_roll` (s), `substeps`, `pgs_iterations`,
 /// `stabilization_iterations` (Rapier's solver effort per tick), `gravity` (m/s²), `ground` (height, m; `null`: no ground),
 /// `contact_stiffness` (`{force_n_per_m, moment_nm_per_rad}` or `null`), `torque_margin`
-/// (fraction of each bound the plan leaves to the feedback); `object` =
+/// (fraction of each bound the plan leaves to the feedback), `feedback` (`joint` | `external`:
+/// `CellSpec::feedback`); `object` =
 /// `{shape, size | radius [+ length], mass (kg), inertia}` with the inertia about the centre
 /// of mass in object axes (kg·m², 3 × 3 rows); per robot `base` (*world ← base*) and `grip`
 /// (*object ← grip frame*) as `{translation, rotation}` (rotation rows), `urdf` (absolute path
 /// or `null`), `q_seed` (the IK seed actually used: the joints' range midpoints when none was
 /// given), `weights`, `tau_min`/`tau_max` (`null` for ±∞), `kp`, `kd`, `locked`
-/// (joint → value), `joint_names` (model order); `waypoints` = `[{t, xyz, rotation}]`
+/// (joint → value), `joint_names` (model order), `grips` = `[{name, frame, pose, pad}]` with
+/// `pad` = `{size, thickness, mu, margin, cop_margin, min_normal_force}` or `null` for a weld;
+/// `waypoints` = `[{t, xyz, rotation}]`
 /// (object centre of mass, world).
 ///
 /// Errors with [`OutputError::NonFinite`] for a NaN or infinite setting (an infinite torque
@@ -417,10 +420,25 @@ pub fn scenario_json(config: &CellSpec) -> Result<Value, OutputError> {
                 .iter()
                 .enumerate()
                 .map(|(k, g)| {
+                    let pad = match g.pad() {
+                        Some(p) => {
+                            let key = |what: &str| f(&format!("grips[{k}].pad.{what}"));
+                            json!({
+                                "size": nums(&key("size"), &p.size)?,
+                                "thickness": num(&key("thickness"), p.thickness)?,
+                                "mu": num(&key("mu"), p.mu)?,
+                                "margin": num(&key("margin"), p.margin)?,
+                                "cop_margin": num(&key("cop_margin"), p.cop_margin)?,
+                                "min_normal_force": num(&key("min_normal_force"), p.min_normal_force)?,
+                            })
+                        }
+                        None => Value::Null,
+                    };
                     Ok(json!({
                         "name": g.name(),
                         "frame": g.frame_name(),
                         "pose": placement(&f(&format!("grips[{k}].pose")), g.grip_in_object())?,
+                        "pad": pad,
                     }))
                 })
                 .collect::<Result<Vec<_>, OutputError>>()?,
@@ -473,6 +491,7 @@ pub fn scenario_json(config: &CellSpec) -> Result<Value, OutputError> {
         "on_infeasible": c.on_infeasible().name(),
         "contact_stiffness": stiffness,
         "torque_margin": num("torque_margin", c.torque_margin())?,
+        "feedback": c.feedback().name(),
         "object": object,
         "robots": robots,
         "waypoints": waypoints,

@@ -69,12 +69,13 @@ use nalgebra::{DMatrix, DVector, Matrix3, Quaternion, UnitQuaternion, Vector3, V
 use thiserror::Error;
 
 use crate::cell::{CellError, CooperativeCell, JointState};
+use crate::feedback::InternalCancel;
 use crate::plan::{ObjectSample, Plan, PlanError};
 use crate::records::{
     ArmSeries, ContactEvent, GraspTick, GripName, InternalNorms, ObjectTick, PadTick, RecordSink,
     Records, RunOutput, RunStatus, TickInfo,
 };
-use crate::scenario::{CellSpec, OnInfeasible};
+use crate::scenario::{CellSpec, Feedback, OnInfeasible};
 
 /// Why a run could not start (bad input: exit status 2 in the CLI).
 #[derive(Debug, Error)]
@@ -360,12 +361,14 @@ struct PlannedPad {
     in_object: Matrix3<f64>,
 }
 
-/// The friction problem's pad `pad` for the object at rotation `r` (world ← object).
+/// The friction problem's pad `pad` for the object at rotation `r` (world ← object). Its
+/// corners are the planned ones, inset by the pad's `cop_margin`
+/// ([`crate::scenario::PadGrasp::planned_half_size`]); the world's pad keeps the whole face.
 fn pad_contact(pad: &PlannedPad, r: &Matrix3<f64>) -> PadContact {
     let g = &pad.grasp;
     PadContact {
         rotation: r * pad.in_object,
-        half_size: [0.5 * g.size[0], 0.5 * g.size[1]],
+        half_size: g.planned_half_size(),
         mu: g.mu,
         margin: g.margin,
         min_normal_force: g.min_normal_force,
@@ -431,6 +434,16 @@ impl Engine {
                 bridge: CoupledSolver::with_method(LoadMethod::PseudoInverse, &settings),
             }
         })
+    }
+
+    /// Robot `i`'s grip Jacobian in the current problem (6 × n_i, world-aligned at the grip
+    /// point: `RobotTerms::jacobian`); `None` for a robot of the coupled problem (several grips).
+    fn grip_jacobian(&self, i: usize) -> Option<&DMatrix<f64>> {
+        match self {
+            Engine::Friction { problem, .. } => Some(&problem.robots()[i].jacobian),
+            Engine::Separable { problem, .. } => Some(&problem.robots()[i].jacobian),
+            Engine::Coupled { .. } => None,
+        }
     }
 
     /// Refills the problem for a new instant (`rotation`: the object's, world ← object).
@@ -625,6 +638,8 @@ pub struct Runner<'c> {
     engine: Engine,
     dist: TickDistribution,
     projectors: InternalProjectors,
+    /// [`Feedback::External`]'s correction of the servo (`None` for [`Feedback::Joint`]).
+    cancel: Option<InternalCancel>,
     /// Per grip: a friction pad's μ (0 for a weld) and its inward normal in the object frame
     /// (the grip frame's z), for the pad columns of the records.
     pad_mu: Vec<f64>,
@@ -865,6 +880,8 @@ impl<'c> Runner<'c> {
             engine,
             dist,
             projectors,
+            cancel: (spec.feedback() == Feedback::External)
+                .then(|| InternalCancel::new(spec.arms().iter().map(|a| a.dof()))),
             pad_mu: spec
                 .arms()
                 .iter()
@@ -1080,6 +1097,7 @@ impl<'c> Runner<'c> {
         let solver_ns = solve_start.elapsed().as_nanos() as u64;
 
         // 3. Feedback towards the plan at t_{k+1}, clamped.
+        self.cancel_internal_feedback(&s_mid.rotation)?;
         let clamps = self.command(k + 1)?;
 
         // 4. The world.
@@ -1125,6 +1143,34 @@ impl<'c> Runner<'c> {
         }
     }
 
+    /// [`Feedback::External`]: the correction that cancels the internal part of the last
+    /// step's servo torques (`crate::feedback`), from this tick's grip Jacobians and the
+    /// object's planned rotation `r` (world ← object). Nothing for [`Feedback::Joint`].
+    fn cancel_internal_feedback(&mut self, r: &Matrix3<f64>) -> Result<(), RunError> {
+        let Some(cancel) = &mut self.cancel else {
+            return Ok(());
+        };
+        let (engine, world, robots) = (&self.engine, &self.world, &self.world_robots);
+        // `CellSpec` lets `External` through only with one grip per robot, which is never
+        // the coupled problem.
+        if engine.grip_jacobian(0).is_none() {
+            return Err(RunError::Unsupported(
+                "feedback = \"external\" with a robot of several grips".into(),
+            ));
+        }
+        cancel.update(
+            |i| {
+                engine
+                    .grip_jacobian(i)
+                    .expect("checked above: not the coupled problem")
+            },
+            |i| world.servo_torques(robots[i]),
+            r,
+            &self.projectors.euclidean,
+        )?;
+        Ok(())
+    }
+
     /// Stage 3: the commands of every arm for the next step: the feed-forward torques of
     /// `self.dist` and the servo towards the plan at tick `reference`, clamped to the bounds
     /// (module docs). Returns the clamped joint count.
@@ -1139,8 +1185,9 @@ impl<'c> Runner<'c> {
             let qd_ref = self.plan.arm(i).qd(reference);
             let (kp, kd) = (arm.kp(), arm.kd());
             let (tau_min, tau_max) = (arm.tau_min(), arm.tau_max());
+            let cancel = self.cancel.as_ref().map(|c| c.torques(i));
             for j in 0..arm.dof() {
-                let ff = self.dist.torques[i][j];
+                let ff = self.dist.torques[i][j] + cancel.map_or(0.0, |c| c[j]);
                 let predicted =
                     ff + kp[j] * (q_ref[j] - q[j] - dt * qd[j]) + kd[j] * (qd_ref[j] - qd[j]);
                 let (lo, hi) = (tau_min[j], tau_max[j]);
@@ -1209,6 +1256,7 @@ impl<'c> Runner<'c> {
             }
         }
         for _ in 0..n {
+            self.cancel_internal_feedback(&s0.rotation)?;
             self.command(0)?;
             if let Err(e) = self.world.step() {
                 self.status = Some(RunStatus::Diverged {
@@ -1408,7 +1456,17 @@ impl<'c> Runner<'c> {
             a.q.extend_from_slice(world.joint_positions(h));
             a.qd.extend_from_slice(world.joint_velocities(h));
             a.tau_ff.extend_from_slice(self.dist.torques[i].as_slice());
-            a.tau_fb.extend_from_slice(world.servo_torques(h));
+            match &self.cancel {
+                None => a.tau_fb.extend_from_slice(world.servo_torques(h)),
+                // What the servo applied, and the correction that cancels its internal part.
+                Some(c) => a.tau_fb.extend(
+                    world
+                        .servo_torques(h)
+                        .iter()
+                        .zip(c.torques(i))
+                        .map(|(s, c)| s + c),
+                ),
+            }
             a.tau.extend_from_slice(world.applied_torques(h));
         }
         for (i, &h) in self.world_grasps.iter().enumerate() {

@@ -3,10 +3,11 @@
 # iterations x pre-roll (x stabilisation iterations), settle = 0, through target/release/loadshare
 # (every assets/scenarios/*.toml).
 #   python3 tools/sweep_solver_effort.py [PGS,..] [PRE_ROLL,..] [STAB,..]   (REPS=3, OUT=sweep.json,
-#   LOADSHARE_BIN=target/release/loadshare)
+#   LOADSHARE_BIN=target/release/loadshare, SCENARIOS=a,b to sweep only those)
 import json, re, subprocess, sys, os, itertools
 import pathlib; root=str(pathlib.Path(__file__).resolve().parent.parent)
 scen=sorted(f[:-5] for f in os.listdir(f'{root}/assets/scenarios') if f.endswith('.toml') and not f.startswith('_'))
+if os.environ.get('SCENARIOS'): scen=[s for s in scen if s in os.environ['SCENARIOS'].split(',')]
 pgs=[int(x) for x in sys.argv[1].split(',')] if len(sys.argv)>1 else [1,2,4,8]
 pre=[float(x) for x in sys.argv[2].split(',')] if len(sys.argv)>2 else [0.0,0.1]
 stab=[int(x) for x in sys.argv[3].split(',')] if len(sys.argv)>3 else [1]

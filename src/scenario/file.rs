@@ -154,7 +154,8 @@ struct RobotSection {
     pad: Option<Spanned<PadSection>>,
 }
 
-/// `pad = { size = [a, b], thickness = t, mu = μ, margin = m, min_normal_force = f }`.
+/// `pad = { size = [a, b], thickness = t, mu = μ, margin = m, cop_margin = c,
+/// min_normal_force = f }`.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PadSection {
@@ -164,8 +165,14 @@ struct PadSection {
     mu: f64,
     #[serde(default)]
     margin: f64,
+    #[serde(default = "default_cop_margin")]
+    cop_margin: f64,
     #[serde(default)]
     min_normal_force: f64,
+}
+
+fn default_cop_margin() -> f64 {
+    crate::scenario::spec::DEFAULT_COP_MARGIN
 }
 
 /// Default pad thickness (m): a 1 cm plate.
@@ -211,6 +218,7 @@ struct ControllerSection {
     kp: Option<Spanned<GainSection>>,
     kd: Option<Spanned<GainSection>>,
     torque_margin: Option<Spanned<f64>>,
+    feedback: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -569,6 +577,17 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
             spans.put("controller.torque_margin", m.span());
             b = b.torque_margin(*m.get_ref());
         }
+        if let Some(f) = &c.feedback {
+            let Some(mode) = crate::scenario::Feedback::from_name(f.get_ref()) else {
+                return ctx.err(
+                    "controller.feedback",
+                    f.span(),
+                    format!("unknown `{}` (joint, external)", f.get_ref()),
+                );
+            };
+            spans.put("controller.feedback", f.span());
+            b = b.feedback(mode);
+        }
     }
     let ctrl_kp = s.controller.as_ref().and_then(|c| c.get_ref().kp.as_ref());
     let ctrl_kd = s.controller.as_ref().and_then(|c| c.get_ref().kd.as_ref());
@@ -661,6 +680,7 @@ fn build(ctx: &Ctx<'_>, s: FileScenario, urdfs: &UrdfSource) -> Result<CellSpec,
                 thickness: p.thickness,
                 mu: p.mu,
                 margin: p.margin,
+                cop_margin: p.cop_margin,
                 min_normal_force: p.min_normal_force,
             });
         }

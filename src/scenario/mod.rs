@@ -65,5 +65,6 @@ pub use file::{
 pub use spec::{
     ArmBuilder, ArmSpec, CellBuilder, CellSpec, ContactStiffness, DEFAULT_DT, DEFAULT_KD,
     DEFAULT_KP, DEFAULT_PGS_ITERATIONS, DEFAULT_PRE_ROLL, DEFAULT_SETTLE, DEFAULT_TORQUE_MARGIN,
-    Gain, GripSpec, Limit, MAX_TICKS, OnInfeasible, PadGrasp, SpecError, Waypoint, Waypoints,
+    Feedback, Gain, GripSpec, Limit, MAX_TICKS, OnInfeasible, PadGrasp, SpecError, Waypoint,
+    Waypoints,
 };

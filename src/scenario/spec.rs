@@ -197,6 +197,12 @@ pub const PAD_THICKNESS: Limit = Limit::new(1e-3, false, 0.1, false, "m");
 pub const FRICTION: Limit = Limit::new(0.0, true, 5.0, false, "");
 /// A pad's safety margin on friction: the plan stays in the cone of μ / (1 + margin).
 pub const FRICTION_MARGIN: Limit = Limit::new(0.0, false, 10.0, false, "");
+/// A pad's centre-of-pressure margin: the fraction of each half-size the planned centre of
+/// pressure keeps inside the pad's edges.
+pub const COP_MARGIN: Limit = Limit::new(0.0, false, 1.0, true, "");
+/// Default [`PadGrasp::cop_margin`]: a tenth of each half-size (issue #12's sweep,
+/// `docs/measurements/issue-12/pads_stop24.md`).
+pub const DEFAULT_COP_MARGIN: f64 = 0.1;
 /// A pad's minimum normal force (N).
 pub const MIN_NORMAL_FORCE: Limit = Limit::new(0.0, false, 1e4, false, "N");
 /// Contact stiffness (N/m, N·m/rad).
@@ -380,6 +386,45 @@ impl std::ops::Deref for Waypoints {
     }
 }
 
+/// What the servo's torque may do to the grasp ([`CellSpec::feedback`]).
+///
+/// The servo pulls each arm towards its own planned joint state. When the arms, the grasps or
+/// the object are off the plan in a way the arms cannot all undo at once, as when a friction pad
+/// has slipped a few µm, the arms' servos pull against each other through the object. That pull
+/// is an internal wrench (in ker G, Choi–Lee eq. 4), and it makes the measured grip wrenches
+/// differ from the planned ones while the object's motion does not need it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Feedback {
+    /// The servo's whole torque (a joint PD on each arm).
+    Joint,
+    /// The servo's torque less the part that only squeezes the object: each tick, the grip
+    /// wrenches of the last step's servo torques (`F_i = (J_i J_iᵀ)⁻¹ J_i τ_servo,i`) lose their
+    /// Euclidean internal part (Mercorelli's projection onto ker G), and `−J_iᵀ` of that part is
+    /// added to the next command. The feedback then corrects the object's motion and each arm's
+    /// self-motion (a redundant arm's null space), but does not squeeze. Needs one grip per
+    /// robot.
+    External,
+}
+
+impl Feedback {
+    /// `joint` or `external`, as the scenario key spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Feedback::Joint => "joint",
+            Feedback::External => "external",
+        }
+    }
+
+    /// The value named `name` (`joint`, `external`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "joint" => Some(Feedback::Joint),
+            "external" => Some(Feedback::External),
+            _ => None,
+        }
+    }
+}
+
 /// What to do at a tick the solver calls infeasible.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OnInfeasible {
@@ -441,7 +486,7 @@ pub struct GripSpec {
 
 /// A friction grasp (issue #16): a rectangular pad pressed on the object's face instead of a
 /// weld; the grip frame is the pad's contact face, its +z the inward normal (pad → object).
-/// Validated ranges: `PAD_SIZE`, `PAD_THICKNESS`, `FRICTION`, `FRICTION_MARGIN`,
+/// Validated ranges: `PAD_SIZE`, `PAD_THICKNESS`, `FRICTION`, `FRICTION_MARGIN`, `COP_MARGIN`,
 /// `MIN_NORMAL_FORCE` (this module).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PadGrasp {
@@ -455,6 +500,21 @@ pub struct PadGrasp {
     pub margin: f64,
     /// Least normal force the plan keeps on the pad (N).
     pub min_normal_force: f64,
+    /// Centre-of-pressure margin m ∈ [0, 1): the plan puts the pad's corner forces at
+    /// `(1 − m)(±a, ±b)` instead of the corners `(±a, ±b)` of the face (half-sizes a, b), so
+    /// its centre of pressure stays `m a` and `m b` inside the edges. At m = 0 the plan may put
+    /// all the pressure on one edge (a pad about to tip), and the pad then rocks on that edge
+    /// unless the servo holds it.
+    pub cop_margin: f64,
+}
+
+impl PadGrasp {
+    /// Half-sizes (m) of the rectangle the plan's corner forces act at: the face's, times
+    /// `1 − cop_margin`.
+    pub fn planned_half_size(&self) -> [f64; 2] {
+        let keep = 0.5 * (1.0 - self.cop_margin);
+        [keep * self.size[0], keep * self.size[1]]
+    }
 }
 
 impl GripSpec {
@@ -872,6 +932,7 @@ impl ArmBuilder {
             limited(&key("pad.thickness"), &PAD_THICKNESS, "", p.thickness)?;
             limited(&key("pad.mu"), &FRICTION, "", p.mu)?;
             limited(&key("pad.margin"), &FRICTION_MARGIN, "", p.margin)?;
+            limited(&key("pad.cop_margin"), &COP_MARGIN, "", p.cop_margin)?;
             limited(
                 &key("pad.min_normal_force"),
                 &MIN_NORMAL_FORCE,
@@ -1013,6 +1074,7 @@ pub struct CellSpec {
     on_infeasible: OnInfeasible,
     contact_stiffness: Option<ContactStiffness>,
     torque_margin: f64,
+    feedback: Feedback,
 }
 
 impl CellSpec {
@@ -1141,6 +1203,15 @@ impl CellSpec {
         self.torque_margin
     }
 
+    /// What the servo's torque may do to the grasp (default [`Feedback::Joint`], the whole
+    /// servo). [`Feedback::External`] makes a friction carry's grip wrenches follow the plan
+    /// (`two_arm_pad_carry`: 2.4 % → 0.25 %), but leaves the pads only friction against slip: a
+    /// 1.8 g shake that the whole servo holds (slip 0.09 mm) slips past 0.5 mm without it
+    /// (`docs/measurements/issue-12/pads_stop24.md`). So the default is the servo that holds.
+    pub fn feedback(&self) -> Feedback {
+        self.feedback
+    }
+
     /// The same cell solved with `method`.
     pub fn with_method(mut self, method: LoadMethod) -> Self {
         self.method = method;
@@ -1197,6 +1268,7 @@ pub struct CellBuilder {
     on_infeasible: OnInfeasible,
     contact_stiffness: Option<ContactStiffness>,
     torque_margin: Option<f64>,
+    feedback: Option<Feedback>,
     kp: Option<Gain>,
     kd: Option<Gain>,
 }
@@ -1226,6 +1298,7 @@ impl CellBuilder {
             on_infeasible: OnInfeasible::Stop,
             contact_stiffness: None,
             torque_margin: None,
+            feedback: None,
             kp: None,
             kd: None,
         }
@@ -1330,6 +1403,12 @@ impl CellBuilder {
     /// Fraction of each torque bound left to the feedback.
     pub fn torque_margin(mut self, m: f64) -> Self {
         self.torque_margin = Some(m);
+        self
+    }
+
+    /// What the servo's torque may do to the grasp (default: see [`CellSpec::feedback`]).
+    pub fn feedback(mut self, f: Feedback) -> Self {
+        self.feedback = Some(f);
         self
     }
 
@@ -1492,6 +1571,23 @@ impl CellBuilder {
             Some(v) => limited("controller.torque_margin", &TORQUE_MARGIN, "", v)?,
             None => DEFAULT_TORQUE_MARGIN,
         };
+        let feedback = match self.feedback {
+            Some(Feedback::External) => {
+                if let Some(a) = arms.iter().find(|a| a.grips().len() > 1) {
+                    return err(
+                        "controller.feedback",
+                        format!(
+                            "`external` needs one grip per robot; robot `{}` has {}",
+                            a.name(),
+                            a.grips().len()
+                        ),
+                    );
+                }
+                Feedback::External
+            }
+            Some(f) => f,
+            None => Feedback::Joint,
+        };
         Ok(CellSpec {
             name,
             dt,
@@ -1513,6 +1609,7 @@ impl CellBuilder {
             on_infeasible: self.on_infeasible,
             contact_stiffness,
             torque_margin,
+            feedback,
         })
     }
 

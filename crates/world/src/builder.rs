@@ -195,6 +195,7 @@ impl WorldBuilder {
             } else {
                 FrictionModel::Simplified
             },
+            friction_in_bias_pass: settings.contacts.friction_in_bias_pass,
             ..IntegrationParameters::default()
         };
         if let Some((hz, zeta)) = settings.contacts.softness {

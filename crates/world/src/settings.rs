@@ -73,6 +73,14 @@ pub struct ContactSettings {
     /// Coulomb friction (per point, `tangent_impulse` filled) instead of Rapier's Simplified
     /// model (one friction constraint per manifold).
     pub coulomb: bool,
+    /// Solve friction in both of Rapier's passes, the biased (position-correcting) one and the
+    /// relax pass (`friction_in_bias_pass`), instead of the relax pass only. Off by default in
+    /// Rapier. A friction grasp needs it on: with friction in the relax pass only, the bias
+    /// pass moves the pads over the object unopposed every step, and the servo has to hold
+    /// what that leaves. On `two_arm_pad_carry` the pads' twist over the object at the first
+    /// tick fell from 0.19 mrad to 0 and the box tracked to 25 µm instead of 140 µm
+    /// (`docs/measurements/issue-12/pads_stop24.md`).
+    pub friction_in_bias_pass: bool,
 }
 
 impl ContactSettings {
@@ -81,18 +89,21 @@ impl ContactSettings {
         recycling: true,
         softness: None,
         coulomb: false,
+        friction_in_bias_pass: false,
     };
-    /// What holds a friction grasp: recycling off, 300 Hz with ζ = 1, Coulomb friction
-    /// (measured: slip ≤ 0.018 mm from 1.2× to 3× the minimum squeeze, penetration ≤ 0.15 mm,
-    /// the friction ratio as theory to three digits). Use it with at least one iteration of
-    /// Rapier's relax pass ([`WorldSettings::stabilization_iterations`] ≥ 1), so that friction
-    /// is solved without the position bias: with none, the pads' statically indeterminate
-    /// split of a held box's weight drifts to 0.76 / 0.24 with a tilting shear between them
-    /// (`crates/world/tests/pad.rs`).
+    /// What holds a friction grasp: recycling off, 300 Hz with ζ = 1, Coulomb friction solved
+    /// in both of Rapier's passes. Issue #16 measured the first three (with friction in the relax
+    /// pass only): slip ≤ 0.018 mm from 1.2× to 3× the minimum squeeze, penetration ≤ 0.15 mm,
+    /// the friction ratio as theory to three digits. Issue #12 added friction in the biased pass
+    /// ([`ContactSettings::friction_in_bias_pass`]). Use it with Rapier's relax pass
+    /// ([`WorldSettings::stabilization_iterations`] ≥ 1). A held box then settles and stays
+    /// put; how a rig that cannot choose the shear between its pads splits the weight is the
+    /// solver's choice (`crates/world/tests/pad.rs`).
     pub const FRICTION_GRASP: Self = Self {
         recycling: false,
         softness: Some((300.0, 1.0)),
         coulomb: true,
+        friction_in_bias_pass: true,
     };
 }
 

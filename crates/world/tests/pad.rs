@@ -47,18 +47,13 @@ fn rig(squeeze: f64) -> Rig {
 /// The rig with contact model `contacts` and one iteration of Rapier's relax pass (what
 /// `ContactSettings::FRICTION_GRASP` asks for).
 fn rig_with(squeeze: f64, contacts: ContactSettings) -> Rig {
-    rig_relaxed(squeeze, contacts, 1)
-}
-
-/// The rig with contact model `contacts` and `relax` iterations of Rapier's relax pass.
-fn rig_relaxed(squeeze: f64, contacts: ContactSettings, relax: usize) -> Rig {
     let model = Arc::new(Model::from_urdf_str(PUSHER, &Default::default()).unwrap());
     let pad_frame = model.frame_id("pad").unwrap();
     let settings = WorldSettings {
         ground: None,
         substeps: SUBSTEPS,
         pgs_iterations: 1,
-        stabilization_iterations: relax,
+        stabilization_iterations: 1,
         contacts,
         arm_dynamics_estimate: false,
         ..WorldSettings::default()
@@ -156,6 +151,8 @@ fn a_squeeze_above_the_minimum_holds_the_box_by_friction() {
         // weight is statically indeterminate: a vertical shear between the pads is an
         // internal force, so only the sum is fixed, below).
         assert!(m.wrench[2] > 0.0, "pad {k}: vertical force {}", m.wrench[2]);
+        // Measured 0.70 on the pad that carries more (the split is the solver's choice,
+        // `a_held_box_does_not_creep`); 0.5 each for an even split.
         let ratio = m.tangential_force / (MU * m.normal_force);
         assert!(ratio < 0.75, "pad {k}: friction ratio {ratio}");
         // Pressing into the box: the left pad pushes +x, the right −x.
@@ -165,8 +162,11 @@ fn a_squeeze_above_the_minimum_holds_the_box_by_friction() {
             "pad {k}: {:?}",
             m.wrench
         );
-        // The centre of pressure is inside the pad, near its centre (symmetric load).
-        assert!(m.centre_of_pressure.norm() < 0.01, "pad {k}: {:?}", m);
+        // The centre of pressure is inside the pad (half-size 4 cm). Where inside is the
+        // solver's choice here, like the split of the weight (`a_held_box_does_not_creep`):
+        // measured 1.5 cm off the centre with friction in both of Rapier's passes, 0.3 cm with
+        // friction in the relax pass only.
+        assert!(m.centre_of_pressure.norm() < 0.03, "pad {k}: {:?}", m);
         assert!(m.slip < 1e-4, "pad {k}: slip {} m", m.slip);
     }
     // Together the pads carry the weight (1 %: the box is at rest, up to the contact
@@ -245,37 +245,37 @@ fn the_friction_grasp_contact_model_keeps_the_pads_on_the_surface() {
     );
 }
 
-/// Why `FRICTION_GRASP` wants Rapier's relax pass: without it, friction is solved in the
-/// biased pass, and the pads' statically indeterminate split of the weight drifts from about
-/// half each (0.47 / 0.53 measured with the pass) to 0.76 / 0.24, held by a tilting shear that
-/// pushes each pad's centre of pressure 2 cm off its centre.
+/// A held box does not creep. Nothing opposes a slow slide of a friction grasp but friction
+/// itself, so a solver that lets the pads move over the object a little every step would show
+/// it as a drop that goes on. With `FRICTION_GRASP` the box settles in the first 0.5 s (the
+/// contact softness, about 6 µm measured) and then moves by less than 1 nm in 1.5 s more
+/// (measured: 0). This rig holds still with friction in Rapier's relax pass only as well; what
+/// friction in both passes changes shows on an arm carry, whose joints move the pads
+/// (`ContactSettings::friction_in_bias_pass`, `docs/measurements/issue-12/pads_stop24.md`).
+///
+/// How the free rig splits the weight between its pads is the solver's choice: a vertical shear
+/// between the pads is an internal force, and this rig's pads cannot choose it (each is fixed in
+/// rotation, moved only by its joint's squeeze). Measured 0.70 / 0.30 with the centre of pressure
+/// 1.5 cm off the pad centre; an arm's pad has the shear its joints apply.
 #[test]
-fn without_the_relax_pass_the_pads_share_the_weight_unevenly() {
+fn a_held_box_does_not_creep() {
     let squeeze = 2.0 * MASS * G / (2.0 * MU);
-    let shares = |relax: usize| {
-        let mut rig = rig_relaxed(squeeze, ContactSettings::FRICTION_GRASP, relax);
-        hold(&mut rig, 500, squeeze);
-        let lifts: Vec<f64> = rig
-            .pads
-            .iter()
-            .map(|&p| rig.world.pad(p).wrench[2])
-            .collect();
-        let cop = rig
-            .pads
-            .iter()
-            .map(|&p| rig.world.pad(p).centre_of_pressure.norm())
-            .fold(0.0_f64, f64::max);
-        eprintln!("relax {relax}: lifts {lifts:?} N, centre of pressure up to {cop} m");
-        (lifts[0].max(lifts[1]) / (MASS * G), cop)
-    };
-    let (with, cop_with) = shares(1);
-    let (without, cop_without) = shares(0);
+    let mut rig = rig(squeeze);
+    let settle = hold(&mut rig, 500, squeeze);
+    let creep = hold(&mut rig, 1500, squeeze);
+    let lifts: Vec<f64> = rig
+        .pads
+        .iter()
+        .map(|&p| rig.world.pad(p).wrench[2])
+        .collect();
+    eprintln!("settled {settle} m, then {creep} m in 1.5 s; lifts {lifts:?} N");
+    // 2 × the 6 µm measured: the softness's settling under the 2 kg box.
+    assert!(settle.abs() < 1.2e-5, "the box settled {settle} m");
+    // 1 nm: measured 0 (the box is at rest to the bit once settled).
+    assert!(creep.abs() < 1e-9, "the box crept {creep} m after settling");
+    // The split is free, the sum is not (1 %, as above).
     assert!(
-        with < 0.65 && cop_with < 0.01,
-        "with the pass: {with}, {cop_with} m"
-    );
-    assert!(
-        without > 0.7 && cop_without > 0.01,
-        "without: {without}, {cop_without} m"
+        (lifts[0] + lifts[1] - MASS * G).abs() < 0.01 * MASS * G,
+        "{lifts:?}"
     );
 }
