@@ -2,7 +2,7 @@
 
 use loadshare::records::RunStatus;
 use loadshare::run::run;
-use loadshare::scenario::{ArmBuilder, CellSpec, UrdfSource, load_str};
+use loadshare::scenario::{ArmBuilder, CellSpec, Feedback, UrdfSource, load_str};
 use loadshare::summary::summarize;
 use nalgebra::Vector3;
 
@@ -386,12 +386,15 @@ fn grip_errors(config: &CellSpec) -> (f64, f64) {
 /// Issue #12's acceptance: every shipped scenario that runs (`too_heavy` stops at tick 0 by
 /// design and records nothing) starts converged, thanks to the pre-roll, and its grip wrenches
 /// stay within 0.5 % of the plan over the whole run (`settle` is 0). The bounds are the goals
-/// (1 % first tick, 0.5 % over the run) and 3× the measured figures, whichever is tighter.
+/// (1 % first tick, 0.5 % over the run) and 3× the measured figures, whichever is tighter. The
+/// pad carry meets them with its `feedback = "external"`
+/// (`a_pad_carry_follows_the_plan_only_without_the_servos_squeeze`).
 #[test]
 fn shipped_scenarios_start_converged_and_stay_converged() {
     // (scenario, measured first-tick error, measured whole-run error), from this test's
     // `--nocapture` output (release build, 4 PGS iterations, no relax pass, 0.1 s pre-roll).
-    let measured: [(&str, f64, f64); 6] = [
+    let measured: [(&str, f64, f64); 7] = [
+        ("two_arm_pad_carry", 8.5e-4, 2.47e-3),
         ("torso_two_arm_carry", 8.6e-5, 9.67e-4),
         ("two_ur5_lift_turn", 6.7e-5, 1.58e-3),
         ("two_ur5_meshed", 6.7e-5, 1.58e-3),
@@ -410,6 +413,81 @@ fn shipped_scenarios_start_converged_and_stay_converged() {
             "{name}: grip wrench error over the run {got_whole:e} (measured {whole:e})"
         );
     }
+}
+
+/// Issue #12: a friction carry's grip wrenches follow the plan only without the servo's squeeze
+/// (README "Feedback"). The pads slip about 30 µm over the box; the whole servo
+/// (`feedback = "joint"`) pulls the arms against each other through the box to undo it, an
+/// internal wrench, and the grip wrenches are 2.4 % off the plan over the run (measured);
+/// `external` (the shipped setting) cancels that part: 0.25 % (measured). The bounds: joint
+/// above 1 % (0.4× its measured figure), external under the 0.5 % goal, and at least 4× apart.
+#[test]
+fn a_pad_carry_follows_the_plan_only_without_the_servos_squeeze() {
+    let external = scenario("two_arm_pad_carry");
+    assert_eq!(external.feedback(), Feedback::External);
+    let joint = scenario_edited(
+        "two_arm_pad_carry",
+        &[("feedback = \"external\"", "feedback = \"joint\"")],
+    );
+    assert_eq!(joint.feedback(), Feedback::Joint);
+    let (_, e) = grip_errors(&external);
+    let (_, j) = grip_errors(&joint);
+    assert!(e < 0.005, "external: {e:e} over the run");
+    assert!(
+        j > 0.01 && j > 4.0 * e,
+        "joint: {j:e} against external {e:e}"
+    );
+}
+
+/// Issue #12: the planned centre of pressure keeps the pad's `cop_margin` (0.1 of the 4 cm
+/// half-size by default) inside its edges on every tick (the plan's corners are inset), and
+/// that margin is what lets `external` feedback hold the carry: with `cop_margin = 0` the plan
+/// loads each pad on its upper edge (measured 40.0 mm of 40), the pad rocks on it once the
+/// servo no longer holds it, and the run stops with status `slip` (measured at t = 0.084 s).
+#[test]
+fn the_pads_centre_of_pressure_keeps_its_margin() {
+    let config = scenario("two_arm_pad_carry");
+    let out = run(&config, |_, _| {}).unwrap();
+    assert_eq!(out.status, RunStatus::Completed);
+    let inner = 0.9 * 0.04;
+    let mut widest = 0.0_f64;
+    for k in 0..out.records.len() {
+        for i in 0..2 {
+            let p = out.records.pad(k, i).expect("a pad run records its pads");
+            widest = widest.max(p.plan_centre_of_pressure[0].abs());
+            widest = widest.max(p.plan_centre_of_pressure[1].abs());
+        }
+    }
+    // 1e-9 m: the solver's tolerance on the corner forces, on a lever of 4 cm.
+    assert!(
+        widest <= inner + 1e-9,
+        "planned centre of pressure at {widest} m"
+    );
+    // The plan uses the room it has (the pressure goes up to the inset edge: measured 36.0 mm).
+    assert!(
+        widest > 0.9 * inner,
+        "planned centre of pressure only {widest} m"
+    );
+
+    let at_the_edge = scenario_edited(
+        "two_arm_pad_carry",
+        &[
+            (
+                "min_normal_force = 5.0 }",
+                "min_normal_force = 5.0, cop_margin = 0.0 }",
+            ),
+            (
+                "min_normal_force = 5.0 }",
+                "min_normal_force = 5.0, cop_margin = 0.0 }",
+            ),
+        ],
+    );
+    let out = run(&at_the_edge, |_, _| {}).unwrap();
+    assert!(
+        matches!(out.status, RunStatus::Slip { .. }),
+        "cop_margin = 0 with external feedback: {:?}",
+        out.status
+    );
 }
 
 /// Rapier's relax pass (`stabilization_iterations = 1`, its own default) moves the grip
@@ -948,9 +1026,9 @@ fn grip_mistakes_name_the_grip_and_the_key() {
 }
 
 /// Issue #16: two arms carry the box between friction pads, no weld (`two_arm_pad_carry`): the
-/// planned squeeze holds it through the lift and turn. Measured: 140 µm, 377 µrad, slip
-/// 0.031 mm, twist 0.18 mrad, pad forces within 0.19 % of the plan (of the largest), moments
-/// 1.9 %. The issue's bounds: slip ≤ 0.5 mm, tracking ≤ 1 mm and 1 mrad, pad normal forces within
+/// planned squeeze holds it through the lift and turn. Measured (issue #12's settings: friction
+/// in both Rapier passes, `cop_margin` 0.1, `external` feedback): 28 µm, 160 µrad, slip 0.034 mm,
+/// twist 0.011 mrad, pad forces within 0.06 % of the plan (of the largest), moments 0.25 %. The issue's bounds: slip ≤ 0.5 mm, tracking ≤ 1 mm and 1 mrad, pad normal forces within
 /// 5 % of the plan, the measured forces inside the true friction cone on every tick.
 #[test]
 fn two_arms_carry_the_box_between_pads_by_friction() {
@@ -1002,8 +1080,8 @@ fn two_arms_carry_the_box_between_pads_by_friction() {
         "a pad left its friction cone: margin {least_margin} N"
     );
     eprintln!("least friction margin of the measured pad forces: {least_margin} N");
-    // The summary's pad figures say the same: inside the cone (measured 20.2 N), normal forces
-    // within 5 % of the plan (measured 0.18 %), slip the grasp closure's.
+    // The summary's pad figures say the same: inside the cone (measured 20.5 N), normal forces
+    // within 5 % of the plan (measured 0.043 %), slip the grasp closure's.
     let p = s.pads.expect("a pad run has pad figures");
     assert!(p.min_friction_margin > 0.0 && p.min_planned_friction_margin > 0.0);
     assert!(p.max_normal_force_error_rel <= 0.05, "{p:?}");
@@ -1102,9 +1180,9 @@ fn a_pad_slipping_beyond_the_limit_stops_the_run() {
 /// Issue #16: the slip check fires on a grasp that is feasible on paper but planned without a
 /// safety margin (`pads_shaken_without_margin`: margin 0, a 3 cm shake at 1.8 g). Every tick
 /// solves, the planned pad forces reach the cone's edge (least planned margin ≈ 0), and the
-/// box slides past the 0.5 mm limit during the first downward stroke faster than gravity
-/// (measured: stop at tick 331, t = 0.332 s, slip 0.529 mm). The same shake planned with the
-/// shipped margin of 0.25 completes (measured: slip 0.361 mm).
+/// box slides past the 0.5 mm limit during a downward stroke faster than gravity (measured:
+/// stop at tick 523, t = 0.524 s, slip 0.514 mm). The same shake planned with the shipped margin
+/// of 0.25 completes (measured: slip 0.093 mm).
 #[test]
 fn a_margin_holds_the_shake_that_slips_without_it() {
     let config = scenario("pads_shaken_without_margin");
@@ -1137,9 +1215,27 @@ fn a_margin_holds_the_shake_that_slips_without_it() {
     let s = summarize(&out.records, &out.status, margined.settle());
     let p = s.pads.expect("pad figures");
     eprintln!("the shake with margin 0.25: {p}");
-    // The margin keeps 0.2 μ f_n in reserve; the pads slip 0.361 mm, under the limit.
+    // The margin keeps 0.2 μ f_n in reserve; the pads slip 0.093 mm, under the limit.
     assert!(p.min_planned_friction_margin > 0.5, "{p:?}");
     assert!(p.max_slip < 5e-4, "{p:?}");
+
+    // What holds it is the servo's internal part too (README "Feedback"): without it
+    // (`feedback = "external"`) the margined shake slips past the limit (measured at
+    // t = 0.361 s).
+    let external = scenario_edited(
+        "pads_shaken_without_margin",
+        &[
+            ("margin = 0.0,", "margin = 0.25,"),
+            ("margin = 0.0,", "margin = 0.25,"),
+            ("[controller]\n", "[controller]\nfeedback = \"external\"\n"),
+        ],
+    );
+    let out = run(&external, |_, _| {}).unwrap();
+    assert!(
+        matches!(out.status, RunStatus::Slip { .. }),
+        "the margined shake with external feedback: {:?}",
+        out.status
+    );
 }
 
 proptest::proptest! {
