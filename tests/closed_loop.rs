@@ -1025,11 +1025,70 @@ fn grip_mistakes_name_the_grip_and_the_key() {
     }
 }
 
+/// Issue #12: mistakes in the feedback mode and the pads' centre-of-pressure margin are scenario
+/// errors naming the key and its line: an unknown mode, `external` on a robot with two grips
+/// (which robot, how many), and a margin outside [0, 1).
+#[test]
+fn feedback_and_cop_margin_mistakes_name_the_key() {
+    let load = |name: &str, edit: (&str, &str)| {
+        let path = scenario_path(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains(edit.0), "`{}` not in {name}", edit.0);
+        let dir = UrdfSource::Directory(path.parent().unwrap().to_path_buf());
+        load_str(&text.replacen(edit.0, edit.1, 1), "edited.toml", &dir)
+    };
+    let pad = "min_normal_force = 5.0 }";
+    let cases: [(&str, &str, (&str, &str), &[&str]); 4] = [
+        (
+            "unknown mode",
+            "two_arm_pad_carry",
+            ("feedback = \"external\"", "feedback = \"sideways\""),
+            &[
+                "controller.feedback",
+                "unknown `sideways` (joint, external)",
+            ],
+        ),
+        (
+            "external with two grips",
+            "torso_two_arm_carry",
+            ("[controller]\n", "[controller]\nfeedback = \"external\"\n"),
+            &[
+                "controller.feedback",
+                "`external` needs one grip per robot; robot `torso` has 2",
+            ],
+        ),
+        (
+            "a margin of 1",
+            "two_arm_pad_carry",
+            (pad, "min_normal_force = 5.0, cop_margin = 1.0 }"),
+            &["robot[0].pad.cop_margin", "1 must be in [0, 1)"],
+        ),
+        (
+            "a negative margin",
+            "two_arm_pad_carry",
+            (pad, "min_normal_force = 5.0, cop_margin = -0.1 }"),
+            &["robot[0].pad.cop_margin", "-0.1 must be in [0, 1)"],
+        ),
+    ];
+    for (what, name, edit, needles) in cases {
+        let e = load(name, edit)
+            .err()
+            .unwrap_or_else(|| panic!("{what}: accepted"));
+        let msg = e.to_string();
+        eprintln!("{what}: {msg}");
+        assert!(e.line > 0, "{what}: no line in {msg}");
+        for n in needles {
+            assert!(msg.contains(n), "{what}: `{n}` not in: {msg}");
+        }
+    }
+}
+
 /// Issue #16: two arms carry the box between friction pads, no weld (`two_arm_pad_carry`): the
 /// planned squeeze holds it through the lift and turn. Measured (issue #12's settings: friction
-/// in both Rapier passes, `cop_margin` 0.1, `external` feedback): 28 µm, 160 µrad, slip 0.034 mm,
-/// twist 0.011 mrad, pad forces within 0.06 % of the plan (of the largest), moments 0.25 %. The issue's bounds: slip ≤ 0.5 mm, tracking ≤ 1 mm and 1 mrad, pad normal forces within
-/// 5 % of the plan, the measured forces inside the true friction cone on every tick.
+/// in both Rapier passes, `cop_margin` 0.1, `external` feedback): 28 µm, 160 µrad, slip
+/// 0.034 mm, twist 0.011 mrad, pad forces within 0.06 % of the plan (of the largest), moments
+/// 0.25 %. The issue's bounds: slip ≤ 0.5 mm, tracking ≤ 1 mm and 1 mrad, pad normal forces
+/// within 5 % of the plan, the measured forces inside the true friction cone on every tick.
 #[test]
 fn two_arms_carry_the_box_between_pads_by_friction() {
     let config = scenario("two_arm_pad_carry");

@@ -36,6 +36,7 @@
 //! kp = 200.0                    # per-robot override of [controller] (scalar or one per joint)
 //! kd = 5.0
 //! package_dirs = ["../my_robot"] # this robot's package directories, searched before the top-level ones
+//! pad = { size = [0.08, 0.08], mu = 0.8, margin = 0.25, cop_margin = 0.1, min_normal_force = 5.0 }  # a friction pad instead of a weld (README "Scenario files")
 //! [[waypoint]]                  # required, one or more, strictly increasing t
 //! t = 0.0                       # s
 //! xyz = [0.0, 0.0, 0.5]         # object centre of mass, world, m
@@ -44,6 +45,7 @@
 //! kp = 200.0                    # N·m/rad, scalar or one per joint (default 200)
 //! kd = 5.0                      # N·m·s/rad (default 5)
 //! torque_margin = 0.05          # fraction of each torque bound the plan leaves to the feedback (default 0.05)
+//! feedback = "joint"            # joint (the whole servo, default) | external (the servo less its internal part, `Feedback`)
 //! [solver]
 //! method = "exact"              # exact | clarabel-reduced | clarabel-full | pseudo-inverse
 //! on_infeasible = "stop"        # stop | pseudo-inverse

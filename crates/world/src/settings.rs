@@ -74,11 +74,12 @@ pub struct ContactSettings {
     /// model (one friction constraint per manifold).
     pub coulomb: bool,
     /// Solve friction in both of Rapier's passes, the biased (position-correcting) one and the
-    /// relax pass (`friction_in_bias_pass`), instead of the relax pass only. Off by default in
-    /// Rapier. A friction grasp needs it on: with friction in the relax pass only, the bias
-    /// pass moves the pads over the object unopposed every step, and the servo has to hold
-    /// what that leaves. On `two_arm_pad_carry` the pads' twist over the object at the first
-    /// tick fell from 0.19 mrad to 0 and the box tracked to 25 µm instead of 140 µm
+    /// relax pass (`friction_in_bias_pass`), instead of the relax pass only (Rapier's default).
+    /// With friction in the relax pass only, the biased pass's velocities, which move the
+    /// bodies, carry no friction, so the contacts' position correction slides the pads over the
+    /// object unopposed. On `two_arm_pad_carry` (issue #12's settings) the box tracks to 28 µm
+    /// with it against 83 µm without, the pads twist 0.011 mrad over the box against 0.25, and
+    /// a margined 1.8 g shake slips 0.09 mm against 0.2
     /// (`docs/measurements/issue-12/pads_stop24.md`).
     pub friction_in_bias_pass: bool,
 }
