@@ -1,6 +1,6 @@
 //! Issue #17, item 4: our part of a closed-loop tick allocates nothing. Every heap allocation
-//! made during `Runner::tick` of the default scenario (streaming, between two hand-overs of
-//! records) is made inside Rapier's step: each one's stack is captured and must hold a frame of
+//! made during `Runner::tick` of the default scenario and of the pad carry (streaming, between
+//! two hand-overs of records) is made inside Rapier's step: each one's stack is captured and must hold a frame of
 //! `rapier3d_f64` (or `parry3d_f64`). What Rapier allocates is printed (`--nocapture`), for the
 //! notes: on Rapier 0.36.1, 15 a tick (README, "Speed"). This file holds a single test, so that
 //! no other test thread allocates concurrently.
@@ -11,7 +11,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use loadshare::run::{CHUNK_TICKS, Runner};
-use loadshare::scenario::load_default;
+use loadshare::scenario::{CellSpec, load_default, load_file};
 use loadshare::summary::SummaryAccumulator;
 
 /// Counts allocations (and reallocations) while `WATCH` is on, and keeps the stack of each.
@@ -59,9 +59,24 @@ static ALLOCATOR: Watching = Watching;
 
 #[test]
 fn a_tick_allocates_only_inside_rapier() {
-    let config = load_default().expect("embedded scenario");
+    // The default (welds, the whole servo), and the pad carry (the friction solve and
+    // `feedback = "external"`'s correction).
+    let pads = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenarios/two_arm_pad_carry.toml");
+    let configs = [
+        load_default().expect("embedded scenario"),
+        load_file(&pads).expect("the pad carry"),
+    ];
+    for config in &configs {
+        watch_ticks(config);
+    }
+}
+
+/// Ticks `config` past its first hand-over of records, then watches 40 ticks (module docs).
+fn watch_ticks(config: &CellSpec) {
+    let name = config.name();
     let mut sink = SummaryAccumulator::new(0.0);
-    let mut runner = Runner::streaming(&config, &mut sink).expect("runner");
+    let mut runner = Runner::streaming(config, &mut sink).expect("runner");
     // Past the first hand-over of records (every buffer sized), and clear of the next one.
     let (warm, watched) = (CHUNK_TICKS + 40, 40);
     assert!(warm + watched < 2 * CHUNK_TICKS && warm + watched < config.ticks());
@@ -79,7 +94,7 @@ fn a_tick_allocates_only_inside_rapier() {
         .filter(|s| !(s.contains("rapier3d_f64::") || s.contains("parry3d_f64::")))
         .collect();
     eprintln!(
-        "{} allocations in {watched} ticks, all inside Rapier's step: {:.1} a tick",
+        "{name}: {} allocations in {watched} ticks, all inside Rapier's step: {:.1} a tick",
         stacks.len(),
         stacks.len() as f64 / watched as f64
     );
@@ -87,11 +102,11 @@ fn a_tick_allocates_only_inside_rapier() {
     // Rapier's own allocations must be recognised.
     assert!(
         !stacks.is_empty() && ours.len() < stacks.len(),
-        "no allocation was traced to Rapier: are the stacks symbolised?"
+        "{name}: no allocation was traced to Rapier: are the stacks symbolised?"
     );
     assert!(
         ours.is_empty(),
-        "{} allocations outside Rapier, the first:\n{}",
+        "{name}: {} allocations outside Rapier, the first:\n{}",
         ours.len(),
         ours[0]
     );
