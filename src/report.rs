@@ -737,11 +737,14 @@ fn scenario_section(html: &mut String, config: &CellSpec) {
         html,
         "distribution",
         format!(
-            "method {}, on infeasible: {}, torque margin {} %, feedback {}{}",
+            "method {}, on infeasible: {}, torque margin {} %, feedback: {}{}",
             c.method().name(),
             c.on_infeasible().name(),
             significant(100.0 * c.torque_margin(), 3),
-            c.feedback().name(),
+            match c.feedback() {
+                crate::scenario::Feedback::Joint => "joint (the whole servo)",
+                crate::scenario::Feedback::External => "external (the servo less its squeeze)",
+            },
             c.contact_stiffness().map_or(String::new(), |k| format!(
                 ", contact stiffness {} N/m, {} N·m/rad",
                 significant(k.force, 3),

@@ -1038,7 +1038,9 @@ fn feedback_and_cop_margin_mistakes_name_the_key() {
         load_str(&text.replacen(edit.0, edit.1, 1), "edited.toml", &dir)
     };
     let pad = "min_normal_force = 5.0 }";
-    let cases: [(&str, &str, (&str, &str), &[&str]); 4] = [
+    // (what, scenario, (from, to), what the message must name)
+    type Case<'a> = (&'a str, &'a str, (&'a str, &'a str), &'a [&'a str]);
+    let cases: [Case; 4] = [
         (
             "unknown mode",
             "two_arm_pad_carry",
