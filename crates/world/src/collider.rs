@@ -3,9 +3,11 @@
 
 use loadshare_dynamics::{Geometry, Placement};
 use nalgebra::Vector3;
+use parry3d_f64::shape::{Cylinder, SharedShape};
 use rapier3d_f64::prelude::ColliderBuilder;
 
 use crate::convert::{pose_to_glam, to_glam};
+use crate::cylinder::LinkCylinder;
 use crate::settings::MeshCollision;
 
 /// The collider of `geometry` whose shape frame sits at `placement` in its body's frame, with
@@ -26,9 +28,14 @@ pub(crate) fn shape_collider(
             ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
             false,
         ),
-        Geometry::Cylinder { radius, length } => {
-            (ColliderBuilder::cylinder(length / 2.0, *radius), true)
-        }
+        // parry's cylinder with a closed-form world box (`crate::cylinder`).
+        Geometry::Cylinder { radius, length } => (
+            ColliderBuilder::new(SharedShape::new(LinkCylinder(Cylinder::new(
+                length / 2.0,
+                *radius,
+            )))),
+            true,
+        ),
         Geometry::Sphere { radius } => (ColliderBuilder::ball(*radius), false),
         Geometry::Mesh {
             filename,

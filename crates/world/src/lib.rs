@@ -24,6 +24,7 @@
 mod builder;
 mod collider;
 mod convert;
+mod cylinder;
 mod dynamics_estimate;
 mod error;
 mod filter;
