@@ -1,9 +1,10 @@
 //! Issue #17, item 4: our part of a closed-loop tick allocates nothing. Every heap allocation
 //! made during `Runner::tick` of the default scenario and of the pad carry (streaming, between
-//! two hand-overs of records) is made inside Rapier's step: each one's stack is captured and must hold a frame of
-//! `rapier3d_f64` (or `parry3d_f64`). What Rapier allocates is printed (`--nocapture`), for the
-//! notes: on Rapier 0.36.1, 15 a tick (README, "Speed"). This file holds a single test, so that
-//! no other test thread allocates concurrently.
+//! two hand-overs of records) is made inside Rapier's step: each one's stack is captured and
+//! must hold a frame of `rapier3d_f64` (or `parry3d_f64`). What Rapier allocates is printed
+//! (`--nocapture`), for the notes: on Rapier 0.36.1, 11 a tick, those of a bare step (README,
+//! "Speed"). This file holds a single test, so that no other test thread allocates
+//! concurrently.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -59,6 +59,9 @@ pub(crate) struct SimRobot {
     /// Actuation buffer, one per link body: the user torque that the next step applies (N·m,
     /// world axes, about the body's centre of mass).
     pub(crate) body_torque: Vec<Vector>,
+    /// Whether the link bodies carry user forces from the last actuation (a joint without a
+    /// servo spring takes its torque as body loads, `World::actuate`).
+    pub(crate) bodies_loaded: bool,
     // Commands.
     pub(crate) tau_cmd: Vec<f64>,
     pub(crate) kp: Vec<f64>,
@@ -265,6 +268,7 @@ impl SimRobot {
                 .collect(),
             body_force: vec![Vector::ZERO; n],
             body_torque: vec![Vector::ZERO; n],
+            bodies_loaded: false,
             tau_cmd: vec![0.0; n],
             kp: vec![0.0; n],
             kd: vec![0.0; n],

@@ -2,11 +2,16 @@
 //! joint servo) and [`World::step`], one control tick in named stages.
 //!
 //! # One tick
-//! 1. [`World::actuate`]: the commanded joint torques become body torque pairs (`+τ a` on the
-//!    child link, `−τ a` on the parent, `a` the joint axis in world axes; prismatic joints: a
-//!    force pair at one point), and the joint servo (if set) is Rapier's implicit joint spring
-//!    and damper on each DoF, `τ_fb = k_p (q_ref − q⁺) + k_d (q̇_ref − q̇⁺)`, backward Euler,
-//!    stable for any gain;
+//! 1. [`World::actuate`]: the joint servo (if set) is Rapier's implicit joint spring and damper
+//!    on each DoF, `τ_fb = k_p (q_ref − q⁺) + k_d (q̇_ref − q̇⁺)`, backward Euler, stable for any
+//!    gain. The explicit joint torque `τ` (with the servo's `k_d q̇_ref`) goes where it costs
+//!    least. On a joint with a spring (`k_p > 0`) it moves the spring's rest, to
+//!    `q_ref + (τ + k_d q̇_ref) / k_p`: the spring then applies `k_p (q_ref − q⁺) + τ + k_d q̇_ref`,
+//!    the same generalised force in exact arithmetic, and no link body is touched. (Rapier
+//!    reprocesses every body touched through a mutable accessor at the next step: a list it
+//!    regrows and a joint re-selection, 1 µs of a 29 µs tick on the default cell.) On a joint
+//!    without one it becomes a body torque pair (`+τ a` on the child link, `−τ a` on the parent,
+//!    `a` the joint axis in world axes; prismatic joints: a force pair at one point);
 //! 2. [`World::integrate`]: Rapier steps (`dt`, `substeps` solver iterations);
 //! 3. [`World::sense`]: the measurements are read (see `sensing`): joint states, every grasp
 //!    (both estimates of its wrench and its closure), the object, the contacts, and the
@@ -79,8 +84,9 @@ impl World {
         self.sense()
     }
 
-    /// Stage 1: remembers each robot's state before the step, and turns its commands into body
-    /// torque pairs and implicit servo springs and dampers (module docs).
+    /// Stage 1: remembers each robot's state before the step, and turns its commands into
+    /// implicit servo springs and dampers, whose rests carry the sprung joints' explicit
+    /// torques, and body torque pairs for the joints without a spring (module docs).
     ///
     /// Each link body's force and torque are summed first ([`SimRobot::body_loads`]) and then
     /// set with one mutable access per body: Rapier records every mutable access to a body as a
@@ -92,13 +98,19 @@ impl World {
             let n = robot.model.nv();
             robot.q_prev.copy_from_slice(&robot.q);
             robot.qd_prev.copy_from_slice(&robot.qd);
-            robot.body_loads(&self.bodies);
-            for (i, &h) in robot.bodies.iter().enumerate() {
-                let b = &mut self.bodies[h];
-                b.reset_forces(false);
-                b.reset_torques(false);
-                b.add_force(robot.body_force[i], false);
-                b.add_torque(robot.body_torque[i], false);
+            // Body loads only for the joints without a spring, and once more to clear them
+            // when none is left (module docs).
+            let explicit = robot.kp.iter().any(|&k| k <= 0.0);
+            if explicit || robot.bodies_loaded {
+                robot.body_loads(&self.bodies);
+                for (i, &h) in robot.bodies.iter().enumerate() {
+                    let b = &mut self.bodies[h];
+                    b.reset_forces(false);
+                    b.reset_torques(false);
+                    b.add_force(robot.body_force[i], false);
+                    b.add_torque(robot.body_torque[i], false);
+                }
+                robot.bodies_loaded = explicit;
             }
             let mb = robot.multibody_mut(&mut self.multibody_joints)?;
             for i in 0..n {
@@ -107,7 +119,7 @@ impl World {
                 mb.link_mut(robot.links[i])
                     .ok_or_else(|| robot.lost())?
                     .joint
-                    .set_spring(robot.axes[i], robot.kp[i], robot.q_ref[i]);
+                    .set_spring(robot.axes[i], robot.kp[i], robot.spring_rest(i));
             }
         }
         Ok(())
@@ -135,8 +147,22 @@ impl World {
 }
 
 impl SimRobot {
+    /// The rest of joint `i`'s servo spring: `q_ref + (τ + k_d q̇_ref) / k_p` when it has one
+    /// (`k_p > 0`), so that the spring also applies the joint's explicit torque (module docs,
+    /// stage 1); `q_ref` otherwise (no spring: the rest does nothing).
+    fn spring_rest(&self, i: usize) -> f64 {
+        let kp = self.kp[i];
+        if kp > 0.0 {
+            self.q_ref[i] + (self.tau_cmd[i] + self.kd[i] * self.qd_ref[i]) / kp
+        } else {
+            self.q_ref[i]
+        }
+    }
+
     /// Fills [`SimRobot::body_force`] and [`SimRobot::body_torque`] from the commands (module
-    /// docs, stage 1): joint `i`'s explicit torque `τ_i + k_d,i q̇_ref,i` as `+τ a` on its body
+    /// docs, stage 1), for the joints without a servo spring (`k_p = 0`; the others take their
+    /// torque through [`SimRobot::spring_rest`]): joint `i`'s explicit torque
+    /// `τ_i + k_d,i q̇_ref,i` as `+τ a` on its body
     /// and `−τ a` on its parent's (`a` the joint axis in world axes; the base's share is
     /// dropped, see [`World::actuate`]), a prismatic joint's as a force pair at the joint origin
     /// (each with its moment about that body's centre of mass, as Rapier's
@@ -145,6 +171,10 @@ impl SimRobot {
         self.body_force.fill(Vector::ZERO);
         self.body_torque.fill(Vector::ZERO);
         for i in 0..self.model.nv() {
+            if self.kp[i] > 0.0 {
+                // Through the spring's rest instead (`SimRobot::spring_rest`).
+                continue;
+            }
             let joint = &self.model.joints[i];
             let tau = self.tau_cmd[i] + self.kd[i] * self.qd_ref[i];
             let pose = bodies[self.bodies[i]].position();
