@@ -100,7 +100,7 @@ impl World {
             robot.qd_prev.copy_from_slice(&robot.qd);
             // Body loads only for the joints without a spring, and once more to clear them
             // when none is left (module docs).
-            let explicit = robot.kp.iter().any(|&k| k <= 0.0);
+            let explicit = (0..n).any(|i| !robot.sprung(i));
             if explicit || robot.bodies_loaded {
                 robot.body_loads(&self.bodies);
                 for (i, &h) in robot.bodies.iter().enumerate() {
@@ -147,20 +147,31 @@ impl World {
 }
 
 impl SimRobot {
-    /// The rest of joint `i`'s servo spring: `q_ref + (τ + k_d q̇_ref) / k_p` when it has one
-    /// (`k_p > 0`), so that the spring also applies the joint's explicit torque (module docs,
-    /// stage 1); `q_ref` otherwise (no spring: the rest does nothing).
+    /// Whether joint `i` takes its explicit torque through its servo spring's rest: it has a
+    /// spring (`k_p > 0`) and that rest is finite (a `k_p` so small that `τ / k_p` overflows
+    /// takes the body loads instead).
+    fn sprung(&self, i: usize) -> bool {
+        self.kp[i] > 0.0 && self.loaded_rest(i).is_finite()
+    }
+
+    /// `q_ref + (τ + k_d q̇_ref) / k_p`: the rest at which joint `i`'s spring applies its
+    /// explicit torque too (module docs, stage 1).
+    fn loaded_rest(&self, i: usize) -> f64 {
+        self.q_ref[i] + (self.tau_cmd[i] + self.kd[i] * self.qd_ref[i]) / self.kp[i]
+    }
+
+    /// The rest of joint `i`'s servo spring: [`SimRobot::loaded_rest`] for a sprung joint
+    /// ([`SimRobot::sprung`]), `q_ref` otherwise (without a spring the rest does nothing).
     fn spring_rest(&self, i: usize) -> f64 {
-        let kp = self.kp[i];
-        if kp > 0.0 {
-            self.q_ref[i] + (self.tau_cmd[i] + self.kd[i] * self.qd_ref[i]) / kp
+        if self.sprung(i) {
+            self.loaded_rest(i)
         } else {
             self.q_ref[i]
         }
     }
 
     /// Fills [`SimRobot::body_force`] and [`SimRobot::body_torque`] from the commands (module
-    /// docs, stage 1), for the joints without a servo spring (`k_p = 0`; the others take their
+    /// docs, stage 1), for the joints that are not [`SimRobot::sprung`] (the others take their
     /// torque through [`SimRobot::spring_rest`]): joint `i`'s explicit torque
     /// `τ_i + k_d,i q̇_ref,i` as `+τ a` on its body
     /// and `−τ a` on its parent's (`a` the joint axis in world axes; the base's share is
@@ -171,7 +182,7 @@ impl SimRobot {
         self.body_force.fill(Vector::ZERO);
         self.body_torque.fill(Vector::ZERO);
         for i in 0..self.model.nv() {
-            if self.kp[i] > 0.0 {
+            if self.sprung(i) {
                 // Through the spring's rest instead (`SimRobot::spring_rest`).
                 continue;
             }

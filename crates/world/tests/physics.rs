@@ -244,6 +244,54 @@ fn open_loop_tracking_with_inverse_dynamics() {
     );
 }
 
+/// A joint with a servo spring takes its explicit torque through the spring's rest
+/// (`q_ref + (τ + k_d q̇_ref) / k_p`, `step.rs`), a joint without one as body loads. Both must
+/// give the same motion: 0.5 s of `brisk`'s open-loop torques, with the damper `k_d` and a
+/// moving `q̇_ref` on every joint, once with a negligible spring `k_p = 1e-9` (the rest path; its
+/// own force, 1e-9 × ~1 rad, is 1e-10 of the torques) and once with none (the body loads). An
+/// error in the rest (a sign, the `k_d q̇_ref` term) moves the arm by 1e-2 rad or more; the two
+/// agree to 2.4e-13 rad (measured; dropping the `k_d q̇_ref` term from the rest: 0.5 rad).
+#[test]
+fn a_torque_through_the_spring_rest_moves_the_arm_as_body_loads_do() {
+    let model = ur5();
+    let settings = no_ground();
+    let g = settings.gravity;
+    let (q0, qd0, _) = brisk(0.0, &Q_UR5);
+    let run = |kp: f64| {
+        let (mut world, arm) = one_arm(model.clone(), &q0, settings);
+        world.set_joint_state(arm, &q0, &qd0).unwrap();
+        let mut data = Data::new(&model);
+        let mut path = Vec::new();
+        for k in 0..500 {
+            let t = k as f64 * settings.dt;
+            let (q, qd, qdd) = brisk(t + 0.5 * settings.dt, &Q_UR5);
+            let tau = rnea(&model, &mut data, &q, &qd, &qdd, &g, &[])
+                .unwrap()
+                .clone();
+            world.set_torques(arm, tau.as_slice()).unwrap();
+            let (q1, qd1, _) = brisk(t + settings.dt, &Q_UR5);
+            world
+                .set_servo(arm, &q1, &qd1, &[kp; 6], &[2.0; 6])
+                .unwrap();
+            world.step().unwrap();
+            path.extend_from_slice(world.joint_positions(arm));
+        }
+        path
+    };
+    let (sprung, loaded) = (run(1e-9), run(0.0));
+    let worst = sprung
+        .iter()
+        .zip(&loaded)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0_f64, f64::max);
+    // The damper and the torques do move the arm (the comparison is not of two rests).
+    let moved = (loaded[loaded.len() - 6] - q0[0]).abs();
+    eprintln!("the two paths differ by {worst:e} rad; the arm moved {moved:e} rad");
+    // 1e-11 rad: 40× the measured 2.4e-13 (the negligible spring's own pull and rounding).
+    assert!(worst < 1e-11, "the two paths differ by {worst:e} rad");
+    assert!(moved > 1e-2, "the arm moved only {moved:e} rad");
+}
+
 /// The object hangs from the UR5 `arm`'s tool0 at rest; τ = G + Jᵀ F holds it.
 struct Hanging {
     world: World,
