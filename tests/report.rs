@@ -241,6 +241,11 @@ fn every_output_file_is_complete_and_well_formed() {
     let sc: Value = serde_json::from_str(&read(&dir.join("scenario.json"))).unwrap();
     assert_eq!(sc["method"], "exact");
     assert_eq!(sc["on_infeasible"], "stop");
+    assert_eq!(sc["feedback"], "joint");
+    assert!(
+        sc["robots"][0]["grips"][0]["pad"].is_null(),
+        "a weld has no pad"
+    );
     assert_eq!(sc["object"]["shape"], "box");
     assert_eq!(sc["object"]["inertia"].as_array().map(Vec::len), Some(3));
     assert_eq!(sc["robots"].as_array().map(Vec::len), Some(2));
@@ -680,7 +685,7 @@ fn a_pad_run_writes_its_pad_columns_figures_plot_and_replay() {
             value(row, "plan_normal_force"),
             value(row, "sim_normal_force"),
         );
-        // The plan's least normal force is 5 N; the shipped carry measures 0.18 % off the plan
+        // The plan's least normal force is 5 N; the shipped carry measures 0.043 % off the plan
         // over the whole run (`two_arms_carry_the_box_between_pads_by_friction`).
         assert!(np >= 5.0 && (nm - np).abs() <= 0.05 * np, "{row:?}");
         // The plan keeps each corner in the cone of μ/(1 + margin): with the true μ, a margin
@@ -688,16 +693,17 @@ fn a_pad_run_writes_its_pad_columns_figures_plot_and_replay() {
         let mu = 0.8;
         assert!(value(row, "plan_friction_margin") >= 0.2 * mu * np * (1.0 - 1e-9));
         assert!(value(row, "plan_corner_margin") >= -1e-6, "{row:?}");
-        // The centre of pressure inside the 8 × 8 cm pad: the plan's within rounding (it sits
-        // on the upper edge, x = 0.04 m, here), the measured one within 0.1 mm (its points are
-        // on the object's face, up to the contact's 0.15 mm penetration off the pad's plane).
-        for (c, tol) in [
-            ("plan_cop_x", 1e-9),
-            ("plan_cop_y", 1e-9),
-            ("sim_cop_x", 1e-4),
-            ("sim_cop_y", 1e-4),
+        // The centre of pressure inside the 8 × 8 cm pad: the plan's within its `cop_margin`
+        // of 0.1 (0.036 m; it sits on that inset edge here) to rounding, the measured one
+        // within the face to 0.1 mm (its points are on the object's face, up to the contact's
+        // 0.15 mm penetration off the pad's plane).
+        for (c, half, tol) in [
+            ("plan_cop_x", 0.036, 1e-9),
+            ("plan_cop_y", 0.036, 1e-9),
+            ("sim_cop_x", 0.04, 1e-4),
+            ("sim_cop_y", 0.04, 1e-4),
         ] {
-            assert!(value(row, c).abs() <= 0.04 + tol, "{c}: {row:?}");
+            assert!(value(row, c).abs() <= half + tol, "{c}: {row:?}");
         }
         max_slip = max_slip.max(value(row, "slip"));
         min_margin = min_margin.min(value(row, "sim_friction_margin"));
@@ -726,6 +732,13 @@ fn a_pad_run_writes_its_pad_columns_figures_plot_and_replay() {
     assert!(squeeze_planned > 40.0 && (squeeze_measured - squeeze_planned).abs() < 1.0);
     let written: Value = serde_json::from_str(&read(&dir.join("summary.json"))).unwrap();
     assert_eq!(written["pads"], *pads);
+    // scenario.json names the feedback mode and each pad, its defaults filled in.
+    let sc: Value = serde_json::from_str(&read(&dir.join("scenario.json"))).unwrap();
+    assert_eq!(sc["feedback"], "external");
+    let pad = &sc["robots"][0]["grips"][0]["pad"];
+    assert_eq!(pad["cop_margin"], 0.1);
+    assert_eq!(pad["mu"], 0.8);
+    assert_eq!(pad["size"][0], 0.08);
 
     let svg = read(&dir.join("pads.svg"));
     assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
