@@ -23,8 +23,9 @@
 //!
 //! Allocation-free after [`InternalCancel::new`].
 
+use loadshare_dynamics::least_squares_wrench;
 use loadshare_solver::{GraspError, InternalForceProjector};
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 /// The correction of [`crate::scenario::Feedback::External`] (module docs): per robot, the
 /// torque that cancels the internal part of the last step's servo torques.
@@ -54,8 +55,8 @@ impl InternalCancel {
     /// 6 × n_i, world-aligned at the grip point, linear rows first, Choi–Lee eq. 1) and last
     /// servo torque `servo(i)` (`τ_i`), for an object at rotation `r` (world ← object), with
     /// `projector` the Euclidean internal-force projector of the grasp in object axes. A robot
-    /// whose `J_i J_iᵀ` is not positive definite (a singular grip Jacobian) counts as applying
-    /// no wrench.
+    /// whose `J_i J_iᵀ` is singular (`loadshare_dynamics::least_squares_wrench`) counts as
+    /// applying no wrench.
     pub fn update<'a>(
         &mut self,
         jacobian: impl Fn(usize) -> &'a DMatrix<f64>,
@@ -64,17 +65,7 @@ impl InternalCancel {
         projector: &InternalForceProjector,
     ) -> Result<(), GraspError> {
         for (i, w) in self.wrenches.iter_mut().enumerate() {
-            let (j, tau) = (jacobian(i), servo(i));
-            let mut jjt = Matrix6::zeros();
-            let mut jtau = Vector6::zeros();
-            for (c, &t) in tau.iter().enumerate() {
-                let col = Vector6::from_fn(|row, _| j[(row, c)]);
-                jjt += col * col.transpose();
-                jtau += col * t;
-            }
-            let world = jjt
-                .cholesky()
-                .map_or(Vector6::zeros(), |ch| ch.solve(&jtau));
+            let world = least_squares_wrench(jacobian(i), servo(i)).unwrap_or_else(Vector6::zeros);
             *w = rotate(&r.transpose(), &world);
         }
         projector.project_grip_wrenches_into(&self.wrenches, &mut self.internal)?;

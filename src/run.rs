@@ -735,6 +735,13 @@ impl<'c> Runner<'c> {
             &states,
         )?;
         drop(states);
+        // `CellSpec` lets `External` through only with one grip per robot, which is never
+        // the coupled problem: the correction reads each robot's one grip Jacobian.
+        if spec.feedback() == Feedback::External && engine.grip_jacobian(0).is_none() {
+            return Err(RunError::Unsupported(
+                "feedback = \"external\" with a robot of several grips".into(),
+            ));
+        }
         // Grips, robot by robot: the solver's, the world's and the records' order.
         let grips: Vec<GripName> = spec
             .arms()
@@ -1151,18 +1158,11 @@ impl<'c> Runner<'c> {
             return Ok(());
         };
         let (engine, world, robots) = (&self.engine, &self.world, &self.world_robots);
-        // `CellSpec` lets `External` through only with one grip per robot, which is never
-        // the coupled problem.
-        if engine.grip_jacobian(0).is_none() {
-            return Err(RunError::Unsupported(
-                "feedback = \"external\" with a robot of several grips".into(),
-            ));
-        }
         cancel.update(
             |i| {
                 engine
                     .grip_jacobian(i)
-                    .expect("checked above: not the coupled problem")
+                    .expect("checked when the runner was built: not the coupled problem")
             },
             |i| world.servo_torques(robots[i]),
             r,

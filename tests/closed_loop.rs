@@ -2,7 +2,7 @@
 
 use loadshare::records::RunStatus;
 use loadshare::run::run;
-use loadshare::scenario::{ArmBuilder, CellSpec, Feedback, UrdfSource, load_str};
+use loadshare::scenario::{ArmBuilder, CellSpec, Feedback, ScenarioError, UrdfSource, load_str};
 use loadshare::summary::summarize;
 use nalgebra::Vector3;
 
@@ -105,6 +105,11 @@ fn scenario(name: &str) -> CellSpec {
 /// Shipped scenario `name` with its text edited by `edit` (each `(from, to)` replaced once,
 /// and required to be there).
 fn scenario_edited(name: &str, edits: &[(&str, &str)]) -> CellSpec {
+    load_edited(name, edits).unwrap()
+}
+
+/// [`scenario_edited`]'s load, with the scenario error of an edit that makes it invalid.
+fn load_edited(name: &str, edits: &[(&str, &str)]) -> Result<CellSpec, ScenarioError> {
     let path = scenario_path(name);
     let mut text = std::fs::read_to_string(&path).unwrap();
     for (from, to) in edits {
@@ -117,7 +122,6 @@ fn scenario_edited(name: &str, edits: &[(&str, &str)]) -> CellSpec {
         &path.display().to_string(),
         &UrdfSource::Directory(dir),
     )
-    .unwrap()
 }
 
 #[test]
@@ -1030,13 +1034,6 @@ fn grip_mistakes_name_the_grip_and_the_key() {
 /// (which robot, how many), and a margin outside [0, 1).
 #[test]
 fn feedback_and_cop_margin_mistakes_name_the_key() {
-    let load = |name: &str, edit: (&str, &str)| {
-        let path = scenario_path(name);
-        let text = std::fs::read_to_string(&path).unwrap();
-        assert!(text.contains(edit.0), "`{}` not in {name}", edit.0);
-        let dir = UrdfSource::Directory(path.parent().unwrap().to_path_buf());
-        load_str(&text.replacen(edit.0, edit.1, 1), "edited.toml", &dir)
-    };
     let pad = "min_normal_force = 5.0 }";
     // (what, scenario, (from, to), what the message must name)
     type Case<'a> = (&'a str, &'a str, (&'a str, &'a str), &'a [&'a str]);
@@ -1073,7 +1070,7 @@ fn feedback_and_cop_margin_mistakes_name_the_key() {
         ),
     ];
     for (what, name, edit, needles) in cases {
-        let e = load(name, edit)
+        let e = load_edited(name, &[edit])
             .err()
             .unwrap_or_else(|| panic!("{what}: accepted"));
         let msg = e.to_string();

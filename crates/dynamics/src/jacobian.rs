@@ -14,7 +14,7 @@ use crate::data::{Data, DimensionError, check_dims, check_frame};
 use crate::joint::{Axis, JointType};
 use crate::kinematics::{frame_world_placement, support_chain, support_kinematics};
 use crate::model::{FrameId, Model};
-use nalgebra::{DMatrix, Matrix6, Vector3};
+use nalgebra::{DMatrix, DVectorView, Matrix6, Vector3, Vector6};
 
 /// The axes in which a frame Jacobian (or a wrench, twist, acceleration) is expressed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -126,9 +126,46 @@ pub fn jacobian_gram(jacobian: &DMatrix<f64>, inv_weights: Option<&[f64]>) -> Ma
     a
 }
 
+/// The least-squares wrench of a joint torque: `F = (J Jᵀ)⁻¹ J b`, the `F` that minimises
+/// `‖Jᵀ F − b‖` (exact for an invertible 6 × 6 `J`), for a 6 × n Jacobian `jacobian` and `b` of
+/// length n (`τ = Jᵀ F` maps a wrench at the Jacobian's point, in its axes, to joint torques:
+/// Choi–Lee eq. 1). `None` where `J Jᵀ` is exactly singular (at a kinematic singularity the
+/// torques do not determine the wrench), or on a wrong shape.
+pub fn least_squares_wrench(jacobian: &DMatrix<f64>, b: &[f64]) -> Option<Vector6<f64>> {
+    let n = jacobian.ncols();
+    if jacobian.nrows() != 6 || b.len() != n {
+        return None;
+    }
+    let b = DVectorView::from_slice(b, n);
+    let jb = Vector6::from_fn(|r, _| jacobian.row(r).dot(&b.transpose()));
+    jacobian_gram(jacobian, None).lu().solve(&jb)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DVector;
+
+    /// `least_squares_wrench` recovers the wrench behind `b = Jᵀ F` (6 and 7 columns), and says
+    /// `None` for a singular `J Jᵀ` or a wrong length.
+    #[test]
+    fn the_least_squares_wrench_inverts_the_transposed_jacobian() {
+        let f = Vector6::new(3.0, -1.0, 12.0, 0.4, -0.7, 0.05);
+        for n in [6usize, 7] {
+            let j = DMatrix::from_fn(6, n, |r, c| {
+                f64::from(r == c) + 0.2 * ((r + 2 * c) as f64).sin()
+            });
+            let b = j.transpose() * DVector::from_column_slice(f.as_slice());
+            let got = least_squares_wrench(&j, b.as_slice()).unwrap();
+            // 1e-12 relative: one 6 × 6 LU solve of a matrix conditioned ~10.
+            assert!(
+                (got - f).norm() <= 1e-12 * f.norm(),
+                "n = {n}: {got} vs {f}"
+            );
+            assert!(least_squares_wrench(&j, &b.as_slice()[1..]).is_none());
+        }
+        assert!(least_squares_wrench(&DMatrix::zeros(6, 6), &[1.0; 6]).is_none());
+    }
 
     #[test]
     fn gram_is_bitwise_the_row_dot_products() {

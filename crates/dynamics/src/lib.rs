@@ -54,7 +54,9 @@ pub use drift::frame_jdot_qd;
 pub use error::{ModelError, Num, Nums};
 pub use ik::{IkError, IkSettings, clamp_to_limits, inverse_kinematics, pose_error};
 pub use inertia::Inertia;
-pub use jacobian::{ReferenceFrame, frame_jacobian, frame_jacobian_from_fk, jacobian_gram};
+pub use jacobian::{
+    ReferenceFrame, frame_jacobian, frame_jacobian_from_fk, jacobian_gram, least_squares_wrench,
+};
 pub use joint::{Axis, Joint, JointLimits, JointType};
 pub use kinematics::{forward_kinematics, frame_placement};
 pub use model::{

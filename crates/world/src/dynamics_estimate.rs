@@ -9,8 +9,8 @@
 //! object, at the grip point, world axes, `[f (N); m (N·m)]`.
 
 use loadshare_dynamics::{
-    Data, DimensionError, FrameId, Model, Placement, ReferenceFrame, frame_jacobian, jacobian_gram,
-    rnea,
+    Data, DimensionError, FrameId, Model, Placement, ReferenceFrame, frame_jacobian,
+    least_squares_wrench, rnea,
 };
 use nalgebra::{DVector, Vector3, Vector6};
 
@@ -69,9 +69,7 @@ impl ArmDynamicsEstimator {
             None,
             ReferenceFrame::LocalWorldAligned,
         )?;
-        let jjt = jacobian_gram(j, None);
-        let jb = Vector6::from_fn(|r, _| j.row(r).dot(&self.rhs.transpose()));
-        let Some(f) = jjt.lu().solve(&jb) else {
+        let Some(f) = least_squares_wrench(j, self.rhs.as_slice()) else {
             return Ok(None);
         };
         let rb = world_from_base.rotation;

@@ -100,7 +100,7 @@ impl World {
             robot.qd_prev.copy_from_slice(&robot.qd);
             // Body loads only for the joints without a spring, and once more to clear them
             // when none is left (module docs).
-            let explicit = (0..n).any(|i| !robot.sprung(i));
+            let explicit = (0..n).any(|i| robot.loaded_rest(i).is_none());
             if explicit || robot.bodies_loaded {
                 robot.body_loads(&self.bodies);
                 for (i, &h) in robot.bodies.iter().enumerate() {
@@ -119,7 +119,11 @@ impl World {
                 mb.link_mut(robot.links[i])
                     .ok_or_else(|| robot.lost())?
                     .joint
-                    .set_spring(robot.axes[i], robot.kp[i], robot.spring_rest(i));
+                    .set_spring(
+                        robot.axes[i],
+                        robot.kp[i],
+                        robot.loaded_rest(i).unwrap_or(robot.q_ref[i]),
+                    );
             }
         }
         Ok(())
@@ -147,32 +151,19 @@ impl World {
 }
 
 impl SimRobot {
-    /// Whether joint `i` takes its explicit torque through its servo spring's rest: it has a
-    /// spring (`k_p > 0`) and that rest is finite (a `k_p` so small that `τ / k_p` overflows
-    /// takes the body loads instead).
-    fn sprung(&self, i: usize) -> bool {
-        self.kp[i] > 0.0 && self.loaded_rest(i).is_finite()
-    }
-
-    /// `q_ref + (τ + k_d q̇_ref) / k_p`: the rest at which joint `i`'s spring applies its
-    /// explicit torque too (module docs, stage 1).
-    fn loaded_rest(&self, i: usize) -> f64 {
-        self.q_ref[i] + (self.tau_cmd[i] + self.kd[i] * self.qd_ref[i]) / self.kp[i]
-    }
-
-    /// The rest of joint `i`'s servo spring: [`SimRobot::loaded_rest`] for a sprung joint
-    /// ([`SimRobot::sprung`]), `q_ref` otherwise (without a spring the rest does nothing).
-    fn spring_rest(&self, i: usize) -> f64 {
-        if self.sprung(i) {
-            self.loaded_rest(i)
-        } else {
-            self.q_ref[i]
-        }
+    /// The rest at which joint `i`'s servo spring applies its explicit torque too,
+    /// `q_ref + (τ + k_d q̇_ref) / k_p` (module docs, stage 1): `None` for a joint without a
+    /// spring (`k_p = 0`), or with a `k_p` so small that the rest overflows; such a joint takes
+    /// its torque as body loads ([`SimRobot::body_loads`]).
+    fn loaded_rest(&self, i: usize) -> Option<f64> {
+        let kp = self.kp[i];
+        let rest = self.q_ref[i] + (self.tau_cmd[i] + self.kd[i] * self.qd_ref[i]) / kp;
+        (kp > 0.0 && rest.is_finite()).then_some(rest)
     }
 
     /// Fills [`SimRobot::body_force`] and [`SimRobot::body_torque`] from the commands (module
-    /// docs, stage 1), for the joints that are not [`SimRobot::sprung`] (the others take their
-    /// torque through [`SimRobot::spring_rest`]): joint `i`'s explicit torque
+    /// docs, stage 1), for the joints without a [`SimRobot::loaded_rest`] (the others take their
+    /// torque through their spring's rest): joint `i`'s explicit torque
     /// `τ_i + k_d,i q̇_ref,i` as `+τ a` on its body
     /// and `−τ a` on its parent's (`a` the joint axis in world axes; the base's share is
     /// dropped, see [`World::actuate`]), a prismatic joint's as a force pair at the joint origin
@@ -182,8 +173,8 @@ impl SimRobot {
         self.body_force.fill(Vector::ZERO);
         self.body_torque.fill(Vector::ZERO);
         for i in 0..self.model.nv() {
-            if self.sprung(i) {
-                // Through the spring's rest instead (`SimRobot::spring_rest`).
+            if self.loaded_rest(i).is_some() {
+                // Through the spring's rest instead.
                 continue;
             }
             let joint = &self.model.joints[i];
