@@ -130,14 +130,15 @@ pub fn jacobian_gram(jacobian: &DMatrix<f64>, inv_weights: Option<&[f64]>) -> Ma
 /// `‖Jᵀ F − b‖` (exact for an invertible 6 × 6 `J`), for a 6 × n Jacobian `jacobian` and `b` of
 /// length n (`τ = Jᵀ F` maps a wrench at the Jacobian's point, in its axes, to joint torques:
 /// Choi–Lee eq. 1). `None` where `J Jᵀ` is exactly singular (at a kinematic singularity the
-/// torques do not determine the wrench), or on a wrong shape.
+/// torques do not determine the wrench), or on a wrong shape. Allocates nothing.
 pub fn least_squares_wrench(jacobian: &DMatrix<f64>, b: &[f64]) -> Option<Vector6<f64>> {
     let n = jacobian.ncols();
     if jacobian.nrows() != 6 || b.len() != n {
         return None;
     }
     let b = DVectorView::from_slice(b, n);
-    let jb = Vector6::from_fn(|r, _| jacobian.row(r).dot(&b.transpose()));
+    // `row · b` as `rowᵀ b`: the same sum, without the transposed copy `dot` would need.
+    let jb = Vector6::from_fn(|r, _| jacobian.row(r).tr_dot(&b));
     jacobian_gram(jacobian, None).lu().solve(&jb)
 }
 
